@@ -1,0 +1,198 @@
+"""Typed Hydra schemas of the data stage: grid-scan collection, the DataModule, the tools.
+
+Registered by :func:`register` (called from :func:`servonet.schemas.register_all`):
+
+* ``collect_schema`` — root of ``conf/collect.yaml`` (:class:`CollectConfig`),
+  with ``grid`` typed as :class:`GridConfig` (``conf/grid/coarse.yaml``,
+  ``conf/grid/refine.yaml``);
+* ``data/schema`` — first default of ``conf/data/default.yaml``
+  (:class:`DataConfig`), so the train app's ``- data: default`` is validated;
+* ``data_tools_schema`` — root of ``conf/data_tools.yaml`` (:class:`DataToolsConfig`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING
+
+__all__ = [
+    "GridConfig",
+    "CollectConfig",
+    "AugmentConfig",
+    "DataConfig",
+    "StatsConfig",
+    "DataToolsConfig",
+    "register",
+]
+
+
+@dataclass
+class GridConfig:
+    """One grid scan (thesis §4.1, §6.1–6.2).
+
+    Cell ``(r, c)`` (``r`` = row along base x, ``c`` = column along base y) has its
+    centre at ``x = center_x_mm + (r - (rows - 1) / 2) * step_mm`` and
+    ``y = center_y_mm + (c - (cols - 1) / 2) * step_mm``.
+
+    Attributes:
+        kind: ``coarse`` or ``refine`` (written to meta.json; picks the policy role).
+        rows: number of cells along base x.
+        cols: number of cells along base y.
+        step_mm: cell pitch Δ, mm.
+        center_x_mm: grid centre x, mm.
+        center_y_mm: grid centre y, mm.
+        base_pose: start pose of every approach ``[x, y, z, α, β, γ]`` (mm, deg).
+        z_arrival_mm: z_a, TCP height of the hover/arrival pose, mm.
+        speed_mm_s: MoveLin speed (SetCartLinVel), mm/s.
+        log_period_s: T_l, logging period on the rig's clock, s.
+        eta_linear_mm_s: η1, threshold on ||v|| (mm/s).
+        eta_angular_deg_s: η2, threshold on ||ω|| (deg/s).
+    """
+
+    kind: str = MISSING
+    rows: int = MISSING
+    cols: int = MISSING
+    step_mm: float = MISSING
+    center_x_mm: float = MISSING
+    center_y_mm: float = MISSING
+    base_pose: list[float] = MISSING
+    z_arrival_mm: float = MISSING
+    speed_mm_s: float = MISSING
+    log_period_s: float = MISSING
+    eta_linear_mm_s: float = MISSING
+    eta_angular_deg_s: float = MISSING
+
+
+@dataclass
+class CollectConfig:
+    """Root of ``servonet-collect``.
+
+    Attributes:
+        grid: the scan.
+        robot, camera, force_sensor, world: rig nodes (owned and typed by the
+            sim/hardware groups), handed to :func:`servonet.rig.open_rig`.
+        out: dataset folder to create or resume.
+        seed: seed of every random choice (yaw jitter, blanks, world randomization).
+        die_yaw_deg: nominal die yaw at every cell, deg.
+        die_yaw_jitter_deg: half-width of the uniform yaw jitter, deg (0 = none).
+        blank_fraction: extra trajectories with the die absent (zero labels),
+            as a fraction of the number of cells (ch. 7); rounded.
+        randomize_world: re-randomize the world (lights, textures, ...) per
+            trajectory with a seed drawn from ``seed`` (sim only).
+        png_compression: PNG zlib level 0–9 (1 = fast).
+        writer_queue: frames buffered between the capture loop and the writer thread.
+        fsync_rows: fsync labels.csv after every appended row.
+        move_timeout_s: limit for each MovePose/MoveLin to finish, s.
+        progress: show the rich progress bar.
+    """
+
+    grid: GridConfig = MISSING
+    robot: Any = MISSING
+    camera: Any = MISSING
+    force_sensor: Any = None
+    world: Any = None
+    out: str = MISSING
+    seed: int = 0
+    die_yaw_deg: float = 0.0
+    die_yaw_jitter_deg: float = 0.0
+    blank_fraction: float = 0.0
+    randomize_world: bool = False
+    png_compression: int = 1
+    writer_queue: int = 64
+    fsync_rows: bool = True
+    move_timeout_s: float = 120.0
+    progress: bool = True
+
+
+@dataclass
+class AugmentConfig:
+    """Train-split augmentation (ch. 7); every part is off when ``enabled`` is false.
+
+    Attributes:
+        enabled: master switch.
+        brightness: additive brightness offset, uniform in ±brightness (image in [0, 1]).
+        contrast: contrast factor, uniform in 1 ± contrast, around the image mean.
+        shift_px: largest translation, px at ``image_hw`` (edges replicated).
+        noise_std: std of additive Gaussian noise (image in [0, 1]).
+    """
+
+    enabled: bool = False
+    brightness: float = 0.1
+    contrast: float = 0.1
+    shift_px: int = 4
+    noise_std: float = 0.01
+
+
+@dataclass
+class DataConfig:
+    """Settings of :class:`servonet.data.VelocityDataModule` (``conf/data/default.yaml``).
+
+    Attributes:
+        paths: dataset folders (one kind each; several are concatenated).
+        image_hw: network input ``[H, W]`` px; must keep the frames' aspect ratio.
+        split: ``cell`` (whole trajectories held out) or ``frame`` (seeded shuffle).
+        val_fraction: share of trajectories (``cell``) or frames (``frame``) for validation.
+        seed: split seed.
+        batch_size: samples per batch.
+        num_workers: DataLoader workers.
+        cache_dir: where the decoded uint8 caches ``<hash>_<H>x<W>.npy`` live.
+        cache_workers: threads decoding PNGs while a cache is built.
+        augment: train-split augmentation.
+    """
+
+    paths: list[str] = field(default_factory=list)
+    image_hw: list[int] = field(default_factory=lambda: [240, 320])
+    split: str = "cell"
+    val_fraction: float = 0.2
+    seed: int = 0
+    batch_size: int = 10
+    num_workers: int = 0
+    cache_dir: str = "runs/cache"
+    cache_workers: int = 2
+    augment: AugmentConfig = field(default_factory=AugmentConfig)
+
+
+@dataclass
+class StatsConfig:
+    """``servonet-data stats`` outputs.
+
+    Attributes:
+        out_dir: where the PNGs go; empty = the Hydra run folder.
+        sheet_trajectories: trajectories shown in the contact sheet (evenly spread).
+        sheet_frames: frames per trajectory in the contact sheet (evenly spread).
+        thumb_hw: thumbnail size ``[H, W]`` px.
+        bins: histogram bins per label component.
+    """
+
+    out_dir: str = ""
+    sheet_trajectories: int = 8
+    sheet_frames: int = 6
+    thumb_hw: list[int] = field(default_factory=lambda: [120, 160])
+    bins: int = 41
+
+
+@dataclass
+class DataToolsConfig:
+    """Root of ``servonet-data`` (``servonet-data check DIR`` = ``cmd=check dir=DIR``).
+
+    Attributes:
+        cmd: ``check`` or ``stats``.
+        dir: dataset folder.
+        decode: ``check`` decodes every PNG and verifies its CRC (false: headers only).
+        stats: ``stats`` outputs.
+    """
+
+    cmd: str = MISSING
+    dir: str = MISSING
+    decode: bool = True
+    stats: StatsConfig = field(default_factory=StatsConfig)
+
+
+def register(cs: ConfigStore) -> None:
+    """Stores the data-stage schemas in Hydra's ConfigStore."""
+    cs.store(name="collect_schema", node=CollectConfig)
+    cs.store(group="data", name="schema", node=DataConfig)
+    cs.store(name="data_tools_schema", node=DataToolsConfig)
