@@ -1,0 +1,6 @@
+# No force sensor.
+defaults:
+  - none_schema
+  - _self_
+
+kind: none

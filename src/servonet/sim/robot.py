@@ -1,0 +1,468 @@
+"""SimRobot: a kinematic Meca500 implementing :class:`servonet.devices.Robot`.
+
+No dynamics: the clock calls :meth:`SimRobot.step` every substep and the robot
+integrates its joint state from the active command:
+
+* ``move_pose``: joint interpolation on a synchronized trapezoid within the
+  (scaled) Table 3.1 speeds and the configured joint accelerations;
+* ``move_lin``: straight TCP line at SetCartLinVel with a trapezoidal speed
+  profile, IK seeded with the previous joints;
+* ``move_joints_vel``: acceleration-limited joint velocities; each joint halts
+  ``joint_limit_margin_deg`` before its range without error; without a new
+  command within SetVelTimeout every joint decelerates to zero.
+
+Queued moves (MovePose, MoveLin, MoveJoints) are analytic in time, so they are
+evaluated lazily: when something reads the arm or renders the world (the robot
+registers a sync hook on the world), and at least every
+``move_lin_ik_period_s`` of motion so the IK seed chain stays continuous and a
+path leaving the workspace is caught. Joint rates of a queued move are a
+backward difference of the motion over one substep at the read time.
+
+Errors carry Meca500 codes (``RobotError.code``): 1016 pose out of reach,
+1007 joint over limit. In error the arm holds still and refuses motion until
+:meth:`reset_error`. Extra state for the protocol twin: :meth:`status`,
+:meth:`pause_motion`, :meth:`resume_motion`, :meth:`clear_motion`,
+:meth:`deactivate`, :meth:`reset_error`, :meth:`target_joints_deg`,
+:meth:`move_joints`.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from servonet.errors import JointLimitError, RobotError, UnreachableError
+from servonet.kinematics import (
+    MECA500,
+    ArmModel,
+    forward_kinematics,
+    inverse_kinematics,
+    matrix_to_pose,
+    tcp_velocity,
+    within_joint_limits,
+)
+from servonet.sim.clock import SimClock
+from servonet.sim.config import SimRobotConfig
+from servonet.sim.motion import JointMove, LinearMove
+from servonet.sim.world import SimWorld
+
+__all__ = ["SimRobot", "RobotStatus", "ERROR_OUT_OF_REACH", "ERROR_JOINT_LIMIT"]
+
+ERROR_OUT_OF_REACH = 1016
+ERROR_JOINT_LIMIT = 1007
+_IDLE_EPS_DEG_S = 1e-9
+
+
+@dataclass(frozen=True)
+class RobotStatus:
+    """Meca500-like status flags (what ``[2007]`` reports)."""
+
+    activated: bool
+    homed: bool
+    error_code: int | None
+    paused: bool
+    idle: bool
+
+
+class SimRobot:
+    """Kinematic Meca500 (Meca500 units: deg, mm, deg/s, mm/s).
+
+    Args:
+        cfg: ``conf/robot/sim.yaml``.
+        world: the world whose joints it drives.
+        clock: the simulated clock; the robot attaches itself to it.
+        arm: arm model (limits and DH).
+    """
+
+    def __init__(self, cfg: SimRobotConfig, world: SimWorld, clock: SimClock,
+                 arm: ArmModel = MECA500):
+        self.cfg = cfg
+        self.world = world
+        self.clock = clock
+        self.arm = arm
+        self._lock = clock.lock
+        self._rng = np.random.default_rng(cfg.seed)
+        self._accel = np.asarray(cfg.joint_accel_deg_s2, float)
+        self._q = np.asarray(cfg.initial_joints_deg, float).copy()
+        self._qdot = np.zeros(6)
+        self._queue: deque = deque()  # pending ("pose"|"lin", target, params)
+        self._active = None  # running JointMove | LinearMove
+        self._active_t0 = 0.0  # its start on the clock, s
+        self._eval_elapsed = 0.0  # motion time at which _q was last evaluated, s
+        self._qdot_at: float | None = None  # clock time the cached queued-move _qdot belongs to
+        self._vel_mode = False
+        self._vel_cmd = np.zeros(6)
+        self._vel_cmd_t = -np.inf
+        self._activated = bool(cfg.start_activated)
+        self._homed = bool(cfg.start_activated)
+        self._paused = False
+        self._error: int | None = None
+        self._error_msg = ""
+        self.set_vel_timeout(cfg.vel_timeout_s)
+        self.set_joint_vel_limit(cfg.joint_vel_limit_percent)
+        self.set_cart_lin_vel(cfg.cart_lin_vel_mm_s)
+        world.set_joints(self._q)
+        world.add_sync_hook(self._sync)
+        clock.attach(self)
+
+    # ------------------------------------------------------------- settings
+    def activate_and_home(self) -> None:
+        """Activates and homes (home = all joints 0 deg; no-op when already homed)."""
+        with self._lock:
+            self._activated = True
+            if not self._homed:
+                self._q = np.zeros(6)
+                self._qdot = np.zeros(6)
+                self._homed = True
+                self.world.set_joints(self._q)
+            self._vel_timeout_s = self.cfg.vel_timeout_s  # restored at activation
+
+    def deactivate(self) -> None:
+        """Stops and deactivates (homing is kept, as the sim has no brakes to lose)."""
+        self.stop()
+        with self._lock:
+            self._activated = False
+
+    def set_vel_timeout(self, timeout_s: float) -> None:
+        """SetVelTimeout, s; valid 0.001-1 s."""
+        if not 0.001 <= float(timeout_s) <= 1.0:
+            raise RobotError(f"SetVelTimeout({timeout_s}) outside 0.001-1 s")
+        self._vel_timeout_s = float(timeout_s)
+
+    def set_joint_vel_limit(self, percent: float) -> None:
+        """SetJointVelLimit: scales the Table 3.1 joint speeds, % in (0, 100]."""
+        if not 0.001 <= float(percent) <= 100.0:
+            raise RobotError(f"SetJointVelLimit({percent}) outside 0.001-100 %")
+        self._speed = self.arm.joint_speed_limits_deg_s * float(percent) / 100.0
+
+    def set_cart_lin_vel(self, speed_mm_s: float) -> None:
+        """SetCartLinVel, mm/s in (0, 1000]; used by moves queued afterwards."""
+        if not 0.001 <= float(speed_mm_s) <= 1000.0:
+            raise RobotError(f"SetCartLinVel({speed_mm_s}) outside 0.001-1000 mm/s")
+        self._cart_lin_vel = float(speed_mm_s)
+
+    @property
+    def joint_speed_limits_deg_s(self) -> np.ndarray:
+        """Current (scaled) joint speed limits, deg/s (6,)."""
+        return self._speed.copy()
+
+    @property
+    def vel_timeout_s(self) -> float:
+        """Current SetVelTimeout, s."""
+        return self._vel_timeout_s
+
+    # -------------------------------------------------------------- commands
+    def _check_can_move(self) -> None:
+        if self._error is not None:
+            raise RobotError(f"robot is in error ({self._error_msg}); call reset_error()",
+                             code=self._error)
+        if not self._activated or not self._homed:
+            raise RobotError("robot is not activated and homed; call activate_and_home()")
+
+    def _set_error(self, code: int, message: str) -> RobotError:
+        self._sync()
+        self._error, self._error_msg = code, message
+        self._queue.clear()
+        self._active = None
+        self._vel_mode = False
+        self._qdot = np.zeros(6)
+        return RobotError(message, code=code)
+
+    def _queue_end_q(self) -> np.ndarray:
+        """Joints at the end of everything queued (seed for the next IK)."""
+        for item in reversed(self._queue):
+            return item[2]
+        if self._active is not None:
+            return self._active_end_q
+        return self._q
+
+    def _solve(self, pose: np.ndarray, seed: np.ndarray) -> np.ndarray:
+        try:
+            return inverse_kinematics(np.asarray(pose, float), seed, self.arm)
+        except (UnreachableError, JointLimitError) as exc:
+            raise self._set_error(ERROR_OUT_OF_REACH, f"pose out of reach: {exc}") from exc
+
+    def move_pose(self, pose: np.ndarray) -> None:
+        """Queues a joint-interpolated move to a TCP pose (mm, deg).
+
+        Raises:
+            RobotError: code 1016 when the pose is unreachable (the arm enters error).
+        """
+        with self._lock:
+            self._check_can_move()
+            self._leave_vel_mode()
+            q1 = self._solve(pose, self._queue_end_q())
+            self._queue.append(("pose", np.asarray(pose, float), q1))
+
+    def move_lin(self, pose: np.ndarray) -> None:
+        """Queues a straight-line move at the current SetCartLinVel (mm, deg).
+
+        Raises:
+            RobotError: code 1016 when the goal is unreachable.
+        """
+        with self._lock:
+            self._check_can_move()
+            self._leave_vel_mode()
+            q1 = self._solve(pose, self._queue_end_q())
+            self._queue.append(("lin", np.asarray(pose, float), q1, self._cart_lin_vel))
+
+    def move_joints(self, q_deg: np.ndarray) -> None:
+        """Queues a joint-interpolated move to given joint angles (MoveJoints), deg (6,).
+
+        Raises:
+            RobotError: code 1007 when a joint is outside its range.
+        """
+        q1 = np.asarray(q_deg, float)
+        if q1.shape != (6,) or not np.all(np.isfinite(q1)):
+            raise RobotError(f"MoveJoints needs 6 finite angles in deg, got {q_deg!r}")
+        with self._lock:
+            self._check_can_move()
+            if not within_joint_limits(q1, self.arm):
+                raise self._set_error(
+                    ERROR_JOINT_LIMIT,
+                    f"MoveJoints({np.round(q1, 3).tolist()}) outside the joint ranges "
+                    f"{self.arm.joint_limits_deg.tolist()}",
+                )
+            self._leave_vel_mode()
+            self._queue.append(("joints", None, q1))
+
+    def move_joints_vel(self, qdot_deg_s: np.ndarray) -> None:
+        """Joint velocities, deg/s (6,), each clipped to its (scaled) speed limit.
+
+        Replaces any queued motion; lasts until SetVelTimeout passes without a
+        new command, then the joints decelerate to zero.
+        """
+        v = np.asarray(qdot_deg_s, float)
+        if v.shape != (6,) or not np.all(np.isfinite(v)):
+            raise RobotError(f"MoveJointsVel needs 6 finite values in deg/s, got {qdot_deg_s!r}")
+        with self._lock:
+            self._check_can_move()
+            if not self._vel_mode:
+                self._qdot = self.joint_vel_deg_s()  # continue from the queued move's rates
+            self._sync()
+            self._queue.clear()
+            self._active = None
+            self._vel_mode = True
+            self._vel_cmd = np.clip(v, -self._speed, self._speed)
+            self._vel_cmd_t = self.clock.now()
+
+    def _leave_vel_mode(self) -> None:
+        """A queued move after velocity mode starts from rest (a running velocity move stops)."""
+        if self._vel_mode:
+            self._vel_mode = False
+            self._vel_cmd = np.zeros(6)
+            self._qdot = np.zeros(6)
+
+    def stop(self) -> None:
+        """Zero velocity now and clears queued motion (stays activated)."""
+        with self._lock:
+            self._sync()
+            self._queue.clear()
+            self._active = None
+            self._vel_mode = False
+            self._vel_cmd = np.zeros(6)
+            self._qdot = np.zeros(6)
+
+    def pause_motion(self) -> None:
+        """PauseMotion: holds still; queued motion resumes with :meth:`resume_motion`."""
+        with self._lock:
+            self._sync()
+            self._paused = True
+            self._qdot = np.zeros(6)
+
+    def resume_motion(self) -> None:
+        """ResumeMotion."""
+        with self._lock:
+            self._paused = False
+
+    def clear_motion(self) -> None:
+        """ClearMotion: clears the queue and pauses (as the Meca500)."""
+        self.stop()
+        self.pause_motion()
+
+    def reset_error(self) -> None:
+        """ResetError: leaves the error state."""
+        with self._lock:
+            self._error, self._error_msg = None, ""
+
+    def wait_idle(self, timeout_s: float) -> None:
+        """Advances the simulated clock until the queue is done.
+
+        Raises:
+            RobotError: on timeout (simulated s) or when the arm enters an error.
+        """
+        t_end = self.clock.now() + float(timeout_s)
+        while not self.is_idle():
+            if self._error is not None:
+                raise RobotError(f"motion failed: {self._error_msg}", code=self._error)
+            if self.clock.now() >= t_end:
+                raise RobotError(f"wait_idle timed out after {timeout_s} s")
+            self.clock.sleep(self.clock.substep_s)
+        if self._error is not None:
+            raise RobotError(f"motion failed: {self._error_msg}", code=self._error)
+
+    def close(self) -> None:
+        """Stops the arm and detaches it from the world; safe to call twice."""
+        self.stop()
+        self.world.remove_sync_hook(self._sync)
+
+    # ----------------------------------------------------------------- reads
+    def is_idle(self) -> bool:
+        """No queued/active motion and every joint at rest."""
+        with self._lock:
+            moving = np.any(np.abs(self._qdot) > _IDLE_EPS_DEG_S)
+            vel_active = self._vel_mode and np.any(self._vel_target() != 0.0)
+            return not (self._queue or self._active is not None or moving or vel_active)
+
+    def joints_deg(self) -> np.ndarray:
+        """Measured joints, deg (6,) (with the configured encoder noise)."""
+        with self._lock:
+            self._sync()
+            q = self._q.copy()
+        if self.cfg.encoder_noise_deg > 0:
+            q = q + self._rng.normal(0.0, self.cfg.encoder_noise_deg, 6)
+        return q
+
+    def target_joints_deg(self) -> np.ndarray:
+        """Noise-free joint state the simulation integrates, deg (6,)."""
+        with self._lock:
+            self._sync()
+            return self._q.copy()
+
+    def joint_vel_deg_s(self) -> np.ndarray:
+        """Joint rates, deg/s (6,)."""
+        with self._lock:
+            self._sync()
+            if self._active is not None and self._qdot_at != self.clock.now():
+                self._qdot = self._queued_rates()
+                self._qdot_at = self.clock.now()
+            return self._qdot.copy()
+
+    def pose(self) -> np.ndarray:
+        """TCP pose from the measured joints [x, y, z (mm), alpha, beta, gamma (deg)]."""
+        return matrix_to_pose(forward_kinematics(self.joints_deg(), self.arm))
+
+    def cart_vel(self) -> np.ndarray:
+        """GetRtCartVel: [vx, vy, vz (mm/s), wx, wy, wz (deg/s)] from the joint rates."""
+        with self._lock:
+            qdot = self.joint_vel_deg_s()
+            q = self._q.copy()
+        return tcp_velocity(q, qdot, self.arm)
+
+    def status(self) -> RobotStatus:
+        """Activation, homing, error, pause and idle flags."""
+        with self._lock:
+            return RobotStatus(self._activated, self._homed, self._error, self._paused,
+                               self.is_idle())
+
+    # ----------------------------------------------------------- integration
+    def _vel_target(self) -> np.ndarray:
+        if self.clock.now() - self._vel_cmd_t > self._vel_timeout_s:
+            return np.zeros(6)
+        return self._vel_cmd
+
+    def step(self, dt_s: float, t_s: float) -> None:
+        """Advances the arm by ``dt_s`` to time ``t_s`` (called by the clock)."""
+        if self._error is not None or not self._activated:
+            self._qdot = np.zeros(6)
+            return
+        if self._paused:
+            self._active_t0 += dt_s  # a paused move resumes where it stopped
+            self._qdot = np.zeros(6)
+            return
+        if self._vel_mode:
+            self._step_velocity(dt_s)
+            self.world.set_joints(self._q)
+        else:
+            self._step_queue(dt_s, t_s)
+
+    def _step_velocity(self, dt_s: float) -> None:
+        lim = self.arm.joint_limits_deg
+        margin = self.cfg.joint_limit_margin_deg
+        hi, lo = lim[:, 1] - margin, lim[:, 0] + margin
+        a = self._accel
+        allow_up = np.sqrt(2.0 * a * np.maximum(hi - self._q, 0.0))
+        allow_down = np.sqrt(2.0 * a * np.maximum(self._q - lo, 0.0))
+        target = np.clip(self._vel_target(), -allow_down, allow_up)
+        qdot = self._qdot + np.clip(target - self._qdot, -a * dt_s, a * dt_s)
+        qdot = np.clip(qdot, -allow_down, allow_up)
+        q = self._q + qdot * dt_s
+        over, under = (qdot > 0) & (q > hi), (qdot < 0) & (q < lo)
+        q = np.where(over, np.maximum(self._q, hi), q)
+        q = np.where(under, np.minimum(self._q, lo), q)
+        qdot = np.where(over | under, 0.0, qdot)
+        self._q, self._qdot = q, qdot
+
+    def _start_next(self, t_start_s: float) -> None:
+        item = self._queue.popleft()
+        if item[0] == "lin":
+            c = self.cfg
+            self._active = LinearMove(self._q, item[1], item[3], c.cart_lin_acc_mm_s2,
+                                      c.cart_ang_vel_deg_s, c.cart_ang_acc_deg_s2, self.arm)
+        else:  # "pose" | "joints"
+            self._active = JointMove(self._q, item[2], self._speed, self._accel)
+        self._active_end_q = item[2]
+        self._active_t0 = t_start_s
+        self._eval_elapsed = 0.0
+        self._qdot_at = None
+
+    def _evaluate(self, elapsed_s: float) -> None:
+        """Sets ``_q`` to the active move at ``elapsed_s``; a failing IK puts the arm in error."""
+        try:
+            q = self._active.sample(elapsed_s, self._q)
+        except UnreachableError as exc:
+            self._active = None
+            self._set_error(ERROR_OUT_OF_REACH, f"MoveLin path leaves the workspace: {exc}")
+            return
+        except JointLimitError as exc:
+            self._active = None
+            self._set_error(ERROR_JOINT_LIMIT, f"MoveLin path crosses a joint limit: {exc}")
+            return
+        self._q = q
+        self._eval_elapsed = elapsed_s
+        self.world.set_joints(q)
+
+    def _sync(self) -> None:
+        """Brings ``_q`` (and the world) up to the clock while a queued move runs."""
+        with self._lock:
+            motion = self._active
+            if motion is None or self._vel_mode:
+                return
+            elapsed = min(self.clock.now() - self._active_t0, motion.duration_s)
+            if elapsed != self._eval_elapsed:
+                self._evaluate(elapsed)
+
+    def _queued_rates(self) -> np.ndarray:
+        """Backward difference of the active move over one substep at the current time, deg/s."""
+        motion = self._active
+        elapsed = min(self.clock.now() - self._active_t0, motion.duration_s)
+        h = min(self.clock.substep_s, elapsed)
+        if h <= 0.0 or elapsed >= motion.duration_s:
+            return np.zeros(6)
+        try:
+            q_before = motion.sample(elapsed - h, self._q)
+        except (UnreachableError, JointLimitError):
+            return np.zeros(6)
+        return (self._q - q_before) / h
+
+    def _step_queue(self, dt_s: float, t_s: float) -> None:
+        if self._active is None:
+            self._qdot = np.zeros(6)
+            if not self._queue:
+                return
+            self._start_next(t_s - dt_s)
+        motion = self._active
+        elapsed = t_s - self._active_t0
+        if elapsed >= motion.duration_s:
+            self._evaluate(motion.duration_s)
+            if self._active is None:  # error
+                return
+            end_t = self._active_t0 + motion.duration_s
+            self._active = None
+            self._qdot = np.zeros(6)
+            if self._queue:
+                self._start_next(end_t)
+        elif elapsed - self._eval_elapsed >= self.cfg.move_lin_ik_period_s:
+            self._evaluate(elapsed)

@@ -1,0 +1,291 @@
+"""SimWorld: the MuJoCo model and data of the cell, and its renderers.
+
+The world is kinematic: joint angles are set (``set_joints``), MuJoCo computes
+the frames (``mj_kinematics``), nothing is integrated here. Time and motion
+belong to :class:`servonet.sim.clock.SimClock` and
+:class:`servonet.sim.robot.SimRobot`. Rendering happens only on request.
+
+A GL context is current in one thread only, so all rendering runs on one
+private worker thread of the world: ``render_*`` may be called from any thread
+(servo loop, twin MJPEG server, ...).
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import threading
+from concurrent.futures import ThreadPoolExecutor
+
+import mujoco
+import numpy as np
+
+from servonet.errors import SimError
+from servonet.kinematics import matrix_to_pose
+from servonet.sim.config import WorldConfig
+from servonet.sim.model import (
+    AMBIENT_LIGHT,
+    DIE_BODY,
+    ENDOSCOPE_CAMERA,
+    LED_LIGHT,
+    SCENE_CAMERA,
+    TABLE_MATERIAL,
+    TCP_SITE,
+    build_mjcf,
+    endoscope_intrinsics,
+    m_to_mm,
+    mm_to_m,
+)
+
+__all__ = ["SimWorld"]
+
+_HIDDEN_DIE_Z_MM = -1000.0  # below the table, out of every view
+
+
+def _load_triton_before_gl() -> None:
+    """Loads triton's bundled LLVM before the first GL context is made.
+
+    With software EGL (Mesa llvmpipe, CPU machines) importing triton (which
+    ``import torch`` / torchvision do lazily) *after* a MuJoCo renderer exists
+    crashes the process (two LLVMs); loaded first, both work and renders are
+    bit-identical. No-op when triton is not installed.
+    """
+    if importlib.util.find_spec("triton") is not None:
+        importlib.import_module("triton._C.libtriton")
+
+
+class SimWorld:
+    """The simulated Meca500 cell.
+
+    Args:
+        cfg: world config (``conf/world/sim.yaml``).
+
+    Attributes:
+        model: ``mujoco.MjModel`` (metres, radians).
+        data: ``mujoco.MjData``.
+        lock: re-entrant lock guarding model/data (held by the clock while stepping).
+    """
+
+    def __init__(self, cfg: WorldConfig):
+        self.cfg = cfg
+        self.xml = build_mjcf(cfg)
+        self.model = mujoco.MjModel.from_xml_string(self.xml)
+        self.data = mujoco.MjData(self.model)
+        self.lock = threading.RLock()
+        self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}  # owned by the render thread
+        self._render_pool: ThreadPoolExecutor | None = None
+        self._tcp_site = self.model.site(TCP_SITE).id
+        self._die_mocap = int(self.model.body(DIE_BODY).mocapid[0])
+        self._die_geoms = np.flatnonzero(self.model.geom_bodyid == self.model.body(DIE_BODY).id)
+        self._led = self.model.light(LED_LIGHT).id
+        self._ambient = self.model.light(AMBIENT_LIGHT).id
+        self._table_mat = self.model.material(TABLE_MATERIAL).id
+        self._nominal = {
+            "led": self.model.light_diffuse[self._led].copy(),
+            "ambient": self.model.light_diffuse[self._ambient].copy(),
+            "table_rgba": self.model.mat_rgba[self._table_mat].copy(),
+            "texrepeat": self.model.mat_texrepeat[self._table_mat].copy(),
+            "die_rgba": self.model.geom_rgba[self._die_geoms].copy(),
+        }
+        self._die_xy_yaw: tuple[float, float, float] | None = None
+        self._sync_hooks: list = []
+        self.remove_die()
+        self.set_joints(np.zeros(6))
+
+    # ----------------------------------------------------------------- state
+    def add_sync_hook(self, fn) -> None:
+        """Registers ``fn()`` to run before the world is read or rendered.
+
+        The simulated robot evaluates its queued motion lazily; its hook brings
+        the joints up to the current simulated time.
+        """
+        self._sync_hooks.append(fn)
+
+    def remove_sync_hook(self, fn) -> None:
+        """Unregisters a sync hook (no-op when absent)."""
+        if fn in self._sync_hooks:
+            self._sync_hooks.remove(fn)
+
+    def sync(self) -> None:
+        """Runs the sync hooks (joints up to the current simulated time)."""
+        with self.lock:
+            for fn in self._sync_hooks:
+                fn()
+
+    def _update_frames(self) -> None:
+        """Body, site, camera and light frames from qpos and mocap (no dynamics)."""
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_camlight(self.model, self.data)
+
+    def set_joints(self, q_deg: np.ndarray) -> None:
+        """Sets the arm's joint angles (deg, (6,)) and updates the frames."""
+        q = np.asarray(q_deg, dtype=float)
+        if q.shape != (6,) or not np.all(np.isfinite(q)):
+            raise SimError(f"set_joints needs 6 finite angles in deg, got {q_deg!r}")
+        with self.lock:
+            self.data.qpos[:6] = np.deg2rad(q)
+            self._update_frames()
+
+    def joints_deg(self) -> np.ndarray:
+        """Current joint angles of the model, deg (6,)."""
+        with self.lock:
+            self.sync()
+            return np.rad2deg(self.data.qpos[:6].copy())
+
+    def tcp_matrix(self) -> np.ndarray:
+        """(4, 4) TCP pose from MuJoCo's ``tcp`` site, translation in mm."""
+        with self.lock:
+            self.sync()
+            t = np.eye(4)
+            t[:3, :3] = self.data.site_xmat[self._tcp_site].reshape(3, 3)
+            t[:3, 3] = m_to_mm(self.data.site_xpos[self._tcp_site])
+        return t
+
+    def tcp_pose(self) -> np.ndarray:
+        """TCP pose ``[x, y, z (mm), alpha, beta, gamma (deg)]`` from MuJoCo."""
+        return matrix_to_pose(self.tcp_matrix())
+
+    def site_jacobian(self) -> np.ndarray:
+        """MuJoCo's ``mj_jacSite`` of the TCP: rad/s -> [mm/s; rad/s], (6, 6)."""
+        with self.lock:
+            self.sync()
+            jacp = np.zeros((3, self.model.nv))
+            jacr = np.zeros((3, self.model.nv))
+            mujoco.mj_comPos(self.model, self.data)  # joint axes (cdof) for the Jacobian
+            mujoco.mj_jacSite(self.model, self.data, jacp, jacr, self._tcp_site)
+        return np.vstack([m_to_mm(jacp[:, :6]), jacr[:, :6]])
+
+    # ------------------------------------------------------------------- die
+    def place_die(self, x_mm: float, y_mm: float, yaw_deg: float = 0.0) -> None:
+        """Puts the die on the table, five up, centred at (x, y) mm, yawed about z (deg)."""
+        vals = np.array([x_mm, y_mm, yaw_deg], dtype=float)
+        if not np.all(np.isfinite(vals)):
+            raise SimError(f"place_die needs finite x_mm, y_mm, yaw_deg, got {vals.tolist()}")
+        half = self.cfg.die.size_mm / 2.0
+        quat = np.empty(4)
+        mujoco.mju_axisAngle2Quat(quat, np.array([0.0, 0.0, 1.0]), np.deg2rad(yaw_deg))
+        with self.lock:
+            self.data.mocap_pos[self._die_mocap] = mm_to_m([x_mm, y_mm, half])
+            self.data.mocap_quat[self._die_mocap] = quat
+            self._update_frames()
+        self._die_xy_yaw = (float(x_mm), float(y_mm), float(yaw_deg))
+
+    def remove_die(self) -> None:
+        """Takes the die out of the scene."""
+        with self.lock:
+            self.data.mocap_pos[self._die_mocap] = mm_to_m([0.0, 0.0, _HIDDEN_DIE_Z_MM])
+            self._update_frames()
+        self._die_xy_yaw = None
+
+    def die_xy_mm(self) -> np.ndarray | None:
+        """Die centre (x, y) in mm, or None when absent."""
+        return None if self._die_xy_yaw is None else np.array(self._die_xy_yaw[:2])
+
+    def die_placement(self) -> tuple[float, float, float] | None:
+        """``(x_mm, y_mm, yaw_deg)`` of the die, or None when absent."""
+        return self._die_xy_yaw
+
+    def tcp_die_error_mm(self) -> float | None:
+        """Horizontal distance TCP - die centre, mm (None without a die)."""
+        die = self.die_xy_mm()
+        if die is None:
+            return None
+        return float(np.linalg.norm(self.tcp_matrix()[:2, 3] - die))
+
+    # ------------------------------------------------------------- rendering
+    @property
+    def intrinsics(self) -> dict[str, float]:
+        """Endoscope intrinsics ``{fx, fy, cx, cy, width, height, fovy_deg, ...}`` in px."""
+        return endoscope_intrinsics(self.cfg)
+
+    def _make_renderer(self, height: int, width: int) -> None:
+        """Runs on the render thread: creates the (height, width) renderer once."""
+        if (height, width) not in self._renderers:
+            _load_triton_before_gl()
+            self._renderers[(height, width)] = mujoco.Renderer(self.model, height, width)
+
+    def _render_on_worker(self, camera: str, height: int, width: int) -> np.ndarray:
+        """Runs on the render thread only (the caller holds ``lock``)."""
+        renderer = self._renderers[(height, width)]
+        renderer.update_scene(self.data, camera=camera)
+        return renderer.render().copy()
+
+    def _render(self, camera: str, height: int, width: int) -> np.ndarray:
+        if self._render_pool is None:
+            self._render_pool = ThreadPoolExecutor(1, thread_name_prefix="SimWorld-render")
+        if (height, width) not in self._renderers:
+            # GL setup takes ~0.5 s: done without the world lock so the clock keeps running.
+            self._render_pool.submit(self._make_renderer, height, width).result()
+        with self.lock:
+            self.sync()
+            job = self._render_pool.submit(self._render_on_worker, camera, height, width)
+            return job.result()
+
+    def render_endoscope(self) -> np.ndarray:
+        """Endoscope view, RGB uint8 (H, W, 3) (480, 640, 3 by default)."""
+        e = self.cfg.endoscope
+        return self._render(ENDOSCOPE_CAMERA, e.height_px, e.width_px)
+
+    def render_scene(self) -> np.ndarray:
+        """External scene-camera view, RGB uint8 (H, W, 3)."""
+        s = self.cfg.scene_camera
+        return self._render(SCENE_CAMERA, s.height_px, s.width_px)
+
+    # --------------------------------------------------------- randomization
+    def randomize(self, rng: np.random.Generator) -> dict[str, list[float]]:
+        """Draws light intensity/colour, table tint/texture scale and die tint.
+
+        Ranges come from ``cfg.randomize``; each call starts from the nominal
+        values, so randomizations do not accumulate.
+
+        Args:
+            rng: numpy generator (seeded by the caller).
+
+        Returns:
+            The drawn values (for meta.json).
+        """
+        r = self.cfg.randomize
+        gain = rng.uniform(*r.light_intensity)
+        colour = 1.0 + rng.uniform(-r.light_color_jitter, r.light_color_jitter, 3)
+        table = 1.0 + rng.uniform(-r.table_tint_jitter, r.table_tint_jitter, 3)
+        rep = rng.uniform(*r.table_texrepeat_scale)
+        die = 1.0 + rng.uniform(-r.die_tint_jitter, r.die_tint_jitter, 3)
+        n = self._nominal
+        with self.lock:
+            self.model.light_diffuse[self._led] = np.clip(n["led"] * gain * colour, 0, 1)
+            self.model.light_diffuse[self._ambient] = np.clip(n["ambient"] * gain * colour, 0, 1)
+            self.model.mat_rgba[self._table_mat, :3] = np.clip(n["table_rgba"][:3] * table, 0, 1)
+            self.model.mat_texrepeat[self._table_mat] = n["texrepeat"] * rep
+            body = self._die_geoms[0]
+            self.model.geom_rgba[body, :3] = np.clip(n["die_rgba"][0, :3] * die, 0, 1)
+        return {
+            "light_gain": [float(gain)],
+            "light_colour": colour.tolist(),
+            "table_tint": table.tolist(),
+            "table_texrepeat_scale": [float(rep)],
+            "die_tint": die.tolist(),
+        }
+
+    def reset_appearance(self) -> None:
+        """Restores the nominal lights, table and die colours."""
+        n = self._nominal
+        with self.lock:
+            self.model.light_diffuse[self._led] = n["led"]
+            self.model.light_diffuse[self._ambient] = n["ambient"]
+            self.model.mat_rgba[self._table_mat] = n["table_rgba"]
+            self.model.mat_texrepeat[self._table_mat] = n["texrepeat"]
+            self.model.geom_rgba[self._die_geoms] = n["die_rgba"]
+
+    def close(self) -> None:
+        """Frees the renderers and the render thread; safe to call twice."""
+
+        def _close_renderers() -> None:
+            for renderer in self._renderers.values():
+                renderer.close()
+            self._renderers.clear()
+
+        with self.lock:
+            if self._render_pool is not None:
+                self._render_pool.submit(_close_renderers).result()
+                self._render_pool.shutdown()
+                self._render_pool = None

@@ -1,0 +1,83 @@
+"""The MuJoCo model equals the DH kinematics; the die and camera are as specified."""
+
+import math
+
+import numpy as np
+import pytest
+
+from servonet.kinematics import MECA500, forward_kinematics, geometric_jacobian
+from servonet.sim import SimWorld, WorldConfig
+from servonet.sim.model import DIE_FACE_PIPS, endoscope_intrinsics
+
+
+@pytest.fixture(scope="module")
+def world():
+    w = SimWorld(WorldConfig())
+    yield w
+    w.close()
+
+
+def _random_q(rng):
+    lim = MECA500.joint_limits_deg.copy()
+    lim[5] = [-400.0, 400.0]
+    return rng.uniform(lim[:, 0], lim[:, 1])
+
+
+def test_site_pose_equals_forward_kinematics(world):
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        q = _random_q(rng)
+        world.set_joints(q)
+        np.testing.assert_allclose(world.tcp_matrix(), forward_kinematics(q), atol=1e-9)
+
+
+def test_home_tcp_and_qpos_units(world):
+    world.set_joints(np.zeros(6))
+    np.testing.assert_allclose(world.tcp_matrix()[:3, 3], [245.0, 0.0, 253.0], atol=1e-9)
+    world.set_joints([10, 20, 30, 40, 50, 60])
+    np.testing.assert_allclose(world.data.qpos[:6], np.deg2rad([10, 20, 30, 40, 50, 60]))
+
+
+def test_mujoco_site_jacobian_equals_geometric_jacobian(world):
+    rng = np.random.default_rng(2)
+    for _ in range(20):
+        q = _random_q(rng)
+        world.set_joints(q)
+        np.testing.assert_allclose(world.site_jacobian(), geometric_jacobian(q), atol=1e-8)
+
+
+def test_joint_ranges_come_from_table(world):
+    np.testing.assert_allclose(np.rad2deg(world.model.jnt_range[:6]), MECA500.joint_limits_deg)
+
+
+def test_die_pips_standard_layout(world):
+    counts = dict(DIE_FACE_PIPS)
+    for normal, n in counts.items():
+        opposite = tuple(-c for c in normal)
+        assert n + counts[opposite] == 7
+    assert counts[(0, 0, 1)] == 5
+    names = [world.model.geom(i).name for i in range(world.model.ngeom)]
+    assert sum(name.startswith("pip") for name in names) == 21
+    # Top-face pips stand proud of the face.
+    world.place_die(230.0, 0.0, 0.0)
+    top = [i for i, name in enumerate(names) if name.startswith("pip5_")]
+    z_top_mm = (world.data.geom_xpos[top, 2] + world.model.geom_size[top, 1]) * 1000.0
+    assert np.all(z_top_mm > 16.05) and np.all(z_top_mm < 16.5)
+
+
+def test_die_yaw_and_removal(world):
+    world.place_die(220.0, 30.0, 90.0)
+    np.testing.assert_allclose(world.die_xy_mm(), [220.0, 30.0])
+    i = world.model.body("die").id
+    rot = world.data.xmat[i].reshape(3, 3)
+    np.testing.assert_allclose(rot[:, 0], [0.0, 1.0, 0.0], atol=1e-12)
+    world.remove_die()
+    assert world.die_xy_mm() is None and world.tcp_die_error_mm() is None
+
+
+def test_fovy_from_diagonal_fov():
+    intr = endoscope_intrinsics(WorldConfig())
+    half_diag = math.hypot(intr["width"] / 2, intr["height"] / 2) / intr["fx"]
+    assert math.degrees(2 * math.atan(half_diag)) == pytest.approx(67.0, abs=1e-9)
+    assert intr["fovy_deg"] == pytest.approx(43.32, abs=0.01)
+
