@@ -187,6 +187,30 @@ def test_cart_vel_matches_finite_difference_of_pose(make):
     assert np.linalg.norm(v[:3]) == pytest.approx(20.0, rel=1e-3)
 
 
+def test_move_lin_velocity_is_exact_at_a_coarse_substep(world):
+    """Labels come from cart_vel: its direction must not depend on the clock substep."""
+    clock = SimClock(world.lock, substep_s=1 / 30)
+    robot = SimRobot(SimRobotConfig(), world, clock)
+    try:
+        robot.move_pose(BASE)
+        robot.wait_idle(20)
+        robot.set_cart_lin_vel(120.0)
+        goal = np.array([215.0, -60.0, 17.0])
+        robot.move_lin([*goal, 0.0, 90.0, 0.0])
+        line = (goal - np.asarray(BASE[:3])) / np.linalg.norm(goal - np.asarray(BASE[:3]))
+        worst_dir, worst_w = 0.0, 0.0
+        while not robot.is_idle():
+            clock.sleep(1 / 30)
+            v = robot.cart_vel()
+            if np.linalg.norm(v[:3]) > 60.0:
+                worst_dir = max(worst_dir, np.linalg.norm(v[:3] / np.linalg.norm(v[:3]) - line))
+            worst_w = max(worst_w, np.linalg.norm(v[3:]))
+        assert worst_dir < 1e-5
+        assert worst_w < 1e-3  # deg/s: orientation is constant, far below eta_2 = 0.1
+    finally:
+        robot.close()
+
+
 def test_wait_idle_timeout_and_pause(make):
     robot, clock = make()
     robot.move_pose([230.0, 60.0, 40.0, 0.0, 90.0, 0.0])

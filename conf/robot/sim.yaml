@@ -13,6 +13,7 @@ cart_lin_acc_mm_s2: 200.0       # MoveLin linear acceleration ramps
 cart_ang_vel_deg_s: 45.0
 cart_ang_acc_deg_s2: 180.0
 move_lin_ik_period_s: 0.05      # queued moves evaluated at reads/renders and at least this often (0 = every substep)
+rate_difference_s: 0.001        # central difference giving a queued move's joint rates (GetRtCartVel), s
 encoder_noise_deg: 0.0          # std of Gaussian noise on joint reads
 seed: 0
 start_activated: true           # starts activated and homed

@@ -235,6 +235,8 @@ class SimRobotConfig:
         move_lin_ik_period_s: queued moves are evaluated lazily (at reads and renders)
             and at least this often, s: bounds the IK seed gap of MoveLin and how late a
             path leaving the workspace is noticed (0 = every substep).
+        rate_difference_s: time step of the central difference that gives the joint
+            rates of a queued move (and so GetRtCartVel), s.
         encoder_noise_deg: std of the Gaussian noise on joint reads, deg.
         seed: seed of the encoder noise.
         start_activated: whether the arm starts activated and homed.
@@ -253,6 +255,7 @@ class SimRobotConfig:
     cart_ang_vel_deg_s: float = 45.0
     cart_ang_acc_deg_s2: float = 180.0
     move_lin_ik_period_s: float = 0.05
+    rate_difference_s: float = 0.001
     encoder_noise_deg: float = 0.0
     seed: int = 0
     start_activated: bool = True

@@ -435,17 +435,23 @@ class SimRobot:
                 self._evaluate(elapsed)
 
     def _queued_rates(self) -> np.ndarray:
-        """Backward difference of the active move over one substep at the current time, deg/s."""
+        """Joint rates of the active move at the current time, deg/s.
+
+        Central difference of the analytic move over ``rate_difference_s``
+        (one-sided at the ends): second-order exact, so GetRtCartVel's
+        direction does not depend on the clock's substep.
+        """
         motion = self._active
         elapsed = min(self.clock.now() - self._active_t0, motion.duration_s)
-        h = min(self.clock.substep_s, elapsed)
-        if h <= 0.0 or elapsed >= motion.duration_s:
+        if elapsed <= 0.0 or elapsed >= motion.duration_s:
             return np.zeros(6)
+        half = 0.5 * self.cfg.rate_difference_s
+        t0, t1 = max(elapsed - half, 0.0), min(elapsed + half, motion.duration_s)
         try:
-            q_before = motion.sample(elapsed - h, self._q)
+            q0, q1 = motion.sample(t0, self._q), motion.sample(t1, self._q)
         except (UnreachableError, JointLimitError):
             return np.zeros(6)
-        return (self._q - q_before) / h
+        return (q1 - q0) / (t1 - t0)
 
     def _step_queue(self, dt_s: float, t_s: float) -> None:
         if self._active is None:

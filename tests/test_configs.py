@@ -1,0 +1,111 @@
+"""Every option of every config group composes; a typo in a key fails at composition.
+
+The matrix is read from conf/ itself, so a new root config or group option is
+covered without touching this file.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+import yaml
+from hydra import compose, initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+from hydra.errors import HydraException
+from omegaconf import OmegaConf
+from omegaconf.errors import OmegaConfBaseException
+
+from servonet.schemas import register_all
+
+CONF = Path(__file__).resolve().parents[1] / "conf"
+# Groups whose nodes are `_target_` specs for Lightning/Hydra objects or sweeper
+# settings: deliberately untyped (the instantiated class validates them).
+UNTYPED_GROUPS = {"trainer", "logger", "callbacks", "hparams_search", "launcher"}
+
+
+def _root_configs() -> list[str]:
+    return sorted(p.stem for p in CONF.glob("*.yaml"))
+
+
+def _group_options() -> dict[str, list[str]]:
+    return {
+        d.name: sorted(p.stem for p in d.glob("*.yaml"))
+        for d in sorted(CONF.iterdir())
+        if d.is_dir() and d.name != "hydra" and any(d.glob("*.yaml"))
+    }
+
+
+def _groups_used_by(root: str) -> list[str]:
+    defaults = yaml.safe_load((CONF / f"{root}.yaml").read_text()).get("defaults", [])
+    groups = []
+    for entry in defaults:
+        if isinstance(entry, dict):
+            key = next(iter(entry)).replace("override ", "").replace("optional ", "").strip("/")
+            if key in _group_options():
+                groups.append(key)
+    return groups
+
+
+MATRIX = [
+    (root, group, option)
+    for root in _root_configs()
+    for group in _groups_used_by(root)
+    for option in _group_options()[group]
+]
+
+
+def _compose(conf_dir: Path, root: str, overrides: list[str]):
+    register_all()
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(conf_dir), version_base="1.3"):
+        return compose(config_name=root, overrides=overrides)
+
+
+def test_the_matrix_is_not_empty():
+    assert len(_root_configs()) >= 8
+    assert len(MATRIX) >= 30
+
+
+@pytest.mark.parametrize("root", _root_configs())
+def test_every_root_config_composes(root):
+    cfg = _compose(CONF, root, [])
+    assert OmegaConf.to_container(cfg, resolve=False)
+
+
+@pytest.mark.parametrize(("root", "group", "option"), MATRIX)
+def test_every_group_option_composes(root, group, option):
+    cfg = _compose(CONF, root, [f"{group}={option}"])
+    plain = _compose(CONF, root, [])
+    # The option lands somewhere: selecting it changes the config or is the default.
+    defaults = yaml.safe_load((CONF / f"{root}.yaml").read_text())["defaults"]
+    chosen = [next(iter(e.values())) for e in defaults if isinstance(e, dict) and group in next(iter(e))]
+    assert cfg != plain or option in str(chosen)
+
+
+@pytest.mark.parametrize("root", _root_configs())
+def test_an_unknown_root_key_fails(root):
+    with pytest.raises((HydraException, OmegaConfBaseException)):
+        _compose(CONF, root, ["this_key_is_a_typo=1"])
+
+
+# One root per (group, option) is enough to show the option's schema bites.
+TYPED = sorted(
+    {
+        (group, option): root
+        for root, group, option in reversed(MATRIX)
+        if group not in UNTYPED_GROUPS
+    }.items()
+)
+TYPED = [(group, option, root) for (group, option), root in TYPED]
+
+
+@pytest.mark.parametrize(("group", "option", "root"), TYPED)
+def test_a_typo_in_a_group_yaml_fails_at_composition(tmp_path, group, option, root):
+    conf = tmp_path / "conf"
+    shutil.copytree(CONF, conf)
+    path = conf / group / f"{option}.yaml"
+    path.write_text(path.read_text() + "\nthis_key_is_a_typo: 1\n")
+    with pytest.raises((HydraException, OmegaConfBaseException), match="this_key_is_a_typo"):
+        _compose(conf, root, [f"{group}={option}"])
