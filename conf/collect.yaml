@@ -1,0 +1,27 @@
+# servonet-collect: grid-scan dataset collection (thesis §4.1; issue 3).
+#   servonet-collect grid=coarse out=runs/data/coarse
+#   servonet-collect grid=refine out=runs/data/refine
+#   servonet-collect grid=coarse grid.rows=2 grid.cols=2 grid.speed_mm_s=60 out=DIR
+# Rerunning the same command resumes an interrupted collection.
+defaults:
+  - collect_schema
+  - grid: coarse
+  - robot: sim
+  - camera: sim
+  - force_sensor: none
+  - world: sim
+  - hydra: default
+  - _self_
+
+out: runs/data/${grid.kind}
+seed: 0
+die_yaw_deg: 0.0          # nominal die yaw at every cell, deg
+die_yaw_jitter_deg: 0.0   # uniform jitter half-width, deg (ch. 7)
+blank_fraction: 0.0       # extra die-absent trajectories (zero label) per grid cell (ch. 7)
+randomize_world: false    # re-randomize lights/table/die per trajectory (sim only), seeded
+png_compression: 1        # zlib level 0-9 (1 = fast)
+writer_queue: 64          # frames buffered for the PNG writer thread
+fsync_rows: true          # fsync labels.csv after every row
+move_timeout_s: 120.0     # limit for each MovePose / MoveLin, s
+progress: true            # rich progress bar
+
