@@ -1,0 +1,38 @@
+"""Training of the velocity CNN: ``train(cfg)``, its config schema, MLflow bookkeeping and plots.
+
+Names are imported on first use (PEP 562), so ``servonet.training.config`` (read by
+every CLI through :func:`servonet.schemas.register_all`) does not pull in torch.
+"""
+
+from importlib import import_module
+from typing import Any
+
+_EXPORTS = {
+    "OptimConfig": "servonet.training.config",
+    "PlotConfig": "servonet.training.config",
+    "TrainConfig": "servonet.training.config",
+    "EpochHistory": "servonet.training.history",
+    "build_logger": "servonet.training.mlflow_logging",
+    "flatten_config": "servonet.training.mlflow_logging",
+    "git_commit": "servonet.training.mlflow_logging",
+    "plot_learning_curves": "servonet.training.plots",
+    "plot_predictions": "servonet.training.plots",
+    "load_best_weights": "servonet.training.fit",
+    "predict_dataloader": "servonet.training.fit",
+    "summary_metrics": "servonet.training.fit",
+    "train": "servonet.training.fit",
+}
+
+__all__ = list(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'servonet.training' has no attribute {name!r}")
+    value = getattr(import_module(_EXPORTS[name]), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

@@ -1,0 +1,34 @@
+"""Per-epoch metric history, for the learning-curve plot and the best-epoch summary."""
+
+from __future__ import annotations
+
+import lightning as L
+
+__all__ = ["EpochHistory"]
+
+
+class EpochHistory(L.Callback):
+    """Records every epoch-level ``train_*``/``val_*`` metric once per training epoch.
+
+    Attributes:
+        rows: one dict per finished epoch: ``{"epoch": int, "<metric>": float, ...}``.
+    """
+
+    def __init__(self) -> None:
+        self.rows: list[dict[str, float]] = []
+
+    def on_train_epoch_end(self, trainer: L.Trainer, pl_module: L.LightningModule) -> None:
+        """Stores the epoch's aggregated metrics (validation ran inside the epoch)."""
+        row = {"epoch": trainer.current_epoch}
+        for key, value in trainer.callback_metrics.items():
+            if key.startswith(("train_", "val_")):
+                row[key] = float(value)
+        self.rows.append(row)
+
+    def best_row(self, monitor: str, mode: str = "min") -> dict[str, float] | None:
+        """The recorded epoch with the best ``monitor`` value, or None if never logged."""
+        rows = [r for r in self.rows if monitor in r]
+        if not rows:
+            return None
+        pick = min if mode == "min" else max
+        return pick(rows, key=lambda r: r[monitor])

@@ -1,0 +1,111 @@
+"""MLflow run set-up and bookkeeping through Lightning's ``MLFlowLogger``."""
+
+from __future__ import annotations
+
+import subprocess
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
+from hydra.utils import instantiate
+from lightning.pytorch.loggers import MLFlowLogger
+from omegaconf import DictConfig, OmegaConf
+
+__all__ = ["flatten_config", "git_commit", "default_artifact_location", "build_logger", "log_artifacts"]
+
+REPO_ROOT = Path(__file__).resolve().parents[3]
+_SQLITE_PREFIX = "sqlite:///"
+
+
+def flatten_config(cfg: DictConfig | Mapping[str, Any]) -> dict[str, str]:
+    """Resolved config as ``{"model.dense_units": "500", ...}`` (lists kept whole, ``hydra`` left out)."""
+    container = OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else dict(cfg)
+    container.pop("hydra", None)
+    flat: dict[str, str] = {}
+
+    def walk(prefix: str, node: Any) -> None:
+        if isinstance(node, Mapping) and node:
+            for key, value in node.items():
+                walk(f"{prefix}.{key}" if prefix else str(key), value)
+        else:
+            flat[prefix] = str(node)
+
+    walk("", container)
+    return flat
+
+
+def git_commit(repo: Path = REPO_ROOT) -> str:
+    """HEAD commit of ``repo`` (with ``-dirty`` when the tree has changes), or ``"unknown"`` outside git."""
+    try:
+        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True, text=True, timeout=10)
+        if head.returncode != 0:
+            return "unknown"
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"], cwd=repo, capture_output=True, text=True, timeout=10
+        )
+        return head.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def default_artifact_location(tracking_uri: str) -> str | None:
+    """``file://<folder of the sqlite file>/mlartifacts`` for a ``sqlite:///`` URI; None otherwise (server decides).
+
+    Also creates the sqlite file's folder, which SQLAlchemy does not.
+    """
+    if not tracking_uri.startswith(_SQLITE_PREFIX):
+        return None
+    db = Path(tracking_uri[len(_SQLITE_PREFIX):]).resolve()
+    db.parent.mkdir(parents=True, exist_ok=True)
+    return (db.parent / "mlartifacts").as_uri()
+
+
+def _hydra_tags() -> tuple[str | None, dict[str, str]]:
+    """(model option name, sweep tags) from the running Hydra job, if any."""
+    if not HydraConfig.initialized():
+        return None, {}
+    hc = HydraConfig.get()
+    tags = {}
+    if hc.mode == RunMode.MULTIRUN:
+        tags = {"hydra_sweep_dir": str(hc.sweep.dir), "hydra_job_num": str(hc.job.num)}
+    return hc.runtime.choices.get("model"), tags
+
+
+def build_logger(cfg: DictConfig, kind: str, dataset_hash: str) -> MLFlowLogger:
+    """Instantiates ``cfg.logger`` and logs the flattened config, dataset hash and git commit as params.
+
+    Args:
+        cfg: the resolved ``servonet-train`` config (``logger`` not null).
+        kind: dataset kind (``coarse`` | ``refine``; meta.json ``kind``): the experiment name.
+        dataset_hash: the DataModule's content hash.
+
+    Returns:
+        The logger, its run created.
+    """
+    node = cfg.logger
+    model_choice, tags = _hydra_tags()
+    commit = git_commit()
+    tags |= {str(k): str(v) for k, v in cfg.tags.items()}
+    tags |= {"dataset_kind": kind, "dataset_hash": dataset_hash, "mlflow.source.git.commit": commit}
+    if model_choice:
+        tags["model"] = model_choice
+    overrides: dict[str, Any] = {"tags": tags}
+    if node.get("experiment_name") is None:
+        overrides["experiment_name"] = f"servonet-{kind}"
+    if node.get("run_name") is None:
+        filters = ".".join(str(f) for f in cfg.model.conv_filters)
+        overrides["run_name"] = f"{model_choice or 'model'}-c{filters}-d{cfg.model.dense_units}"
+    if node.get("artifact_location") is None:
+        overrides["artifact_location"] = default_artifact_location(str(node.tracking_uri))
+    logger: MLFlowLogger = instantiate(node, **overrides)
+    logger.log_hyperparams(flatten_config(cfg) | {"dataset_hash": dataset_hash, "git_commit": commit})
+    return logger
+
+
+def log_artifacts(logger: MLFlowLogger, files: Mapping[str, list[Path]]) -> None:
+    """Uploads ``{artifact folder ("" = root): [local files]}`` to the logger's run."""
+    for folder, paths in files.items():
+        for path in paths:
+            logger.experiment.log_artifact(logger.run_id, str(path), folder or None)

@@ -1,0 +1,120 @@
+"""servonet-train end to end on a real sim collection: MLflow runs, sweeps, the learning bound."""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import pytest
+import torch
+from mlflow import MlflowClient
+from omegaconf import OmegaConf
+
+from servonet.data import VelocityDataModule
+from servonet.models import VelocityRegressor, linear_direction_angle_deg
+from servonet.training import predict_dataloader
+
+COMPONENT_METRICS = [f"val_mae_v{k}" for k in range(1, 7)]
+# CLI runs sized for the test budget: tiny input, one thread, no progress bar.
+FAST = ["model=small", "data.image_hw=[48,64]", "torch_threads=1", "~callbacks.progress_bar",
+        "trainer.enable_model_summary=false", "plots.enabled=false", "trainer.limit_train_batches=5"]
+
+
+def run_cli(monkeypatch, *args: str) -> None:
+    """Runs ``servonet-train ARGS`` in this process (Hydra's basic launcher runs -m jobs in sequence)."""
+    from servonet.cli.train import main
+
+    monkeypatch.setattr(sys, "argv", ["servonet-train", *args])
+    main()
+
+
+def test_run_is_tracked_with_params_metrics_and_artifacts(tiny_checkpoint, tmp_path):
+    client = MlflowClient(tiny_checkpoint.tracking_uri)
+    run = client.get_run(tiny_checkpoint.run_id)
+    assert run.info.status == "FINISHED"
+    assert client.get_experiment(run.info.experiment_id).name == "servonet-coarse"  # meta.json kind
+    params = run.data.params
+    assert params["model.dense_units"] == "64" and params["model.conv_filters"] == "[8, 16, 32, 32]"
+    assert params["data.image_hw"] == "[48, 64]" and params["optim.lr"] == "0.001"
+    dm = VelocityDataModule(tiny_checkpoint.cfg.data)
+    assert params["dataset_hash"] == dm.dataset_hash == run.data.tags["dataset_hash"]
+    assert "git_commit" in params
+    metrics = run.data.metrics
+    assert set(COMPONENT_METRICS + ["val_loss", "val_mae", "train_loss", "val_lin_angle_deg"]) <= set(metrics)
+    assert metrics["best_val_loss"] == pytest.approx(tiny_checkpoint.val_loss, rel=1e-4)
+    history = client.get_metric_history(run.info.run_id, "val_mae_v1")
+    assert len(history) == tiny_checkpoint.cfg.trainer.max_epochs  # one point per epoch: a learning curve
+    names = {a.path for a in client.list_artifacts(run.info.run_id)}
+    assert {"config.yaml", "metrics.json", "checkpoints", "plots"} <= names
+    plots = {a.path for a in client.list_artifacts(run.info.run_id, "plots")}
+    assert plots == {"plots/learning_curves.png", "plots/val_predictions.png"}
+    (ckpt_art,) = client.list_artifacts(run.info.run_id, "checkpoints")
+    local = client.download_artifacts(run.info.run_id, ckpt_art.path, str(tmp_path))
+    ckpt = torch.load(local, map_location="cpu", weights_only=True)
+    assert ckpt["hyper_parameters"]["model"]["dense_units"] == 64
+    logged_cfg = OmegaConf.load(client.download_artifacts(run.info.run_id, "config.yaml", str(tmp_path)))
+    assert logged_cfg.model == tiny_checkpoint.cfg.model
+
+
+def test_small_model_learns_the_linear_direction(tiny_checkpoint):
+    """Bound: mean val angle of the linear direction < 6° and < 0.65 × the constant-mean predictor's.
+
+    The four trajectories' directions lie ~13° apart, so the best constant (the train
+    mean, MSE-optimal) scores ~9.3°; a network that ignored the image, or whose labels
+    were shifted against the frames, cannot go below it. Measured 2.7–4.1° (seeds 0–2,
+    12 epochs; with and without the sim's noisy angular labels): 6° leaves ~1.5× margin
+    for other CPUs and library versions. Frame split = held-out frames of seen
+    trajectories (interpolation); a held-out whole cell measured 6.5° vs 12.4°.
+    """
+    dm = VelocityDataModule(tiny_checkpoint.cfg.data)
+    dm.setup("fit")
+    model = VelocityRegressor.load_from_checkpoint(tiny_checkpoint.path, map_location="cpu")
+    pred, label = predict_dataloader(model, dm.val_dataloader())
+    angle = float(linear_direction_angle_deg(torch.from_numpy(pred), torch.from_numpy(label)).mean())
+    mean = dm.labels[dm.train_indices].mean(axis=0, keepdims=True)
+    constant = np.repeat(mean, len(label), axis=0)
+    baseline = float(linear_direction_angle_deg(torch.from_numpy(constant), torch.from_numpy(label)).mean())
+    assert baseline > 6.0, f"dataset too easy for the bound: constant predictor {baseline:.2f}°"
+    assert angle < 6.0 and angle < 0.65 * baseline, f"trained {angle:.2f}° vs constant-mean {baseline:.2f}°"
+
+
+def test_cli_run_and_two_point_sweep_create_mlflow_runs(tiny_checkpoint, tmp_path, monkeypatch):
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    common = [f"data.paths=[{tiny_checkpoint.dataset_dir}]", f"data.cache_dir={tiny_checkpoint.cache_dir}",
+              f"logger.tracking_uri={uri}", *FAST]
+    run_cli(monkeypatch, *common, "trainer.max_epochs=2", f"hydra.run.dir={tmp_path / 'single'}")
+    run_cli(monkeypatch, "-m", *common, "trainer.max_epochs=1", "model.dense_units=16,32",
+            f"hydra.sweep.dir={tmp_path / 'sweep'}")
+    client = MlflowClient(uri)
+    exp = client.get_experiment_by_name("servonet-coarse")
+    runs = client.search_runs([exp.experiment_id])
+    assert len(runs) == 3 and all(r.info.status == "FINISHED" for r in runs)
+    assert (exp.artifact_location == (tmp_path / "mlartifacts").as_uri())  # next to the sqlite file
+    sweep = [r for r in runs if "hydra_job_num" in r.data.tags]
+    assert sorted(r.data.params["model.dense_units"] for r in sweep) == ["16", "32"]
+    assert {r.data.tags["hydra_job_num"] for r in sweep} == {"0", "1"}
+    for r in runs:
+        assert set(COMPONENT_METRICS) <= set(r.data.metrics)
+    single = next(r for r in runs if "hydra_job_num" not in r.data.tags)
+    assert len(client.get_metric_history(single.info.run_id, "val_loss")) == 2
+    assert (tmp_path / "single" / "checkpoints").is_dir() and (tmp_path / "sweep" / "1" / "metrics.json").is_file()
+
+
+@pytest.mark.slow
+def test_capacity_and_optuna_sweeps_run(tiny_checkpoint, tmp_path, monkeypatch):
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    common = [f"data.paths=[{tiny_checkpoint.dataset_dir}]", f"data.cache_dir={tiny_checkpoint.cache_dir}",
+              f"logger.tracking_uri={uri}", "data.image_hw=[48,64]", "torch_threads=1", "~callbacks.progress_bar",
+              "trainer.enable_model_summary=false", "plots.enabled=false", "trainer.max_epochs=1",
+              "trainer.limit_train_batches=2", "trainer.limit_val_batches=1"]
+    run_cli(monkeypatch, "-m", "hparams_search=capacity", *common, f"hydra.sweep.dir={tmp_path / 'cap'}")
+    run_cli(monkeypatch, "-m", "hparams_search=optuna", "hydra.sweeper.n_trials=2", "model=small", *common,
+            f"hydra.sweep.dir={tmp_path / 'opt'}")
+    client = MlflowClient(uri)
+    runs = client.search_runs([client.get_experiment_by_name("servonet-coarse").experiment_id])
+    capacity = [r for r in runs if r.data.tags.get("sweep") == "capacity"]
+    assert sorted(int(r.data.params["model.dense_units"]) for r in capacity) == [50, 100, 250, 500]
+    optuna = [r for r in runs if r.data.tags.get("sweep") == "optuna"]
+    assert len(optuna) == 2 and all(0.3 <= float(r.data.params["model.dropout"]) <= 0.5 for r in optuna)
+    assert all(r.info.status == "FINISHED" for r in runs)
+    assert (tmp_path / "opt" / "optimization_results.yaml").is_file()  # the sweeper got train()'s value
