@@ -1,0 +1,55 @@
+"""Typed config of ``servonet-twin`` (root schema ``twin_schema``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING
+
+__all__ = ["TwinConfig", "register"]
+
+
+@dataclass
+class TwinConfig:
+    """The Meca500 protocol twin (``conf/twin.yaml``).
+
+    Attributes:
+        host: address the servers listen on (loopback only by design).
+        port: control port, the ``IP:PORT`` that mecademicpy's ``Connect`` gets (0: a free port).
+        monitor_port: monitoring port for firmware < 9 (mecademicpy hard-codes 10001).
+        firmware_version: advertised version ``X.Y.Z`` (8.4.x: real-time data on the
+            monitoring port; >= 9.0 on the control port; >= 11.1.5 is refused because
+            mecademicpy would switch to its JSON API).
+        serial: advertised serial number.
+        monitoring_interval_s: period of the cyclic real-time stream, s.
+        mjpeg_port: port of the MJPEG endoscope stream (null: no stream, 0: a free port).
+        mjpeg_fps: rate at which endoscope frames are rendered and served, Hz.
+        jpeg_quality: JPEG quality of the stream, 1-100.
+        die: die placement ``[x_mm, y_mm, yaw_deg]`` at start, or null for none.
+        duration_s: stop after this many wall seconds (null: until SIGINT/SIGTERM).
+        world: the simulated world (group ``world``).
+        robot: the simulated arm behind the protocol (group ``robot``, ``sim``).
+        camera: the simulated endoscope (group ``camera``, ``sim``).
+    """
+
+    host: str = "127.0.0.1"
+    port: int = 10000
+    monitor_port: int = 10001
+    firmware_version: str = "9.3.0"
+    serial: str = "M500-TWIN-0001"
+    monitoring_interval_s: float = 0.015
+    mjpeg_port: Optional[int] = 8081
+    mjpeg_fps: float = 30.0
+    jpeg_quality: int = 90
+    die: Optional[list[float]] = field(default_factory=lambda: [230.0, 0.0, 0.0])
+    duration_s: Optional[float] = None
+    world: Any = MISSING
+    robot: Any = MISSING
+    camera: Any = MISSING
+
+
+def register(cs: ConfigStore) -> None:
+    """Stores ``twin_schema``."""
+    cs.store(name="twin_schema", node=TwinConfig)
