@@ -12,35 +12,32 @@ from servonet.data.config import AugmentConfig, CollectConfig, DataConfig, GridC
 from servonet.data.format import HEADER, LABEL_COLUMNS, content_hash, frame_name, read_meta
 from servonet.data.image import decode_png, encode_png, preprocess_image
 
-_LAZY = {"FrameDataset", "VelocityDataModule", "image_tensor", "split_indices"}  # import torch/lightning on first use
+from servonet._lazy import lazy_exports
 
-__all__ = [
-    "AugmentConfig",
-    "CollectConfig",
-    "DataConfig",
-    "GridConfig",
-    "FrameDataset",
-    "HEADER",
-    "LABEL_COLUMNS",
-    "LabelTable",
-    "Problem",
-    "VelocityDataModule",
-    "check_dataset",
-    "content_hash",
-    "decode_png",
-    "encode_png",
-    "frame_name",
-    "image_tensor",
-    "load_dataset",
-    "preprocess_image",
-    "read_meta",
-    "split_indices",
-]
+# These import torch/lightning, so they load on first use.
+_lazy_names, __getattr__, __dir__ = lazy_exports(
+    __name__,
+    {name: "servonet.data.datamodule" for name in ("FrameDataset", "VelocityDataModule", "image_tensor", "split_indices")},
+)
 
-
-def __getattr__(name: str):
-    if name in _LAZY:
-        from servonet.data import datamodule
-
-        return getattr(datamodule, name)
-    raise AttributeError(f"module 'servonet.data' has no attribute {name!r}")
+__all__ = sorted(
+    [
+        "AugmentConfig",
+        "CollectConfig",
+        "DataConfig",
+        "GridConfig",
+        "HEADER",
+        "LABEL_COLUMNS",
+        "LabelTable",
+        "Problem",
+        "check_dataset",
+        "content_hash",
+        "decode_png",
+        "encode_png",
+        "frame_name",
+        "load_dataset",
+        "preprocess_image",
+        "read_meta",
+        *_lazy_names,
+    ]
+)

@@ -4,8 +4,7 @@ Names are imported on first use (PEP 562), so ``servonet.training.config`` (read
 every CLI through :func:`servonet.schemas.register_all`) does not pull in torch.
 """
 
-from importlib import import_module
-from typing import Any
+from servonet._lazy import lazy_exports
 
 _EXPORTS = {
     "OptimConfig": "servonet.training.config",
@@ -23,16 +22,4 @@ _EXPORTS = {
     "train": "servonet.training.fit",
 }
 
-__all__ = list(_EXPORTS)
-
-
-def __getattr__(name: str) -> Any:
-    if name not in _EXPORTS:
-        raise AttributeError(f"module 'servonet.training' has no attribute {name!r}")
-    value = getattr(import_module(_EXPORTS[name]), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(__all__)
+__all__, __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
