@@ -21,5 +21,24 @@ def register_all() -> ConfigStore:
     from servonet.sim import config as sim_config
 
     sim_config.register(cs)
+    from servonet.data import config as data_config
+
+    data_config.register(cs)
+    from servonet.training import config as train_config
+
+    train_config.register(cs)
+    from servonet.evaluation import config as eval_config
+
+    eval_config.register(cs)
+    from servonet.hardware import config as hardware_config
+    from servonet.twin import config as twin_config
+
+    hardware_config.register(cs)
+    twin_config.register(cs)
+    from servonet.control import config as control_config
+    from servonet.deploy import config as deploy_config
+
+    control_config.register(cs)
+    deploy_config.register(cs)
     _registered = True
     return cs

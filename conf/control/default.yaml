@@ -1,0 +1,51 @@
+# The servo loop (schema: servonet.control.config.ControlConfig). Units in the key names.
+# Thesis values: dt, z_a, h, eta, lambda, alpha (§4.3-4.5, §6.2), admittance (ch. 5, §6.3.4).
+defaults:
+  - default_schema
+  - _self_
+
+dt_s: 0.05               # loop period on the rig's clock
+arrival_z_mm: 17.0       # z_a: zero velocity and done at TCP z <= z_a
+eta_linear: 0.01         # renormalize thresholds on the network output (eta_1, eta_2)
+eta_angular: 0.1
+dls: true                # false: plain inverse J^-1 (the §6.3.3 comparison)
+# DLS lambda, dimensionless: it damps the unit-consistent Jacobian (linear rows / length_scale_mm),
+# whose singular values are rad-like; joint-rate gain <= 1/(2*lambda) ~ 16.7 rad/s per scaled twist unit.
+damping: 0.03
+length_scale_mm: 100.0   # characteristic length L of the unit-consistent Jacobian
+ema_alpha: 0.5           # EMA on joint rates, applied after saturation (eq. 4.10)
+vel_timeout_periods: 2.5 # robot velocity watchdog = 2.5 loop periods (0.125 s)
+max_steps: 3000
+max_duration_s: 150.0    # rig clock
+ort_threads: 1           # onnxruntime intra-op threads per policy
+
+gains:                   # speed of a unit network direction
+  coarse: {linear_mm_s: 15.0, angular_deg_s: 2.0}   # coarse data was collected at 15 mm/s
+  refine: {linear_mm_s: 5.0, angular_deg_s: 1.0}    # refine data at 5 mm/s
+
+switching:               # coarse while z > h, refine once z <= h; back to coarse above h + hysteresis
+  refine_below_mm: 40.0
+  hysteresis_mm: 5.0
+
+safety:                  # MoveIt Servo's rules (servonet.control.safety)
+  speed_limit_fraction: 1.0   # uniform scale to this fraction of the Table 3.1 speeds (direction kept)
+  joint_margin_deg: 0.25      # no motion further toward a range end inside this margin
+  halt_all_on_joint_limit: true
+  kappa_decelerate: 60.0      # condition number (unit-consistent J, damped as the inverse sees it)
+  kappa_hard_stop: 200.0      #   linear slow-down between the two, zero beyond; only when approaching
+  stale_frame_periods: 2.0    # frame older than 2 dt -> zero command
+  z_floor_margin_mm: 3.0      # never below z_a - 3 mm (now or one tick ahead)
+
+admittance:              # SI inside; converted to mm/s and deg/s once
+  enabled: true
+  mass: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]              # kg, kg m^2
+  damping: [100.0, 100.0, 100.0, 100.0, 100.0, 100.0]  # N s/m, N m s/rad: v_ss = F / D
+  force_eps_n: 0.5       # per-axis gates f_eps, tau_eps
+  torque_eps_nm: 0.5
+  velocity_deadband: 1.0e-4   # v_eps, m/s and rad/s
+  switch_force_n: 1.0    # f_S: engaged while ||f_bar|| > f_S
+  switch_torque_nm: null # tau_S (thesis future work); null = torque does not switch
+  max_linear_mm_s: 30.0
+  max_angular_deg_s: 15.0
+  sensor_to_ee: [[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]]   # thesis R
+  handback_ramp_s: 0.25  # CNN twist blended in over this time after a push

@@ -1,0 +1,23 @@
+# servonet-export: checkpoint -> policy folder (model.onnx, model.ts, policy.json) + parity check.
+#   servonet-export checkpoint=runs/hydra/train/.../checkpoints/best-....ckpt out=runs/policies/coarse
+#   servonet-export checkpoint=... out=... role=refine parity.dataset=runs/data/refine register=true
+defaults:
+  - export_schema
+  - hydra: default
+  - _self_
+
+checkpoint: ???
+out: ???
+role: null          # coarse|refine; null = the training dataset's kind
+run_id: null        # training MLflow run id; null = from the run's metrics.json
+opset: 18           # >= 17 (18 is the torch.export-based exporter's native opset)
+threads: 1
+register: false     # true: MLflow registry servonet-<role>, alias below
+parity:
+  dataset: null     # null = the training run's first data path (config.yaml)
+  frames: 16
+  tolerance: 1.0e-4
+registry:
+  alias: champion
+  tracking_uri: sqlite:///runs/mlflow.db
+  experiment: servonet-export

@@ -1,0 +1,31 @@
+"""``servonet-servo``: one closed-loop run with exported policies (Hydra app over ``conf/servo.yaml``).
+
+Examples::
+
+    servonet-servo policy.coarse=runs/policies/coarse policy.refine=runs/policies/refine die=[232,6,0]
+    servonet-servo policy.coarse=models:/servonet-coarse@champion start=[230,0,310,0,90,0] dls=false
+    servonet-servo policy.coarse=... events=push force_sensor=sim
+"""
+
+from pathlib import Path
+
+import hydra
+from omegaconf import DictConfig
+
+from servonet.schemas import register_all
+
+CONF_DIR = str(Path(__file__).resolve().parents[3] / "conf")
+
+register_all()
+
+
+@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="servo")
+def main(cfg: DictConfig) -> None:
+    """Runs the episode, writes the record into ``cfg.out`` and prints the summary."""
+    from servonet.control.servo import servo
+
+    servo(cfg)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,288 @@
+"""Typed settings of the servo loop (``conf/control/*.yaml``).
+
+Every number the loop, the safety supervisor and the admittance branch use
+lives here, with its unit. The defaults are the thesis's (§4.3-4.5, ch. 5,
+§6.3) where it gives one; the others are ours and say so.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING
+
+__all__ = [
+    "GainConfig",
+    "GainsConfig",
+    "SwitchingConfig",
+    "SafetyConfig",
+    "AdmittanceConfig",
+    "ControlConfig",
+    "DieMoveEvent",
+    "PushEvent",
+    "EventsConfig",
+    "PolicyPathsConfig",
+    "ServoRecordConfig",
+    "ServoConfig",
+    "register",
+]
+
+
+@dataclass
+class GainConfig:
+    """Speeds that turn a renormalized (unit) network twist into a command.
+
+    Attributes:
+        linear_mm_s: TCP speed for a unit linear direction, mm/s.
+        angular_deg_s: TCP angular speed for a unit angular direction, deg/s.
+    """
+
+    linear_mm_s: float = 15.0
+    angular_deg_s: float = 2.0
+
+
+@dataclass
+class GainsConfig:
+    """One gain pair per network role (coarse collected at 15 mm/s, refine at 5 mm/s)."""
+
+    coarse: GainConfig = field(default_factory=lambda: GainConfig(15.0, 2.0))
+    refine: GainConfig = field(default_factory=lambda: GainConfig(5.0, 1.0))
+
+
+@dataclass
+class SwitchingConfig:
+    """Coarse/refine choice by TCP z (thesis §6.2) with a hysteresis band.
+
+    Attributes:
+        refine_below_mm: h; refine takes over once z <= h, mm.
+        hysteresis_mm: coarse comes back only once z > h + hysteresis, mm.
+    """
+
+    refine_below_mm: float = 40.0
+    hysteresis_mm: float = 5.0
+
+
+@dataclass
+class SafetyConfig:
+    """The safety supervisor's thresholds (MoveIt Servo's rules).
+
+    Attributes:
+        speed_limit_fraction: fraction of the Table 3.1 joint speed limits that
+            the uniform scale factor enforces (1.0 = nominal).
+        joint_margin_deg: a joint this close to its range end may not move
+            further toward it, deg. Small by default: at the arrival height
+            q5 works within a few degrees of its range end.
+        halt_all_on_joint_limit: true stops every joint (direction kept, as
+            MoveIt Servo in Cartesian mode); false zeroes only the offending ones.
+        kappa_decelerate: condition number where deceleration starts
+            (dimensionless, on the unit-consistent Jacobian, damped as the
+            inverse in use sees it, see ``servonet.control.safety``).
+        kappa_hard_stop: condition number where the command toward the
+            singularity becomes zero.
+        stale_frame_periods: a frame older than this many loop periods gives a
+            zero command.
+        z_floor_margin_mm: the TCP may never go below z_a minus this, mm.
+    """
+
+    speed_limit_fraction: float = 1.0
+    joint_margin_deg: float = 0.25
+    halt_all_on_joint_limit: bool = True
+    kappa_decelerate: float = 60.0
+    kappa_hard_stop: float = 200.0
+    stale_frame_periods: float = 2.0
+    z_floor_margin_mm: float = 3.0
+
+
+@dataclass
+class AdmittanceConfig:
+    """The admittance-like branch (thesis ch. 5, §6.3.4), SI units inside.
+
+    Attributes:
+        enabled: whether a force sensor reading can take over from the CNN.
+        mass: diagonal M, kg (linear axes) and kg*m^2 (angular axes), 6 values.
+        damping: diagonal D, N*s/m (linear) and N*m*s/rad (angular), 6 values;
+            steady state v = F / D.
+        force_eps_n: per-axis force gate f_eps, N.
+        torque_eps_nm: per-axis torque gate tau_eps, N*m.
+        velocity_deadband: v_eps on every axis, m/s and rad/s.
+        switch_force_n: f_S; engaged while ||f_bar|| > f_S, N.
+        switch_torque_nm: tau_S; when set, also engaged while ||tau_bar|| > tau_S
+            (the thesis's future work), N*m; null disables it.
+        max_linear_mm_s: clip on the admittance linear speed, mm/s.
+        max_angular_deg_s: clip on the admittance angular speed, deg/s.
+        sensor_to_ee: 3x3 rotation from the sensor frame to the EE (TCP) frame.
+        handback_ramp_s: after disengaging, the CNN twist is blended in over
+            this time, so the command does not jump, s.
+    """
+
+    enabled: bool = True
+    mass: list[float] = field(default_factory=lambda: [1.0] * 6)
+    damping: list[float] = field(default_factory=lambda: [100.0] * 6)
+    force_eps_n: float = 0.5
+    torque_eps_nm: float = 0.5
+    velocity_deadband: float = 1e-4
+    switch_force_n: float = 1.0
+    switch_torque_nm: Optional[float] = None
+    max_linear_mm_s: float = 30.0
+    max_angular_deg_s: float = 15.0
+    sensor_to_ee: list[list[float]] = field(
+        default_factory=lambda: [[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]]
+    )
+    handback_ramp_s: float = 0.25
+
+
+@dataclass
+class ControlConfig:
+    """The servo loop.
+
+    Attributes:
+        dt_s: loop period on the rig's clock, s.
+        arrival_z_mm: z_a; zero velocity and done once TCP z <= z_a, mm.
+        eta_linear: renormalize threshold on the network's linear part.
+        eta_angular: renormalize threshold on the network's angular part.
+        dls: damped least squares (true) or the plain inverse (false, §6.3.3).
+        damping: DLS lambda, dimensionless: it acts on the unit-consistent
+            Jacobian (linear rows divided by ``length_scale_mm``), whose
+            singular values are rad-like, so lambda = 0.03 caps the joint-rate
+            gain at 1 / (2 * 0.03) ~ 16.7 rad/s per unit of scaled twist.
+        length_scale_mm: characteristic length L of the unit-consistent
+            Jacobian, mm.
+        ema_alpha: EMA smoothing coefficient (eq. 4.10), after saturation.
+        vel_timeout_periods: the robot's velocity watchdog is set to this many
+            loop periods at start (2-3).
+        max_steps: the episode ends after this many ticks.
+        max_duration_s: ... or after this much time on the rig's clock, s.
+        ort_threads: onnxruntime intra-op threads for the policies.
+    """
+
+    dt_s: float = 0.05
+    arrival_z_mm: float = 17.0
+    eta_linear: float = 0.01
+    eta_angular: float = 0.1
+    dls: bool = True
+    damping: float = 0.03
+    length_scale_mm: float = 100.0
+    ema_alpha: float = 0.5
+    vel_timeout_periods: float = 2.5
+    max_steps: int = 3000
+    max_duration_s: float = 150.0
+    ort_threads: int = 1
+    gains: GainsConfig = field(default_factory=GainsConfig)
+    switching: SwitchingConfig = field(default_factory=SwitchingConfig)
+    safety: SafetyConfig = field(default_factory=SafetyConfig)
+    admittance: AdmittanceConfig = field(default_factory=AdmittanceConfig)
+
+
+@dataclass
+class DieMoveEvent:
+    """The die is moved (sim: placed; hardware: the operator is asked) during the run.
+
+    Attributes:
+        t_s: time after the loop's first tick, s.
+        die: new placement ``[x_mm, y_mm, yaw_deg]``.
+    """
+
+    t_s: float = 0.0
+    die: list[float] = field(default_factory=lambda: [230.0, 0.0, 0.0])
+
+
+@dataclass
+class PushEvent:
+    """An operator push, felt by the (simulated) force sensor.
+
+    Attributes:
+        t_start_s, t_end_s: window after the loop's first tick, s.
+        force_n: (3,) force, N, in ``frame``.
+        torque_nm: (3,) torque, N*m, in ``frame``.
+        ramp_s: linear ramp in and out, s.
+        frame: ``base`` (converted to the sensor frame with the EE orientation
+            at the first tick and the admittance ``sensor_to_ee``) or ``sensor``.
+    """
+
+    t_start_s: float = 0.0
+    t_end_s: float = 0.0
+    force_n: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    torque_nm: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    ramp_s: float = 0.1
+    frame: str = "base"
+
+
+@dataclass
+class EventsConfig:
+    """Scripted events of a run (``conf/events/*.yaml``, thesis §6.3.1 and §6.3.4)."""
+
+    name: str = "none"
+    die_moves: list[DieMoveEvent] = field(default_factory=list)
+    pushes: list[PushEvent] = field(default_factory=list)
+
+
+@dataclass
+class PolicyPathsConfig:
+    """Exported policy folders or ``models:/servonet-<role>@<alias>`` URIs (refine optional)."""
+
+    coarse: str = MISSING
+    refine: Optional[str] = None
+
+
+@dataclass
+class ServoRecordConfig:
+    """What ``servonet-servo`` records besides the table and summary.
+
+    Attributes:
+        video: endoscope video (``endoscope.mp4``).
+        scene_video: external view (``scene.mp4``, sim only).
+        video_every: keep one tick in this many in the videos.
+        plots: PNG plots.
+        mlflow: log the run (params, summary metrics, the record folder).
+        tracking_uri: MLflow tracking URI.
+        experiment: MLflow experiment name.
+    """
+
+    video: bool = True
+    scene_video: bool = True
+    video_every: int = 1
+    plots: bool = True
+    mlflow: bool = True
+    tracking_uri: str = "sqlite:///runs/mlflow.db"
+    experiment: str = "servonet-servo"
+
+
+@dataclass
+class ServoConfig:
+    """Root of ``servonet-servo``.
+
+    Attributes:
+        robot, camera, force_sensor, world: device groups (sim or hardware options).
+        control: the loop (``conf/control``).
+        events: scripted events (``conf/events``).
+        policy: coarse and optional refine policies.
+        die: die placement ``[x_mm, y_mm, yaw_deg]`` (null: leave the scene as is).
+        start: start TCP pose ``[x, y, z, a, b, g]`` mm/deg (null: start where the arm is).
+        out: record folder.
+        dls: damped least squares (false: plain inverse, §6.3.3); sets ``control.dls``.
+        start_timeout_s: time allowed for the move to the start pose, s.
+        record: recording options.
+    """
+
+    robot: Any = MISSING
+    camera: Any = MISSING
+    force_sensor: Any = MISSING
+    world: Any = None
+    control: ControlConfig = MISSING
+    events: EventsConfig = MISSING
+    policy: PolicyPathsConfig = field(default_factory=PolicyPathsConfig)
+    die: Optional[list[float]] = field(default_factory=lambda: [230.0, 0.0, 0.0])
+    start: Optional[list[float]] = field(default_factory=lambda: [230.0, 0.0, 190.0, 0.0, 90.0, 0.0])
+    out: str = MISSING
+    dls: bool = True
+    start_timeout_s: float = 60.0
+    record: ServoRecordConfig = field(default_factory=ServoRecordConfig)
+
+
+def register(cs: ConfigStore) -> None:
+    """Stores ``control/default_schema``, ``events/schema`` and ``servo_schema``."""
+    cs.store(group="control", name="default_schema", node=ControlConfig)
+    cs.store(group="events", name="schema", node=EventsConfig)
+    cs.store(name="servo_schema", node=ServoConfig)

@@ -1,0 +1,295 @@
+"""One tick of the servo loop, free of device I/O.
+
+frame -> network (by TCP z) -> renormalize -> gains -> twist -> DLS on the
+unit-consistent Jacobian -> joint rates -> safety -> EMA -> command (deg/s).
+The admittance branch replaces the network twist while a push is felt.
+:func:`servonet.control.episode.run_episode` feeds it from a rig.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Mapping, Protocol
+
+import numpy as np
+
+from servonet.control.admittance import AdmittanceBranch
+from servonet.control.config import ControlConfig
+from servonet.control.safety import SafetyStatus, SafetySupervisor, SafetyVerdict, all_finite
+from servonet.control.smoothing import EmaFilter
+from servonet.control.switching import COARSE, REFINE, NetworkSwitch
+from servonet.control.timing import SectionTimer
+from servonet.devices import Frame, Wrench
+from servonet.errors import ConfigError, KinematicsError, PolicyError
+from servonet.kinematics import (
+    MECA500,
+    ArmModel,
+    damped_least_squares_solve,
+    forward_kinematics,
+    geometric_jacobian,
+    manipulability,
+    condition_number,
+    matrix_to_pose,
+    plain_inverse_solve,
+    tcp_velocity,
+    unit_consistent_jacobian,
+)
+from servonet.twist import normalize_twist
+
+__all__ = ["Predictor", "PolicyPair", "as_policy_pair", "TickResult", "ServoController", "twist_to_joint_rates"]
+
+BRANCH_CNN = "cnn"
+BRANCH_ADMITTANCE = "admittance"
+BRANCH_ARRIVED = "arrived"
+
+
+class Predictor(Protocol):
+    """Anything that maps a camera frame to a raw 6-vector (a policy, a script, IBVS)."""
+
+    def predict(self, image: np.ndarray) -> np.ndarray:
+        """(H, W, 3) uint8 RGB -> (6,) raw twist direction."""
+        ...
+
+
+@dataclass(frozen=True)
+class PolicyPair:
+    """The coarse network and the optional refine network (None: coarse throughout)."""
+
+    coarse: Predictor
+    refine: Predictor | None = None
+
+    def for_role(self, role: str) -> tuple[str, Predictor]:
+        """``(role actually used, predictor)`` for the role the switch chose."""
+        if role == REFINE and self.refine is not None:
+            return REFINE, self.refine
+        return COARSE, self.coarse
+
+    def all(self) -> list[Predictor]:
+        """The predictors present."""
+        return [p for p in (self.coarse, self.refine) if p is not None]
+
+
+def as_policy_pair(policies: Any) -> PolicyPair:
+    """Accepts a PolicyPair, a mapping ``{"coarse", "refine"}``, an object with
+    ``.coarse``/``.refine`` attributes, or a single predictor (coarse only)."""
+    if isinstance(policies, PolicyPair):
+        return policies
+    if isinstance(policies, Mapping):
+        if "coarse" not in policies:
+            raise ConfigError(f"policies must have a 'coarse' entry, got keys {list(policies)}")
+        return PolicyPair(policies["coarse"], policies.get("refine"))
+    if hasattr(policies, "coarse"):
+        return PolicyPair(policies.coarse, getattr(policies, "refine", None))
+    if hasattr(policies, "predict"):
+        return PolicyPair(policies)
+    raise ConfigError(f"cannot use {type(policies).__name__} as policies: give coarse (and refine) predictors")
+
+
+def twist_to_joint_rates(
+    q_deg: np.ndarray, twist: np.ndarray, cfg: ControlConfig, arm: ArmModel = MECA500
+) -> tuple[np.ndarray, np.ndarray]:
+    """Inverts the unit-consistent Jacobian for a base-frame twist.
+
+    Args:
+        q_deg: (6,) joint positions, deg.
+        twist: (6,) ``[mm/s, deg/s]`` base-frame TCP twist.
+        cfg: ``dls``, ``damping`` (dimensionless on the scaled J), ``length_scale_mm``.
+        arm: the arm model.
+
+    Returns:
+        ``(qdot_deg_s (6,), jac_uc (6, 6))``; inf rates when the plain inverse
+        meets an exactly singular Jacobian.
+    """
+    jac_uc = unit_consistent_jacobian(geometric_jacobian(q_deg, arm), cfg.length_scale_mm)
+    twist_uc = np.concatenate([np.asarray(twist[:3], float) / cfg.length_scale_mm, np.deg2rad(twist[3:])])
+    if cfg.dls:
+        qdot_rad_s = damped_least_squares_solve(jac_uc, twist_uc, cfg.damping)
+    else:
+        try:
+            qdot_rad_s = plain_inverse_solve(jac_uc, twist_uc)
+        except KinematicsError:
+            qdot_rad_s = np.full(6, np.inf)
+    return np.rad2deg(qdot_rad_s), jac_uc
+
+
+@dataclass(frozen=True)
+class TickResult:
+    """What one tick decided.
+
+    Attributes:
+        qdot_deg_s: (6,) command to send, deg/s.
+        arrived: TCP z <= z_a (zero command, the episode is done).
+        ends_run: a safety rule ended the episode.
+        status: safety bits of this tick.
+        record: flat per-step row (units in the column names).
+    """
+
+    qdot_deg_s: np.ndarray
+    arrived: bool
+    ends_run: bool
+    status: SafetyStatus
+    record: dict
+
+
+def _vec(prefix: str, values: np.ndarray, names: tuple[str, ...]) -> dict:
+    return {f"{prefix}{n}": float(v) for n, v in zip(names, values)}
+
+
+_J = tuple(f"{i}" for i in range(1, 7))
+_POSE = ("x_mm", "y_mm", "z_mm", "alpha_deg", "beta_deg", "gamma_deg")
+_TWIST = ("vx_mm_s", "vy_mm_s", "vz_mm_s", "wx_deg_s", "wy_deg_s", "wz_deg_s")
+_WRENCH = ("fx_n", "fy_n", "fz_n", "tx_nm", "ty_nm", "tz_nm")
+
+
+class ServoController:
+    """The stateful tick: network switch, admittance, hand-back ramp, EMA.
+
+    Args:
+        policies: see :func:`as_policy_pair`.
+        cfg: the control settings.
+        arm: the arm model.
+    """
+
+    def __init__(self, policies: Any, cfg: ControlConfig, arm: ArmModel = MECA500):
+        self.policies = as_policy_pair(policies)
+        self.cfg = cfg
+        self.arm = arm
+        self.switch = NetworkSwitch(cfg.switching)
+        self.admittance = AdmittanceBranch(cfg.admittance, cfg.dt_s)
+        self.ema = EmaFilter(cfg.ema_alpha)
+        self.safety = SafetySupervisor(
+            cfg.safety, cfg.dt_s, cfg.arrival_z_mm, cfg.length_scale_mm, cfg.damping if cfg.dls else 0.0, arm
+        )
+        self._ramp_steps = max(1, int(round(cfg.admittance.handback_ramp_s / cfg.dt_s)))
+        self.reset()
+
+    def reset(self) -> None:
+        """Forgets all state (rest, coarse/refine undecided, not engaged)."""
+        self.switch.reset()
+        self.admittance.reset()
+        self.ema.reset()
+        self.last_twist = np.zeros(6)
+        self._handback_from = np.zeros(6)
+        self._handback_left = 0
+        self._was_engaged = False
+
+    def _gain(self, role: str) -> tuple[float, float]:
+        g = self.cfg.gains.refine if role == REFINE else self.cfg.gains.coarse
+        return g.linear_mm_s, g.angular_deg_s
+
+    def tick(
+        self,
+        q_deg: np.ndarray,
+        frame: Frame | None,
+        wrench: Wrench | None,
+        now_s: float,
+        timer: SectionTimer | None = None,
+    ) -> TickResult:
+        """Decides this tick's joint-rate command.
+
+        Args:
+            q_deg: (6,) measured joint positions, deg.
+            frame: newest camera frame (None: no image this tick).
+            wrench: newest sensor-frame wrench (None: no sensor).
+            now_s: the rig's clock, s (frame age is ``now_s - frame.t_s``).
+            timer: optional section timer (``inference``, ``kinematics``).
+
+        Returns:
+            The command and the per-step record.
+        """
+        timer = timer or SectionTimer(self.cfg.dt_s)
+        cfg = self.cfg
+        q = np.asarray(q_deg, dtype=float)
+        wrench_vec = wrench.as_vector() if wrench is not None else np.full(6, np.nan)
+        v_pred = np.full(6, np.nan)
+        network = "none"
+        if not all_finite(q) or (wrench is not None and not all_finite(wrench_vec)):
+            self.ema.reset()
+            self.last_twist = np.zeros(6)
+            verdict = SafetyVerdict(np.zeros(6), SafetyStatus.NONFINITE, True)
+            return self._finish(verdict, q, None, v_pred, wrench_vec, "none", network,
+                                np.zeros(6), np.zeros(6), np.zeros(6))
+        with timer.section("kinematics"):
+            tcp = forward_kinematics(q, self.arm)
+        z_mm = float(tcp[2, 3])
+        if z_mm <= cfg.arrival_z_mm:
+            self.ema.reset()
+            self.last_twist = np.zeros(6)
+            verdict = SafetyVerdict(np.zeros(6), SafetyStatus.OK, True)
+            return self._finish(verdict, q, tcp, v_pred, wrench_vec, BRANCH_ARRIVED, network,
+                                np.zeros(6), np.zeros(6), np.zeros(6), arrived=True)
+        adm_engaged = False
+        if wrench is not None:
+            adm = self.admittance.update(wrench_vec, tcp[:3, :3], self.last_twist)
+            adm_engaged = adm.engaged
+            wrench_vec = adm.wrench_base
+        if self._was_engaged and not adm_engaged:
+            self._handback_from, self._handback_left = self.last_twist.copy(), self._ramp_steps
+        self._was_engaged = adm_engaged
+        frame_age = None
+        if adm_engaged:
+            branch, twist = BRANCH_ADMITTANCE, adm.twist
+        else:
+            branch = BRANCH_CNN
+            network, policy = self.policies.for_role(self.switch.select(z_mm))
+            if frame is None:
+                frame_age, twist = float("inf"), np.zeros(6)
+            else:
+                frame_age = now_s - frame.t_s
+                with timer.section("inference"):
+                    v_pred = np.asarray(policy.predict(frame.image), dtype=float).reshape(-1)
+                if v_pred.shape != (6,):
+                    raise PolicyError(f"the {network} policy returned shape {v_pred.shape}, expected (6,)")
+                lin, ang = self._gain(network)
+                twist = normalize_twist(np.nan_to_num(v_pred), cfg.eta_linear, cfg.eta_angular)
+                twist = twist * np.array([lin] * 3 + [ang] * 3)
+            if self._handback_left > 0:
+                s = 1.0 - (self._handback_left - 1) / self._ramp_steps
+                twist = (1.0 - s) * self._handback_from + s * twist
+                self._handback_left -= 1
+        with timer.section("kinematics"):
+            qdot_raw, jac_uc = twist_to_joint_rates(q, twist, cfg, self.arm)
+            inferred = v_pred if branch == BRANCH_CNN and frame is not None else None
+            verdict = self.safety.check(q, qdot_raw, z_mm, frame_age, inputs=(inferred,), jac_uc=jac_uc)
+            if verdict.halted:
+                self.ema.reset()
+                qdot_cmd = np.zeros(6)
+            else:
+                qdot_cmd = self.ema.update(verdict.qdot_deg_s)
+            self.last_twist = tcp_velocity(q, qdot_cmd, self.arm)
+        return self._finish(verdict, q, tcp, v_pred, wrench_vec, branch, network, twist, qdot_raw, qdot_cmd,
+                            frame_age=frame_age, jac_uc=jac_uc)
+
+    def _finish(
+        self, verdict, q, tcp, v_pred, wrench_vec, branch, network, twist, qdot_raw, qdot_cmd,
+        arrived: bool = False, frame_age: float | None = None, jac_uc: np.ndarray | None = None,
+    ) -> TickResult:
+        pose = matrix_to_pose(tcp) if tcp is not None else np.full(6, np.nan)
+        if tcp is not None:
+            if jac_uc is None:
+                jac_uc = unit_consistent_jacobian(geometric_jacobian(q, self.arm), self.cfg.length_scale_mm)
+            manip, kappa = manipulability(jac_uc), condition_number(jac_uc)
+        else:
+            manip = kappa = float("nan")
+        limits = self.arm.joint_speed_limits_deg_s
+        rec: dict = {"branch": branch, "network": network}
+        rec.update(_vec("q", q, _J))
+        rec.update(_vec("qdot_raw", qdot_raw, _J))
+        rec.update(_vec("qdot_cmd", qdot_cmd, _J))
+        rec.update(_vec("tcp_", pose, _POSE))
+        rec.update(_vec("pred_v", v_pred, _J))
+        rec.update(_vec("twist_", twist, _TWIST))
+        rec.update(_vec("wrench_", wrench_vec, _WRENCH))
+        rec.update(
+            manipulability=manip,
+            kappa=kappa,
+            kappa_eff=verdict.kappa_eff,
+            speed_ratio_cmd=float(np.max(np.abs(qdot_cmd) / limits)),
+            speed_ratio_raw=float(np.max(np.abs(qdot_raw) / limits)) if all_finite(qdot_raw) else float("inf"),
+            speed_scale=verdict.speed_scale,
+            singularity_scale=verdict.singularity_scale,
+            frame_age_s=float("nan") if frame_age is None else frame_age,
+            safety_status=int(verdict.status),
+            safety=verdict.status.names(),
+        )
+        return TickResult(np.asarray(qdot_cmd, float), arrived, verdict.ends_run, verdict.status, rec)

@@ -1,0 +1,103 @@
+"""What ``servonet-servo`` does: load policies, open the rig, run one episode, record it."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+
+from servonet.control.config import ControlConfig, EventsConfig
+from servonet.control.episode import EpisodeResult, run_episode
+from servonet.control.events import ScriptedEvents
+from servonet.control.loop import PolicyPair
+from servonet.control.record import VideoRecorder, write_record
+from servonet.errors import PolicyError
+
+__all__ = ["servo", "log_to_mlflow"]
+
+
+def _policy_info(policy) -> dict:
+    training = policy.meta.get("training", {})
+    return {"source": str(policy.folder), "input_hw": list(policy.input_hw), "run_id": training.get("run_id"),
+            "dataset_hash": training.get("dataset_hash")}
+
+
+def log_to_mlflow(cfg: DictConfig, result: EpisodeResult, out: Path) -> str:
+    """Logs params (flattened config), numeric summary metrics and the record folder; returns the run id."""
+    import mlflow
+
+    from servonet.training.mlflow_logging import default_artifact_location, flatten_config
+
+    uri = cfg.record.tracking_uri
+    client = mlflow.MlflowClient(uri)
+    exp = client.get_experiment_by_name(cfg.record.experiment)
+    exp_id = exp.experiment_id if exp else client.create_experiment(cfg.record.experiment, default_artifact_location(uri))
+    run = client.create_run(exp_id, tags={"servonet.kind": "servo", "stop_reason": result.summary["stop_reason"]})
+    rid = run.info.run_id
+    params = {k: v[:500] for k, v in flatten_config(cfg).items()}
+    items = list(params.items())
+    for i in range(0, len(items), 100):
+        client.log_batch(rid, params=[mlflow.entities.Param(k, v) for k, v in items[i : i + 100]])
+    metrics = {k: float(v) for k, v in result.summary.items() if isinstance(v, (int, float)) and v is not None}
+    client.log_batch(rid, metrics=[mlflow.entities.Metric(k, v, 0, 0) for k, v in metrics.items()])
+    client.log_artifacts(rid, str(out))
+    client.set_terminated(rid, "FINISHED")
+    return rid
+
+
+def servo(cfg: DictConfig) -> EpisodeResult:
+    """One recorded run from a composed ``conf/servo.yaml``.
+
+    Writes into ``cfg.out``: steps.csv/.parquet, summary.json, timing.json,
+    endoscope.mp4, scene.mp4 (sim), plots/, config.yaml; logs an MLflow run.
+
+    Raises:
+        PolicyError: a policy cannot be loaded or does not fit the camera (before the arm moves).
+    """
+    from servonet.deploy.policy import Policy
+    from servonet.rig import open_rig
+
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    OmegaConf.save(cfg, out / "config.yaml", resolve=True)
+    control: ControlConfig = OmegaConf.to_object(cfg.control)
+    events_cfg: EventsConfig = OmegaConf.to_object(cfg.events)
+    threads = control.ort_threads
+    coarse = Policy.load(cfg.policy.coarse, threads=threads)
+    refine = Policy.load(cfg.policy.refine, threads=threads) if cfg.policy.refine else None
+    for slot, pol in (("coarse", coarse), ("refine", refine)):
+        if pol is not None and pol.role != slot:
+            raise PolicyError(f"policy.{slot}={cfg.policy[slot]} is a {pol.role} policy (policy.json role); "
+                              f"pass it as policy.{pol.role}= or re-export it with role={slot}")
+    policies = PolicyPair(coarse, refine)
+    events = ScriptedEvents(events_cfg, control.admittance.sensor_to_ee)
+    with open_rig(cfg) as rig:
+        recorder = None
+        if cfg.record.video or cfg.record.scene_video:
+            recorder = VideoRecorder(out, fps=1.0 / control.dt_s, endoscope=cfg.record.video,
+                                     scene=cfg.record.scene_video, every=cfg.record.video_every)
+        try:
+            result = run_episode(
+                rig, policies, control,
+                start_pose=None if cfg.start is None else list(cfg.start),
+                die=None if cfg.die is None else tuple(cfg.die),
+                on_tick=events, recorder=recorder, start_timeout_s=cfg.start_timeout_s,
+            )
+        finally:
+            if recorder is not None:
+                recorder.close()
+    result.summary["policies"] = {"coarse": _policy_info(coarse)} | (
+        {"refine": _policy_info(refine)} if refine is not None else {}
+    )
+    result.summary["events"] = events.log
+    write_record(result, out, plots=cfg.record.plots)
+    if cfg.record.mlflow:
+        result.summary["mlflow_run_id"] = log_to_mlflow(cfg, result, out)
+        (out / "summary.json").write_text(json.dumps(result.summary, indent=2, default=float))
+    s = result.summary
+    err = "n/a" if s.get("final_error_mm") is None else f"{s['final_error_mm']:.2f} mm"
+    print(f"{s['stop_reason']}: reached={s['reached']} final xy error {err}, {s['steps']} steps, "
+          f"{s['duration_s']:.2f} s, max |qdot|/limit {s['max_joint_speed_ratio']:.3f}, "
+          f"safety {s['safety_events'] or 'none'}; record in {out}")
+    return result

@@ -1,0 +1,75 @@
+"""Typed settings of ``servonet-export`` (root of ``conf/export.yaml``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING
+
+__all__ = ["ParityConfig", "RegistryConfig", "ExportConfig", "register"]
+
+
+@dataclass
+class ParityConfig:
+    """PyTorch vs onnxruntime vs TorchScript check on real dataset frames.
+
+    Attributes:
+        dataset: dataset folder whose frames are used; null = the first
+            ``data.paths`` entry of the training run's ``config.yaml``.
+        frames: number of frames (evenly spread over the dataset).
+        tolerance: largest accepted max-abs difference of the raw outputs.
+    """
+
+    dataset: Optional[str] = None
+    frames: int = 16
+    tolerance: float = 1e-4
+
+
+@dataclass
+class RegistryConfig:
+    """MLflow model registry.
+
+    Attributes:
+        alias: alias set on the new version (``models:/servonet-<role>@<alias>``).
+        tracking_uri: MLflow tracking URI.
+        experiment: experiment of the export run when the training run id is unknown.
+    """
+
+    alias: str = "champion"
+    tracking_uri: str = "sqlite:///runs/mlflow.db"
+    experiment: str = "servonet-export"
+
+
+@dataclass
+class ExportConfig:
+    """``servonet-export checkpoint=... out=DIR``.
+
+    Attributes:
+        checkpoint: Lightning ``.ckpt`` of a :class:`servonet.models.VelocityRegressor`.
+        out: output folder (``model.onnx``, ``model.ts``, ``policy.json``).
+        role: ``coarse`` | ``refine``; null = the training dataset's ``kind``.
+        run_id: training MLflow run id; null = from the run's ``metrics.json``.
+        opset: ONNX opset (>= 17; 18 is the exporter's native one).
+        threads: onnxruntime intra-op threads for the parity run.
+        register: register the folder in the MLflow model registry as
+            ``servonet-<role>`` with ``registry.alias``.
+        parity: the parity check.
+        registry: MLflow registry settings.
+    """
+
+    checkpoint: str = MISSING
+    out: str = MISSING
+    role: Optional[str] = None
+    run_id: Optional[str] = None
+    opset: int = 18
+    threads: int = 1
+    register: bool = False
+    parity: ParityConfig = field(default_factory=ParityConfig)
+    registry: RegistryConfig = field(default_factory=RegistryConfig)
+
+
+def register(cs: ConfigStore) -> None:
+    """Stores ``export_schema``."""
+    cs.store(name="export_schema", node=ExportConfig)

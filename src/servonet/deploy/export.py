@@ -1,0 +1,260 @@
+"""Checkpoint -> policy folder: ``model.onnx``, ``model.ts``, ``policy.json``.
+
+The network is rebuilt from the checkpoint's hyper-parameters
+(:class:`servonet.models.VelocityCNN`), exported to ONNX (torch.export based
+exporter, dynamic batch, ``onnx.checker`` full check) and TorchScript, and
+checked on real dataset frames, preprocessed by the runtime's own
+:meth:`Policy.preprocess`: PyTorch vs onnxruntime vs TorchScript, max abs
+difference within the tolerance, printed and stored in policy.json.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import logging
+import warnings
+from pathlib import Path
+
+import numpy as np
+import torch
+
+import servonet
+from servonet.data import decode_png
+from servonet.deploy.policy import ONNX_FILE, POLICY_FILE, POLICY_FORMAT, ROLES, TORCHSCRIPT_FILE, Policy
+from servonet.errors import ExportError
+from servonet.models import VelocityCNN
+
+__all__ = [
+    "load_network",
+    "training_record",
+    "dataset_frames",
+    "export_onnx",
+    "export_torchscript",
+    "policy_metadata",
+    "export_policy",
+    "INPUT_NAME",
+    "OUTPUT_NAME",
+]
+
+INPUT_NAME = "images"
+OUTPUT_NAME = "twist"
+_MIN_OPSET = 17
+_NET_PREFIX = "net."
+
+
+def load_network(checkpoint: str | Path) -> tuple[VelocityCNN, dict]:
+    """Rebuilds the eval-mode network of a VelocityRegressor checkpoint.
+
+    Returns:
+        ``(net, hyper_parameters)``; ``hyper_parameters`` holds ``model`` and ``input_hw``.
+
+    Raises:
+        ExportError: missing file, not weights-only loadable, or without the
+            ``model`` / ``input_hw`` hyper-parameters.
+    """
+    path = Path(checkpoint)
+    if not path.is_file():
+        raise ExportError(f"checkpoint={path}: no such file")
+    try:
+        ckpt = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # noqa: BLE001 - torch raises several types
+        raise ExportError(f"checkpoint={path}: cannot be loaded weights-only ({exc})") from None
+    hp = ckpt.get("hyper_parameters") or {}
+    if "model" not in hp or "input_hw" not in hp:
+        raise ExportError(f"checkpoint={path}: hyper_parameters lack 'model'/'input_hw' (got {sorted(hp)}); "
+                          "is it a servonet-train VelocityRegressor checkpoint?")
+    net = VelocityCNN(**hp["model"], input_hw=hp["input_hw"])
+    state = {k[len(_NET_PREFIX):]: v for k, v in ckpt["state_dict"].items() if k.startswith(_NET_PREFIX)}
+    try:
+        net.load_state_dict(state)
+    except RuntimeError as exc:
+        raise ExportError(f"checkpoint={path}: weights do not fit the recorded architecture ({exc})") from None
+    return net.eval(), hp
+
+
+def training_record(checkpoint: str | Path) -> dict:
+    """What the training run left next to the checkpoint (``<out_dir>/metrics.json``, ``config.yaml``).
+
+    Returns:
+        ``{"run_id", "dataset_hash", "kind", "val_metrics", "dataset_paths"}`` with None where unknown.
+    """
+    run_dir = Path(checkpoint).resolve().parent.parent
+    rec = {"run_id": None, "dataset_hash": None, "kind": None, "val_metrics": {}, "dataset_paths": []}
+    metrics = run_dir / "metrics.json"
+    if metrics.is_file():
+        data = json.loads(metrics.read_text())
+        meta = data.get("meta") or {}
+        rec.update(run_id=data.get("mlflow_run_id"), dataset_hash=meta.get("dataset_hash"), kind=meta.get("kind"),
+                   val_metrics=data.get("val") or {})
+    config = run_dir / "config.yaml"
+    if config.is_file():
+        from omegaconf import OmegaConf
+
+        cfg = OmegaConf.load(config)
+        rec["dataset_paths"] = [str(p) for p in OmegaConf.select(cfg, "data.paths", default=[]) or []]
+    return rec
+
+
+def dataset_frames(dataset: str | Path, n: int) -> list[np.ndarray]:
+    """``n`` frames evenly spread over a dataset folder's ``frames/*.png`` (RGB uint8)."""
+    files = sorted((Path(dataset) / "frames").glob("*.png"))
+    if not files:
+        raise ExportError(f"parity.dataset={dataset}: no frames/*.png; give a dataset folder with frames")
+    picks = np.unique(np.linspace(0, len(files) - 1, num=min(n, len(files))).round().astype(int))
+    return [decode_png(files[i].read_bytes(), str(files[i])) for i in picks]
+
+
+def export_onnx(net: VelocityCNN, example: torch.Tensor, path: Path, opset: int) -> None:
+    """Exports ``net`` to ONNX with a dynamic batch and runs the full checker.
+
+    Args:
+        net: eval-mode network.
+        example: (B >= 2, 3, H, W) example input.
+        path: output ``.onnx`` (one file, no external data).
+        opset: ONNX opset.
+    """
+    import onnx
+
+    for name in ("onnxscript", "onnx_ir"):  # their INFO-level pass logs drown the parity report
+        logging.getLogger(name).setLevel(logging.WARNING)
+    batch = torch.export.Dim("batch", min=1, max=1024)
+    torch.onnx.export(
+        net, (example,), str(path), opset_version=opset, input_names=[INPUT_NAME], output_names=[OUTPUT_NAME],
+        dynamic_shapes=({0: batch},), dynamo=True, external_data=False, verbose=False,
+    )
+    model = onnx.load(str(path))
+    onnx.checker.check_model(model, full_check=True)
+    dims = [d.dim_param or d.dim_value for d in model.graph.input[0].type.tensor_type.shape.dim]
+    if not isinstance(dims[0], str):
+        raise ExportError(f"{path}: batch dimension is fixed ({dims}), expected dynamic")
+
+
+def export_torchscript(net: VelocityCNN, example: torch.Tensor, path: Path) -> None:
+    """Traces ``net`` on ``example`` and saves the TorchScript module to ``path``."""
+    with warnings.catch_warnings():  # torch.jit is deprecated upstream; the .ts is still asked for
+        warnings.simplefilter("ignore", DeprecationWarning)
+        warnings.simplefilter("ignore", FutureWarning)
+        traced = torch.jit.trace(net, example)
+    traced.save(str(path))
+
+
+def policy_metadata(
+    role: str, input_hw: tuple[int, int], frame_hw: tuple[int, int], model: dict, opset: int, training: dict
+) -> dict:
+    """The policy.json contents (the preprocessing contract and the provenance).
+
+    Args:
+        role: ``coarse`` | ``refine``.
+        input_hw: network input ``(H, W)`` px.
+        frame_hw: camera frame size the network was trained on ``(H, W)`` px.
+        model: the architecture (checkpoint ``hyper_parameters["model"]``).
+        opset: ONNX opset of ``model.onnx``.
+        training: ``run_id``, ``dataset_hash``, ``dataset_kind``, ``checkpoint``, ``val_metrics``.
+    """
+    return {
+        "format": POLICY_FORMAT,
+        "role": role,
+        "input_hw": [int(input_hw[0]), int(input_hw[1])],
+        "frame_hw": [int(frame_hw[0]), int(frame_hw[1])],
+        "channel_order": "RGB",
+        "scale": 1.0 / 255.0,
+        "layout": "NCHW",
+        "dtype": "float32",
+        "resize": "servonet.data.preprocess_image (cv2 INTER_AREA when shrinking)",
+        "input_name": INPUT_NAME,
+        "output_name": OUTPUT_NAME,
+        "output": "raw (6,) [v1..v3 linear, v4..v6 angular direction]; the controller renormalizes",
+        "opset": opset,
+        "model": model,
+        "training": training,
+        "servonet_version": servonet.__version__,
+        "torch_version": torch.__version__,
+        "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+    }
+
+
+def export_policy(
+    checkpoint: str | Path,
+    out: str | Path,
+    *,
+    role: str | None = None,
+    run_id: str | None = None,
+    dataset: str | Path | None = None,
+    frames: int = 16,
+    tolerance: float = 1e-4,
+    opset: int = 18,
+    threads: int = 1,
+) -> dict:
+    """Exports a checkpoint to a policy folder and checks parity.
+
+    Args:
+        checkpoint: VelocityRegressor ``.ckpt``.
+        out: output folder (created).
+        role: ``coarse`` | ``refine``; None = the training dataset's ``kind``.
+        run_id: training run id; None = from the training record.
+        dataset: dataset folder for the parity frames; None = the training run's first data path.
+        frames: number of parity frames.
+        tolerance: largest accepted max-abs output difference.
+        opset: ONNX opset (>= 17).
+        threads: onnxruntime threads.
+
+    Returns:
+        The policy.json contents.
+
+    Raises:
+        ExportError: bad arguments, a failed export or checker, or parity beyond the tolerance.
+    """
+    if opset < _MIN_OPSET:
+        raise ExportError(f"opset={opset}: need >= {_MIN_OPSET}")
+    net, hp = load_network(checkpoint)
+    rec = training_record(checkpoint)
+    role = role or rec["kind"]
+    if role not in ROLES:
+        raise ExportError(f"role={role!r}: give role=coarse|refine (the training record has kind={rec['kind']!r})")
+    dataset = dataset or (rec["dataset_paths"][0] if rec["dataset_paths"] else None)
+    if dataset is None:
+        raise ExportError(f"checkpoint={checkpoint}: no training dataset recorded; give parity.dataset=<dataset folder>")
+    images = dataset_frames(dataset, frames)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    h, w = (int(v) for v in hp["input_hw"])
+    example = torch.zeros(2, 3, h, w)
+    training = {
+        "run_id": run_id or rec["run_id"],
+        "dataset_hash": rec["dataset_hash"],
+        "dataset_kind": rec["kind"],
+        "checkpoint": str(Path(checkpoint).resolve()),
+        "val_metrics": rec["val_metrics"],
+    }
+    meta = policy_metadata(role, (h, w), images[0].shape[:2], hp["model"], opset, training)
+    try:
+        export_onnx(net, example, out / ONNX_FILE, opset)
+        export_torchscript(net, example, out / TORCHSCRIPT_FILE)
+    except ExportError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - exporter/checker errors of many types
+        raise ExportError(f"exporting {checkpoint} to {out} failed: {exc}") from exc
+    (out / POLICY_FILE).write_text(json.dumps(meta, indent=2))
+    policy = Policy.load(out, threads=threads)
+    batch = np.concatenate([policy.preprocess(img) for img in images])
+    with torch.no_grad(), warnings.catch_warnings():
+        warnings.simplefilter("ignore", FutureWarning)
+        ref = net(torch.from_numpy(batch)).numpy()
+        ts = torch.jit.load(str(out / TORCHSCRIPT_FILE))(torch.from_numpy(batch)).numpy()
+    ort_out = policy.run(batch)
+    single = np.stack([policy.predict(img) for img in images[:2]])
+    diffs = {
+        "onnxruntime": float(np.abs(ort_out - ref).max()),
+        "torchscript": float(np.abs(ts - ref).max()),
+        "onnxruntime_single_frame": float(np.abs(single - ref[: len(single)]).max()),
+    }
+    meta["parity"] = {"frames": len(images), "dataset": str(dataset), "tolerance": tolerance,
+                      "max_abs_diff": diffs, "output_abs_max": float(np.abs(ref).max())}
+    (out / POLICY_FILE).write_text(json.dumps(meta, indent=2))
+    print(f"parity on {len(images)} frames of {dataset}: max |torch - onnxruntime| = {diffs['onnxruntime']:.2e}, "
+          f"max |torch - torchscript| = {diffs['torchscript']:.2e} (tolerance {tolerance:.0e})")
+    worst = max(diffs.values())
+    if not worst <= tolerance:
+        raise ExportError(f"{out}: parity {diffs} exceeds tolerance {tolerance}; the export is not trustworthy")
+    return meta

@@ -1,0 +1,161 @@
+"""The policy runtime: an exported folder run by onnxruntime.
+
+Preprocessing contract (fixed by ``policy.json`` and the graph together): the
+camera's uint8 RGB frame is resized to ``input_hw`` by
+:func:`servonet.data.preprocess_image` (the DataModule's own resize), scaled
+by ``scale`` (1/255) to float32, laid out NCHW; the graph's output is the raw
+(6,) twist direction. :meth:`Policy.preprocess` is the one implementation.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from servonet.data import preprocess_image
+from servonet.errors import ConfigError, PolicyError
+
+__all__ = ["POLICY_FILE", "ONNX_FILE", "TORCHSCRIPT_FILE", "POLICY_FORMAT", "Policy"]
+
+POLICY_FILE = "policy.json"
+ONNX_FILE = "model.onnx"
+TORCHSCRIPT_FILE = "model.ts"
+POLICY_FORMAT = 1
+"""Version of the policy.json layout."""
+
+_REQUIRED = ("format", "input_hw", "channel_order", "scale", "layout", "role", "input_name", "output_name")
+ROLES = ("coarse", "refine")
+
+
+def _resolve(path_or_uri: str | Path, cache_dir: str | Path | None) -> Path:
+    """A local folder for a folder path or a ``models:/name@alias`` (``models:/name/3``) URI."""
+    text = str(path_or_uri)
+    if text.startswith("models:/"):
+        from servonet.deploy.registry import download_policy
+
+        return download_policy(text, cache_dir)
+    folder = Path(text)
+    if not folder.is_dir():
+        raise PolicyError(f"policy {text}: no such folder (give an exported folder or models:/name@alias)")
+    return folder
+
+
+class Policy:
+    """An exported network ready to predict from camera frames.
+
+    Use :meth:`load`. Attributes: ``folder``, ``meta`` (policy.json), ``role``,
+    ``input_hw``.
+    """
+
+    def __init__(self, folder: Path, meta: dict, session: Any):
+        self.folder = folder
+        self.meta = meta
+        self.role: str = meta["role"]
+        self.input_hw: tuple[int, int] = (int(meta["input_hw"][0]), int(meta["input_hw"][1]))
+        self._session = session
+        self._input = meta["input_name"]
+        self._scale = np.float32(meta["scale"])
+
+    @classmethod
+    def load(cls, path_or_uri: str | Path, threads: int = 1, cache_dir: str | Path | None = None) -> "Policy":
+        """Opens an exported folder or ``models:/servonet-<role>@<alias>``.
+
+        Args:
+            path_or_uri: folder with ``model.onnx`` + ``policy.json``, or a
+                ``models:/`` URI of the MLflow registry.
+            threads: onnxruntime intra-op threads.
+            cache_dir: where registry downloads go (default: a temp folder).
+
+        Raises:
+            PolicyError: missing files, malformed metadata, or a graph whose
+                input/output shapes disagree with policy.json.
+        """
+        import onnxruntime as ort
+
+        folder = _resolve(path_or_uri, cache_dir)
+        meta_path, onnx_path = folder / POLICY_FILE, folder / ONNX_FILE
+        for p in (meta_path, onnx_path):
+            if not p.is_file():
+                raise PolicyError(f"{p}: missing; export the checkpoint with servonet-export first")
+        try:
+            meta = json.loads(meta_path.read_text())
+        except json.JSONDecodeError as exc:
+            raise PolicyError(f"{meta_path}: not valid JSON ({exc}); re-export") from None
+        missing = [k for k in _REQUIRED if k not in meta]
+        if missing:
+            raise PolicyError(f"{meta_path}: missing keys {missing}; re-export with this servonet version")
+        if meta["format"] != POLICY_FORMAT:
+            raise PolicyError(f"{meta_path}: format {meta['format']}, this runtime reads {POLICY_FORMAT}; re-export")
+        if meta["channel_order"] != "RGB" or meta["layout"] != "NCHW" or meta["role"] not in ROLES:
+            raise PolicyError(
+                f"{meta_path}: channel_order={meta['channel_order']!r}, layout={meta['layout']!r}, "
+                f"role={meta['role']!r}; this runtime needs RGB, NCHW and a role in {ROLES}"
+            )
+        if int(threads) < 1:
+            raise ConfigError(f"threads must be >= 1, got {threads}")
+        opts = ort.SessionOptions()
+        opts.intra_op_num_threads = int(threads)
+        opts.inter_op_num_threads = 1
+        session = ort.InferenceSession(str(onnx_path), opts, providers=["CPUExecutionProvider"])
+        policy = cls(folder, meta, session)
+        policy._check_graph()
+        return policy
+
+    def _check_graph(self) -> None:
+        inputs, outputs = self._session.get_inputs(), self._session.get_outputs()
+        if len(inputs) != 1 or inputs[0].name != self._input:
+            raise PolicyError(
+                f"{self.folder / ONNX_FILE}: graph inputs {[i.name for i in inputs]}, policy.json says "
+                f"{self._input!r}; re-export"
+            )
+        shape = inputs[0].shape
+        if len(shape) != 4 or shape[1] != 3 or list(shape[2:]) != list(self.input_hw):
+            raise PolicyError(
+                f"{self.folder / ONNX_FILE}: input shape {shape}, policy.json input_hw {list(self.input_hw)} "
+                "(expected [batch, 3, H, W]); re-export"
+            )
+        out_shape = outputs[0].shape
+        if len(outputs) != 1 or len(out_shape) != 2 or out_shape[1] != 6:
+            raise PolicyError(f"{self.folder / ONNX_FILE}: output shape {out_shape}, expected [batch, 6]")
+
+    def check_camera(self, size_hw: tuple[int, int]) -> None:
+        """Raises PolicyError unless frames of ``size_hw`` fit this policy.
+
+        The frame size must be the one the network was trained on (policy.json
+        ``frame_hw``, when recorded): a different size means a different
+        field of view or scale after the resize. Without ``frame_hw`` the
+        aspect ratio must match ``input_hw``.
+        """
+        size = (int(size_hw[0]), int(size_hw[1]))
+        frame_hw = self.meta.get("frame_hw")
+        if frame_hw is not None and tuple(int(v) for v in frame_hw) != size:
+            raise PolicyError(
+                f"camera frames are {size[1]}x{size[0]} but the {self.role} policy in {self.folder} was trained on "
+                f"{frame_hw[1]}x{frame_hw[0]} frames; use a matching camera setting or retrain"
+            )
+        try:
+            preprocess_image(np.zeros((*size, 3), np.uint8), self.input_hw)
+        except ConfigError as exc:
+            raise PolicyError(f"camera frames {size[1]}x{size[0]} do not fit the {self.role} policy: {exc}") from None
+
+    def preprocess(self, image: np.ndarray) -> np.ndarray:
+        """(H, W, 3) uint8 RGB -> (1, 3, h, w) float32 in [0, 1] (the training pipeline's pixels)."""
+        img = np.asarray(image)
+        if img.ndim != 3 or img.shape[2] != 3 or img.dtype != np.uint8:
+            raise PolicyError(f"the {self.role} policy needs an (H, W, 3) uint8 RGB frame, got {img.shape} {img.dtype}")
+        small = preprocess_image(img, self.input_hw)
+        return (small.astype(np.float32) * self._scale).transpose(2, 0, 1)[None]
+
+    def run(self, batch: np.ndarray) -> np.ndarray:
+        """Raw graph call: (B, 3, h, w) float32 -> (B, 6) float32."""
+        return self._session.run(None, {self._input: np.ascontiguousarray(batch, dtype=np.float32)})[0]
+
+    def predict(self, image: np.ndarray) -> np.ndarray:
+        """One camera frame -> (6,) raw twist direction (float64)."""
+        return self.run(self.preprocess(image))[0].astype(np.float64)
+
+    def __repr__(self) -> str:
+        return f"Policy(role={self.role!r}, input_hw={list(self.input_hw)}, folder={str(self.folder)!r})"

@@ -1,0 +1,181 @@
+"""Session-wide fixtures shared by every test area.
+
+Datasets (issue 3): ``tiny_coarse_dataset`` and ``tiny_refine_dataset`` are
+real sim collections (2 x 2 cells, fast MoveLin), made once per session.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+import pytest
+
+CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
+
+# 2 x 2 cells; fast MoveLin so each trajectory is ~1.5 s of sim time (~45 frames).
+TINY_COARSE_OVERRIDES = ["grid=coarse", "grid.rows=2", "grid.cols=2", "grid.speed_mm_s=120",
+                         "progress=false", "fsync_rows=false"]
+# 2 x 2 cells of the refine grid (z 40 -> 17), ~1.2 s each (~35 frames).
+TINY_REFINE_OVERRIDES = ["grid=refine", "grid.rows=2", "grid.cols=2", "grid.speed_mm_s=20",
+                         "progress=false", "fsync_rows=false"]
+
+
+def compose_app(config_name: str, overrides: list[str]):
+    """Composes ``conf/<config_name>.yaml`` with overrides (schemas registered)."""
+    from hydra import compose, initialize_config_dir
+
+    from servonet.schemas import register_all
+
+    register_all()
+    with initialize_config_dir(str(CONF_DIR), version_base="1.3"):
+        return compose(config_name, overrides=overrides)
+
+
+def file_digests(folder: Path) -> dict[str, str]:
+    """SHA-1 of every file under ``folder`` (to assert that something left it untouched)."""
+    return {str(p): hashlib.sha1(p.read_bytes()).hexdigest() for p in sorted(Path(folder).rglob("*")) if p.is_file()}
+
+
+def collect_tiny(out: Path, overrides: list[str]) -> Path:
+    """Runs a collection into ``out`` with ``overrides`` and returns the folder."""
+    from servonet.data.collect import collect
+
+    return collect(compose_app("collect", [*overrides, f"out={out}"]))
+
+
+@pytest.fixture(scope="session")
+def tiny_coarse_dataset(tmp_path_factory) -> Path:
+    """A complete coarse dataset folder: 2 x 2 cells, 120 mm/s, 640x480 frames (~180 frames)."""
+    return collect_tiny(tmp_path_factory.mktemp("tiny_coarse") / "dataset", TINY_COARSE_OVERRIDES)
+
+
+@pytest.fixture(scope="session")
+def tiny_refine_dataset(tmp_path_factory) -> Path:
+    """A complete refine dataset folder: 2 x 2 cells from z 40 at 20 mm/s (~140 frames)."""
+    return collect_tiny(tmp_path_factory.mktemp("tiny_refine") / "dataset", TINY_REFINE_OVERRIDES)
+
+
+@pytest.fixture
+def start_twin():
+    """``start_twin(*overrides) -> servonet.twin.Twin``: an in-process protocol twin on free
+    loopback ports (``port=0``, no MJPEG unless ``mjpeg_port=0`` is passed); closed at teardown."""
+    from contextlib import ExitStack
+
+    from servonet.twin import open_twin
+
+    with ExitStack() as stack:
+
+        def start(*overrides: str):
+            cfg = compose_app("twin", ["port=0", "mjpeg_port=null", *overrides])
+            return stack.enter_context(open_twin(cfg))
+
+        yield start
+
+
+# ---------------------------------------------------------------- control / deploy (issue 5)
+TINY_POLICY_HW = [48, 64]
+
+
+def make_tiny_checkpoint(path: Path, down_bias: float, seed: int) -> Path:
+    """A VelocityRegressor-format checkpoint of a tiny CNN whose output is a small
+    image-dependent term plus a constant bias ``[0, 0, -down_bias, 0, 0, 0]``
+    (so a servo run with it descends whatever it sees), next to a metrics.json."""
+    import json
+
+    import torch
+
+    from servonet.models import VelocityCNN
+
+    torch.manual_seed(seed)
+    hp = {"model": {"conv_filters": [4, 8, 8], "kernel_size": 3, "dense_units": 16, "dropout": 0.0},
+          "input_hw": TINY_POLICY_HW, "optim": {"lr": 1e-3}}
+    net = VelocityCNN(**hp["model"], input_hw=hp["input_hw"])
+    with torch.no_grad():
+        out = net.head[-1]
+        out.weight.mul_(0.05)
+        out.bias.copy_(torch.tensor([0.0, 0.0, -down_bias, 0.0, 0.0, 0.0]))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    torch.save({"state_dict": {f"net.{k}": v for k, v in net.state_dict().items()}, "hyper_parameters": hp}, path)
+    (path.parent.parent / "metrics.json").write_text(
+        json.dumps({"val": {"val_mae": 0.5}, "meta": {"kind": "coarse", "dataset_hash": f"tiny{seed}"}}))
+    return path
+
+
+@pytest.fixture(scope="session")
+def tiny_policies(tmp_path_factory, tiny_coarse_dataset):
+    """Exported tiny coarse + refine policy folders (parity checked on real sim frames).
+
+    Returns an object with ``.coarse`` / ``.refine`` (policy folders, Path) and
+    ``.checkpoints`` ({role: ckpt Path}). Both networks point mostly straight down.
+    """
+    from types import SimpleNamespace
+
+    from servonet.deploy import export_policy
+
+    root = tmp_path_factory.mktemp("tiny_policies")
+    folders, ckpts = {}, {}
+    for seed, role in enumerate(("coarse", "refine")):
+        ckpts[role] = make_tiny_checkpoint(root / f"train_{role}" / "checkpoints" / "best.ckpt", 1.0, seed)
+        folders[role] = root / role
+        export_policy(ckpts[role], folders[role], role=role, dataset=tiny_coarse_dataset, frames=6)
+    return SimpleNamespace(coarse=folders["coarse"], refine=folders["refine"], checkpoints=ckpts)
+
+
+# ---------------------------------------------------------------- training (issue 4)
+# A 2 x 2 coarse collection with 40 mm cells: its four linear directions lie ~13° apart
+# (10 mm cells: ~3°, below what a seconds-long CPU training resolves).
+TINY_TRAIN_DATA_OVERRIDES = [*TINY_COARSE_OVERRIDES, "grid.step_mm=40"]
+# The small CNN at 48x64, 12 epochs; frame split (held-out frames of seen trajectories).
+TINY_TRAIN_OVERRIDES = ["model=small", "data.image_hw=[48,64]", "data.split=frame", "trainer.max_epochs=12",
+                        "torch_threads=1", "~callbacks.progress_bar", "trainer.enable_model_summary=false"]
+
+
+@pytest.fixture(scope="session")
+def tiny_train_dataset(tmp_path_factory) -> Path:
+    """A complete coarse dataset folder: 2 x 2 cells 40 mm apart, 120 mm/s (~240 frames)."""
+    return collect_tiny(tmp_path_factory.mktemp("tiny_train") / "dataset", TINY_TRAIN_DATA_OVERRIDES)
+
+
+@pytest.fixture(scope="session")
+def tiny_checkpoint(tmp_path_factory, tiny_train_dataset):
+    """The small CNN trained by ``servonet.training.train`` on ``tiny_train_dataset``, tracked in MLflow.
+
+    Returns an object with ``.path`` (best .ckpt), ``.out_dir`` (run folder with metrics.json,
+    config.yaml, plots/), ``.dataset_dir``, ``.cache_dir``, ``.tracking_uri``, ``.run_id``,
+    ``.val_loss`` (returned by train) and ``.cfg`` (the composed config).
+    """
+    import json
+    from types import SimpleNamespace
+
+    from servonet.training import train
+
+    root = tmp_path_factory.mktemp("tiny_checkpoint")
+    uri = f"sqlite:///{root / 'mlflow.db'}"
+    cfg = compose_app("train", [*TINY_TRAIN_OVERRIDES, f"data.paths=[{tiny_train_dataset}]",
+                                f"data.cache_dir={root / 'cache'}", f"out_dir={root / 'run'}",
+                                f"logger.tracking_uri={uri}"])
+    val_loss = train(cfg)
+    (path,) = (root / "run" / "checkpoints").glob("best-*.ckpt")
+    record = json.loads((root / "run" / "metrics.json").read_text())
+    return SimpleNamespace(path=path, out_dir=root / "run", dataset_dir=tiny_train_dataset, cache_dir=root / "cache",
+                           tracking_uri=uri, run_id=record["mlflow_run_id"], val_loss=val_loss, cfg=cfg)
+
+
+@pytest.fixture
+def free_port():
+    """``free_port() -> int``: a TCP port on 127.0.0.1 that was free a moment ago."""
+    import socket
+
+    def pick() -> int:
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            return s.getsockname()[1]
+
+    return pick
+
+
+@pytest.fixture(scope="session")
+def deploy_mlflow_uri(tmp_path_factory) -> str:
+    """One sqlite MLflow store for the control/deploy tests (creating a store costs seconds)."""
+    return f"sqlite:///{tmp_path_factory.mktemp('deploy_mlflow') / 'mlflow.db'}"

@@ -1,0 +1,143 @@
+"""Export and the onnxruntime policy runtime: parity, metadata, validation, registry."""
+
+import json
+import shutil
+
+import cv2
+import numpy as np
+import onnx
+import pytest
+import torch
+
+from servonet.deploy import Policy, dataset_frames, export_policy, load_network, register_policy
+from servonet.errors import ExportError, PolicyError
+
+
+def test_export_writes_checked_onnx_torchscript_and_metadata(tiny_policies):
+    folder = tiny_policies.coarse
+    model = onnx.load(str(folder / "model.onnx"))
+    onnx.checker.check_model(model, full_check=True)
+    assert max(o.version for o in model.opset_import if o.domain in ("", "ai.onnx")) >= 17
+    assert model.graph.input[0].type.tensor_type.shape.dim[0].dim_param  # dynamic batch
+    meta = json.loads((folder / "policy.json").read_text())
+    assert meta["input_hw"] == [48, 64] and meta["frame_hw"] == [480, 640]
+    assert meta["channel_order"] == "RGB" and meta["layout"] == "NCHW"
+    assert meta["scale"] == pytest.approx(1 / 255)
+    assert meta["role"] == "coarse" and meta["training"]["dataset_hash"] == "tiny0"
+    assert meta["training"]["val_metrics"] == {"val_mae": 0.5}
+    assert meta["servonet_version"]
+    diffs = meta["parity"]["max_abs_diff"]
+    assert meta["parity"]["frames"] == 6
+    assert max(diffs.values()) <= 1e-4
+
+
+@pytest.mark.filterwarnings("ignore::FutureWarning")  # torch.jit.load is deprecated upstream
+def test_parity_recomputed_independently_on_dataset_frames(tiny_policies, tiny_coarse_dataset):
+    folder = tiny_policies.refine
+    policy = Policy.load(folder)
+    net, hp = load_network(tiny_policies.checkpoints["refine"])
+    ts = torch.jit.load(str(folder / "model.ts"))
+    for img in dataset_frames(tiny_coarse_dataset, 4):
+        # second implementation of the preprocessing contract: area resize, /255, NCHW
+        x = cv2.resize(img, (64, 48), interpolation=cv2.INTER_AREA).astype(np.float32) / 255.0
+        x = torch.from_numpy(x.transpose(2, 0, 1)[None].copy())
+        with torch.no_grad():
+            ref = net(x).numpy()[0]
+            ref_ts = ts(x).numpy()[0]
+        assert np.abs(policy.predict(img) - ref).max() <= 1e-4
+        assert np.abs(ref_ts - ref).max() <= 1e-4
+    # the batch dimension is dynamic in the ONNX graph
+    batch = np.concatenate([policy.preprocess(img) for img in dataset_frames(tiny_coarse_dataset, 3)])
+    assert policy.run(batch).shape == (3, 6)
+
+
+def test_parity_failure_is_an_export_error(tiny_policies, tiny_coarse_dataset, tmp_path):
+    with pytest.raises(ExportError, match="parity"):
+        export_policy(tiny_policies.checkpoints["coarse"], tmp_path / "p", role="coarse",
+                      dataset=tiny_coarse_dataset, frames=2, tolerance=-1.0)
+
+
+def test_export_errors_name_the_problem(tmp_path, tiny_coarse_dataset):
+    with pytest.raises(ExportError, match="no such file"):
+        export_policy(tmp_path / "missing.ckpt", tmp_path / "o", dataset=tiny_coarse_dataset)
+    bad = tmp_path / "bad.ckpt"
+    torch.save({"state_dict": {}, "hyper_parameters": {}}, bad)
+    with pytest.raises(ExportError, match="hyper_parameters"):
+        export_policy(bad, tmp_path / "o", dataset=tiny_coarse_dataset)
+
+
+def test_camera_mismatch_is_a_policy_error(tiny_policies):
+    policy = Policy.load(tiny_policies.coarse)
+    policy.check_camera((480, 640))
+    with pytest.raises(PolicyError, match="1280x720"):
+        policy.check_camera((720, 1280))
+    with pytest.raises(PolicyError, match="uint8"):
+        policy.predict(np.zeros((480, 640, 3), np.float32))
+
+
+def test_tampered_metadata_is_refused(tiny_policies, tmp_path):
+    folder = tmp_path / "p"
+    shutil.copytree(tiny_policies.coarse, folder)
+    meta = json.loads((folder / "policy.json").read_text())
+    meta["input_hw"] = [96, 128]  # disagrees with the graph
+    (folder / "policy.json").write_text(json.dumps(meta))
+    with pytest.raises(PolicyError, match="input shape"):
+        Policy.load(folder)
+    meta["input_hw"], meta["channel_order"] = [48, 64], "BGR"
+    (folder / "policy.json").write_text(json.dumps(meta))
+    with pytest.raises(PolicyError, match="RGB"):
+        Policy.load(folder)
+    (folder / "policy.json").unlink()
+    with pytest.raises(PolicyError, match="missing"):
+        Policy.load(folder)
+    with pytest.raises(PolicyError, match="no such folder"):
+        Policy.load(tmp_path / "nowhere")
+
+
+def test_registry_round_trip(tiny_policies, tmp_path, deploy_mlflow_uri):
+    uri = deploy_mlflow_uri
+    reg = register_policy(tiny_policies.refine, "refine", "test", uri, "servonet-export-test")
+    assert reg["name"] == "servonet-refine" and reg["version"] >= 1
+    import os
+
+    os.environ["MLFLOW_TRACKING_URI"] = uri
+    try:
+        policy = Policy.load("models:/servonet-refine@test", cache_dir=tmp_path / "dl")
+        with pytest.raises(PolicyError, match="registry"):
+            Policy.load("models:/servonet-refine@nope", cache_dir=tmp_path / "dl2")
+    finally:
+        del os.environ["MLFLOW_TRACKING_URI"]
+    local = Policy.load(tiny_policies.refine)
+    img = np.random.default_rng(0).integers(0, 255, (480, 640, 3), dtype=np.uint8)
+    assert policy.role == "refine"
+    np.testing.assert_array_equal(policy.predict(img), local.predict(img))
+
+
+def test_export_cli(tiny_policies, tiny_coarse_dataset, tmp_path, monkeypatch, capsys):
+    import sys
+
+    from servonet.cli import export as cli
+
+    out = tmp_path / "cli_policy"
+    monkeypatch.setattr(sys, "argv", [
+        "servonet-export", f"checkpoint={tiny_policies.checkpoints['coarse']}", f"out={out}",
+        f"parity.dataset={tiny_coarse_dataset}", "parity.frames=2", f"hydra.run.dir={tmp_path / 'hydra'}",
+    ])
+    cli.main()
+    printed = capsys.readouterr().out
+    assert "parity on 2 frames" in printed and str(out) in printed
+    meta = json.loads((out / "policy.json").read_text())
+    assert meta["role"] == "coarse"  # from the training record's kind
+    assert max(meta["parity"]["max_abs_diff"].values()) <= 1e-4
+
+
+@pytest.mark.slow
+def test_trained_checkpoint_exports_with_its_run_and_registers_on_it(tiny_checkpoint, tmp_path):
+    out = tmp_path / "trained"
+    meta = export_policy(tiny_checkpoint.path, out, frames=4)  # role, dataset and run from the run folder
+    assert meta["role"] == "coarse"
+    assert meta["training"]["run_id"] == tiny_checkpoint.run_id
+    assert meta["parity"]["dataset"] == str(tiny_checkpoint.dataset_dir)
+    assert meta["training"]["val_metrics"]["val_loss"] == pytest.approx(tiny_checkpoint.val_loss, rel=1e-6)
+    reg = register_policy(out, "coarse", "champion", tiny_checkpoint.tracking_uri, "unused", meta["training"]["run_id"])
+    assert reg["run_id"] == tiny_checkpoint.run_id  # the policy lives in the training run's artifacts
