@@ -27,12 +27,12 @@ def log_to_mlflow(cfg: DictConfig, result: EpisodeResult, out: Path) -> str:
     """Logs params (flattened config), numeric summary metrics and the record folder; returns the run id."""
     import mlflow
 
-    from servonet.training.mlflow_logging import default_artifact_location, flatten_config
+    from servonet.tracking import experiment_id
+    from servonet.training.mlflow_logging import flatten_config
 
     uri = cfg.record.tracking_uri
     client = mlflow.MlflowClient(uri)
-    exp = client.get_experiment_by_name(cfg.record.experiment)
-    exp_id = exp.experiment_id if exp else client.create_experiment(cfg.record.experiment, default_artifact_location(uri))
+    exp_id = experiment_id(client, cfg.record.experiment, uri)
     run = client.create_run(exp_id, tags={"servonet.kind": "servo", "stop_reason": result.summary["stop_reason"]})
     rid = run.info.run_id
     params = {k: v[:500] for k, v in flatten_config(cfg).items()}

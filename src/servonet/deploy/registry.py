@@ -13,11 +13,10 @@ import tempfile
 from pathlib import Path
 
 from servonet.errors import PolicyError
-from servonet.training.mlflow_logging import default_artifact_location
+from servonet.tracking import DEFAULT_TRACKING_URI, experiment_id
 
-__all__ = ["DEFAULT_TRACKING_URI", "registered_name", "register_policy", "download_policy"]
+__all__ = ["registered_name", "register_policy", "download_policy"]
 
-DEFAULT_TRACKING_URI = "sqlite:///runs/mlflow.db"
 _ARTIFACT_DIR = "policy"
 
 
@@ -58,8 +57,7 @@ def register_policy(
         except Exception:  # noqa: BLE001 - unknown id in this store: fall back to an export run
             run = None
     if run is None:
-        exp = client.get_experiment_by_name(experiment)
-        exp_id = exp.experiment_id if exp else client.create_experiment(experiment, default_artifact_location(uri))
+        exp_id = experiment_id(client, experiment, uri)
         run = client.create_run(exp_id, tags={"servonet.kind": "export", "servonet.role": role,
                                               "servonet.training_run_id": str(run_id)})
         client.set_terminated(run.info.run_id, "FINISHED")

@@ -13,10 +13,11 @@ from hydra.utils import instantiate
 from lightning.pytorch.loggers import MLFlowLogger
 from omegaconf import DictConfig, OmegaConf
 
-__all__ = ["flatten_config", "git_commit", "default_artifact_location", "build_logger", "log_artifacts"]
+from servonet.tracking import default_artifact_location
+
+__all__ = ["flatten_config", "git_commit", "build_logger", "log_artifacts"]
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
-_SQLITE_PREFIX = "sqlite:///"
 
 
 def flatten_config(cfg: DictConfig | Mapping[str, Any]) -> dict[str, str]:
@@ -48,18 +49,6 @@ def git_commit(repo: Path = REPO_ROOT) -> str:
         return head.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
     except (OSError, subprocess.SubprocessError):
         return "unknown"
-
-
-def default_artifact_location(tracking_uri: str) -> str | None:
-    """``file://<folder of the sqlite file>/mlartifacts`` for a ``sqlite:///`` URI; None otherwise (server decides).
-
-    Also creates the sqlite file's folder, which SQLAlchemy does not.
-    """
-    if not tracking_uri.startswith(_SQLITE_PREFIX):
-        return None
-    db = Path(tracking_uri[len(_SQLITE_PREFIX):]).resolve()
-    db.parent.mkdir(parents=True, exist_ok=True)
-    return (db.parent / "mlartifacts").as_uri()
 
 
 def _hydra_tags() -> tuple[str | None, dict[str, str]]:
