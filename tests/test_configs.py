@@ -109,3 +109,15 @@ def test_a_typo_in_a_group_yaml_fails_at_composition(tmp_path, group, option, ro
     path.write_text(path.read_text() + "\nthis_key_is_a_typo: 1\n")
     with pytest.raises((HydraException, OmegaConfBaseException), match="this_key_is_a_typo"):
         _compose(conf, root, [f"{group}={option}"])
+
+
+PRESETS = sorted(p.stem for p in (CONF / "demo").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("preset", PRESETS)
+def test_every_demo_preset_composes_onto_its_app(preset):
+    root = preset.split("_")[0]  # collect_coarse -> collect, train_refine -> train, servo, evaluate
+    assert root in _root_configs(), f"conf/demo/{preset}.yaml names no app"
+    plain = _compose(CONF, root, [])
+    cfg = _compose(CONF, root, [f"+demo={preset}"])
+    assert cfg != plain

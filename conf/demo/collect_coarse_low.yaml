@@ -1,0 +1,12 @@
+# @package _global_
+# Demo preset of `servonet-collect grid=coarse +demo=collect_coarse_low`: the same
+# 4 x 15 cells approached from a lower base pose (z = 100). From the usual base pose
+# the lines to the cells only cover lateral offsets up to 70 * (z - 17) / 173 mm at
+# height z; a path that lags behind them (the coarse net's bias toward the mean) is
+# outside the data. The lower start covers twice the offsets at the same height
+# (thesis §4.5.2: moving the TCP is the same view as moving the die).
+grid:
+  cols: 15
+  base_pose: [230.0, 0.0, 100.0, 0.0, 90.0, 0.0]
+  speed_mm_s: 30.0
+  log_period_s: 0.1

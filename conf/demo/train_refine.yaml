@@ -1,0 +1,10 @@
+# @package _global_
+# Demo preset of `servonet-train +demo=train_refine data.paths=[...]`: the CPU-sized
+# net at 48 x 64 px (near the die, 1 mm is ~4 px at this size).
+defaults:
+  - override /model: small
+data:
+  image_hw: [48, 64]
+  batch_size: 32
+trainer:
+  max_epochs: 8

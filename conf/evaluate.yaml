@@ -1,0 +1,42 @@
+# servonet-evaluate: many sim episodes on the simulated clock, metrics and a report.
+#   servonet-evaluate policy.coarse=DIR policy.refine=DIR out=DIR
+#   servonet-evaluate ... baseline=[coarse_only,two_network,ibvs] scenario=all
+#   servonet-evaluate ... placements=FILE.csv   (die_x,die_y,die_yaw,start_x,start_y,start_z[,seed])
+defaults:
+  - evaluate_schema
+  - robot: sim
+  - camera: sim
+  - force_sensor: sim    # reads zero unless a scenario schedules a push
+  - world: sim
+  - control: default
+  - scenario: [nominal]
+  - baseline: [two_network]
+  - hydra: default
+  - _self_
+
+policy:
+  coarse: null
+  refine: null
+episodes: 50          # per scenario and baseline
+seed: 0
+placements: null
+sampling:
+  region:             # the coarse grid's cell centres (grid/coarse: 4 x 13 cells, 10 mm, around (230, 0))
+    x_mm: [215.0, 245.0]
+    y_mm: [-60.0, 60.0]
+  relative:           # die offset from the start pose's xy the coarse data covered
+    x_mm: [-15.0, 15.0]
+    y_mm: [-60.0, 60.0]
+  die_yaw_deg: [0.0, 0.0]
+success:
+  threshold_mm: 1.0
+  blank_max_travel_mm: 5.0
+max_duration_s: 60.0
+move_timeout_s: 60.0
+out: runs/evaluate/${now:%Y-%m-%d_%H-%M-%S}
+progress: true
+mlflow:
+  enabled: true
+  tracking_uri: sqlite:///runs/mlflow.db
+  experiment: servonet-evaluate
+  run_name: ""

@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# The main job, from a fresh clone, all in the simulated world on this CPU:
+# collect the coarse and refine datasets, train both networks, export them,
+# servo once with video, evaluate >= 50 unseen placements, print the summary.
+# Sizes live in conf/demo/*.yaml (the +demo=... presets), not here.
+#   scripts/demo.sh            # outputs under runs/demo (override: DEMO_OUT=DIR)
+# Rerunning resumes the collections (same config) and retrains.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+T0=$(date +%s)
+OUT="${DEMO_OUT:-runs/demo}"
+if [ ! -x .venv/bin/python ]; then
+  python3.11 -m venv .venv 2>/dev/null || python3 -m venv .venv
+fi
+.venv/bin/python -m pip install -q --upgrade pip >/dev/null
+# torch/torchvision are pinned in pyproject.toml; pip takes them from this machine's disk.
+.venv/bin/python -m pip install -q -e .
+export MUJOCO_GL="${MUJOCO_GL:-egl}" PYOPENGL_PLATFORM="${PYOPENGL_PLATFORM:-egl}"
+B=.venv/bin
+step() { echo; echo "== [$(( $(date +%s) - T0 )) s] $*"; }
+best_ckpt() { ls -t "$1"/checkpoints/best-*.ckpt | head -n 1; }
+
+step "1/7 collect the coarse dataset (conf/demo/collect_coarse.yaml)"
+$B/servonet-collect grid=coarse +demo=collect_coarse progress=false out="$OUT/data/coarse"
+step "2/7 collect the refine dataset (conf/demo/collect_refine.yaml)"
+$B/servonet-collect grid=refine +demo=collect_refine progress=false out="$OUT/data/refine"
+
+for role in coarse refine; do
+  step "3/7 train the $role network (conf/demo/train_$role.yaml)"
+  rm -rf "$OUT/train/$role"
+  $B/servonet-train +demo=train_$role "data.paths=[$OUT/data/$role]" out_dir="$OUT/train/$role" \
+    callbacks.progress_bar.leave=false
+done
+
+for role in coarse refine; do
+  step "4/7 export the $role policy"
+  $B/servonet-export checkpoint="$(best_ckpt "$OUT/train/$role")" out="$OUT/policies/$role" role=$role
+done
+POLICIES=(policy.coarse="$OUT/policies/coarse" policy.refine="$OUT/policies/refine")
+
+step "5/7 servo once with video (die at an unseen spot)"
+$B/servonet-servo "${POLICIES[@]}" +demo=servo out="$OUT/servo"
+
+step "6/7 evaluate: coarse-only vs two-network vs IBVS on unseen placements (conf/demo/evaluate.yaml)"
+$B/servonet-evaluate "${POLICIES[@]}" +demo=evaluate progress=false out="$OUT/eval"
+
+step "7/7 done"
+cat <<TXT
+
+Summary table:   $OUT/eval/report.md  (above), numbers in $OUT/eval/report.json
+Plots:           $OUT/eval/error_hist.png  $OUT/eval/final_positions.png  $OUT/eval/scenario_bars.png
+Servo video:     $OUT/servo/endoscope.mp4  $OUT/servo/scene.mp4  (record: $OUT/servo/)
+Learning curves: $OUT/train/coarse/  $OUT/train/refine/  (and in MLflow)
+MLflow UI:       scripts/mlflow_ui.sh   (runs/mlflow.db; experiments servonet-coarse, -refine, -servo, -evaluate)
+Elapsed:         $(( $(date +%s) - T0 )) s
+TXT

@@ -1,0 +1,36 @@
+"""``servonet-evaluate``: closed-loop evaluation in sim (Hydra app over ``conf/evaluate.yaml``).
+
+Examples::
+
+    servonet-evaluate policy.coarse=runs/demo/policies/coarse policy.refine=runs/demo/policies/refine out=runs/eval
+    servonet-evaluate ... baseline=all scenario=all episodes=20
+    servonet-evaluate ... scenario=start_y episodes=200 seed=123
+    servonet-evaluate ... placements=my_test_set.csv
+"""
+
+import sys
+from pathlib import Path
+
+import hydra
+from omegaconf import DictConfig
+
+from servonet.schemas import register_all
+
+CONF_DIR = str(Path(__file__).resolve().parents[3] / "conf")
+
+register_all()
+
+
+@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="evaluate")
+def main(cfg: DictConfig) -> float:
+    """Runs the evaluation, prints the summary table; returns the primary baseline's success rate."""
+    from servonet.evaluation import evaluate, report_markdown
+
+    report = evaluate(cfg, command=" ".join(["servonet-evaluate", *sys.argv[1:]]))
+    print(report_markdown(report))
+    print(f"report: {Path(cfg.out) / 'report.json'}  plots: {', '.join(str(Path(cfg.out) / p) for p in report['plots'])}")
+    return float(report["success_rate"])
+
+
+if __name__ == "__main__":
+    main()

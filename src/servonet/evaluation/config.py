@@ -1,0 +1,265 @@
+"""Typed Hydra schemas of ``servonet-evaluate`` (issue 6, thesis §6.3).
+
+Registered by :func:`register` (called from :func:`servonet.schemas.register_all`):
+
+* ``evaluate_schema`` — root of ``conf/evaluate.yaml`` (:class:`EvaluateConfig`).
+  Scenarios (``conf/scenario/*.yaml``) and baselines (``conf/baseline/*.yaml``)
+  are config groups whose options land under ``scenarios.<name>`` and
+  ``baselines.<name>``, so ``scenario=[nominal,start_y]`` or ``baseline=ibvs``
+  selects one or several; each node is typed (:class:`ScenarioConfig`,
+  :class:`BaselineConfig`), so a mistyped key fails at composition.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING
+
+from servonet.control.config import PushEvent
+
+__all__ = [
+    "RegionConfig",
+    "SamplingConfig",
+    "DieMoveConfig",
+    "ScenarioConfig",
+    "IBVSConfig",
+    "BaselineConfig",
+    "PolicyPathsConfig",
+    "SuccessConfig",
+    "MlflowConfig",
+    "EvaluateConfig",
+    "BASELINE_KINDS",
+    "register",
+]
+
+BASELINE_KINDS = ("two_network", "coarse_only", "ibvs")
+
+
+@dataclass
+class RegionConfig:
+    """An axis-aligned rectangle on the table, base frame.
+
+    Attributes:
+        x_mm: ``[lo, hi]`` along base x, mm.
+        y_mm: ``[lo, hi]`` along base y, mm.
+    """
+
+    x_mm: list[float] = field(default_factory=lambda: [215.0, 245.0])
+    y_mm: list[float] = field(default_factory=lambda: [-60.0, 60.0])
+
+
+@dataclass
+class SamplingConfig:
+    """How seeded placements are drawn (when no ``placements`` file is given).
+
+    The die is drawn uniformly in ``region`` intersected with the start pose's
+    xy plus ``relative`` (so the die sits where the coarse grid put it relative
+    to the camera: a start at y = -60 sees the die only within its own window).
+
+    Attributes:
+        region: absolute table region of the die (default: the coarse grid's
+            cell centres, 4 x 13 cells of 10 mm around (230, 0)).
+        relative: die offset window from the start pose's xy, mm.
+        die_yaw_deg: ``[lo, hi]`` uniform die yaw, deg.
+    """
+
+    region: RegionConfig = field(default_factory=RegionConfig)
+    relative: RegionConfig = field(
+        default_factory=lambda: RegionConfig(x_mm=[-15.0, 15.0], y_mm=[-60.0, 60.0])
+    )
+    die_yaw_deg: list[float] = field(default_factory=lambda: [0.0, 0.0])
+
+
+@dataclass
+class DieMoveConfig:
+    """The die is displaced during the approach (§6.3.1), by a random offset per episode.
+
+    Attributes:
+        t_s: time of the move after the loop's first tick, s.
+        distance_mm: ``[lo, hi]`` uniform displacement length, mm (direction
+            uniform, both from the placement's seed; the new position is
+            clipped into the sampling region).
+    """
+
+    t_s: float = 3.0
+    distance_mm: list[float] = field(default_factory=lambda: [10.0, 25.0])
+
+
+@dataclass
+class ScenarioConfig:
+    """One §6.3 test condition.
+
+    Attributes:
+        description: one line for the report.
+        start_poses: TCP start poses ``[x, y, z, α, β, γ]`` (mm, deg); episode
+            ``i`` starts from ``start_poses[i % len]``. Ignored for the start
+            position when a ``placements`` file gives it.
+        die: false = blank table (no die; the arm must not wander).
+        die_moves: displacements of the die during the approach.
+        pushes: operator pushes (the control stage's :class:`~servonet.control.config.PushEvent`;
+            need ``force_sensor=sim``, the default).
+        control: overrides merged into the control config (e.g. ``{dls: false}``).
+        episodes: episodes of this scenario (null: the root ``episodes``).
+        max_duration_s: episode time limit on the rig's clock (null: root value).
+    """
+
+    description: str = ""
+    start_poses: list[list[float]] = field(
+        default_factory=lambda: [[230.0, 0.0, 190.0, 0.0, 90.0, 0.0]]
+    )
+    die: bool = True
+    die_moves: list[DieMoveConfig] = field(default_factory=list)
+    pushes: list[PushEvent] = field(default_factory=list)
+    control: dict[str, Any] = field(default_factory=dict)
+    episodes: int | None = None
+    max_duration_s: float | None = None
+
+
+@dataclass
+class IBVSConfig:
+    """Classical image-based visual servoing peer (OpenCV die detection).
+
+    Features: centroid ``(x, y)`` in normalized image coordinates and the area
+    feature ``a_n = Z* sqrt(a*/a)`` (mm), whose interaction matrix for a
+    translating camera over a plane parallel to the image is
+    ``[[-1/Z, 0, x/Z], [0, -1/Z, y/Z], [0, 0, -1]]`` with ``Z = a_n``.
+
+    Attributes:
+        value_min: HSV V threshold of die pixels (0–255).
+        saturation_max: HSV S upper bound of die pixels (0–255).
+        min_area_px: smallest blob counted as the die, px (smaller: no target).
+        morph_kernel_px: opening kernel removing speckle, px (odd, 1 = none).
+        teach_step_mm: TCP displacement of the teach/calibration moves, mm.
+        gain_zero: adaptive gain λ(0) at zero error, 1/s.
+        gain_inf: adaptive gain λ(∞) at large error, 1/s.
+        gain_slope: λ'(0), slope of the gain at zero error.
+        speed_scale_mm_s: the twist is returned as ``v / speed_scale`` clipped
+            to unit norm (the control chain then renormalizes and applies its gains).
+        move_timeout_s: limit of each teach move, s.
+    """
+
+    value_min: int = 170
+    saturation_max: int = 60
+    min_area_px: int = 30
+    morph_kernel_px: int = 3
+    teach_step_mm: float = 3.0
+    gain_zero: float = 4.0
+    gain_inf: float = 0.5
+    gain_slope: float = 30.0
+    speed_scale_mm_s: float = 20.0
+    move_timeout_s: float = 30.0
+
+
+@dataclass
+class BaselineConfig:
+    """One controller compared in the same world.
+
+    Attributes:
+        kind: ``two_network`` (coarse above h, refine below), ``coarse_only``
+            (the coarse network all the way), or ``ibvs`` (classical peer).
+        label: name in the report's tables and plots.
+        episodes: run only the first this many placements of each scenario
+            (null: all), so a slow peer can share the same world on fewer episodes.
+        ibvs: settings of the ``ibvs`` kind.
+    """
+
+    kind: str = MISSING
+    label: str = ""
+    episodes: int | None = None
+    ibvs: IBVSConfig = field(default_factory=IBVSConfig)
+
+
+@dataclass
+class PolicyPathsConfig:
+    """Exported policies (folders or ``models:/name@alias``).
+
+    Attributes:
+        coarse: the coarse policy.
+        refine: the refine policy (needed by ``two_network``).
+    """
+
+    coarse: str | None = None
+    refine: str | None = None
+
+
+@dataclass
+class SuccessConfig:
+    """What counts as a success.
+
+    Attributes:
+        threshold_mm: final TCP–die xy distance at z_a, mm.
+        blank_max_travel_mm: blank table: largest TCP displacement from the
+            start allowed, mm.
+    """
+
+    threshold_mm: float = 1.0
+    blank_max_travel_mm: float = 5.0
+
+
+@dataclass
+class MlflowConfig:
+    """Where the evaluation run is logged.
+
+    Attributes:
+        enabled: log an MLflow run.
+        tracking_uri: MLflow tracking URI.
+        experiment: experiment name.
+        run_name: run name (empty: MLflow picks one).
+    """
+
+    enabled: bool = True
+    tracking_uri: str = "sqlite:///runs/mlflow.db"
+    experiment: str = "servonet-evaluate"
+    run_name: str = ""
+
+
+@dataclass
+class EvaluateConfig:
+    """Root of ``servonet-evaluate``.
+
+    Attributes:
+        policy: exported policies.
+        baselines: the compared controllers (``baseline=`` group).
+        scenarios: the §6.3 conditions (``scenario=`` group).
+        episodes: episodes per scenario and baseline.
+        seed: seed of the drawn placements and of each episode's events.
+        placements: CSV file of placements (``die_x, die_y, die_yaw, start_x,
+            start_y, start_z``, optional ``seed``); null = draw by ``seed``.
+        sampling: how placements are drawn.
+        success: success criteria.
+        max_duration_s: default episode time limit on the rig's clock, s.
+        move_timeout_s: limit of each reset move (MovePose to the start), s.
+        out: output folder (report.json, report.md, plots, episodes.csv).
+        progress: show the rich progress bar.
+        mlflow: MLflow logging.
+        robot, camera, force_sensor, world: rig nodes for
+            :func:`servonet.rig.open_rig` (typed by their own groups).
+        control: servo-loop settings (typed by the control group).
+    """
+
+    policy: PolicyPathsConfig = field(default_factory=PolicyPathsConfig)
+    baselines: dict[str, BaselineConfig] = field(default_factory=dict)
+    scenarios: dict[str, ScenarioConfig] = field(default_factory=dict)
+    episodes: int = 50
+    seed: int = 0
+    placements: str | None = None
+    sampling: SamplingConfig = field(default_factory=SamplingConfig)
+    success: SuccessConfig = field(default_factory=SuccessConfig)
+    max_duration_s: float = 60.0
+    move_timeout_s: float = 60.0
+    out: str = MISSING
+    progress: bool = True
+    mlflow: MlflowConfig = field(default_factory=MlflowConfig)
+    robot: Any = MISSING
+    camera: Any = MISSING
+    force_sensor: Any = None
+    world: Any = None
+    control: Any = MISSING
+
+
+def register(cs: ConfigStore) -> None:
+    """Stores the evaluation schema in Hydra's ConfigStore."""
+    cs.store(name="evaluate_schema", node=EvaluateConfig)

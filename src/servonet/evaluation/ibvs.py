@@ -1,0 +1,190 @@
+"""Classical image-based visual servoing peer (IBVS), used as a policy.
+
+The die is found with OpenCV (HSV threshold: bright, unsaturated pixels;
+largest blob, holes filled) and described by three features: the blob
+centroid ``(u, v)`` in px and the depth-like area feature
+``a_n = Z* sqrt(a*/a)`` (mm), which equals the die's depth for a planar blob
+parallel to the image. With the tool orientation fixed and a TCP translation
+``v = (vx, vy, vz)`` (base frame, mm/s), the features move as
+
+    d(u, v)/dt = B(Z) (vx, vy) - (p - c) vz / Z,   d a_n/dt = vz,   B(Z) = B* Z*/Z,
+
+where ``p - c`` is the centroid's offset from the image centre and ``B*`` is
+the 2x2 image Jacobian at the goal. ``B*``, ``Z*`` and the goal features
+``s*`` come from a teach step on the rig (:meth:`IBVSPolicy.teach`): the die is
+placed under the TCP at z_a, the goal view is recorded, and three small moves
+(+x, +y, +z) measure ``B*`` and ``Z*`` — no camera model is assumed, so the
+same teach works on the real arm. The law ``v = -λ(‖e‖) L⁻¹ e`` (adaptive gain
+as in ViSP) makes every feature error decay together; :meth:`predict` returns
+it as a 6-vector like the networks' output, fed through the same control chain.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from servonet.errors import PolicyError
+from servonet.evaluation.config import IBVSConfig
+
+__all__ = ["DieFeatures", "detect_die", "adaptive_gain", "IBVSPolicy"]
+
+
+@dataclass(frozen=True)
+class DieFeatures:
+    """The die blob in one image.
+
+    Attributes:
+        u_px: centroid column, px.
+        v_px: centroid row, px.
+        area_px: blob area (holes filled), px².
+    """
+
+    u_px: float
+    v_px: float
+    area_px: float
+
+
+def detect_die(image_rgb: np.ndarray, cfg: IBVSConfig) -> DieFeatures | None:
+    """Finds the die: largest bright, unsaturated blob.
+
+    Args:
+        image_rgb: (H, W, 3) uint8 RGB.
+        cfg: thresholds (``value_min``, ``saturation_max``, ``min_area_px``, ``morph_kernel_px``).
+
+    Returns:
+        The blob's features, or None when no blob reaches ``min_area_px``.
+    """
+    hsv = cv2.cvtColor(np.ascontiguousarray(image_rgb), cv2.COLOR_RGB2HSV)
+    mask = cv2.inRange(hsv, (0, 0, cfg.value_min), (180, cfg.saturation_max, 255))
+    if cfg.morph_kernel_px > 1:
+        kernel = np.ones((cfg.morph_kernel_px, cfg.morph_kernel_px), np.uint8)
+        mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, kernel)
+    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    if not contours:
+        return None
+    blob = max(contours, key=cv2.contourArea)
+    m = cv2.moments(blob)
+    if m["m00"] < cfg.min_area_px:
+        return None
+    return DieFeatures(m["m10"] / m["m00"], m["m01"] / m["m00"], m["m00"])
+
+
+def adaptive_gain(error_norm: float, cfg: IBVSConfig) -> float:
+    """ViSP's adaptive gain: ``λ(0) = gain_zero``, ``λ(∞) = gain_inf``, slope ``gain_slope`` at 0, 1/s."""
+    span = cfg.gain_zero - cfg.gain_inf
+    if span <= 0:
+        return cfg.gain_zero
+    return span * float(np.exp(-cfg.gain_slope * error_norm / span)) + cfg.gain_inf
+
+
+class IBVSPolicy:
+    """IBVS as a policy: ``predict(image) -> (6,)`` base-frame direction.
+
+    Args:
+        cfg: settings.
+        goal: features at the goal (die under the TCP at z_a).
+        image_jacobian_goal: (2, 2) ``B*`` = d(u, v)/d(x, y) at the goal, px/mm.
+        depth_goal_mm: ``Z*``, depth of the die at the goal, mm.
+        size_hw: image ``(H, W)``, px.
+    """
+
+    role = "ibvs"
+
+    def __init__(
+        self,
+        cfg: IBVSConfig,
+        goal: DieFeatures,
+        image_jacobian_goal: np.ndarray,
+        depth_goal_mm: float,
+        size_hw: tuple[int, int],
+    ):
+        b = np.asarray(image_jacobian_goal, dtype=float)
+        if b.shape != (2, 2) or not np.all(np.isfinite(b)) or abs(np.linalg.det(b)) < 1e-9:
+            raise PolicyError(f"IBVS image Jacobian must be a regular 2x2 matrix, got {b.tolist()}; redo the teach step")
+        if not (np.isfinite(depth_goal_mm) and depth_goal_mm > 0):
+            raise PolicyError(f"IBVS goal depth must be > 0 mm, got {depth_goal_mm}; redo the teach step")
+        self.cfg = cfg
+        self.goal = goal
+        self.b_goal = b
+        self.depth_goal_mm = float(depth_goal_mm)
+        self.centre_px = np.array([size_hw[1] / 2.0, size_hw[0] / 2.0])
+        self.width_px = float(size_hw[1])
+
+    def twist_mm_s(self, feats: DieFeatures) -> np.ndarray:
+        """(3,) base-frame TCP velocity of the IBVS law for these features, mm/s."""
+        depth = self.depth_goal_mm * np.sqrt(self.goal.area_px / feats.area_px)
+        p = np.array([feats.u_px, feats.v_px])
+        e_uv = p - np.array([self.goal.u_px, self.goal.v_px])
+        e_z = depth - self.depth_goal_mm
+        lam = adaptive_gain(float(np.linalg.norm([*(e_uv / self.width_px), e_z / self.depth_goal_mm])), self.cfg)
+        vz = -lam * e_z
+        b = self.b_goal * self.depth_goal_mm / depth
+        vxy = np.linalg.solve(b, -lam * e_uv + (p - self.centre_px) * vz / depth)
+        return np.array([vxy[0], vxy[1], vz])
+
+    def predict(self, image_rgb: np.ndarray) -> np.ndarray:
+        """(6,) ``[v / speed_scale (norm <= 1), 0, 0, 0]``; zeros when no die is seen."""
+        feats = detect_die(image_rgb, self.cfg)
+        out = np.zeros(6)
+        if feats is None:
+            return out
+        v = self.twist_mm_s(feats) / self.cfg.speed_scale_mm_s
+        n = float(np.linalg.norm(v))
+        out[:3] = v / n if n > 1.0 else v
+        return out
+
+    @classmethod
+    def teach(cls, rig, cfg: IBVSConfig, goal_pose: np.ndarray, settle_s: float) -> IBVSPolicy:
+        """Records the goal view and measures ``B*`` and ``Z*`` on the rig.
+
+        Moves the TCP to ``goal_pose``, places the die under it (sim: at the
+        TCP's xy; real arm: operator prompt), reads the goal view, then moves
+        by ``teach_step_mm`` along +x, +y and +z and back, reading a view after
+        each move. Leaves the die in place and the arm at the goal pose.
+
+        Args:
+            rig: an open :class:`servonet.rig.Rig`.
+            cfg: settings.
+            goal_pose: (6,) TCP pose at z_a above the taught die position, mm/deg.
+            settle_s: time waited after each move before reading a frame, s.
+
+        Raises:
+            PolicyError: the die is not seen in one of the teach views.
+        """
+        goal_pose = np.asarray(goal_pose, dtype=float)
+
+        def view_at(pose: np.ndarray, what: str) -> DieFeatures:
+            rig.robot.move_lin(pose)
+            rig.robot.wait_idle(cfg.move_timeout_s)
+            rig.clock.sleep(settle_s)
+            f = detect_die(rig.camera.read().image, cfg)
+            if f is None:
+                raise PolicyError(
+                    f"IBVS teach: no die seen at the {what} view {pose[:3].tolist()}; "
+                    "check baselines.ibvs.ibvs.value_min / saturation_max"
+                )
+            return f
+
+        rig.robot.move_pose(goal_pose)
+        rig.robot.wait_idle(cfg.move_timeout_s)
+        rig.place_target(float(goal_pose[0]), float(goal_pose[1]), 0.0)
+        goal = view_at(goal_pose, "goal")
+        d = cfg.teach_step_mm
+        cols = []
+        for axis in (0, 1):
+            step = goal_pose.copy()
+            step[axis] += d
+            f = view_at(step, f"+{'xy'[axis]}")
+            cols.append([(f.u_px - goal.u_px) / d, (f.v_px - goal.v_px) / d])
+        up = goal_pose.copy()
+        up[2] += d
+        f_up = view_at(up, "+z")
+        ratio = np.sqrt(goal.area_px / f_up.area_px)
+        if ratio <= 1.0:
+            raise PolicyError(f"IBVS teach: the die did not shrink when the TCP rose {d} mm (area {goal.area_px} -> {f_up.area_px})")
+        view_at(goal_pose, "goal (return)")
+        size_hw = rig.camera.size_hw
+        return cls(cfg, goal, np.array(cols).T, d / (ratio - 1.0), size_hw)

@@ -1,0 +1,248 @@
+"""Runs the evaluation: scenarios × baselines × placements on one rig per scenario.
+
+For every scenario the rig is opened once; every baseline runs the same
+placements in that world (coarse-only, two-network, IBVS side by side).
+Each episode is :func:`servonet.control.run_episode` from the placement's
+start pose with the die placed (or the table cleared); scripted events of the
+scenario (die moves, pushes) are played by the control stage's
+:class:`~servonet.control.events.ScriptedEvents` hook. Rows of
+:func:`~servonet.evaluation.metrics.episode_metrics` go to
+:func:`~servonet.evaluation.report.write_report` and an MLflow run.
+"""
+
+from __future__ import annotations
+
+import zlib
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from omegaconf import DictConfig, OmegaConf
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+from servonet.control import ControlConfig, EpisodeResult, run_episode
+from servonet.control.config import DieMoveEvent, EventsConfig
+from servonet.control.events import ScriptedEvents
+from servonet.errors import ConfigError
+from servonet.evaluation.config import BASELINE_KINDS, BaselineConfig, ScenarioConfig
+from servonet.evaluation.ibvs import IBVSPolicy
+from servonet.evaluation.metrics import episode_metrics
+from servonet.evaluation.placements import Placement, draw_placements, read_placements, write_placements
+from servonet.evaluation.report import write_report
+from servonet.rig import as_schema, open_rig
+
+__all__ = ["evaluate", "scenario_placements", "scenario_events", "control_for"]
+
+
+def scenario_placements(cfg: DictConfig, name: str, scenario: ScenarioConfig) -> list[Placement]:
+    """The placements of one scenario: the ``placements`` file, or drawn by ``seed`` and the scenario name."""
+    if cfg.placements:
+        return read_placements(cfg.placements, orientation_deg=scenario.start_poses[0][3:])
+    n = scenario.episodes if scenario.episodes is not None else cfg.episodes
+    sampling = OmegaConf.to_object(cfg.sampling)
+    return draw_placements(n, sampling, scenario.start_poses, seed=[int(cfg.seed), zlib.crc32(name.encode())])
+
+
+def control_for(cfg: DictConfig, scenario: ScenarioConfig) -> ControlConfig:
+    """The control settings with the scenario's overrides merged (typed: a bad key is a ConfigError)."""
+    try:
+        node = OmegaConf.merge(cfg.control, scenario.control) if scenario.control else cfg.control
+    except Exception as exc:  # omegaconf raises several error types
+        raise ConfigError(f"scenario control overrides {scenario.control} do not fit the control config: {exc}") from exc
+    return as_schema(node, ControlConfig)
+
+
+def scenario_events(scenario: ScenarioConfig, placement: Placement, region: Any) -> EventsConfig:
+    """The scripted events of one episode (played by :class:`servonet.control.events.ScriptedEvents`).
+
+    Each ``die_moves`` entry becomes a move to the placement's die position plus
+    an offset of uniform length in ``distance_mm`` and uniform direction (drawn
+    from the placement's seed), clipped into ``region``; pushes pass through.
+    """
+    rng = np.random.default_rng(placement.seed)
+    moves = []
+    x, y = placement.die_x_mm, placement.die_y_mm
+    for move in scenario.die_moves if scenario.die else []:
+        length, angle = rng.uniform(*move.distance_mm), rng.uniform(0.0, 2 * np.pi)
+        x = float(np.clip(x + length * np.cos(angle), *region.x_mm))
+        y = float(np.clip(y + length * np.sin(angle), *region.y_mm))
+        moves.append(DieMoveEvent(t_s=move.t_s, die=[x, y, placement.die_yaw_deg]))
+    return EventsConfig(name="evaluate", die_moves=moves, pushes=list(scenario.pushes))
+
+
+class _Policies:
+    """Loads exported policies once, on first use."""
+
+    def __init__(self, paths: DictConfig, ort_threads: int):
+        self.paths = paths
+        self.ort_threads = ort_threads
+        self._loaded: dict[str, Any] = {}
+
+    def get(self, role: str) -> Any:
+        if role not in self._loaded:
+            path = self.paths.get(role)
+            if not path:
+                raise ConfigError(f"policy.{role} is not set; give policy.{role}=DIR (an exported policy folder)")
+            from servonet.deploy import Policy
+
+            policy = Policy.load(str(path), threads=self.ort_threads)
+            if policy.role != role:
+                raise ConfigError(
+                    f"policy.{role}={path} is a {policy.role} policy (policy.json role); pass the {role} policy"
+                )
+            self._loaded[role] = policy
+        return self._loaded[role]
+
+
+def _predictors(baseline: BaselineConfig, policies: _Policies, rig: Any, cfg: DictConfig, control: ControlConfig) -> Any:
+    """What ``run_episode`` drives with: the networks, or the IBVS peer taught on this rig."""
+    if baseline.kind == "two_network":
+        return {"coarse": policies.get("coarse"), "refine": policies.get("refine")}
+    if baseline.kind == "coarse_only":
+        return {"coarse": policies.get("coarse")}
+    region = cfg.sampling.region
+    goal = [float(np.mean(region.x_mm)), float(np.mean(region.y_mm)), control.arrival_z_mm, 0.0, 90.0, 0.0]
+    return IBVSPolicy.teach(rig, baseline.ibvs, np.array(goal), settle_s=control.dt_s)
+
+
+def _baselines(cfg: DictConfig) -> list[tuple[str, BaselineConfig]]:
+    out = []
+    for name, node in cfg.baselines.items():
+        b: BaselineConfig = OmegaConf.to_object(node)
+        if b.kind not in BASELINE_KINDS:
+            raise ConfigError(f"baselines.{name}.kind={b.kind!r} is not one of {list(BASELINE_KINDS)}")
+        out.append((b.label or name, b))
+    if not out:
+        raise ConfigError("no baseline selected; use e.g. baseline=two_network or baseline=all")
+    return out
+
+
+@contextmanager
+def _progress(enabled: bool, total: int) -> Iterator[tuple[Progress, Any]]:
+    progress = Progress(
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("success {task.fields[ok]}/{task.completed}"),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+        disable=not enabled,
+    )
+    with progress:
+        yield progress, progress.add_task("evaluate", total=total, ok=0)
+
+
+def evaluate(cfg: DictConfig, command: str = "") -> dict:
+    """Runs every selected scenario × baseline × placement; writes the report into ``cfg.out``.
+
+    Args:
+        cfg: the composed ``evaluate`` config.
+        command: the command line, recorded in the report.
+
+    Returns:
+        The report dict (as in ``report.json``).
+    """
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    baselines = _baselines(cfg)
+    scenarios: dict[str, ScenarioConfig] = {n: OmegaConf.to_object(s) for n, s in cfg.scenarios.items()}
+    if not scenarios:
+        raise ConfigError("no scenario selected; use e.g. scenario=nominal or scenario=all")
+    plan = {n: scenario_placements(cfg, n, s) for n, s in scenarios.items()}
+    for n, pls in plan.items():
+        write_placements(out / f"placements_{n}.csv", pls)
+    policies = _Policies(cfg.policy, int(cfg.control.ort_threads))
+    rows: list[dict] = []
+    total = sum(len(p[: b.episodes]) for p in plan.values() for _, b in baselines)
+    with _progress(bool(cfg.progress), total) as (progress, task):
+        ok = 0
+        for sname, scenario in scenarios.items():
+            control = control_for(cfg, scenario)
+            max_duration = scenario.max_duration_s if scenario.max_duration_s is not None else cfg.max_duration_s
+            with open_rig(cfg) as rig:
+                for label, baseline in baselines:
+                    progress.update(task, description=f"{sname} · {label}")
+                    predictors = _predictors(baseline, policies, rig, cfg, control)
+                    for i, pl in enumerate(plan[sname][: baseline.episodes]):
+                        if not scenario.die:
+                            rig.clear_target()
+                        events = scenario_events(scenario, pl, cfg.sampling.region)
+                        result: EpisodeResult = run_episode(
+                            rig,
+                            predictors,
+                            control,
+                            start_pose=np.array(pl.start_pose),
+                            die=(pl.die_x_mm, pl.die_y_mm, pl.die_yaw_deg) if scenario.die else None,
+                            on_tick=ScriptedEvents(events, control.admittance.sensor_to_ee),
+                            max_duration_s=max_duration,
+                            start_timeout_s=cfg.move_timeout_s,
+                        )
+                        m = episode_metrics(result, cfg.success.threshold_mm, cfg.success.blank_max_travel_mm,
+                                            control.switching.refine_below_mm)
+                        rows.append({"baseline": label, "scenario": sname, "episode": i, **pl.as_row(), **m})
+                        ok += int(m["success"])
+                        progress.update(task, advance=1, ok=ok)
+    frame = pd.DataFrame(rows)
+    extra = {
+        "command": command,
+        "success_threshold_mm": float(cfg.success.threshold_mm),
+        "policies": {k: (str(v) if v else None) for k, v in cfg.policy.items()},
+        "scenarios": {n: s.description for n, s in scenarios.items()},
+        "placements": cfg.placements or [f"placements_{n}.csv" for n in scenarios],
+        "seed": int(cfg.seed),
+    }
+    report = write_report(frame, out, float(cfg.success.threshold_mm), extra)
+    if cfg.mlflow.enabled:
+        _log_mlflow(cfg, report, out)
+    return report
+
+
+def _flat_metrics(report: Mapping[str, Any]) -> dict[str, float]:
+    out: dict[str, float] = {}
+
+    def put(prefix: str, agg: Mapping[str, Any]) -> None:
+        for k in ("success_rate", "reached_rate", "max_joint_speed_ratio", "min_manipulability", "safety_events"):
+            if agg.get(k) is not None:
+                out[f"{prefix}{k}"] = float(agg[k])
+        for name in ("final_error_mm", "handover_error_mm"):
+            for k, v in agg[name].items():
+                if v is not None:
+                    out[f"{prefix}{name}_{k}"] = float(v)
+
+    put("", report)
+    for b, agg in report["by_baseline"].items():
+        put(f"{b}/", agg)
+    for g in report["groups"]:
+        put(f"{g['baseline']}/{g['scenario']}/", g)
+    return out
+
+
+def _log_mlflow(cfg: DictConfig, report: Mapping[str, Any], out: Path) -> None:
+    import mlflow
+
+    mlflow.set_tracking_uri(cfg.mlflow.tracking_uri)
+    mlflow.set_experiment(cfg.mlflow.experiment)
+    with mlflow.start_run(run_name=cfg.mlflow.run_name or None) as run:
+        mlflow.log_params(
+            {
+                "episodes": cfg.episodes,
+                "seed": cfg.seed,
+                "placements": cfg.placements or "drawn",
+                "baselines": ",".join(cfg.baselines),
+                "scenarios": ",".join(cfg.scenarios),
+                "policy.coarse": cfg.policy.coarse,
+                "policy.refine": cfg.policy.refine,
+                "success.threshold_mm": cfg.success.threshold_mm,
+                "control.gains.coarse.linear_mm_s": cfg.control.gains.coarse.linear_mm_s,
+                "control.gains.refine.linear_mm_s": cfg.control.gains.refine.linear_mm_s,
+                "control.dls": cfg.control.dls,
+            }
+        )
+        mlflow.log_metrics({k.replace(" ", "_"): v for k, v in _flat_metrics(report).items()})
+        mlflow.log_artifacts(str(out))
+        mlflow.set_tag("kind", "evaluate")
+        report_run = run.info.run_id
+    (out / "mlflow_run_id.txt").write_text(report_run + "\n")

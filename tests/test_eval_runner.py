@@ -1,0 +1,148 @@
+"""servonet-evaluate: config composition, scenario events, the report, placements files, MLflow."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from conftest import compose_app
+from hydra.errors import ConfigCompositionException
+
+from servonet.errors import ConfigError
+from servonet.evaluation.runner import control_for, evaluate
+
+CONF = Path(__file__).resolve().parents[1] / "conf"
+SCENARIOS = sorted(p.stem for p in (CONF / "scenario").glob("*.yaml"))
+BASELINES = sorted(p.stem for p in (CONF / "baseline").glob("*.yaml"))
+# short episodes: start at z = 100, 40 mm/s
+FAST = ["control.gains.coarse.linear_mm_s=40", "progress=false"]
+
+
+@pytest.mark.parametrize("scenario", SCENARIOS)
+def test_every_scenario_and_baseline_composes(scenario):
+    cfg = compose_app("evaluate", [f"scenario={scenario}", "baseline=all", "out=x"])
+    assert list(cfg.baselines) == ["two_network", "coarse_only", "ibvs"]
+    assert set(cfg.scenarios) == (set(SCENARIOS) - {"all"} if scenario == "all" else {scenario})
+    assert set(BASELINES) == {"all", "two_network", "coarse_only", "ibvs"}
+
+
+def test_typos_fail_at_composition():
+    for bad in ("scenarios.nominal.start_pose=[[1,2,3,4,5,6]]", "baselines.ibvs.ibvs.gain_zeroo=1", "sampling.regon.x_mm=[1,2]"):
+        with pytest.raises(ConfigCompositionException):
+            compose_app("evaluate", ["baseline=ibvs", bad, "out=x"])
+
+
+def test_scenario_control_overrides_are_typed():
+    cfg = compose_app("evaluate", ["scenario=[start_z310_dls,start_z310_nodls]", "out=x"])
+    from omegaconf import OmegaConf
+
+    nodls = OmegaConf.to_object(cfg.scenarios.start_z310_nodls)
+    dls = OmegaConf.to_object(cfg.scenarios.start_z310_dls)
+    assert control_for(cfg, nodls).dls is False and control_for(cfg, dls).dls is True
+    assert control_for(cfg, nodls).damping == cfg.control.damping
+    nodls.control = {"dlss": False}
+    with pytest.raises(ConfigError, match="dlss"):
+        control_for(cfg, nodls)
+
+
+def test_evaluate_ibvs_scenarios_report_and_mlflow(tmp_path):
+    out = tmp_path / "eval"
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    start = "[[230.0,0.0,100.0,0.0,90.0,0.0]]"
+    cfg = compose_app(
+        "evaluate",
+        [
+            "baseline=ibvs",
+            "scenario=[nominal,moving_die,push,blank]",
+            "episodes=2",
+            f"out={out}",
+            f"mlflow.tracking_uri={uri}",
+            *(f"scenarios.{s}.start_poses={start}" for s in ("nominal", "moving_die", "push", "blank")),
+            "scenarios.moving_die.die_moves.0.t_s=0.5",
+            "scenarios.push.pushes.0.t_start_s=0.3",
+            "scenarios.push.pushes.0.t_end_s=1.3",
+            "scenarios.blank.max_duration_s=2",
+            *FAST,
+        ],
+    )
+    report = evaluate(cfg, command="test")
+    on_disk = json.loads((out / "report.json").read_text())
+    assert on_disk["episodes"] == 8 and on_disk["baseline"] == "IBVS"
+    assert set(on_disk["final_error_mm"]) == {"median", "p95", "max"}
+    assert on_disk["success_rate"] == 1.0 and on_disk["final_error_mm"]["max"] < 0.5
+    assert report["plots"] == ["error_hist.png", "final_positions.png", "scenario_bars.png"]
+    assert "| IBVS | moving_die | 2 | 100.0 % |" in (out / "report.md").read_text()
+    rows = pd.read_csv(out / "episodes.csv")
+    g = {s: rows[rows["scenario"] == s] for s in rows["scenario"].unique()}
+    moved = np.hypot(g["moving_die"]["die_final_x_mm"] - g["moving_die"]["die_x"],
+                     g["moving_die"]["die_final_y_mm"] - g["moving_die"]["die_y"])
+    assert (moved > 1.0).all() and (moved <= 25 + 1e-9).all()  # 10-25 mm, less where clipped into the region
+    assert (g["moving_die"]["final_error_mm"] < 0.5).all()  # it followed the die
+    assert (g["push"]["admittance_steps"] > 0).all() and (g["nominal"]["admittance_steps"] == 0).all()
+    assert (g["push"]["path_length_mm"] > g["nominal"]["path_length_mm"].max()).all()
+    assert (g["blank"]["max_travel_mm"] < 1e-6).all() and g["blank"]["final_error_mm"].isna().all()
+    # every scenario wrote its placements; the same file replays the same episodes
+    assert sorted(p.name for p in out.glob("placements_*.csv")) == [f"placements_{s}.csv" for s in sorted(g)]
+    again = compose_app("evaluate", ["baseline=ibvs", f"placements={out / 'placements_nominal.csv'}",
+                                     f"scenarios.nominal.start_poses={start}", f"out={tmp_path / 'again'}",
+                                     "mlflow.enabled=false", *FAST])
+    replay = evaluate(again)
+    assert replay["episodes"] == 2
+    assert replay["final_error_mm"]["max"] == pytest.approx(on_disk["groups"][0]["final_error_mm"]["max"], abs=1e-9)
+    from mlflow.tracking import MlflowClient
+
+    client = MlflowClient(uri)
+    (run,) = client.search_runs([client.get_experiment_by_name("servonet-evaluate").experiment_id])
+    assert run.data.metrics["success_rate"] == 1.0
+    assert run.data.metrics["IBVS/push/success_rate"] == 1.0
+    assert run.info.run_id == (out / "mlflow_run_id.txt").read_text().strip()
+
+
+def test_cli_compares_networks_and_rejects_bad_placements(tiny_policies, tmp_path):
+    out = tmp_path / "cli"
+    cmd = [
+        sys.executable, "-m", "servonet.cli.evaluate",
+        f"policy.coarse={tiny_policies.coarse}", f"policy.refine={tiny_policies.refine}",
+        "baseline=[two_network,coarse_only]", "episodes=2", f"out={out}", "mlflow.enabled=false",
+        "scenarios.nominal.start_poses=[[230.0,0.0,60.0,0.0,90.0,0.0]]", "max_duration_s=5", *FAST,
+    ]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr[-3000:]
+    report = json.loads((out / "report.json").read_text())
+    assert report["baseline"] == "two-network" and set(report["by_baseline"]) == {"two-network", "coarse-only"}
+    assert report["episodes"] == 2 and "| coarse-only | nominal | 2 |" in res.stdout
+    rows = pd.read_csv(out / "episodes.csv")
+    assert (rows.loc[rows["baseline"] == "two-network", "refine_steps"] > 0).any()
+    assert (rows.loc[rows["baseline"] == "coarse-only", "refine_steps"] == 0).all()
+    bad = tmp_path / "bad.csv"
+    bad.write_text("die_x,die_y,die_yaw,start_x,start_y\n230,0,0,230,0\n")
+    res = subprocess.run([*cmd, f"placements={bad}"], capture_output=True, text=True, timeout=300)
+    assert res.returncode != 0 and "missing columns ['start_z']" in res.stderr
+
+
+@pytest.mark.parametrize(
+    ("app", "preset", "extra"),
+    [
+        ("collect", "collect_coarse", ["grid=coarse", "out=x"]),
+        ("collect", "collect_refine", ["grid=refine", "out=x"]),
+        ("train", "train_coarse", ["data.paths=[x]"]),
+        ("train", "train_refine", ["data.paths=[x]"]),
+        ("servo", "servo", ["policy.coarse=x", "out=x"]),
+        ("evaluate", "evaluate", ["out=x"]),
+    ],
+)
+def test_demo_presets_compose(app, preset, extra):
+    """scripts/demo.sh's sizes live in conf/demo; each preset composes with its app."""
+    cfg = compose_app(app, [f"+demo={preset}", *extra])
+    if preset == "evaluate":
+        assert cfg.episodes >= 50 and cfg.baselines.two_network.episodes is None  # the issue: >= 50 episodes
+        assert set(cfg.baselines) == {"two_network", "coarse_only", "ibvs"} and list(cfg.scenarios) == ["start_y"]
+    if preset.startswith("collect"):
+        assert cfg.grid.rows * cfg.grid.cols >= (52 if preset == "collect_coarse" else 100)  # full grids or more
+    script = (CONF.parent / "scripts" / "demo.sh").read_text()
+    assert f"+demo={preset}" in script or (preset.startswith("train_") and "+demo=train_$role" in script)
