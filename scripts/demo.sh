@@ -20,15 +20,17 @@ B=.venv/bin
 step() { echo; echo "== [$(( $(date +%s) - T0 )) s] $*"; }
 best_ckpt() { ls -t "$1"/checkpoints/best-*.ckpt | head -n 1; }
 
-step "1/7 collect the coarse dataset (conf/demo/collect_coarse.yaml)"
+step "1/7 collect the coarse datasets (conf/demo/collect_coarse.yaml, collect_coarse_low.yaml)"
 $B/servonet-collect grid=coarse +demo=collect_coarse progress=false out="$OUT/data/coarse"
+$B/servonet-collect grid=coarse +demo=collect_coarse_low progress=false out="$OUT/data/coarse_low"
 step "2/7 collect the refine dataset (conf/demo/collect_refine.yaml)"
 $B/servonet-collect grid=refine +demo=collect_refine progress=false out="$OUT/data/refine"
 
+declare -A DATA=([coarse]="$OUT/data/coarse,$OUT/data/coarse_low" [refine]="$OUT/data/refine")
 for role in coarse refine; do
   step "3/7 train the $role network (conf/demo/train_$role.yaml)"
   rm -rf "$OUT/train/$role"
-  $B/servonet-train +demo=train_$role "data.paths=[$OUT/data/$role]" out_dir="$OUT/train/$role" \
+  $B/servonet-train +demo=train_$role "data.paths=[${DATA[$role]}]" out_dir="$OUT/train/$role" \
     callbacks.progress_bar.leave=false
 done
 

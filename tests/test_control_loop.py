@@ -180,3 +180,15 @@ def test_arrival_stops_with_zero_velocity():
     q = inverse_kinematics(np.array([240.0, 0.0, 16.9, 0.0, 90.0, 0.0]), np.zeros(6))
     out = ctl.tick(q, Frame(IMG, 0.0, 0), None, 0.0)
     assert out.arrived and not np.any(out.qdot_deg_s)
+
+
+@pytest.mark.parametrize(("raw", "moves"), [([0.0, 0.1, -0.3, 0, 0, 0], False), ([0.0, 0.1, -0.6, 0, 0, 0], True)])
+def test_presence_gate_holds_still_when_the_network_sees_no_target(raw, moves):
+    """Blank frames are labelled 0: a small raw output means no die, so no motion."""
+    cfg = ControlConfig(presence_threshold=0.5)
+    ctl = ServoController({"coarse": Scripted(raw)}, cfg)
+    q = inverse_kinematics(np.array([230.0, 0.0, 190.0, 0.0, 90.0, 0.0]), np.zeros(6))
+    rec = ctl.tick(q, Frame(IMG, 0.0, 0), None, 0.0).record
+    linear = np.linalg.norm([rec["twist_vx_mm_s"], rec["twist_vy_mm_s"], rec["twist_vz_mm_s"]])
+    # Above the gate the direction is renormalized to the full coarse gain; below it, nothing.
+    assert linear == pytest.approx(cfg.gains.coarse.linear_mm_s if moves else 0.0)

@@ -101,6 +101,9 @@ def test_evaluate_ibvs_scenarios_report_and_mlflow(tmp_path):
     assert run.data.metrics["success_rate"] == 1.0
     assert run.data.metrics["IBVS/push/success_rate"] == 1.0
     assert run.info.run_id == (out / "mlflow_run_id.txt").read_text().strip()
+    # artifacts next to the sqlite file (runs/mlartifacts by default), never ./mlruns in the tree
+    assert run.info.artifact_uri.startswith((tmp_path / "mlartifacts").as_uri())
+    assert "report.json" in [f.path for f in client.list_artifacts(run.info.run_id)]
 
 
 def test_cli_compares_networks_and_rejects_bad_placements(tiny_policies, tmp_path):
@@ -130,6 +133,7 @@ def test_cli_compares_networks_and_rejects_bad_placements(tiny_policies, tmp_pat
     [
         ("collect", "collect_coarse", ["grid=coarse", "out=x"]),
         ("collect", "collect_refine", ["grid=refine", "out=x"]),
+        ("collect", "collect_coarse_low", ["grid=coarse", "out=x"]),
         ("train", "train_coarse", ["data.paths=[x]"]),
         ("train", "train_refine", ["data.paths=[x]"]),
         ("servo", "servo", ["policy.coarse=x", "out=x"]),
@@ -143,6 +147,6 @@ def test_demo_presets_compose(app, preset, extra):
         assert cfg.episodes >= 50 and cfg.baselines.two_network.episodes is None  # the issue: >= 50 episodes
         assert set(cfg.baselines) == {"two_network", "coarse_only", "ibvs"} and list(cfg.scenarios) == ["start_y"]
     if preset.startswith("collect"):
-        assert cfg.grid.rows * cfg.grid.cols >= (52 if preset == "collect_coarse" else 100)  # full grids or more
+        assert cfg.grid.rows * cfg.grid.cols >= (100 if preset == "collect_refine" else 52)  # full grids or more
     script = (CONF.parent / "scripts" / "demo.sh").read_text()
     assert f"+demo={preset}" in script or (preset.startswith("train_") and "+demo=train_$role" in script)

@@ -12,5 +12,4 @@ ibvs:
   gain_zero: 4.0
   gain_inf: 0.5
   gain_slope: 30.0
-  speed_scale_mm_s: 20.0
   move_timeout_s: 30.0

@@ -142,6 +142,10 @@ class ControlConfig:
         arrival_z_mm: z_a; zero velocity and done once TCP z <= z_a, mm.
         eta_linear: renormalize threshold on the network's linear part.
         eta_angular: renormalize threshold on the network's angular part.
+        presence_threshold: "no target, no motion" gate (thesis ch. 7): when the
+            norm of the network's raw linear output is below it, the twist is
+            zero. Unitless (labels are unit vectors; blank-frame labels are 0);
+            0 disables the gate.
         dls: damped least squares (true) or the plain inverse (false, §6.3.3).
         damping: DLS lambda, dimensionless: it acts on the unit-consistent
             Jacobian (linear rows divided by ``length_scale_mm``), whose
@@ -161,6 +165,7 @@ class ControlConfig:
     arrival_z_mm: float = 17.0
     eta_linear: float = 0.01
     eta_angular: float = 0.1
+    presence_threshold: float = 0.5
     dls: bool = True
     damping: float = 0.03
     length_scale_mm: float = 100.0

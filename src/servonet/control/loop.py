@@ -241,8 +241,12 @@ class ServoController:
                 if v_pred.shape != (6,):
                     raise PolicyError(f"the {network} policy returned shape {v_pred.shape}, expected (6,)")
                 lin, ang = self._gain(network)
-                twist = normalize_twist(np.nan_to_num(v_pred), cfg.eta_linear, cfg.eta_angular)
-                twist = twist * np.array([lin] * 3 + [ang] * 3)
+                finite = np.nan_to_num(v_pred)
+                if np.linalg.norm(finite[:3]) < cfg.presence_threshold:
+                    twist = np.zeros(6)  # no target in view: hold still (ch. 7)
+                else:
+                    twist = normalize_twist(finite, cfg.eta_linear, cfg.eta_angular)
+                    twist = twist * np.array([lin] * 3 + [ang] * 3)
             if self._handback_left > 0:
                 s = 1.0 - (self._handback_left - 1) / self._ramp_steps
                 twist = (1.0 - s) * self._handback_from + s * twist

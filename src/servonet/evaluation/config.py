@@ -136,8 +136,6 @@ class IBVSConfig:
         gain_zero: adaptive gain λ(0) at zero error, 1/s.
         gain_inf: adaptive gain λ(∞) at large error, 1/s.
         gain_slope: λ'(0), slope of the gain at zero error.
-        speed_scale_mm_s: the twist is returned as ``v / speed_scale`` clipped
-            to unit norm (the control chain then renormalizes and applies its gains).
         move_timeout_s: limit of each teach move, s.
     """
 
@@ -149,7 +147,6 @@ class IBVSConfig:
     gain_zero: float = 4.0
     gain_inf: float = 0.5
     gain_slope: float = 30.0
-    speed_scale_mm_s: float = 20.0
     move_timeout_s: float = 30.0
 
 

@@ -126,14 +126,20 @@ class IBVSPolicy:
         return np.array([vxy[0], vxy[1], vz])
 
     def predict(self, image_rgb: np.ndarray) -> np.ndarray:
-        """(6,) ``[v / speed_scale (norm <= 1), 0, 0, 0]``; zeros when no die is seen."""
+        """(6,) ``[v / ||v||, 0, 0, 0]``, the unit direction of the IBVS law; zeros when no die is seen.
+
+        Like the networks' labels: the control chain renormalizes and applies its
+        gains, so only the law's direction reaches the arm (the adaptive gain
+        scales all components alike; :meth:`twist_mm_s` has the magnitude).
+        """
         feats = detect_die(image_rgb, self.cfg)
         out = np.zeros(6)
         if feats is None:
             return out
-        v = self.twist_mm_s(feats) / self.cfg.speed_scale_mm_s
+        v = self.twist_mm_s(feats)
         n = float(np.linalg.norm(v))
-        out[:3] = v / n if n > 1.0 else v
+        if n > 0.0:
+            out[:3] = v / n
         return out
 
     @classmethod

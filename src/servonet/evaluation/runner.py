@@ -223,9 +223,11 @@ def _flat_metrics(report: Mapping[str, Any]) -> dict[str, float]:
 def _log_mlflow(cfg: DictConfig, report: Mapping[str, Any], out: Path) -> None:
     import mlflow
 
+    from servonet.tracking import experiment_id
+
     mlflow.set_tracking_uri(cfg.mlflow.tracking_uri)
-    mlflow.set_experiment(cfg.mlflow.experiment)
-    with mlflow.start_run(run_name=cfg.mlflow.run_name or None) as run:
+    exp = experiment_id(mlflow.MlflowClient(cfg.mlflow.tracking_uri), cfg.mlflow.experiment, cfg.mlflow.tracking_uri)
+    with mlflow.start_run(experiment_id=exp, run_name=cfg.mlflow.run_name or None) as run:
         mlflow.log_params(
             {
                 "episodes": cfg.episodes,
