@@ -63,7 +63,11 @@ def test_connect_activate_home_each_firmware(start_twin, connect, monkeypatch, f
     info = robot.GetRobotInfo()
     assert str(info.version).startswith(firmware)
     assert info.serial == "M500-TWIN-0001"
-    assert twin.server.monitoring_clients == (1 if firmware.startswith("8.") else 0)
+    expected_monitors = 1 if firmware.startswith("8.") else 0
+    deadline = time.monotonic() + 2.0  # the client opens its monitoring socket asynchronously
+    while twin.server.monitoring_clients != expected_monitors and time.monotonic() < deadline:
+        time.sleep(0.02)
+    assert twin.server.monitoring_clients == expected_monitors
     _activate(robot)
     status = robot.GetStatusRobot(synchronous_update=True, timeout=2)
     assert status.activation_state and status.homing_state and not status.error_status

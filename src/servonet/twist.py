@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from servonet.errors import KinematicsError
+
 __all__ = ["normalize_twist"]
 
 
@@ -27,7 +29,7 @@ def normalize_twist(twist: np.ndarray, eta_linear: float, eta_angular: float) ->
     """
     t = np.asarray(twist, dtype=float)
     if t.shape[-1] != 6:
-        raise ValueError(f"twist must end in 6 components, got shape {t.shape}")
+        raise KinematicsError(f"twist must end in 6 components, got shape {t.shape}")
     out = np.zeros_like(t)
     for sl, eta in ((slice(0, 3), eta_linear), (slice(3, 6), eta_angular)):
         part = t[..., sl]
