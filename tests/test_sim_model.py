@@ -2,12 +2,14 @@
 
 import math
 
+import mujoco
 import numpy as np
 import pytest
 
+from servonet.errors import ConfigError
 from servonet.kinematics import MECA500, forward_kinematics, geometric_jacobian
 from servonet.sim import SimWorld, WorldConfig
-from servonet.sim.model import DIE_FACE_PIPS, endoscope_intrinsics
+from servonet.sim.model import DIE_FACE_PIPS, build_mjcf, endoscope_intrinsics, m_to_mm
 
 
 @pytest.fixture(scope="module")
@@ -61,8 +63,45 @@ def test_die_pips_standard_layout(world):
     # Top-face pips stand proud of the face.
     world.place_die(230.0, 0.0, 0.0)
     top = [i for i, name in enumerate(names) if name.startswith("pip5_")]
-    z_top_mm = (world.data.geom_xpos[top, 2] + world.model.geom_size[top, 1]) * 1000.0
+    z_top_mm = np.array([_mesh_vertices_mm(world, i)[:, 2].max() for i in top])
     assert np.all(z_top_mm > 16.05) and np.all(z_top_mm < 16.5)
+
+
+def test_pips_are_prism_meshes_centred_on_their_faces(world):
+    """Each pip: pip_segments-gon prism, vertices on the rim circles of radius pip_radius_mm."""
+    d = world.cfg.die
+    world.place_die(230.0, 0.0, 0.0)
+    pips = [i for i in range(world.model.ngeom) if world.model.geom(i).name.startswith("pip")]
+    for i in pips:
+        assert world.model.geom_type[i] == mujoco.mjtGeom.mjGEOM_MESH
+        verts = _mesh_vertices_mm(world, i)
+        assert len(verts) == 2 * d.pip_segments
+        centre = m_to_mm(world.data.geom_xpos[i])
+        np.testing.assert_allclose(verts.mean(axis=0), centre, atol=1e-6)
+        # The axis is the die face normal, a base axis at yaw 0: the radius is in its plane.
+        axis = np.argmax(np.ptp(verts, axis=0) < 1.0)
+        rim = np.delete(verts - centre, axis, axis=1)
+        np.testing.assert_allclose(np.linalg.norm(rim, axis=1), d.pip_radius_mm, atol=1e-5)
+        np.testing.assert_allclose(np.abs(verts[:, axis] - centre[axis]), d.pip_proud_mm, atol=1e-5)
+        # Centred on a face: half an edge from the die centre along the axis.
+        offset = np.abs(centre - [230.0, 0.0, d.size_mm / 2])[axis]
+        assert offset == pytest.approx(d.size_mm / 2, abs=1e-6)
+
+
+def test_pip_segments_below_three_is_a_config_error():
+    cfg = WorldConfig()
+    cfg.die.pip_segments = 2
+    with pytest.raises(ConfigError, match="pip_segments"):
+        build_mjcf(cfg)
+
+
+def _mesh_vertices_mm(world, geom_id):
+    """World positions of a mesh geom's vertices, mm."""
+    m = world.model
+    mesh = m.geom_dataid[geom_id]
+    verts = m.mesh_vert[m.mesh_vertadr[mesh] : m.mesh_vertadr[mesh] + m.mesh_vertnum[mesh]]
+    rot = world.data.geom_xmat[geom_id].reshape(3, 3)
+    return m_to_mm(verts.astype(float) @ rot.T + world.data.geom_xpos[geom_id])
 
 
 def test_die_yaw_and_removal(world):

@@ -1,6 +1,7 @@
 """What the endoscope sees: the grid corners from the base pose, the close-up at arrival."""
 
 import cv2
+import mujoco
 import numpy as np
 import pytest
 from hydra import compose, initialize_config_dir
@@ -11,6 +12,7 @@ from servonet.errors import ConfigError
 from servonet.kinematics import inverse_kinematics
 from servonet.sim import SimWorld, WorldConfig
 from servonet.sim import config as sim_config
+from servonet.sim.model import ARM_GEOM_GROUP, ENDOSCOPE_CAMERA, SCENE_CAMERA
 
 BASE = [230.0, 0.0, 190.0, 0.0, 90.0, 0.0]
 
@@ -102,6 +104,36 @@ def test_no_die_no_blob_and_randomize_is_seeded(world):
     assert a == b and np.array_equal(img_a, img_b)
     assert np.abs(img_a.astype(int) - nominal).mean() > 1.0
     assert np.array_equal(world.render_endoscope(), nominal)
+
+
+@pytest.mark.parametrize(
+    "pose",
+    [
+        BASE,
+        [210.0, -65.0, 17.0, 0.0, 90.0, 0.0],
+        [250.0, 65.0, 40.0, 0.0, 90.0, 0.0],
+        [230.0, 0.0, 100.0, 0.0, 90.0, 0.0],
+        [230.0, 0.0, 190.0, 10.0, 100.0, -30.0],
+        [250.0, 65.0, 100.0, 0.0, 80.0, 30.0],
+    ],
+)
+def test_endoscope_skips_the_arm_without_changing_a_pixel(world, pose):
+    """The arm's geom group is off in the endoscope view only; it is never in that view."""
+    _at(world, pose)
+    world.place_die(pose[0], pose[1], 15.0)
+    e = world.cfg.endoscope
+    with_arm = world._render(ENDOSCOPE_CAMERA, e.height_px, e.width_px, None)
+    assert np.array_equal(world.render_endoscope(), with_arm)
+
+
+def test_scene_camera_shows_the_arm(world):
+    _at(world, BASE)
+    s = world.cfg.scene_camera
+    no_arm = mujoco.MjvOption()
+    no_arm.geomgroup[ARM_GEOM_GROUP] = 0
+    without_arm = world._render(SCENE_CAMERA, s.height_px, s.width_px, no_arm)
+    changed = np.abs(world.render_scene().astype(int) - without_arm).max(axis=2) > 0
+    assert changed.mean() > 0.02
 
 
 def _render_cfg(overrides):

@@ -50,6 +50,7 @@ die:
   pip_radius_mm: 1.5
   pip_spacing_mm: 4.2
   pip_proud_mm: 0.15
+  pip_segments: 28        # sides of each pip (polygon prism mesh; 28 = MuJoCo cylinder outline)
 
 gripper:
   finger_gap_mm: 22.0     # fingertip centres along tool z (die 16 mm fits between)

@@ -142,6 +142,8 @@ class DieConfig:
         pip_radius_mm: pip radius, mm.
         pip_spacing_mm: pip offset from the face centre along each face axis, mm.
         pip_proud_mm: how far the pips stand out of the faces, mm.
+        pip_segments: sides of each pip, a regular-polygon prism mesh (>= 3); 28 matches
+            the outline of a MuJoCo cylinder at a fraction of its vertex count.
     """
 
     size_mm: float = 16.0
@@ -150,6 +152,7 @@ class DieConfig:
     pip_radius_mm: float = 1.5
     pip_spacing_mm: float = 4.2
     pip_proud_mm: float = 0.15
+    pip_segments: int = 28
 
 
 @dataclass

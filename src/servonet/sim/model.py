@@ -19,6 +19,7 @@ import math
 
 import numpy as np
 
+from servonet.errors import ConfigError
 from servonet.kinematics import (
     MECA500,
     MECA500_FLANGE,
@@ -40,6 +41,7 @@ __all__ = [
     "SCENE_CAMERA",
     "LED_LIGHT",
     "TABLE_MATERIAL",
+    "ARM_GEOM_GROUP",
     "DIE_FACE_PIPS",
 ]
 
@@ -53,6 +55,12 @@ SCENE_CAMERA = "scene"
 LED_LIGHT = "led"
 AMBIENT_LIGHT = "ambient"
 TABLE_MATERIAL = "table"
+PIP_MESH = "pip"
+
+# MJCF geom group of the arm's links and base. They sit behind the endoscope, never in
+# its view, so the endoscope renders without this group (saves their vertex work);
+# the scene camera shows it (MuJoCo's default visible groups are 0-2).
+ARM_GEOM_GROUP = 1
 
 # Standard die: opposite faces sum to 7, five up. Face normal (die frame) -> pip count.
 DIE_FACE_PIPS: dict[tuple[int, int, int], int] = {
@@ -148,14 +156,37 @@ def _link_geoms(row: np.ndarray, radius_mm: float, rgba: str) -> list[str]:
     """Capsules from the body origin along z by d, then along x by a."""
     a_mm, _, d_mm, _ = row
     p0, p1, p2 = np.zeros(3), np.array([0.0, 0.0, d_mm]), np.array([a_mm, 0.0, d_mm])
-    geoms = [f'<geom type="sphere" size="{_fmt(mm_to_m(radius_mm * 1.05))}" rgba="{rgba}"/>']
+    geoms = [
+        f'<geom type="sphere" size="{_fmt(mm_to_m(radius_mm * 1.05))}" rgba="{rgba}" '
+        f'group="{ARM_GEOM_GROUP}"/>'
+    ]
     for start, end in ((p0, p1), (p1, p2)):
         if np.linalg.norm(end - start) > 1e-9:
             geoms.append(
                 f'<geom type="capsule" size="{_fmt(mm_to_m(radius_mm))}" '
-                f'fromto="{_fmt(mm_to_m(start))} {_fmt(mm_to_m(end))}" rgba="{rgba}"/>'
+                f'fromto="{_fmt(mm_to_m(start))} {_fmt(mm_to_m(end))}" rgba="{rgba}" '
+                f'group="{ARM_GEOM_GROUP}"/>'
             )
     return geoms
+
+
+def _pip_mesh_asset(cfg: WorldConfig) -> str:
+    """The pip mesh: a regular ``pip_segments``-gon prism, axis z, centred at the origin (m).
+
+    Cheaper to draw than a MuJoCo cylinder (28 slices x 16 stacks). MuJoCo takes the
+    convex hull of the vertices and moves the mesh frame to its inertial frame; a
+    symmetric prism keeps its centre, and the geom frame absorbs the rotation.
+    """
+    d = cfg.die
+    if d.pip_segments < 3:
+        raise ConfigError(f"world.die.pip_segments must be >= 3, got {d.pip_segments}")
+    angle = 2.0 * np.pi * np.arange(d.pip_segments) / d.pip_segments
+    ring = np.column_stack([np.cos(angle), np.sin(angle)]) * d.pip_radius_mm
+    half_h = max(d.pip_proud_mm, 0.05)
+    vertices = np.concatenate(
+        [np.column_stack([ring, np.full(d.pip_segments, z)]) for z in (-half_h, half_h)]
+    )
+    return f'<mesh name="{PIP_MESH}" vertex="{_fmt(mm_to_m(vertices))}"/>'
 
 
 def _die_geoms(cfg: WorldConfig) -> list[str]:
@@ -165,20 +196,18 @@ def _die_geoms(cfg: WorldConfig) -> list[str]:
         f'<geom name="die_body" type="box" size="{_fmt(mm_to_m([half] * 3))}" '
         f'rgba="{_fmt(d.rgba)}" material="die"/>'
     ]
-    pip_half_h = max(d.pip_proud_mm, 0.05)
     for normal, count in DIE_FACE_PIPS.items():
         n = np.array(normal, dtype=float)
         # Face axes u, v perpendicular to n.
         u = np.roll(np.abs(n), 1)
         v = np.cross(n, u)
-        # Cylinder axis along n: rotation whose z column is n.
+        # Pip axis along n: rotation whose z column is n.
         rot = np.column_stack([u, v, n])
         quat = _mat_to_quat(rot)
         for k, (iu, iv) in enumerate(_PIP_LAYOUT[count]):
             centre = n * half + (iu * u + iv * v) * d.pip_spacing_mm
             geoms.append(
-                f'<geom name="pip{count}_{k}" type="cylinder" '
-                f'size="{_fmt(mm_to_m([d.pip_radius_mm, pip_half_h]))}" '
+                f'<geom name="pip{count}_{k}" type="mesh" mesh="{PIP_MESH}" '
                 f'pos="{_fmt(mm_to_m(centre))}" quat="{_fmt(quat)}" rgba="{_fmt(d.pip_rgba)}"/>'
             )
     return geoms
@@ -318,6 +347,7 @@ def build_mjcf(cfg: WorldConfig, arm: ArmModel = MECA500) -> str:
   <asset>
     {_table_assets(cfg)}
     <material name="die" specular="0.3" shininess="0.3"/>
+    {_pip_mesh_asset(cfg)}
   </asset>
   <worldbody>
     <light name="{AMBIENT_LIGHT}" directional="true" pos="0.2 0 1.5" dir="{_fmt(li.overhead_dir)}"
@@ -325,7 +355,7 @@ def build_mjcf(cfg: WorldConfig, arm: ArmModel = MECA500) -> str:
     <geom name="table" type="box" size="{_fmt(half_table)}"
           pos="{_fmt(mm_to_m([*t.centre_xy_mm, -5.0]))}" material="{TABLE_MATERIAL}"/>
     <geom name="base" type="cylinder" size="{_fmt(mm_to_m([55, 40]))}"
-          pos="{_fmt(mm_to_m([0, 0, 40]))}" rgba="0.8 0.8 0.82 1"/>
+          pos="{_fmt(mm_to_m([0, 0, 40]))}" rgba="0.8 0.8 0.82 1" group="{ARM_GEOM_GROUP}"/>
     <camera name="{SCENE_CAMERA}" pos="{_fmt(mm_to_m(sc.pos_mm))}"
             quat="{_fmt(_look_at_quat(sc.pos_mm, sc.target_mm))}" fovy="{sc.fovy_deg:.6g}"/>
     <body name="{DIE_BODY}" mocap="true" pos="{_fmt(mm_to_m([230, 0, cfg.die.size_mm / 2]))}">

@@ -25,6 +25,7 @@ from servonet.kinematics import matrix_to_pose
 from servonet.sim.config import WorldConfig
 from servonet.sim.model import (
     AMBIENT_LIGHT,
+    ARM_GEOM_GROUP,
     DIE_BODY,
     ENDOSCOPE_CAMERA,
     LED_LIGHT,
@@ -74,6 +75,9 @@ class SimWorld:
         self.lock = threading.RLock()
         self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}  # owned by the render thread
         self._render_pool: ThreadPoolExecutor | None = None
+        # The arm is behind the endoscope, never in its view: not drawn there (same pixels).
+        self._endoscope_option = mujoco.MjvOption()
+        self._endoscope_option.geomgroup[ARM_GEOM_GROUP] = 0
         self._tcp_site = self.model.site(TCP_SITE).id
         self._die_mocap = int(self.model.body(DIE_BODY).mocapid[0])
         self._die_geoms = np.flatnonzero(self.model.geom_bodyid == self.model.body(DIE_BODY).id)
@@ -204,13 +208,18 @@ class SimWorld:
             _load_triton_before_gl()
             self._renderers[(height, width)] = mujoco.Renderer(self.model, height, width)
 
-    def _render_on_worker(self, camera: str, height: int, width: int) -> np.ndarray:
+    def _render_on_worker(
+        self, camera: str, height: int, width: int, option: mujoco.MjvOption | None
+    ) -> np.ndarray:
         """Runs on the render thread only (the caller holds ``lock``)."""
         renderer = self._renderers[(height, width)]
-        renderer.update_scene(self.data, camera=camera)
+        renderer.update_scene(self.data, camera=camera, scene_option=option)
         return renderer.render().copy()
 
-    def _render(self, camera: str, height: int, width: int) -> np.ndarray:
+    def _render(
+        self, camera: str, height: int, width: int, option: mujoco.MjvOption | None = None
+    ) -> np.ndarray:
+        """RGB uint8 view of a camera; ``option`` picks what is drawn (None: MuJoCo's defaults)."""
         if self._render_pool is None:
             self._render_pool = ThreadPoolExecutor(1, thread_name_prefix="SimWorld-render")
         if (height, width) not in self._renderers:
@@ -218,13 +227,17 @@ class SimWorld:
             self._render_pool.submit(self._make_renderer, height, width).result()
         with self.lock:
             self.sync()
-            job = self._render_pool.submit(self._render_on_worker, camera, height, width)
+            job = self._render_pool.submit(self._render_on_worker, camera, height, width, option)
             return job.result()
 
     def render_endoscope(self) -> np.ndarray:
-        """Endoscope view, RGB uint8 (H, W, 3) (480, 640, 3 by default)."""
+        """Endoscope view, RGB uint8 (H, W, 3) (480, 640, 3 by default).
+
+        Drawn without the arm's links and base (``ARM_GEOM_GROUP``): they are behind
+        the lens, so the pixels are the same, and the render is cheaper.
+        """
         e = self.cfg.endoscope
-        return self._render(ENDOSCOPE_CAMERA, e.height_px, e.width_px)
+        return self._render(ENDOSCOPE_CAMERA, e.height_px, e.width_px, self._endoscope_option)
 
     def render_scene(self) -> np.ndarray:
         """External scene-camera view, RGB uint8 (H, W, 3)."""
