@@ -125,22 +125,24 @@ def _theta_rad(q_deg: np.ndarray, arm: ArmModel) -> np.ndarray:
     return np.deg2rad(q + arm.dh[:, 3])
 
 
-def dh_transform(a_mm: float, alpha_rad: float, d_mm: float, theta_rad: float) -> np.ndarray:
-    """Homogeneous transform of one DH link (thesis eq. 2.10).
+def dh_transform(a_mm, alpha_rad, d_mm, theta_rad) -> np.ndarray:
+    """Homogeneous transform of one DH link (thesis eq. 2.10), or of many at once.
+
+    Args:
+        a_mm, alpha_rad, d_mm, theta_rad: link parameters (mm, rad); scalars or
+            arrays broadcasting to one shape ``S``.
 
     Returns:
-        (4, 4) transform from frame i to frame i-1, translation in mm.
+        (*S, 4, 4) transform(s) from frame i to frame i-1, translation in mm.
     """
     ct, st = np.cos(theta_rad), np.sin(theta_rad)
     ca, sa = np.cos(alpha_rad), np.sin(alpha_rad)
-    return np.array(
-        [
-            [ct, -st * ca, st * sa, a_mm * ct],
-            [st, ct * ca, -ct * sa, a_mm * st],
-            [0.0, sa, ca, d_mm],
-            [0.0, 0.0, 0.0, 1.0],
-        ]
-    )
+    t = np.zeros(np.broadcast(a_mm, alpha_rad, d_mm, theta_rad).shape + (4, 4))
+    t[..., 0, 0], t[..., 0, 1], t[..., 0, 2], t[..., 0, 3] = ct, -st * ca, st * sa, a_mm * ct
+    t[..., 1, 0], t[..., 1, 1], t[..., 1, 2], t[..., 1, 3] = st, ct * ca, -ct * sa, a_mm * st
+    t[..., 2, 1], t[..., 2, 2], t[..., 2, 3] = sa, ca, d_mm
+    t[..., 3, 3] = 1.0
+    return t
 
 
 def link_frames(q_deg: np.ndarray, arm: ArmModel = MECA500) -> np.ndarray:
@@ -153,12 +155,26 @@ def link_frames(q_deg: np.ndarray, arm: ArmModel = MECA500) -> np.ndarray:
     Returns:
         (7, 4, 4) transforms of frames 0..6 in the base frame, mm.
     """
-    theta = _theta_rad(q_deg, arm)
-    frames = np.empty((7, 4, 4))
-    frames[0] = np.eye(4)
-    for i in range(6):
-        a, alpha_deg, d, _ = arm.dh[i]
-        frames[i + 1] = frames[i] @ dh_transform(a, np.deg2rad(alpha_deg), d, theta[i])
+    return _chain_frames(_theta_rad(q_deg, arm), arm)
+
+
+def _chain_frames(theta_rad: np.ndarray, arm: ArmModel) -> np.ndarray:
+    """Cumulative frames of the first links of the chain, for one or many joint vectors.
+
+    Args:
+        theta_rad: (..., n) DH joint angles (offsets included) of links 1..n, rad.
+        arm: the arm model.
+
+    Returns:
+        (..., n + 1, 4, 4) frames ``T_0^0 ... T_n^0`` in the base frame, mm.
+    """
+    n = theta_rad.shape[-1]
+    dh = arm.dh[:n]
+    links = dh_transform(dh[:, 0], np.deg2rad(dh[:, 1]), dh[:, 2], theta_rad)
+    frames = np.empty(links.shape[:-3] + (n + 1, 4, 4))
+    frames[..., 0, :, :] = np.eye(4)
+    for i in range(n):
+        frames[..., i + 1, :, :] = frames[..., i, :, :] @ links[..., i, :, :]
     return frames
 
 
@@ -363,15 +379,44 @@ def within_joint_limits(q_deg: np.ndarray, arm: ArmModel = MECA500, tol_deg: flo
     return bool(np.all(q >= lo - tol_deg) and np.all(q <= hi + tol_deg))
 
 
+_WRAP_TOL_DEG = 1e-9  # range tolerance of wrapped joint angles, deg
+_TURNS = np.array([-1.0, 0.0, 1.0])  # extra turns tried around the seed's turn
+
+
 def wrap_to_seed(angle_deg: float, seed_deg: float, lo_deg: float, hi_deg: float) -> float | None:
     """The angle ``angle + k*360`` nearest the seed inside ``[lo, hi]``, or None (deg)."""
-    k0 = np.round((seed_deg - angle_deg) / 360.0)
-    inside = [
-        angle_deg + 360.0 * (k0 + dk)
-        for dk in (-1, 0, 1)
-        if lo_deg - 1e-9 <= angle_deg + 360.0 * (k0 + dk) <= hi_deg + 1e-9
-    ]
-    return float(min(inside, key=lambda c: abs(c - seed_deg))) if inside else None
+    wrapped = _wrap_joints_to_seed(
+        np.array([angle_deg], dtype=float),
+        np.array([seed_deg], dtype=float),
+        np.array([[lo_deg, hi_deg]], dtype=float),
+    )[0]
+    return None if np.isnan(wrapped) else float(wrapped)
+
+
+def _wrap_joints_to_seed(
+    q_deg: np.ndarray, seed_deg: np.ndarray, limits_deg: np.ndarray
+) -> np.ndarray:
+    """:func:`wrap_to_seed` of many joint vectors at once.
+
+    Args:
+        q_deg: (..., n) joint angles, deg.
+        seed_deg: (n,) seed angles, deg.
+        limits_deg: (n, 2) ``[min, max]`` ranges, deg.
+
+    Returns:
+        (..., n) wrapped angles, deg; NaN where no turn lies inside the range.
+    """
+    q = q_deg[..., None]
+    seed = seed_deg[:, None]
+    turns = q + 360.0 * (np.round((seed - q) / 360.0) + _TURNS)
+    inside = (turns >= limits_deg[:, :1] - _WRAP_TOL_DEG) & (
+        turns <= limits_deg[:, 1:] + _WRAP_TOL_DEG
+    )
+    # argmin keeps the first of equally near turns, like min() over them in order.
+    dist = np.where(inside, np.abs(turns - seed), np.inf)
+    wrapped = np.take_along_axis(turns, np.argmin(dist, axis=-1)[..., None], axis=-1)[..., 0]
+    wrapped[~inside.any(axis=-1)] = np.nan
+    return wrapped
 
 
 def _wrist_centre(target: np.ndarray, arm: ArmModel) -> np.ndarray:
@@ -421,6 +466,9 @@ def _wrist_solutions(r36: np.ndarray, seed_theta4: float) -> list[np.ndarray]:
     return out
 
 
+_IK_ROT_TOL = 1e-8  # largest accepted Frobenius rotation residual of an IK solution
+
+
 def inverse_kinematics(
     pose: np.ndarray,
     q_seed_deg: np.ndarray,
@@ -457,27 +505,28 @@ def inverse_kinematics(
         raise UnreachableError(
             f"pose {np.round(pose, 3).tolist()} is out of reach (wrist centre beyond the arm)"
         )
-    candidates = []
-    for th123 in arm_branches:
-        partial = np.concatenate([np.rad2deg(th123) - offsets[:3], np.zeros(3)])
-        r03 = link_frames(partial, arm)[3][:3, :3]
-        r36 = r03.T @ target[:3, :3]
-        for th456 in _wrist_solutions(r36, seed_theta[3]):
-            q = np.rad2deg(np.concatenate([th123, th456])) - offsets
-            wrapped = [
-                wrap_to_seed(q[j], seed[j], *arm.joint_limits_deg[j]) for j in range(6)
-            ]
-            if any(w is None for w in wrapped):
-                continue
-            q = np.array(wrapped, dtype=float)
-            reached = forward_kinematics(q, arm)
-            pos_err_mm = np.linalg.norm(reached[:3, 3] - target[:3, 3])
-            rot_err = np.linalg.norm(reached[:3, :3] - target[:3, :3])
-            if pos_err_mm <= tol_mm and rot_err <= 1e-8:
-                candidates.append(q)
-    if not candidates:
-        raise JointLimitError(
-            f"pose {np.round(pose, 3).tolist()} is reachable only outside the joint ranges "
-            f"{arm.joint_limits_deg.tolist()}"
-        )
-    return min(candidates, key=lambda q: float(np.sum((q - seed) ** 2)))
+    th123 = np.array(arm_branches)
+    # Frame 3 from the joint angles in deg, converted as forward_kinematics does.
+    q123 = np.rad2deg(th123) - offsets[:3]
+    r03 = _chain_frames(np.deg2rad(q123 + offsets[:3]), arm)[:, 3, :3, :3]
+    r36 = np.swapaxes(r03, 1, 2) @ target[:3, :3]
+    raw = [  # joint angles of every branch before wrapping, deg
+        np.rad2deg(np.concatenate([th123[k], th456])) - offsets
+        for k in range(len(th123))
+        for th456 in _wrist_solutions(r36[k], seed_theta[3])
+    ]
+    candidates = _wrap_joints_to_seed(np.array(raw), seed, arm.joint_limits_deg)
+    candidates = candidates[~np.isnan(candidates).any(axis=1)]
+    # Nearest the seed first (stable: equally near branches keep their order), so the
+    # first that reaches the target is the nearest valid one.
+    order = np.argsort(np.sum((candidates - seed) ** 2, axis=1), kind="stable")
+    for q in candidates[order]:
+        reached = forward_kinematics(q, arm)
+        pos_err_mm = np.linalg.norm(reached[:3, 3] - target[:3, 3])
+        rot_err = np.linalg.norm(reached[:3, :3] - target[:3, :3])
+        if pos_err_mm <= tol_mm and rot_err <= _IK_ROT_TOL:
+            return q
+    raise JointLimitError(
+        f"pose {np.round(pose, 3).tolist()} is reachable only outside the joint ranges "
+        f"{arm.joint_limits_deg.tolist()}"
+    )
