@@ -20,8 +20,10 @@ die_yaw_jitter_deg: 0.0   # uniform jitter half-width, deg (ch. 7)
 blank_fraction: 0.0       # extra die-absent trajectories (zero label) per grid cell (ch. 7)
 randomize_world: false    # re-randomize lights/table/die per trajectory (sim only), seeded
 png_compression: 1        # zlib level 0-9 (1 = fast)
+png_filter: none          # PNG row filter: none (fast) | sub | up | avg | paeth | all (libpng adaptive)
 writer_queue: 64          # frames buffered for the PNG writer thread
-fsync_rows: true          # fsync labels.csv after every row
+fsync: true               # fsync labels.csv at each committed trajectory
+workers: null             # recording processes; null = one per core on the sim, 1 on hardware
 move_timeout_s: 120.0     # limit for each MovePose / MoveLin, s
 progress: true            # rich progress bar
 

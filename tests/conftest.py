@@ -13,12 +13,13 @@ import pytest
 
 CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 
-# 2 x 2 cells; fast MoveLin so each trajectory is ~1.5 s of sim time (~45 frames).
+# 2 x 2 cells; fast MoveLin so each trajectory is ~1.5 s of sim time (~45 frames); two recording
+# processes (the refine fixture leaves workers on auto).
 TINY_COARSE_OVERRIDES = ["grid=coarse", "grid.rows=2", "grid.cols=2", "grid.speed_mm_s=120",
-                         "progress=false", "fsync_rows=false"]
+                         "progress=false", "fsync=false", "workers=2"]
 # 2 x 2 cells of the refine grid (z 40 -> 17), ~1.2 s each (~35 frames).
 TINY_REFINE_OVERRIDES = ["grid=refine", "grid.rows=2", "grid.cols=2", "grid.speed_mm_s=20",
-                         "progress=false", "fsync_rows=false"]
+                         "progress=false", "fsync=false"]
 
 
 def compose_app(config_name: str, overrides: list[str]):

@@ -16,10 +16,12 @@ from conftest import TINY_COARSE_OVERRIDES, collect_tiny, compose_app, file_dige
 from omegaconf import OmegaConf
 
 from servonet.data.check import check_dataset, load_dataset
-from servonet.data.collect import collect
+from servonet.data.collect import STAGING_DIR, collect
 from servonet.data.format import FRAME_NAME_RE, FRAMES_DIR, HEADER, LABELS_FILE, content_hash, frame_name, read_meta
 from servonet.data.grid import arrival_pose
-from servonet.errors import DatasetError
+from servonet.data.recorders import resolve_workers
+from servonet.data.writer import STAGE_ROWS_FILE, StageWriter, commit_stage
+from servonet.errors import ConfigError, DatasetError
 
 
 def test_tiny_datasets_have_the_contract_format(tiny_coarse_dataset, tiny_refine_dataset):
@@ -41,6 +43,11 @@ def test_tiny_datasets_have_the_contract_format(tiny_coarse_dataset, tiny_refine
         lin = np.linalg.norm(table.labels[:, :3], axis=1)
         np.testing.assert_allclose(lin, 1.0, atol=1e-6)  # moving on every logged frame
         assert np.all(table.labels[:, 3:] == 0)  # orientation fixed: |w| < eta2
+        period = meta["grid"]["log_period_s"]
+        for k in np.unique(table.ints["trajectory"]):
+            t = table.floats["t_s"][table.ints["trajectory"] == k]  # s since the MoveLin was sent
+            assert t[0] == pytest.approx(period, abs=1e-9)
+            np.testing.assert_allclose(np.diff(t), period, atol=1e-8)  # 9 significant digits in the CSV
 
 
 def test_labels_agree_with_tcp_motion(tiny_coarse_dataset):
@@ -67,43 +74,170 @@ def test_labels_agree_with_tcp_motion(tiny_coarse_dataset):
     assert checked > 100
 
 
-def test_kill_9_mid_collection_then_resume(tiny_coarse_dataset, tmp_path):
-    out = tmp_path / "ds"
-    cfg = compose_app("collect", [*TINY_COARSE_OVERRIDES, f"out={out}"])
+def _descendants(pid: int) -> list[int]:
+    """PIDs of every live process below ``pid`` (from /proc)."""
+    parents = {}
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                stat = (entry / "stat").read_text()
+            except OSError:
+                continue
+            parents[int(entry.name)] = int(stat.rsplit(")", 1)[1].split()[1])
+    found, frontier = [], [pid]
+    while frontier:
+        kids = [p for p, pp in parents.items() if pp in frontier]
+        found += kids
+        frontier = kids
+    return found
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def _start_collection(cfg, tmp_path) -> subprocess.Popen:
     cfg_file = tmp_path / "collect.yaml"
     OmegaConf.save(cfg, cfg_file, resolve=True)
     code = "import sys; from omegaconf import OmegaConf; from servonet.data.collect import collect; " \
            "collect(OmegaConf.load(sys.argv[1]))"
-    child = subprocess.Popen([sys.executable, "-c", code, str(cfg_file)], env={**os.environ, "MUJOCO_GL": "egl"})
+    return subprocess.Popen([sys.executable, "-c", code, str(cfg_file)], env={**os.environ, "MUJOCO_GL": "egl"},
+                            stderr=subprocess.PIPE, text=True)
+
+
+def _wait_mid_trajectory(child: subprocess.Popen, out: Path) -> None:
+    """Returns once trajectory 0 is committed and a later one has > 2 kB of rows in its stage."""
     deadline = time.monotonic() + 120
+    while True:
+        assert child.poll() is None, "collection finished before it could be interrupted"
+        assert time.monotonic() < deadline, "collection made no progress"
+        try:
+            done = json.loads((out / "progress.json").read_text())["trajectories_done"]
+        except (OSError, ValueError):
+            done = 0
+        staged = sum(p.stat().st_size for p in (out / STAGING_DIR).rglob(STAGE_ROWS_FILE)) \
+            if (out / STAGING_DIR).exists() else 0
+        if done >= 1 and staged > 2000:
+            return
+        time.sleep(0.01)
+
+
+def _assert_same_as(out: Path, reference: Path) -> None:
+    """Same frames, rows per cell, labels (1e-6) and PNG bytes (CRC) as the reference dataset."""
+    assert check_dataset(out, decode=True) == []
+    assert not (out / STAGING_DIR).exists()
+    names = sorted(p.name for p in (out / FRAMES_DIR).iterdir())
+    _, table = load_dataset(out)
+    _, ref = load_dataset(reference)
+    assert names == sorted(table.names) == [frame_name(i) for i in range(len(table))]  # no orphan/tmp, no gap
+    assert len(set(table.names)) == len(table)  # no duplicate row
+    for key in ("trajectory", "cell_row", "cell_col"):
+        np.testing.assert_array_equal(table.ints[key], ref.ints[key])
+    np.testing.assert_allclose(table.labels, ref.labels, atol=1e-6)
+    np.testing.assert_allclose(table.floats["t_s"], ref.floats["t_s"], atol=1e-9)
+    np.testing.assert_array_equal(table.ints["png_crc32"], ref.ints["png_crc32"])  # same images
+
+
+def test_kill_9_mid_collection_then_resume(tiny_coarse_dataset, tmp_path):
+    out = tmp_path / "ds"
+    cfg = compose_app("collect", [*TINY_COARSE_OVERRIDES, f"out={out}"])  # two recording processes
+    child = _start_collection(cfg, tmp_path)
     try:
-        while True:  # kill once trajectory 0 is finished and trajectory 1 has rows on disk
-            assert child.poll() is None, "collection finished before it could be killed"
-            assert time.monotonic() < deadline, "collection made no progress"
-            try:
-                progress = json.loads((out / "progress.json").read_text())
-            except (OSError, ValueError):
-                progress = {"trajectories_done": 0}
-            if progress["trajectories_done"] == 1 and (out / LABELS_FILE).stat().st_size > progress["labels_bytes"] + 2000:
-                break
-            time.sleep(0.01)
+        _wait_mid_trajectory(child, out)
+        workers = _descendants(child.pid)
     finally:
         os.kill(child.pid, signal.SIGKILL)
         child.wait()
     assert child.returncode == -signal.SIGKILL
+    assert len(workers) >= 2  # the recorders (and multiprocessing's resource tracker)
+    deadline = time.monotonic() + 10
+    while any(_alive(p) for p in workers) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not any(_alive(p) for p in workers), "recording processes outlived the killed collection"
     assert any("collection incomplete" in p.message for p in check_dataset(out, decode=False))
     (out / FRAMES_DIR / f".{frame_name(999)}.tmp").write_bytes(b"half a png")  # a crash inside a PNG write
-    collect(cfg)  # same configuration: resumes, redoing trajectory 1
-    assert check_dataset(out, decode=True) == []
-    names = sorted(p.name for p in (out / FRAMES_DIR).iterdir())
-    _, table = load_dataset(out)
-    _, ref = load_dataset(tiny_coarse_dataset)
-    assert names == sorted(table.names) == [frame_name(i) for i in range(len(table))]  # no orphan/tmp, no gap
-    assert len(set(table.names)) == len(table)  # no duplicate row
-    for key in ("trajectory", "cell_row", "cell_col"):
-        np.testing.assert_array_equal(table.ints[key], ref.ints[key])  # same rows per cell as uninterrupted
-    np.testing.assert_allclose(table.labels, ref.labels, atol=1e-6)
-    np.testing.assert_array_equal(table.ints["png_crc32"], ref.ints["png_crc32"])  # same images
+    collect(cfg)  # same configuration: resumes, redoing the interrupted trajectories
+    _assert_same_as(out, tiny_coarse_dataset)
+
+
+def test_serial_collection_equals_parallel(tiny_coarse_dataset, tmp_path):
+    out = collect_tiny(tmp_path / "serial", [*TINY_COARSE_OVERRIDES, "workers=1"])
+    _assert_same_as(out, tiny_coarse_dataset)
+
+
+def test_a_dead_worker_stops_the_collection_and_resume_completes_it(tiny_coarse_dataset, tmp_path):
+    out = tmp_path / "ds"
+    cfg = compose_app("collect", [*TINY_COARSE_OVERRIDES, f"out={out}"])
+    child = _start_collection(cfg, tmp_path)
+    try:
+        _wait_mid_trajectory(child, out)
+        recorders = [p for p in _descendants(child.pid)
+                     if b"resource_tracker" not in Path(f"/proc/{p}/cmdline").read_bytes()]
+        os.kill(recorders[0], signal.SIGKILL)  # a recording process crashes
+        _, stderr = child.communicate(timeout=60)
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait()
+    assert child.returncode == 1
+    assert "died (exit code -9)" in stderr
+    done = json.loads((out / "progress.json").read_text())["trajectories_done"]
+    assert 1 <= done < 4
+    collect(cfg)
+    _assert_same_as(out, tiny_coarse_dataset)
+
+
+def test_a_failing_trajectory_is_reported_and_the_folder_resumes(tiny_coarse_dataset, tmp_path):
+    out = tmp_path / "ds"
+    with pytest.raises(DatasetError, match=r"collection worker servonet-collect-\d failed in trajectory \d: "
+                                           r".*0\.05"):
+        collect_tiny(out, [*TINY_COARSE_OVERRIDES, "move_timeout_s=0.05"])  # MovePose cannot finish in 50 ms
+    assert read_meta(out)["complete"] is False
+    assert not (out / "progress.json").exists() and not list((out / FRAMES_DIR).glob("*.png"))  # nothing committed
+    collect_tiny(out, TINY_COARSE_OVERRIDES)  # the timeout is operational: same dataset, resumed
+    _assert_same_as(out, tiny_coarse_dataset)
+
+
+def test_worker_count_resolution_and_refusals():
+    sim = compose_app("collect", ["workers=null"])
+    assert resolve_workers(sim, 52) == len(os.sched_getaffinity(0))
+    assert resolve_workers(sim, 1) == 1
+    assert resolve_workers(compose_app("collect", ["workers=3"]), 52) == 3
+    real = compose_app("collect", ["robot=meca500", "camera=usb"])
+    assert resolve_workers(real, 52) == 1
+    with pytest.raises(ConfigError, match="workers=2 needs a simulated rig"):
+        resolve_workers(compose_app("collect", ["robot=meca500", "camera=usb", "workers=2"]), 52)
+    with pytest.raises(ConfigError, match="workers=0"):
+        resolve_workers(compose_app("collect", ["workers=0"]), 52)
+    with pytest.raises(ConfigError, match="png_filter='fastest'"):
+        collect(compose_app("collect", ["png_filter=fastest", "out=/nonexistent/never_created"]))
+    assert not Path("/nonexistent/never_created").exists()
+
+
+def test_commit_stage_moves_frames_and_refuses_a_broken_stage(tmp_path):
+    values = {c: 0.5 for c in HEADER[1:] if c != "png_crc32"} | {"trajectory": 3, "cell_row": 1, "cell_col": 2,
+                                                                  "blank": 0}
+    image = np.full((48, 64, 3), 90, np.uint8)
+    for name, broken in (("ok", False), ("broken", True)):
+        stage, dataset = tmp_path / name / "stage", tmp_path / name / "dataset"
+        with StageWriter(stage, 1, "none", 4) as writer:
+            for _ in range(3):
+                writer.put(image, values)
+        if broken:
+            (stage / frame_name(1)).unlink()  # a PNG lost from the stage
+            with pytest.raises(DatasetError, match=r"3 rows and 2 PNGs"):
+                commit_stage(stage, dataset, 10, fsync=False)
+            assert not (dataset / LABELS_FILE).exists()
+            continue
+        assert commit_stage(stage, dataset, 10, fsync=False) == 3
+        lines = (dataset / LABELS_FILE).read_text().splitlines()
+        assert lines[0].split(",") == HEADER
+        assert [ln.split(",")[0] for ln in lines[1:]] == [frame_name(i) for i in (10, 11, 12)]
+        assert sorted(p.name for p in (dataset / FRAMES_DIR).iterdir()) == [frame_name(i) for i in (10, 11, 12)]
+        assert not list(stage.glob("*.png"))
 
 
 def test_foreign_folders_are_refused_untouched(tiny_coarse_dataset, tmp_path):
@@ -124,7 +258,7 @@ def test_foreign_folders_are_refused_untouched(tiny_coarse_dataset, tmp_path):
 def test_blank_trajectories_yaw_jitter_and_world_randomization(tmp_path):
     out = collect_tiny(tmp_path / "blank", ["grid=refine", "grid.rows=1", "grid.cols=1", "grid.speed_mm_s=40",
                                             "blank_fraction=1.0", "die_yaw_jitter_deg=20", "randomize_world=true",
-                                            "progress=false", "fsync_rows=false"])
+                                            "progress=false", "fsync=false"])
     meta, table = load_dataset(out, decode=True)
     assert [t["blank"] for t in meta["trajectories"]] == [False, True]
     yaws = [t["die_yaw_deg"] for t in meta["trajectories"]]

@@ -1,22 +1,18 @@
-"""Grid-scan collection (thesis §4.1.1 steps 3–6, §4.1.2), crash-safe and resumable.
+"""Grid-scan collection (thesis §4.1, §4.1.2): crash-safe, resumable, parallel on the sim.
 
-Per trajectory of the plan (:func:`servonet.data.grid.make_plan`): MovePose to
-the hover pose at z_a over the cell, place the die there (sim: the world
-places it; real: the rig's operator step) or clear it for a blank trajectory,
-MovePose back to the base pose, SetCartLinVel, MoveLin to the arrival pose,
-and while it moves, every T_l on the rig's clock: read a frame, the TCP
-velocity (GetRtCartVel), pose and joints; label = ``normalize_twist(v, η1, η2)``
-(zero for blank trajectories). Only :func:`servonet.rig.open_rig` and the
-Robot/Camera protocols are used, so the real robot plugs in unchanged.
-
-Crash safety: frames/rows go through :class:`servonet.data.writer.FrameWriter`
-(atomic PNG, then appended+flushed row). After each finished trajectory
-``progress.json`` (trajectories done, frames done, labels.csv byte length) is
-replaced atomically. Restarting with the same configuration first rolls the
-folder back to that point — truncating labels.csv and deleting the
-interrupted trajectory's PNGs and temp files — then redoes that trajectory.
-A folder holding another configuration's dataset (or anything else) is
-refused before anything is touched.
+The plan (:func:`servonet.data.grid.make_plan`) is recorded trajectory by
+trajectory (:func:`servonet.data.record.record_trajectory`), by the rig in
+this process or by a pool of simulated rigs (:mod:`servonet.data.recorders`,
+``workers``). Each trajectory is recorded into its own stage folder under
+``.staging/`` and committed strictly in plan order
+(:func:`servonet.data.writer.commit_stage`: PNGs renamed to their
+dataset-wide names, rows appended to labels.csv); then ``progress.json``
+(trajectories done, frames done, labels.csv byte length) is replaced
+atomically and the stage removed. Restarting with the same configuration
+first rolls the folder back to that point — truncating labels.csv, deleting
+PNGs past the last committed frame, temp files and every stage — then redoes
+the interrupted trajectories. A folder holding another configuration's
+dataset (or anything else) is refused before anything is touched.
 """
 
 from __future__ import annotations
@@ -26,6 +22,8 @@ import hashlib
 import json
 import logging
 import os
+import shutil
+import uuid
 from pathlib import Path
 from typing import Any
 
@@ -34,7 +32,7 @@ from omegaconf import DictConfig, OmegaConf
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 import servonet
-from servonet.data.config import GridConfig
+from servonet.data.config import GridConfig, grid_config
 from servonet.data.format import (
     FORMAT_VERSION,
     FRAME_NAME_RE,
@@ -47,16 +45,19 @@ from servonet.data.format import (
     write_json_atomic,
 )
 from servonet.data.grid import Trajectory, arrival_pose, make_plan
-from servonet.data.writer import FrameWriter
-from servonet.errors import DatasetError
-from servonet.twist import normalize_twist
+from servonet.data.image import PNG_FILTERS
+from servonet.data.recorders import open_recorder, resolve_workers
+from servonet.data.writer import commit_stage
+from servonet.errors import ConfigError, DatasetError
 
 __all__ = ["collect", "collection_config", "config_differences"]
 
 log = logging.getLogger(__name__)
 
 # Keys that change how a collection runs, not what it collects.
-_OPERATIONAL_KEYS = ("out", "progress", "writer_queue", "fsync_rows", "png_compression", "move_timeout_s")
+_OPERATIONAL_KEYS = ("out", "progress", "writer_queue", "fsync", "png_compression", "png_filter", "workers",
+                     "move_timeout_s")
+STAGING_DIR = ".staging"
 
 
 def collection_config(cfg: DictConfig) -> dict:
@@ -124,7 +125,7 @@ def _prepare(out: Path, config: dict) -> tuple[str, dict | None]:
 
 
 def _rollback(out: Path, progress: dict) -> int:
-    """Truncates labels.csv and deletes PNGs/temp files past the last finished trajectory.
+    """Truncates labels.csv, deletes PNGs/temp files past the last committed trajectory and the stages.
 
     Returns:
         Number of files removed.
@@ -145,26 +146,28 @@ def _rollback(out: Path, progress: dict) -> int:
             if stale_tmp or (m and int(m.group(1)) >= int(progress["frames_done"])):
                 entry.unlink()
                 removed += 1
+    staging = out / STAGING_DIR
+    if staging.exists():
+        removed += sum(1 for p in staging.rglob("*") if p.is_file())
+        shutil.rmtree(staging)
     return removed
 
 
-def _meta(cfg: DictConfig, grid: GridConfig, rig, plan: list[Trajectory], config: dict) -> dict:
-    world = rig.world
-    intrinsics = world.intrinsics if world is not None else getattr(rig.camera, "intrinsics", None)
+def _meta(cfg: DictConfig, grid: GridConfig, rig_description: dict, plan: list[Trajectory], config: dict) -> dict:
     return {
         "format_version": FORMAT_VERSION,
         "software_version": servonet.__version__,
         "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
         "kind": grid.kind,
-        "image_hw": [int(v) for v in rig.camera.size_hw],
-        "camera": {"size_hw": [int(v) for v in rig.camera.size_hw], "intrinsics": intrinsics},
+        "image_hw": rig_description["image_hw"],
+        "camera": rig_description["camera"],
         "grid": OmegaConf.to_container(cfg.grid, resolve=True),
         "seed": int(cfg.seed),
         "blank_fraction": float(cfg.blank_fraction),
         "die_yaw_deg": float(cfg.die_yaw_deg),
         "die_yaw_jitter_deg": float(cfg.die_yaw_jitter_deg),
         "randomize_world": bool(cfg.randomize_world),
-        "world": "sim" if world is not None else "real",
+        "world": rig_description["world"],
         "trajectories": [t.as_dict() for t in plan],
         "config": config,
         "config_fingerprint": _fingerprint(config),
@@ -179,57 +182,6 @@ def _expected_frames(grid: GridConfig, traj: Trajectory) -> int:
     return int(np.linalg.norm(end - start) / grid.speed_mm_s / grid.log_period_s)
 
 
-def _run_trajectory(rig, cfg: DictConfig, grid: GridConfig, traj: Trajectory, writer: FrameWriter,
-                    first_index: int, on_frame) -> tuple[int, dict | None]:
-    """Thesis steps 3–6 for one trajectory. Returns (frames written, world randomization or None)."""
-    robot, clock = rig.robot, rig.clock
-    base = np.asarray(grid.base_pose, dtype=float)
-    arrival = arrival_pose(grid, traj.cell_row, traj.cell_col)
-    robot.move_pose(arrival)  # hover pose at z_a over the cell
-    robot.wait_idle(cfg.move_timeout_s)
-    if traj.blank:
-        rig.clear_target()
-    else:
-        rig.place_target(traj.die_x_mm, traj.die_y_mm, traj.die_yaw_deg)
-    randomization = None
-    if cfg.randomize_world and rig.world is not None:
-        randomization = rig.world.randomize(np.random.default_rng(traj.world_seed))
-    robot.move_pose(base)
-    robot.wait_idle(cfg.move_timeout_s)
-    robot.set_cart_lin_vel(grid.speed_mm_s)
-    robot.move_lin(arrival)
-    t_start = clock.now()
-    t_next = t_start + grid.log_period_s
-    n = 0
-    while True:
-        clock.sleep(t_next - clock.now())
-        t_next = max(t_next + grid.log_period_s, clock.now())  # a late tick (real rig) is not caught up
-        if robot.is_idle():
-            break
-        if clock.now() - t_start > cfg.move_timeout_s:
-            raise DatasetError(f"trajectory {traj.trajectory}: MoveLin did not finish within {cfg.move_timeout_s} s")
-        frame = rig.camera.read()
-        twist = np.asarray(robot.cart_vel(), dtype=float)
-        pose = np.asarray(robot.pose(), dtype=float)
-        q = np.asarray(robot.joints_deg(), dtype=float)
-        label = np.zeros(6) if traj.blank else normalize_twist(twist, grid.eta_linear_mm_s, grid.eta_angular_deg_s)
-        values = {f"v_task_{i + 1}": label[i] for i in range(6)}
-        values.update(trajectory=traj.trajectory, cell_row=traj.cell_row, cell_col=traj.cell_col,
-                      t_s=frame.t_s, blank=int(traj.blank))
-        for names, vec in (
-            (("tcp_x", "tcp_y", "tcp_z", "tcp_alpha", "tcp_beta", "tcp_gamma"), pose),
-            (("vx_mm_s", "vy_mm_s", "vz_mm_s", "wx_deg_s", "wy_deg_s", "wz_deg_s"), twist),
-            (tuple(f"q{i}_deg" for i in range(1, 7)), q),
-        ):
-            values.update(zip(names, vec))
-        writer.put(first_index + n, frame.image, values)
-        n += 1
-        on_frame()
-    if traj.blank:
-        rig.clear_target()
-    return n, randomization
-
-
 def collect(cfg: DictConfig) -> Path:
     """Collects (or resumes, or confirms) the dataset ``cfg.out`` described by ``cfg``.
 
@@ -242,9 +194,9 @@ def collect(cfg: DictConfig) -> Path:
     Raises:
         DatasetError: ``out`` holds something else (nothing touched), or collection failed.
     """
-    from servonet.rig import open_rig
-
-    grid: GridConfig = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(GridConfig), cfg.grid))
+    grid = grid_config(cfg)
+    if cfg.png_filter not in PNG_FILTERS:
+        raise ConfigError(f"png_filter={cfg.png_filter!r}: choose one of {sorted(PNG_FILTERS)}")
     out = Path(cfg.out)
     config = collection_config(cfg)
     state, meta = _prepare(out, config)
@@ -252,40 +204,46 @@ def collect(cfg: DictConfig) -> Path:
         log.info("%s: already complete (%s frames); nothing to do", out, meta.get("n_frames"))
         return out
     plan = make_plan(grid, cfg.seed, cfg.die_yaw_deg, cfg.die_yaw_jitter_deg, cfg.blank_fraction)
-    with open_rig(OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))) as rig:
+    progress = _read_progress(out)
+    if state == "resume":
+        removed = _rollback(out, progress)
+        log.info("%s: resuming at trajectory %d/%d (removed %d partial files)",
+                 out, progress["trajectories_done"], len(plan), removed)
+    done = int(progress["trajectories_done"])
+    workers = resolve_workers(cfg, len(plan) - done)
+    stages = out / STAGING_DIR / uuid.uuid4().hex[:12]  # a fresh name per run: an orphan cannot write here
+
+    def stage_of(traj: Trajectory) -> Path:
+        return stages / f"trajectory_{traj.trajectory:05d}"
+
+    est = [_expected_frames(grid, t) for t in plan]
+    columns = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+               TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn())
+    recorder = open_recorder(cfg, stage_of, workers)
+    try:
         if state == "fresh":
             out.mkdir(parents=True, exist_ok=True)
-            meta = _meta(cfg, grid, rig, plan, config)
+            meta = _meta(cfg, grid, recorder.description, plan, config)
             write_json_atomic(out / META_FILE, meta)
-            progress = _read_progress(out)
-        else:
-            progress = _read_progress(out)
-            removed = _rollback(out, progress)
-            log.info("%s: resuming at trajectory %d/%d (removed %d partial files)",
-                     out, progress["trajectories_done"], len(plan), removed)
-        rig.robot.activate_and_home()
-        done = int(progress["trajectories_done"])
-        est = [_expected_frames(grid, t) for t in plan]
-        columns = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-                   TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn())
-        with FrameWriter(out, cfg.png_compression, cfg.fsync_rows, cfg.writer_queue) as writer, \
-                Progress(*columns, disable=not cfg.progress) as bar:
+        log.info("%s: recording %d trajectories with %d worker(s)", out, len(plan) - done, workers)
+        with Progress(*columns, disable=not cfg.progress) as bar:
             cells = bar.add_task("trajectories", total=len(plan), completed=done)
             frames = bar.add_task("frames (est.)", total=sum(est), completed=sum(est[:done]))
-            for traj in plan[done:]:
-                n, randomization = _run_trajectory(
-                    rig, cfg, grid, traj, writer, int(progress["frames_done"]),
-                    lambda: bar.advance(frames),
-                )
-                writer.drain()
-                progress["trajectories_done"] = traj.trajectory + 1
+            start_frames = sum(est[:done])
+            for rec in recorder.record(plan[done:], lambda n: bar.update(frames, completed=start_frames + n)):
+                stage = stage_of(rec.trajectory)
+                n = commit_stage(stage, out, int(progress["frames_done"]), cfg.fsync)
+                progress["trajectories_done"] = rec.trajectory.trajectory + 1
                 progress["frames_done"] = int(progress["frames_done"]) + n
                 progress["labels_bytes"] = (out / LABELS_FILE).stat().st_size
-                progress["trajectories"].append({"trajectory": traj.trajectory, "n_frames": n,
-                                                 "randomization": randomization})
+                progress["trajectories"].append({"trajectory": rec.trajectory.trajectory, "n_frames": n,
+                                                 "randomization": rec.randomization})
                 write_json_atomic(out / PROGRESS_FILE, progress)
-                bar.update(cells, completed=traj.trajectory + 1)
-                bar.update(frames, completed=sum(est[: traj.trajectory + 1]))
+                shutil.rmtree(stage)
+                bar.update(cells, completed=rec.trajectory.trajectory + 1)
+    finally:
+        recorder.close()
+    shutil.rmtree(out / STAGING_DIR, ignore_errors=True)
     meta.update(
         complete=True,
         n_frames=int(progress["frames_done"]),

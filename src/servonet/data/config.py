@@ -13,10 +13,10 @@ Registered by :func:`register` (called from :func:`servonet.schemas.register_all
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Optional
 
 from hydra.core.config_store import ConfigStore
-from omegaconf import MISSING
+from omegaconf import MISSING, OmegaConf
 
 __all__ = [
     "GridConfig",
@@ -25,6 +25,7 @@ __all__ = [
     "DataConfig",
     "StatsConfig",
     "DataToolsConfig",
+    "grid_config",
     "register",
 ]
 
@@ -83,8 +84,13 @@ class CollectConfig:
         randomize_world: re-randomize the world (lights, textures, ...) per
             trajectory with a seed drawn from ``seed`` (sim only).
         png_compression: PNG zlib level 0–9 (1 = fast).
+        png_filter: PNG row filter (``none`` | ``sub`` | ``up`` | ``avg`` | ``paeth`` |
+            ``all``); ``none`` encodes sim frames ~2.5x faster than libpng's
+            adaptive ``all`` at about the same size. Pixels are identical either way.
         writer_queue: frames buffered between the capture loop and the writer thread.
-        fsync_rows: fsync labels.csv after every appended row.
+        fsync: fsync labels.csv each time a finished trajectory is committed.
+        workers: recording processes; null = auto (one per available core on a
+            simulated rig, 1 on hardware). More than 1 needs a simulated rig.
         move_timeout_s: limit for each MovePose/MoveLin to finish, s.
         progress: show the rich progress bar.
     """
@@ -101,8 +107,10 @@ class CollectConfig:
     blank_fraction: float = 0.0
     randomize_world: bool = False
     png_compression: int = 1
+    png_filter: str = "none"
     writer_queue: int = 64
-    fsync_rows: bool = True
+    fsync: bool = True
+    workers: Optional[int] = None
     move_timeout_s: float = 120.0
     progress: bool = True
 
@@ -189,6 +197,11 @@ class DataToolsConfig:
     dir: str = MISSING
     decode: bool = True
     stats: StatsConfig = field(default_factory=StatsConfig)
+
+
+def grid_config(cfg: Any) -> GridConfig:
+    """The typed :class:`GridConfig` of a collection config's ``grid`` node (validated)."""
+    return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(GridConfig), cfg.grid))
 
 
 def register(cs: ConfigStore) -> None:

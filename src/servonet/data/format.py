@@ -6,10 +6,12 @@ A dataset folder holds::
     labels.csv                    one row per frame, columns HEADER
     meta.json                     every parameter; ``content_hash`` once complete
     progress.json                 collection progress (resume point)
+    .staging/                     trajectories being recorded (only while collecting)
 
 ``labels.csv`` starts with exactly ``image_filename, v_task_1 … v_task_6``
 (normalized twist: linear part then angular part, each unit or zero), then
-the trajectory/cell bookkeeping, the time on the rig's clock (s), the measured
+the trajectory/cell bookkeeping, the time since the trajectory's MoveLin was sent
+(s, rig clock; equal across serial, parallel and resumed collections), the measured
 TCP pose (mm, deg), the raw GetRtCartVel twist (mm/s, deg/s), the joints (deg),
 the blank flag (die absent, label zero) and the CRC-32 of the PNG file's bytes.
 Because each row carries its PNG's CRC, the SHA-256 of labels.csv is a content

@@ -12,16 +12,38 @@ import numpy as np
 
 from servonet.errors import ConfigError, DatasetError
 
-__all__ = ["encode_png", "decode_png", "preprocess_image", "check_aspect"]
+__all__ = ["PNG_FILTERS", "encode_png", "decode_png", "preprocess_image", "check_aspect"]
 
 _ASPECT_TOL = 0.01
 
 
-def encode_png(image_rgb: np.ndarray, compression: int) -> bytes:
-    """PNG bytes of an (H, W, 3) uint8 RGB image (zlib level ``compression`` 0–9)."""
-    ok, buf = cv2.imencode(
-        ".png", cv2.cvtColor(image_rgb, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_PNG_COMPRESSION, int(compression)]
-    )
+PNG_FILTERS = {
+    "none": cv2.IMWRITE_PNG_FILTER_NONE,
+    "sub": cv2.IMWRITE_PNG_FILTER_SUB,
+    "up": cv2.IMWRITE_PNG_FILTER_UP,
+    "avg": cv2.IMWRITE_PNG_FILTER_AVG,
+    "paeth": cv2.IMWRITE_PNG_FILTER_PAETH,
+    "all": cv2.IMWRITE_PNG_ALL_FILTERS,
+}
+
+
+def encode_png(image_rgb: np.ndarray, compression: int, png_filter: str = "all") -> bytes:
+    """PNG bytes of an (H, W, 3) uint8 RGB image.
+
+    Args:
+        image_rgb: (H, W, 3) uint8 RGB.
+        compression: zlib level 0–9.
+        png_filter: PNG row filter, a key of :data:`PNG_FILTERS` (``all``: libpng's
+            adaptive choice per row; ``none``: ~2.5x faster on sim frames at about
+            the same size, measured in ``scripts/bench_collect.py``).
+
+    Raises:
+        ConfigError: unknown filter. DatasetError: encoding failed.
+    """
+    if png_filter not in PNG_FILTERS:
+        raise ConfigError(f"png_filter={png_filter!r}: choose one of {sorted(PNG_FILTERS)}")
+    params = [cv2.IMWRITE_PNG_COMPRESSION, int(compression), cv2.IMWRITE_PNG_FILTER, PNG_FILTERS[png_filter]]
+    ok, buf = cv2.imencode(".png", cv2.cvtColor(image_rgb, cv2.COLOR_RGB2BGR), params)
     if not ok:
         raise DatasetError(f"PNG encoding failed for an image of shape {image_rgb.shape}")
     return buf.tobytes()

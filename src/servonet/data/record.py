@@ -1,0 +1,102 @@
+"""One grid-scan trajectory on a rig: thesis §4.1.1 steps 3–6, recorded into a stage folder.
+
+MovePose to the hover pose at z_a over the cell, place the die there (sim:
+the world places it; real: the rig's operator step) or clear it for a blank
+trajectory, MovePose back to the base pose, SetCartLinVel, MoveLin to the
+arrival pose, and while it moves, every T_l on the rig's clock: read a frame,
+the TCP velocity (GetRtCartVel), pose and joints; label =
+``normalize_twist(v, η1, η2)`` (zero for blank trajectories). Only the Robot,
+Camera and Clock protocols of :class:`servonet.rig.Rig` are used, so the real
+robot plugs in unchanged.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+from omegaconf import DictConfig
+
+from servonet.data.config import GridConfig
+from servonet.data.format import JOINT_COLUMNS, POSE_COLUMNS, TWIST_COLUMNS
+from servonet.data.grid import Trajectory, arrival_pose
+from servonet.data.writer import StageWriter
+from servonet.errors import DatasetError
+from servonet.twist import normalize_twist
+
+__all__ = ["record_trajectory", "describe_rig"]
+
+
+def describe_rig(rig) -> dict:
+    """What meta.json records about the rig: frame size, intrinsics, sim or real."""
+    world = rig.world
+    intrinsics = world.intrinsics if world is not None else getattr(rig.camera, "intrinsics", None)
+    size_hw = [int(v) for v in rig.camera.size_hw]
+    return {"image_hw": size_hw, "camera": {"size_hw": size_hw, "intrinsics": intrinsics},
+            "world": "sim" if world is not None else "real"}
+
+
+def record_trajectory(rig, cfg: DictConfig, grid: GridConfig, traj: Trajectory, stage: Path,
+                      on_frame: Callable[[], None]) -> tuple[int, dict | None]:
+    """Drives one approach and writes its frames and rows into ``stage``.
+
+    Args:
+        rig: an open, activated and homed rig.
+        cfg: the collection config (:class:`~servonet.data.config.CollectConfig`: timeouts,
+            PNG settings, randomization).
+        grid: the scan.
+        traj: the trajectory of the plan.
+        stage: new folder for this trajectory's frames (see :class:`StageWriter`).
+        on_frame: called after each captured frame (progress, liveness checks).
+
+    Returns:
+        ``(frames written, world randomization drawn or None)``.
+
+    Raises:
+        DatasetError: a move did not finish within ``cfg.move_timeout_s``, or writing failed.
+    """
+    robot, clock = rig.robot, rig.clock
+    base = np.asarray(grid.base_pose, dtype=float)
+    arrival = arrival_pose(grid, traj.cell_row, traj.cell_col)
+    robot.move_pose(arrival)  # hover pose at z_a over the cell
+    robot.wait_idle(cfg.move_timeout_s)
+    if traj.blank:
+        rig.clear_target()
+    else:
+        rig.place_target(traj.die_x_mm, traj.die_y_mm, traj.die_yaw_deg)
+    randomization = None
+    if cfg.randomize_world and rig.world is not None:
+        randomization = rig.world.randomize(np.random.default_rng(traj.world_seed))
+    robot.move_pose(base)
+    robot.wait_idle(cfg.move_timeout_s)
+    with StageWriter(stage, cfg.png_compression, cfg.png_filter, cfg.writer_queue) as writer:
+        robot.set_cart_lin_vel(grid.speed_mm_s)
+        robot.move_lin(arrival)
+        t_start = clock.now()
+        t_next = t_start + grid.log_period_s
+        while True:
+            clock.sleep(t_next - clock.now())
+            t_next = max(t_next + grid.log_period_s, clock.now())  # a late tick (real rig) is not caught up
+            if robot.is_idle():
+                break
+            if clock.now() - t_start > cfg.move_timeout_s:
+                raise DatasetError(f"trajectory {traj.trajectory}: MoveLin did not finish within "
+                                   f"{cfg.move_timeout_s} s")
+            frame = rig.camera.read()
+            twist = np.asarray(robot.cart_vel(), dtype=float)
+            pose = np.asarray(robot.pose(), dtype=float)
+            q = np.asarray(robot.joints_deg(), dtype=float)
+            label = np.zeros(6) if traj.blank else normalize_twist(twist, grid.eta_linear_mm_s,
+                                                                   grid.eta_angular_deg_s)
+            values = {f"v_task_{i + 1}": label[i] for i in range(6)}
+            values.update(trajectory=traj.trajectory, cell_row=traj.cell_row, cell_col=traj.cell_col,
+                          t_s=frame.t_s - t_start, blank=int(traj.blank))
+            for names, vec in ((POSE_COLUMNS, pose), (TWIST_COLUMNS, twist), (JOINT_COLUMNS, q)):
+                values.update(zip(names, vec))
+            writer.put(frame.image, values)
+            on_frame()
+        n = writer.close()
+    if traj.blank:
+        rig.clear_target()
+    return n, randomization
