@@ -201,6 +201,14 @@ def test_a_failing_trajectory_is_reported_and_the_folder_resumes(tiny_coarse_dat
     _assert_same_as(out, tiny_coarse_dataset)
 
 
+def test_a_worker_that_cannot_open_its_rig_is_reported_before_anything_is_written(tmp_path):
+    out = tmp_path / "never"
+    with pytest.raises(DatasetError, match=r"servonet-collect-\d failed while opening the rig: ConfigError: "
+                                           r".*pip_segments"):
+        collect_tiny(out, [*TINY_COARSE_OVERRIDES, "world.die.pip_segments=2"])  # checked when the world is built
+    assert not out.exists()
+
+
 def test_worker_count_resolution_and_refusals():
     sim = compose_app("collect", ["workers=null"])
     assert resolve_workers(sim, 52) == len(os.sched_getaffinity(0))

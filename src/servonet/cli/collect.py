@@ -33,6 +33,9 @@ def _app(cfg: DictConfig) -> None:
     except ServonetError as exc:
         log.error("%s", exc)
         sys.exit(1)
+    except KeyboardInterrupt:
+        log.error("interrupted: %s keeps every finished trajectory; rerun the same command to resume", cfg.out)
+        sys.exit(130)
     print(f"dataset: {out}")
 
 

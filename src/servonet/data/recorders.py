@@ -217,8 +217,11 @@ class PoolRecorder:
                     raise DatasetError(f"collection worker {proc.name} died (exit code {proc.exitcode}); "
                                        "rerun the same command to resume")
             if not any(proc.is_alive() for proc in self._procs):
-                raise DatasetError("every collection worker has exited with trajectories left; "
-                                   "rerun the same command to resume")
+                try:  # a last message may have arrived while they exited
+                    return self._results.get(timeout=_POLL_S)
+                except queue.Empty:
+                    raise DatasetError("every collection worker has exited with trajectories left; "
+                                       "rerun the same command to resume") from None
 
     def record(self, plan: list[Trajectory], progress: Callable[[int], None]) -> Iterator[Recorded]:
         """Records ``plan``, yielding in plan order; ``progress(frames recorded so far)`` while waiting."""
