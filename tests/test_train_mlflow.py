@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -98,6 +101,21 @@ def test_cli_run_and_two_point_sweep_create_mlflow_runs(tiny_checkpoint, tmp_pat
     single = next(r for r in runs if "hydra_job_num" not in r.data.tags)
     assert len(client.get_metric_history(single.info.run_id, "val_loss")) == 2
     assert (tmp_path / "single" / "checkpoints").is_dir() and (tmp_path / "sweep" / "1" / "metrics.json").is_file()
+
+
+def test_the_console_shows_each_lightning_line_once(tiny_checkpoint, tmp_path):
+    """Lightning's own console handler is dropped: its lines go through Hydra's logging, once."""
+    run = subprocess.run(
+        [Path(sys.executable).parent / "servonet-train", f"data.paths=[{tiny_checkpoint.dataset_dir}]",
+         f"data.cache_dir={tiny_checkpoint.cache_dir}", f"logger.tracking_uri=sqlite:///{tmp_path / 'mlflow.db'}",
+         *FAST, "trainer.max_epochs=1", "trainer.limit_train_batches=1", "trainer.limit_val_batches=1",
+         f"hydra.run.dir={tmp_path / 'run'}"],
+        capture_output=True, text=True, timeout=300, env={**os.environ, "MUJOCO_GL": "egl"},
+    )
+    assert run.returncode == 0, run.stderr[-3000:]
+    console = run.stdout + run.stderr
+    assert console.count("`max_epochs=1` reached") == 1, console[-3000:]
+    assert "`max_epochs=1` reached" in next((tmp_path / "run").glob("*.log")).read_text()  # and in the job log
 
 
 @pytest.mark.slow

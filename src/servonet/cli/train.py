@@ -7,6 +7,7 @@ Examples::
     servonet-train -m data.paths=[DIR] hparams_search=capacity
 """
 
+import logging
 from pathlib import Path
 
 import hydra
@@ -19,11 +20,25 @@ CONF_DIR = str(Path(__file__).resolve().parents[3] / "conf")
 register_all()
 
 
+def _log_lightning_through_hydra() -> None:
+    """Drops the console handler the ``lightning`` package adds to its own logger at import.
+
+    Its records also propagate to the root logger that Hydra configured (console
+    and the job's log file), so with both every Lightning line printed twice.
+    """
+    lightning_logger = logging.getLogger("lightning")
+    if logging.getLogger().handlers:
+        for handler in list(lightning_logger.handlers):
+            if type(handler) is logging.StreamHandler:
+                lightning_logger.removeHandler(handler)
+
+
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="train")
 def main(cfg: DictConfig) -> float:
     """Trains one configuration; returns the best val_loss (what sweepers minimise)."""
     from servonet.training import train
 
+    _log_lightning_through_hydra()
     return train(cfg)
 
 
