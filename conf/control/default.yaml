@@ -8,7 +8,7 @@ dt_s: 0.05               # loop period on the rig's clock
 arrival_z_mm: 17.0       # z_a: zero velocity and done at TCP z <= z_a
 eta_linear: 0.01         # renormalize thresholds on the network output (eta_1, eta_2)
 eta_angular: 0.1
-presence_threshold: 0.5  # ||raw linear output|| below this -> zero twist: no target, no motion (ch. 7, blank frames)
+presence_threshold: 0.25 # ||raw linear output|| below this -> zero twist: no target, no motion (ch. 7, blank frames)
 dls: true                # false: plain inverse J^-1 (the §6.3.3 comparison)
 # DLS lambda, dimensionless: it damps the unit-consistent Jacobian (linear rows / length_scale_mm),
 # whose singular values are rad-like; joint-rate gain <= 1/(2*lambda) ~ 16.7 rad/s per scaled twist unit.

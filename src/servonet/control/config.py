@@ -145,7 +145,9 @@ class ControlConfig:
         presence_threshold: "no target, no motion" gate (thesis ch. 7): when the
             norm of the network's raw linear output is below it, the twist is
             zero. Unitless (labels are unit vectors; blank-frame labels are 0);
-            0 disables the gate.
+            0 disables the gate. 0.25 lies in the gap measured on the demo's
+            coarse net: blank tables give at most 0.13, a die in view at least
+            0.48 (from z = 310, the highest start; 0.67 from z <= 250).
         dls: damped least squares (true) or the plain inverse (false, §6.3.3).
         damping: DLS lambda, dimensionless: it acts on the unit-consistent
             Jacobian (linear rows divided by ``length_scale_mm``), whose
@@ -165,7 +167,7 @@ class ControlConfig:
     arrival_z_mm: float = 17.0
     eta_linear: float = 0.01
     eta_angular: float = 0.1
-    presence_threshold: float = 0.5
+    presence_threshold: float = 0.25
     dls: bool = True
     damping: float = 0.03
     length_scale_mm: float = 100.0
