@@ -28,10 +28,10 @@ from pathlib import Path
 
 import numpy as np
 from hydra import compose, initialize_config_dir
-from omegaconf import OmegaConf
 
 from servonet.data.image import encode_png
 from servonet.kinematics import inverse_kinematics
+from servonet.rig import as_schema
 from servonet.schemas import register_all
 from servonet.sim import SimWorld
 from servonet.sim.config import WorldConfig
@@ -55,7 +55,7 @@ def frame_costs(repeats: int) -> dict[str, float]:
     register_all()
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base=None):
         cfg = compose("collect")
-    world = SimWorld(OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(WorldConfig), cfg.world)))
+    world = SimWorld(as_schema(cfg.world, WorldConfig))
     try:
         pose = np.array([232.0, 3.0, 100.0, 0.0, 90.0, 0.0])
         q = inverse_kinematics(pose, np.zeros(6))

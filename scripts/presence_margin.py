@@ -18,11 +18,11 @@ from pathlib import Path
 
 import numpy as np
 from hydra import compose, initialize_config_dir
-from omegaconf import OmegaConf
 
 from servonet.deploy.policy import Policy
 from servonet.errors import JointLimitError, UnreachableError
 from servonet.kinematics import inverse_kinematics
+from servonet.rig import as_schema
 from servonet.schemas import register_all
 from servonet.sim import SimWorld
 from servonet.sim.config import WorldConfig
@@ -43,7 +43,7 @@ def main() -> None:
     register_all()
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base=None):
         cfg = compose("collect")
-    world = SimWorld(OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(WorldConfig), cfg.world)))
+    world = SimWorld(as_schema(cfg.world, WorldConfig))
     policy = Policy.load(args.policy)
     rng = np.random.default_rng(args.seed)
     base = np.asarray(cfg.grid.base_pose, dtype=float)

@@ -209,7 +209,7 @@ def test_a_worker_that_cannot_open_its_rig_is_reported_before_anything_is_writte
     assert not out.exists()
 
 
-def test_worker_count_resolution_and_refusals():
+def test_worker_count_resolution_and_refusals(tmp_path):
     sim = compose_app("collect", ["workers=null"])
     assert resolve_workers(sim, 52) == len(os.sched_getaffinity(0))
     assert resolve_workers(sim, 1) == 1
@@ -221,8 +221,8 @@ def test_worker_count_resolution_and_refusals():
     with pytest.raises(ConfigError, match="workers=0"):
         resolve_workers(compose_app("collect", ["workers=0"]), 52)
     with pytest.raises(ConfigError, match="png_filter='fastest'"):
-        collect(compose_app("collect", ["png_filter=fastest", "out=/nonexistent/never_created"]))
-    assert not Path("/nonexistent/never_created").exists()
+        collect(compose_app("collect", ["png_filter=fastest", f"out={tmp_path / 'never'}"]))
+    assert not (tmp_path / "never").exists()
 
 
 def test_commit_stage_moves_frames_and_refuses_a_broken_stage(tmp_path):

@@ -32,7 +32,7 @@ from omegaconf import DictConfig, OmegaConf
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 import servonet
-from servonet.data.config import GridConfig, grid_config
+from servonet.data.config import GridConfig
 from servonet.data.format import (
     FORMAT_VERSION,
     FRAME_NAME_RE,
@@ -49,6 +49,7 @@ from servonet.data.image import PNG_FILTERS
 from servonet.data.recorders import open_recorder, resolve_workers
 from servonet.data.writer import commit_stage
 from servonet.errors import ConfigError, DatasetError
+from servonet.rig import as_schema
 
 __all__ = ["collect", "collection_config", "config_differences"]
 
@@ -194,7 +195,7 @@ def collect(cfg: DictConfig) -> Path:
     Raises:
         DatasetError: ``out`` holds something else (nothing touched), or collection failed.
     """
-    grid = grid_config(cfg)
+    grid: GridConfig = as_schema(cfg.grid, GridConfig)
     if cfg.png_filter not in PNG_FILTERS:
         raise ConfigError(f"png_filter={cfg.png_filter!r}: choose one of {sorted(PNG_FILTERS)}")
     out = Path(cfg.out)
@@ -228,8 +229,8 @@ def collect(cfg: DictConfig) -> Path:
         log.info("%s: recording %d trajectories with %d worker(s)", out, len(plan) - done, workers)
         with Progress(*columns, disable=not cfg.progress) as bar:
             cells = bar.add_task("trajectories", total=len(plan), completed=done)
-            frames = bar.add_task("frames (est.)", total=sum(est), completed=sum(est[:done]))
             start_frames = sum(est[:done])
+            frames = bar.add_task("frames (est.)", total=sum(est), completed=start_frames)
             for rec in recorder.record(plan[done:], lambda n: bar.update(frames, completed=start_frames + n)):
                 stage = stage_of(rec.trajectory)
                 n = commit_stage(stage, out, int(progress["frames_done"]), cfg.fsync)

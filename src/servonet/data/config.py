@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any, Optional
 
 from hydra.core.config_store import ConfigStore
-from omegaconf import MISSING, OmegaConf
+from omegaconf import MISSING
 
 __all__ = [
     "GridConfig",
@@ -25,7 +25,6 @@ __all__ = [
     "DataConfig",
     "StatsConfig",
     "DataToolsConfig",
-    "grid_config",
     "register",
 ]
 
@@ -197,11 +196,6 @@ class DataToolsConfig:
     dir: str = MISSING
     decode: bool = True
     stats: StatsConfig = field(default_factory=StatsConfig)
-
-
-def grid_config(cfg: Any) -> GridConfig:
-    """The typed :class:`GridConfig` of a collection config's ``grid`` node (validated)."""
-    return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(GridConfig), cfg.grid))
 
 
 def register(cs: ConfigStore) -> None:

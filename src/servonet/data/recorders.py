@@ -27,10 +27,11 @@ from typing import Callable, Iterator
 
 from omegaconf import DictConfig, OmegaConf
 
-from servonet.data.config import GridConfig, grid_config
+from servonet.data.config import GridConfig
 from servonet.data.grid import Trajectory
 from servonet.data.record import describe_rig, record_trajectory
 from servonet.errors import ConfigError, DatasetError
+from servonet.rig import as_schema, open_rig
 
 __all__ = ["Recorded", "LocalRecorder", "PoolRecorder", "open_recorder", "resolve_workers"]
 
@@ -96,10 +97,8 @@ class LocalRecorder:
     """
 
     def __init__(self, cfg: DictConfig, stage_of: Callable[[Trajectory], Path]):
-        from servonet.rig import open_rig
-
         self.cfg = cfg
-        self.grid: GridConfig = grid_config(cfg)
+        self.grid: GridConfig = as_schema(cfg.grid, GridConfig)
         self._stage_of = stage_of
         self._stack = ExitStack()
         try:
@@ -145,10 +144,8 @@ def _worker_main(container: dict, tasks, results, frames, parent_pid: int, rende
             frames.value += 1
 
     try:
-        from servonet.rig import open_rig
-
         cfg = OmegaConf.create(container)
-        grid = grid_config(cfg)
+        grid = as_schema(cfg.grid, GridConfig)
         with open_rig(cfg) as rig:
             rig.robot.activate_and_home()
             results.put(("ready", name, describe_rig(rig)))
@@ -239,9 +236,8 @@ class PoolRecorder:
                 _, tid, n, randomization = msg
                 finished[tid] = Recorded(by_id[tid], n, randomization)
             progress(self._frames.value)
-            if traj is plan[-1]:
-                self._finished = True
             yield finished.pop(traj.trajectory)
+        self._finished = True
 
     def close(self) -> None:
         """Lets workers that finished the plan exit, terminates the rest (safe to call twice)."""
