@@ -74,8 +74,13 @@ def frame_costs(repeats: int) -> dict[str, float]:
 
 def timed_collection(out: Path, overrides: list[str]) -> dict[str, float]:
     """Wall time and frames/s of one ``servonet-collect`` run (a fresh folder)."""
-    cmd = [str(Path(sys.executable).parent / "servonet-collect"), f"out={out}", "progress=false",
-           f"hydra.run.dir={out.parent / (out.name + '_hydra')}", *overrides]
+    cmd = [
+        str(Path(sys.executable).parent / "servonet-collect"),
+        f"out={out}",
+        "progress=false",
+        f"hydra.run.dir={out.parent / (out.name + '_hydra')}",
+        *overrides,
+    ]
     start = time.perf_counter()
     run = subprocess.run(cmd, env={**os.environ, "MUJOCO_GL": "egl"}, capture_output=True, text=True)
     wall = time.perf_counter() - start
@@ -88,8 +93,12 @@ def timed_collection(out: Path, overrides: list[str]) -> dict[str, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeats", type=int, default=7)
-    parser.add_argument("--part", nargs="*", default=["grid.rows=1", "grid.cols=4"],
-                        help="overrides selecting the part of the coarse grid for part 2")
+    parser.add_argument(
+        "--part",
+        nargs="*",
+        default=["grid.rows=1", "grid.cols=4"],
+        help="overrides selecting the part of the coarse grid for part 2",
+    )
     parser.add_argument("--full", action="store_true", help="also time the whole coarse grid")
     args = parser.parse_args()
 
@@ -105,8 +114,10 @@ def main() -> None:
         if args.full:
             full = timed_collection(Path(tmp) / "full", ["grid=coarse"])
             verdict = "met" if full["wall_s"] < GOAL_S else "MISSED"
-            print(f"full coarse grid: {full['frames']} frames in {full['wall_s']:.1f} s "
-                  f"({full['frames_per_s']:.1f} frames/s); goal < {GOAL_S:.0f} s {verdict}")
+            print(
+                f"full coarse grid: {full['frames']} frames in {full['wall_s']:.1f} s "
+                f"({full['frames_per_s']:.1f} frames/s); goal < {GOAL_S:.0f} s {verdict}"
+            )
 
 
 if __name__ == "__main__":

@@ -86,8 +86,10 @@ def main() -> None:
             png_rates.append(_rate(png, cached.indices[order]))
             cache_rates.append(_rate(cached, order))
         c, p = statistics.median(cache_rates), statistics.median(png_rates)
-        print(f"dataset {folder}: {n} frames, image_hw {list(hw)}, hash {dm.dataset_hash}, "
-              f"setup (validate + cache build/open) {setup_s:.2f} s")
+        print(
+            f"dataset {folder}: {n} frames, image_hw {list(hw)}, hash {dm.dataset_hash}, "
+            f"setup (validate + cache build/open) {setup_s:.2f} s"
+        )
         print(f"cache  samples/s: median {c:9.1f}  (runs {[round(r) for r in cache_rates]})")
         print(f"png    samples/s: median {p:9.1f}  (runs {[round(r) for r in png_rates]})")
         print(f"ratio cache/png: {c / p:.1f}x")

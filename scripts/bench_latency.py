@@ -37,7 +37,7 @@ import numpy as np
 import torch
 from omegaconf import OmegaConf
 
-from servonet.control import ControlConfig, ServoController, SectionTimer
+from servonet.control import ControlConfig, SectionTimer, ServoController
 from servonet.deploy import Policy, export_onnx, load_network, policy_metadata
 from servonet.deploy.policy import ONNX_FILE, POLICY_FILE
 from servonet.devices import Frame
@@ -124,8 +124,16 @@ def quantized(folder: Path, kind: str, calib: list[np.ndarray], preprocess) -> P
         # the 6-output layer stays fp32: it costs nothing and carries the direction the controller uses
         head = [n.name for n in onnx.load(str(pre)).graph.node if n.op_type in ("Gemm", "MatMul")][-1:]
         reader = FrameReader([preprocess(f) for f in calib], "images")
-        quantize_static(str(pre), str(out / ONNX_FILE), reader, quant_format=QuantFormat.QDQ, per_channel=True,
-                        activation_type=QuantType.QInt8, weight_type=QuantType.QInt8, nodes_to_exclude=head)
+        quantize_static(
+            str(pre),
+            str(out / ONNX_FILE),
+            reader,
+            quant_format=QuantFormat.QDQ,
+            per_channel=True,
+            activation_type=QuantType.QInt8,
+            weight_type=QuantType.QInt8,
+            nodes_to_exclude=head,
+        )
     pre.unlink()
     return out
 
@@ -151,8 +159,14 @@ def main() -> None:
     ap.add_argument("--warmup", type=int, default=5)
     ap.add_argument("--threads", type=int, default=1, help="torch / onnxruntime intra-op threads")
     ap.add_argument("--roles", nargs="+", default=["coarse", "refine"])
-    ap.add_argument("--input-hw", nargs=2, type=int, default=[240, 320], metavar=("H", "W"),
-                    help="network input (the thesis's 240x320; frames stay 640x480)")
+    ap.add_argument(
+        "--input-hw",
+        nargs=2,
+        type=int,
+        default=[240, 320],
+        metavar=("H", "W"),
+        help="network input (the thesis's 240x320; frames stay 640x480)",
+    )
     ap.add_argument("--ckpt-coarse")
     ap.add_argument("--ckpt-refine")
     ap.add_argument("--no-int8", action="store_true")
@@ -166,9 +180,15 @@ def main() -> None:
     frames = sim_frames(48)
     calib, held_out = frames[::2], frames[1::2]  # 24 calibration frames, 24 interleaved held-out frames
     q = inverse_kinematics(np.array([230.0, 0.0, 120.0, 0.0, 90.0, 0.0]), np.zeros(6))
-    results: dict = {"threads": args.threads, "iters": args.iters, "torch": torch.__version__,
-                     "input_hw": list(input_hw), "load_avg_start": list(os.getloadavg()),
-                     "tolerance": {"angle_deg": args.tol_angle_deg, "abs": args.tol_abs}, "roles": {}}
+    results: dict = {
+        "threads": args.threads,
+        "iters": args.iters,
+        "torch": torch.__version__,
+        "input_hw": list(input_hw),
+        "load_avg_start": list(os.getloadavg()),
+        "tolerance": {"angle_deg": args.tol_angle_deg, "abs": args.tol_abs},
+        "roles": {},
+    }
     tmp = Path(tempfile.mkdtemp(prefix="bench-latency-"))
     for role in args.roles:
         ckpt = getattr(args, f"ckpt_{role}")
@@ -203,38 +223,62 @@ def main() -> None:
                     step_ms[name].append(dt)
         rows = {}
         for name in backends:
-            inf = np.asarray(timers[name].samples["inference"][args.warmup:]) * 1e3
+            inf = np.asarray(timers[name].samples["inference"][args.warmup :]) * 1e3
             st = np.asarray(step_ms[name])
-            rows[name] = {"step_p50_ms": float(np.percentile(st, 50)), "step_p99_ms": float(np.percentile(st, 99)),
-                          "inference_p50_ms": float(np.percentile(inf, 50)),
-                          "inference_p99_ms": float(np.percentile(inf, 99))}
+            rows[name] = {
+                "step_p50_ms": float(np.percentile(st, 50)),
+                "step_p99_ms": float(np.percentile(st, 99)),
+                "inference_p50_ms": float(np.percentile(inf, 50)),
+                "inference_p99_ms": float(np.percentile(inf, 99)),
+            }
         base = rows["torch"]
         for name, r in rows.items():
             r["speedup_p50_vs_torch"] = base["step_p50_ms"] / r["step_p50_ms"]
             r["speedup_p99_vs_torch"] = base["step_p99_ms"] / r["step_p99_ms"]
-        results["roles"][role] = {"weights": ckpt or "random (conf/model architecture)", "backends": rows,
-                                  "int8_checks": checks}
-        print(f"\n{role} @ {input_hw[0]}x{input_hw[1]}, {args.threads} thread(s), {args.iters} steps, "
-              f"weights: {ckpt or 'random'}, load average {os.getloadavg()[0]:.1f}")
-        print(f"  {'backend':<18}{'step p50':>10}{'step p99':>10}{'infer p50':>11}{'infer p99':>11}"
-              f"{'x p50':>8}{'x p99':>8}")
+        results["roles"][role] = {
+            "weights": ckpt or "random (conf/model architecture)",
+            "backends": rows,
+            "int8_checks": checks,
+        }
+        print(
+            f"\n{role} @ {input_hw[0]}x{input_hw[1]}, {args.threads} thread(s), {args.iters} steps, "
+            f"weights: {ckpt or 'random'}, load average {os.getloadavg()[0]:.1f}"
+        )
+        print(
+            f"  {'backend':<18}{'step p50':>10}{'step p99':>10}{'infer p50':>11}{'infer p99':>11}"
+            f"{'x p50':>8}{'x p99':>8}"
+        )
         for name, r in rows.items():
-            print(f"  {name:<18}{r['step_p50_ms']:>8.2f}ms{r['step_p99_ms']:>8.2f}ms{r['inference_p50_ms']:>9.2f}ms"
-                  f"{r['inference_p99_ms']:>9.2f}ms{r['speedup_p50_vs_torch']:>8.2f}{r['speedup_p99_vs_torch']:>8.2f}")
+            print(
+                f"  {name:<18}{r['step_p50_ms']:>8.2f}ms{r['step_p99_ms']:>8.2f}ms{r['inference_p50_ms']:>9.2f}ms"
+                f"{r['inference_p99_ms']:>9.2f}ms{r['speedup_p50_vs_torch']:>8.2f}{r['speedup_p99_vs_torch']:>8.2f}"
+            )
         for kind, c in checks.items():
-            print(f"  {kind}: " + (f"error {c['error']}" if "error" in c else
-                  f"max |diff| {c['max_abs']:.4f}, max linear-direction angle {c['max_angle_deg']:.2f} deg -> "
-                  f"{'ACCEPTED' if c['accepted'] else 'REJECTED'} (tolerance {args.tol_angle_deg} deg, {args.tol_abs})"))
+            print(
+                f"  {kind}: "
+                + (
+                    f"error {c['error']}"
+                    if "error" in c
+                    else f"max |diff| {c['max_abs']:.4f}, max linear-direction angle {c['max_angle_deg']:.2f} deg -> "
+                    f"{'ACCEPTED' if c['accepted'] else 'REJECTED'} (tolerance {args.tol_angle_deg} deg, {args.tol_abs})"
+                )
+            )
     if "refine" in results["roles"]:
         rows = results["roles"]["refine"]["backends"]
         usable = ["torch", "onnxruntime"] + [
-            f"ort-{k}" for k, c in results["roles"]["refine"]["int8_checks"].items() if c.get("accepted")]
+            f"ort-{k}" for k, c in results["roles"]["refine"]["int8_checks"].items() if c.get("accepted")
+        ]
         best = min(usable, key=lambda n: rows[n]["step_p99_ms"])
         results["load_avg_end"] = list(os.getloadavg())
-        results["refine_goal_10ms_p99"] = {"best_backend": best, "step_p99_ms": rows[best]["step_p99_ms"],
-                                           "met": rows[best]["step_p99_ms"] <= 10.0}
-        print(f"\nrefine goal p99 <= 10 ms: best accepted backend {best} at {rows[best]['step_p99_ms']:.2f} ms -> "
-              f"{'met' if rows[best]['step_p99_ms'] <= 10.0 else 'NOT met'}")
+        results["refine_goal_10ms_p99"] = {
+            "best_backend": best,
+            "step_p99_ms": rows[best]["step_p99_ms"],
+            "met": rows[best]["step_p99_ms"] <= 10.0,
+        }
+        print(
+            f"\nrefine goal p99 <= 10 ms: best accepted backend {best} at {rows[best]['step_p99_ms']:.2f} ms -> "
+            f"{'met' if rows[best]['step_p99_ms'] <= 10.0 else 'NOT met'}"
+        )
     if args.json:
         args.json.write_text(json.dumps(results, indent=2))
 

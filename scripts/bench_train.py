@@ -50,7 +50,9 @@ def main() -> None:
     parser.add_argument("--warmup", type=int, default=2, help="untimed batches first")
     parser.add_argument("--frames", type=int, default=10221, help="thesis-size dataset, frames (§6.1)")
     parser.add_argument("--val-fraction", type=float, default=0.2, help="thesis 80/20 split")
-    parser.add_argument("--epochs", type=int, nargs="+", default=[58, 100], help="epochs to project (thesis: 58, cap 100)")
+    parser.add_argument(
+        "--epochs", type=int, nargs="+", default=[58, 100], help="epochs to project (thesis: 58, cap 100)"
+    )
     args = parser.parse_args()
 
     register_all()
@@ -60,8 +62,10 @@ def main() -> None:
         torch.set_num_threads(int(cfg.torch_threads))
     torch.manual_seed(cfg.seed)
     bs = int(cfg.data.batch_size)
-    print(f"model {list(cfg.model.conv_filters)} / {cfg.model.dense_units}, input {list(cfg.data.image_hw)}, "
-          f"batch {bs}, torch threads {torch.get_num_threads()}, dataset {list(cfg.data.paths)}")
+    print(
+        f"model {list(cfg.model.conv_filters)} / {cfg.model.dense_units}, input {list(cfg.data.image_hw)}, "
+        f"batch {bs}, torch threads {torch.get_num_threads()}, dataset {list(cfg.data.paths)}"
+    )
 
     dm = VelocityDataModule(cfg.data)
     t0 = time.perf_counter()

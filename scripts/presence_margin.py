@@ -62,8 +62,10 @@ def main() -> None:
                     pass
                 blank.append(np.linalg.norm(policy.predict(world.render_endoscope())[:3]))
             d, b = np.percentile(die, [0, 5, 50]), np.percentile(blank, [50, 95, 100])
-            print(f"z = {z:5.0f} mm   die in view: min {d[0]:.2f} p5 {d[1]:.2f} median {d[2]:.2f}   "
-                  f"blank: median {b[0]:.2f} p95 {b[1]:.2f} max {b[2]:.2f}")
+            print(
+                f"z = {z:5.0f} mm   die in view: min {d[0]:.2f} p5 {d[1]:.2f} median {d[2]:.2f}   "
+                f"blank: median {b[0]:.2f} p95 {b[1]:.2f} max {b[2]:.2f}"
+            )
     finally:
         world.close()
 

@@ -15,11 +15,24 @@ CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 
 # 2 x 2 cells; fast MoveLin so each trajectory is ~1.5 s of sim time (~45 frames); two recording
 # processes (the refine fixture leaves workers on auto).
-TINY_COARSE_OVERRIDES = ["grid=coarse", "grid.rows=2", "grid.cols=2", "grid.speed_mm_s=120",
-                         "progress=false", "fsync=false", "workers=2"]
+TINY_COARSE_OVERRIDES = [
+    "grid=coarse",
+    "grid.rows=2",
+    "grid.cols=2",
+    "grid.speed_mm_s=120",
+    "progress=false",
+    "fsync=false",
+    "workers=2",
+]
 # 2 x 2 cells of the refine grid (z 40 -> 17), ~1.2 s each (~35 frames).
-TINY_REFINE_OVERRIDES = ["grid=refine", "grid.rows=2", "grid.cols=2", "grid.speed_mm_s=20",
-                         "progress=false", "fsync=false"]
+TINY_REFINE_OVERRIDES = [
+    "grid=refine",
+    "grid.rows=2",
+    "grid.cols=2",
+    "grid.speed_mm_s=20",
+    "progress=false",
+    "fsync=false",
+]
 
 
 def compose_app(config_name: str, overrides: list[str]):
@@ -89,8 +102,11 @@ def make_tiny_checkpoint(path: Path, down_bias: float, seed: int) -> Path:
     from servonet.models import VelocityCNN
 
     torch.manual_seed(seed)
-    hp = {"model": {"conv_filters": [4, 8, 8], "kernel_size": 3, "dense_units": 16, "dropout": 0.0},
-          "input_hw": TINY_POLICY_HW, "optim": {"lr": 1e-3}}
+    hp = {
+        "model": {"conv_filters": [4, 8, 8], "kernel_size": 3, "dense_units": 16, "dropout": 0.0},
+        "input_hw": TINY_POLICY_HW,
+        "optim": {"lr": 1e-3},
+    }
     net = VelocityCNN(**hp["model"], input_hw=hp["input_hw"])
     with torch.no_grad():
         out = net.head[-1]
@@ -99,7 +115,8 @@ def make_tiny_checkpoint(path: Path, down_bias: float, seed: int) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     torch.save({"state_dict": {f"net.{k}": v for k, v in net.state_dict().items()}, "hyper_parameters": hp}, path)
     (path.parent.parent / "metrics.json").write_text(
-        json.dumps({"val": {"val_mae": 0.5}, "meta": {"kind": "coarse", "dataset_hash": f"tiny{seed}"}}))
+        json.dumps({"val": {"val_mae": 0.5}, "meta": {"kind": "coarse", "dataset_hash": f"tiny{seed}"}})
+    )
     return path
 
 
@@ -128,8 +145,15 @@ def tiny_policies(tmp_path_factory, tiny_coarse_dataset):
 # (10 mm cells: ~3°, below what a seconds-long CPU training resolves).
 TINY_TRAIN_DATA_OVERRIDES = [*TINY_COARSE_OVERRIDES, "grid.step_mm=40"]
 # The small CNN at 48x64, 12 epochs; frame split (held-out frames of seen trajectories).
-TINY_TRAIN_OVERRIDES = ["model=small", "data.image_hw=[48,64]", "data.split=frame", "trainer.max_epochs=12",
-                        "torch_threads=1", "~callbacks.progress_bar", "trainer.enable_model_summary=false"]
+TINY_TRAIN_OVERRIDES = [
+    "model=small",
+    "data.image_hw=[48,64]",
+    "data.split=frame",
+    "trainer.max_epochs=12",
+    "torch_threads=1",
+    "~callbacks.progress_bar",
+    "trainer.enable_model_summary=false",
+]
 
 
 @pytest.fixture(scope="session")
@@ -153,14 +177,29 @@ def tiny_checkpoint(tmp_path_factory, tiny_train_dataset):
 
     root = tmp_path_factory.mktemp("tiny_checkpoint")
     uri = f"sqlite:///{root / 'mlflow.db'}"
-    cfg = compose_app("train", [*TINY_TRAIN_OVERRIDES, f"data.paths=[{tiny_train_dataset}]",
-                                f"data.cache_dir={root / 'cache'}", f"out_dir={root / 'run'}",
-                                f"logger.tracking_uri={uri}"])
+    cfg = compose_app(
+        "train",
+        [
+            *TINY_TRAIN_OVERRIDES,
+            f"data.paths=[{tiny_train_dataset}]",
+            f"data.cache_dir={root / 'cache'}",
+            f"out_dir={root / 'run'}",
+            f"logger.tracking_uri={uri}",
+        ],
+    )
     val_loss = train(cfg)
     (path,) = (root / "run" / "checkpoints").glob("best-*.ckpt")
     record = json.loads((root / "run" / "metrics.json").read_text())
-    return SimpleNamespace(path=path, out_dir=root / "run", dataset_dir=tiny_train_dataset, cache_dir=root / "cache",
-                           tracking_uri=uri, run_id=record["mlflow_run_id"], val_loss=val_loss, cfg=cfg)
+    return SimpleNamespace(
+        path=path,
+        out_dir=root / "run",
+        dataset_dir=tiny_train_dataset,
+        cache_dir=root / "cache",
+        tracking_uri=uri,
+        run_id=record["mlflow_run_id"],
+        val_loss=val_loss,
+        cfg=cfg,
+    )
 
 
 @pytest.fixture

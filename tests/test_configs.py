@@ -92,11 +92,7 @@ def test_an_unknown_root_key_fails(root):
 
 # One root per (group, option) is enough to show the option's schema bites.
 TYPED = sorted(
-    {
-        (group, option): root
-        for root, group, option in reversed(MATRIX)
-        if group not in UNTYPED_GROUPS
-    }.items()
+    {(group, option): root for root, group, option in reversed(MATRIX) if group not in UNTYPED_GROUPS}.items()
 )
 TYPED = [(group, option, root) for (group, option), root in TYPED]
 

@@ -24,7 +24,9 @@ def test_wrench_rotation_uses_thesis_r_then_ee_orientation():
     np.testing.assert_allclose(out[:3], ee @ (R_THESIS @ w[:3]))
     np.testing.assert_allclose(out[3:], ee @ (R_THESIS @ w[3:]))
     # sensor x -> EE -z (R's first column) -> base: at [0,90,0] EE z is base +x, so base -x
-    np.testing.assert_allclose(wrench_to_base(np.array([1.0, 0, 0, 0, 0, 0]), R_THESIS, EE_WORK)[:3], [-1.0, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(
+        wrench_to_base(np.array([1.0, 0, 0, 0, 0, 0]), R_THESIS, EE_WORK)[:3], [-1.0, 0, 0], atol=1e-12
+    )
 
 
 def test_per_axis_gate():

@@ -12,11 +12,14 @@ def test_control_yaml_matches_the_schema_defaults():
     assert OmegaConf.to_object(cfg.control) == ControlConfig()
 
 
-@pytest.mark.parametrize("overrides", [
-    ["robot=sim", "camera=sim", "force_sensor=none"],
-    ["force_sensor=sim", "events=push"],
-    ["robot=meca500", "camera=usb", "force_sensor=bota", "~world"],
-])
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        ["robot=sim", "camera=sim", "force_sensor=none"],
+        ["force_sensor=sim", "events=push"],
+        ["robot=meca500", "camera=usb", "force_sensor=bota", "~world"],
+    ],
+)
 def test_servo_groups_compose(overrides):
     cfg = compose_app("servo", ["policy.coarse=x", *overrides])
     assert cfg.robot.kind and cfg.camera.kind and cfg.force_sensor.kind
@@ -26,12 +29,15 @@ def test_dls_key_drives_control_dls():
     assert compose_app("servo", ["policy.coarse=x", "dls=false"]).control.dls is False
 
 
-@pytest.mark.parametrize("app, bad", [
-    ("servo", "control.safety.kappa_hardstop=1"),
-    ("servo", "control.admittance.dampingg=[1]"),
-    ("servo", "events.pushes.0.force=1"),
-    ("export", "parity.frame=3"),
-])
+@pytest.mark.parametrize(
+    "app, bad",
+    [
+        ("servo", "control.safety.kappa_hardstop=1"),
+        ("servo", "control.admittance.dampingg=[1]"),
+        ("servo", "events.pushes.0.force=1"),
+        ("export", "parity.frame=3"),
+    ],
+)
 def test_typos_fail_at_composition(app, bad):
     base = ["policy.coarse=x"] if app == "servo" else ["checkpoint=a", "out=b"]
     if "events.pushes" in bad:

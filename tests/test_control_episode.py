@@ -129,19 +129,37 @@ def test_policy_mismatch_fails_before_the_arm_moves(policies):
 @pytest.mark.slow
 def test_servo_app_with_push_writes_the_record(tiny_policies, tmp_path, deploy_mlflow_uri):
     from conftest import compose_app
-
     from servonet.control.servo import servo
 
     out = tmp_path / "run"
-    cfg = compose_app("servo", [
-        f"policy.coarse={tiny_policies.coarse}", f"policy.refine={tiny_policies.refine}",
-        f"start=[{','.join(str(v) for v in START)}]", "die=[238,2,0]", f"out={out}",
-        "events=push", "force_sensor=sim", "events.pushes.0.t_start_s=0.5", "events.pushes.0.t_end_s=1.5",
-        f"record.tracking_uri={deploy_mlflow_uri}",
-    ])
+    cfg = compose_app(
+        "servo",
+        [
+            f"policy.coarse={tiny_policies.coarse}",
+            f"policy.refine={tiny_policies.refine}",
+            f"start=[{','.join(str(v) for v in START)}]",
+            "die=[238,2,0]",
+            f"out={out}",
+            "events=push",
+            "force_sensor=sim",
+            "events.pushes.0.t_start_s=0.5",
+            "events.pushes.0.t_end_s=1.5",
+            f"record.tracking_uri={deploy_mlflow_uri}",
+        ],
+    )
     res = servo(cfg)
-    for name in ("steps.csv", "steps.parquet", "summary.json", "timing.json", "endoscope.mp4", "scene.mp4",
-                 "config.yaml", "plots/tcp_path.png", "plots/joint_speeds.png", "plots/branch_timeline.png"):
+    for name in (
+        "steps.csv",
+        "steps.parquet",
+        "summary.json",
+        "timing.json",
+        "endoscope.mp4",
+        "scene.mp4",
+        "config.yaml",
+        "plots/tcp_path.png",
+        "plots/joint_speeds.png",
+        "plots/branch_timeline.png",
+    ):
         assert (out / name).is_file() and (out / name).stat().st_size > 0, name
     summary = json.loads((out / "summary.json").read_text())
     assert summary["reached"] and summary["mlflow_run_id"]

@@ -32,7 +32,9 @@ def record():
 
 
 def test_die_moves_fire_once_at_their_time_after_the_first_tick():
-    cfg = EventsConfig(name="t", die_moves=[DieMoveEvent(0.3, [240.0, 5.0, 10.0]), DieMoveEvent(0.1, [220.0, 0.0, 0.0])])
+    cfg = EventsConfig(
+        name="t", die_moves=[DieMoveEvent(0.3, [240.0, 5.0, 10.0]), DieMoveEvent(0.1, [220.0, 0.0, 0.0])]
+    )
     ev, rig = ScriptedEvents(cfg, R_S2E), FakeRig()
     fired = []
     for k in range(10):

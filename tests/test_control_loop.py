@@ -121,7 +121,15 @@ def test_switch_hysteresis():
     sw = NetworkSwitch(SwitchingConfig(refine_below_mm=40.0, hysteresis_mm=5.0))
     seq = [100, 41, 40, 39, 43, 44.9, 45.1, 44, 40]
     assert [sw.select(z) for z in seq] == [
-        "coarse", "coarse", "refine", "refine", "refine", "refine", "coarse", "coarse", "refine",
+        "coarse",
+        "coarse",
+        "refine",
+        "refine",
+        "refine",
+        "refine",
+        "coarse",
+        "coarse",
+        "refine",
     ]
     sw.reset()
     assert sw.select(30.0) == "refine"

@@ -32,7 +32,9 @@ def test_uniform_speed_scale_keeps_direction_and_hits_the_tightest_limit():
     np.testing.assert_allclose(scaled, qdot * 0.5)
     assert np.max(np.abs(scaled) / LIMITS) == pytest.approx(1.0)
     # per-joint clipping would give [150, 0, 90, 0, 0, -100]: a different direction
-    assert not np.allclose(scaled / np.linalg.norm(scaled), np.clip(qdot, -LIMITS, LIMITS) / np.linalg.norm(np.clip(qdot, -LIMITS, LIMITS)))
+    assert not np.allclose(
+        scaled / np.linalg.norm(scaled), np.clip(qdot, -LIMITS, LIMITS) / np.linalg.norm(np.clip(qdot, -LIMITS, LIMITS))
+    )
     same, one = uniform_speed_scale(qdot * 0.1, LIMITS)
     assert one == 1.0 and np.array_equal(same, qdot * 0.1)
 
@@ -88,15 +90,16 @@ def test_effective_condition_number_matches_singular_values():
 
 def test_singularity_rule_decelerates_and_stops_near_q5_zero():
     # z = 252 on the descent from 310: q5 ~ 0 (kappa ~ 1e4 undamped)
-    q = inverse_kinematics(np.array([230.0, 0.0, 253.0, 0.0, 90.0, 0.0]), inverse_kinematics(np.array([230.0, 0, 310, 0, 90, 0]), np.zeros(6)))
+    q = inverse_kinematics(
+        np.array([230.0, 0.0, 253.0, 0.0, 90.0, 0.0]),
+        inverse_kinematics(np.array([230.0, 0, 310, 0, 90, 0]), np.zeros(6)),
+    )
     assert abs(q[4]) < 1.0
     toward = np.array([0.0, 0.0, 0.0, 0.0, -5.0, 0.0])  # drives q5 toward 0
     if q[4] < 0:
         toward = -toward
     sv = supervisor(kappa_decelerate=20.0, kappa_hard_stop=1e9)
-    kappa = effective_condition_number(
-        unit_consistent_jacobian(geometric_jacobian(q), 100.0), ControlConfig().damping
-    )
+    kappa = effective_condition_number(unit_consistent_jacobian(geometric_jacobian(q), 100.0), ControlConfig().damping)
     v = sv.check(q, toward, 253.0, 0.0)
     assert v.status & SafetyStatus.SINGULARITY_DECEL
     assert v.singularity_scale == pytest.approx(1.0 - (kappa - 20.0) / (1e9 - 20.0), rel=1e-9)

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import file_digests
 
+from conftest import file_digests
 from servonet.data.check import check_dataset, load_dataset
 from servonet.data.format import FRAMES_DIR, HEADER, LABELS_FILE, frame_name
 from servonet.data.image import encode_png
@@ -77,7 +77,7 @@ def _extra_column(d):
 def _missing_column(d):
     rows = read_rows(d)
     j = HEADER.index("tcp_z")
-    write_rows(d, [r[:j] + r[j + 1:] for r in rows])
+    write_rows(d, [r[:j] + r[j + 1 :] for r in rows])
     return d / LABELS_FILE, 1, "missing column(s) ['tcp_z']"
 
 
@@ -157,9 +157,26 @@ def _missing_meta(d):
     return d / "meta.json", None, "missing"
 
 
-CORRUPTIONS = [_truncated, _missing_image, _extra_column, _missing_column, _nan_label, _inf_label,
-               _non_unit_label, _wrong_size, _empty_csv, _header_only, _duplicate_name, _orphan_png,
-               _non_numeric_cell, _float_cell, _short_row, _stale_temp_file, _edited_csv, _missing_meta]
+CORRUPTIONS = [
+    _truncated,
+    _missing_image,
+    _extra_column,
+    _missing_column,
+    _nan_label,
+    _inf_label,
+    _non_unit_label,
+    _wrong_size,
+    _empty_csv,
+    _header_only,
+    _duplicate_name,
+    _orphan_png,
+    _non_numeric_cell,
+    _float_cell,
+    _short_row,
+    _stale_temp_file,
+    _edited_csv,
+    _missing_meta,
+]
 
 
 def test_tiny_dataset_is_clean(tiny_coarse_dataset):
@@ -225,6 +242,11 @@ def test_cli_translates_positional_dir_for_hydra(tmp_path):
 
     odd = tmp_path / "a b,c=d'e"
     odd.mkdir()
-    assert translate_argv(["p", "check", "/data/x", "decode=false"]) == ["p", "cmd=check", "dir=/data/x", "decode=false"]
+    assert translate_argv(["p", "check", "/data/x", "decode=false"]) == [
+        "p",
+        "cmd=check",
+        "dir=/data/x",
+        "decode=false",
+    ]
     assert translate_argv(["p", "stats", str(odd)]) == ["p", "cmd=stats", "dir='" + str(odd).replace("'", "\\'") + "'"]
     assert translate_argv(["p", "cmd=check", "dir=/x"]) == ["p", "cmd=check", "dir=/x"]

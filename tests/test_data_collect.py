@@ -12,9 +12,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import TINY_COARSE_OVERRIDES, collect_tiny, compose_app, file_digests
 from omegaconf import OmegaConf
 
+from conftest import TINY_COARSE_OVERRIDES, collect_tiny, compose_app, file_digests
 from servonet.data.check import check_dataset, load_dataset
 from servonet.data.collect import STAGING_DIR, collect
 from servonet.data.format import FRAME_NAME_RE, FRAMES_DIR, HEADER, LABELS_FILE, content_hash, frame_name, read_meta
@@ -102,10 +102,16 @@ def _alive(pid: int) -> bool:
 def _start_collection(cfg, tmp_path) -> subprocess.Popen:
     cfg_file = tmp_path / "collect.yaml"
     OmegaConf.save(cfg, cfg_file, resolve=True)
-    code = "import sys; from omegaconf import OmegaConf; from servonet.data.collect import collect; " \
-           "collect(OmegaConf.load(sys.argv[1]))"
-    return subprocess.Popen([sys.executable, "-c", code, str(cfg_file)], env={**os.environ, "MUJOCO_GL": "egl"},
-                            stderr=subprocess.PIPE, text=True)
+    code = (
+        "import sys; from omegaconf import OmegaConf; from servonet.data.collect import collect; "
+        "collect(OmegaConf.load(sys.argv[1]))"
+    )
+    return subprocess.Popen(
+        [sys.executable, "-c", code, str(cfg_file)],
+        env={**os.environ, "MUJOCO_GL": "egl"},
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 def _wait_mid_trajectory(child: subprocess.Popen, out: Path) -> None:
@@ -118,8 +124,11 @@ def _wait_mid_trajectory(child: subprocess.Popen, out: Path) -> None:
             done = json.loads((out / "progress.json").read_text())["trajectories_done"]
         except (OSError, ValueError):
             done = 0
-        staged = sum(p.stat().st_size for p in (out / STAGING_DIR).rglob(STAGE_ROWS_FILE)) \
-            if (out / STAGING_DIR).exists() else 0
+        staged = (
+            sum(p.stat().st_size for p in (out / STAGING_DIR).rglob(STAGE_ROWS_FILE))
+            if (out / STAGING_DIR).exists()
+            else 0
+        )
         if done >= 1 and staged > 2000:
             return
         time.sleep(0.01)
@@ -174,8 +183,9 @@ def test_a_dead_worker_stops_the_collection_and_resume_completes_it(tiny_coarse_
     child = _start_collection(cfg, tmp_path)
     try:
         _wait_mid_trajectory(child, out)
-        recorders = [p for p in _descendants(child.pid)
-                     if b"resource_tracker" not in Path(f"/proc/{p}/cmdline").read_bytes()]
+        recorders = [
+            p for p in _descendants(child.pid) if b"resource_tracker" not in Path(f"/proc/{p}/cmdline").read_bytes()
+        ]
         os.kill(recorders[0], signal.SIGKILL)  # a recording process crashes
         _, stderr = child.communicate(timeout=60)
     finally:
@@ -192,8 +202,11 @@ def test_a_dead_worker_stops_the_collection_and_resume_completes_it(tiny_coarse_
 
 def test_a_failing_trajectory_is_reported_and_the_folder_resumes(tiny_coarse_dataset, tmp_path):
     out = tmp_path / "ds"
-    with pytest.raises(DatasetError, match=r"collection worker servonet-collect-\d failed in trajectory \d: "
-                                           r".*0\.05"):
+    with pytest.raises(
+        DatasetError,
+        match=r"collection worker servonet-collect-\d failed in trajectory \d: "
+        r".*0\.05",
+    ):
         collect_tiny(out, [*TINY_COARSE_OVERRIDES, "move_timeout_s=0.05"])  # MovePose cannot finish in 50 ms
     assert read_meta(out)["complete"] is False
     assert not (out / "progress.json").exists() and not list((out / FRAMES_DIR).glob("*.png"))  # nothing committed
@@ -203,8 +216,11 @@ def test_a_failing_trajectory_is_reported_and_the_folder_resumes(tiny_coarse_dat
 
 def test_a_worker_that_cannot_open_its_rig_is_reported_before_anything_is_written(tmp_path):
     out = tmp_path / "never"
-    with pytest.raises(DatasetError, match=r"servonet-collect-\d failed while opening the rig: ConfigError: "
-                                           r".*pip_segments"):
+    with pytest.raises(
+        DatasetError,
+        match=r"servonet-collect-\d failed while opening the rig: ConfigError: "
+        r".*pip_segments",
+    ):
         collect_tiny(out, [*TINY_COARSE_OVERRIDES, "world.die.pip_segments=2"])  # checked when the world is built
     assert not out.exists()
 
@@ -226,8 +242,12 @@ def test_worker_count_resolution_and_refusals(tmp_path):
 
 
 def test_commit_stage_moves_frames_and_refuses_a_broken_stage(tmp_path):
-    values = {c: 0.5 for c in HEADER[1:] if c != "png_crc32"} | {"trajectory": 3, "cell_row": 1, "cell_col": 2,
-                                                                  "blank": 0}
+    values = {c: 0.5 for c in HEADER[1:] if c != "png_crc32"} | {
+        "trajectory": 3,
+        "cell_row": 1,
+        "cell_col": 2,
+        "blank": 0,
+    }
     image = np.full((48, 64, 3), 90, np.uint8)
     for name, broken in (("ok", False), ("broken", True)):
         stage, dataset = tmp_path / name / "stage", tmp_path / name / "dataset"
@@ -264,9 +284,20 @@ def test_foreign_folders_are_refused_untouched(tiny_coarse_dataset, tmp_path):
 
 
 def test_blank_trajectories_yaw_jitter_and_world_randomization(tmp_path):
-    out = collect_tiny(tmp_path / "blank", ["grid=refine", "grid.rows=1", "grid.cols=1", "grid.speed_mm_s=40",
-                                            "blank_fraction=1.0", "die_yaw_jitter_deg=20", "randomize_world=true",
-                                            "progress=false", "fsync=false"])
+    out = collect_tiny(
+        tmp_path / "blank",
+        [
+            "grid=refine",
+            "grid.rows=1",
+            "grid.cols=1",
+            "grid.speed_mm_s=40",
+            "blank_fraction=1.0",
+            "die_yaw_jitter_deg=20",
+            "randomize_world=true",
+            "progress=false",
+            "fsync=false",
+        ],
+    )
     meta, table = load_dataset(out, decode=True)
     assert [t["blank"] for t in meta["trajectories"]] == [False, True]
     yaws = [t["die_yaw_deg"] for t in meta["trajectories"]]
@@ -289,12 +320,30 @@ def test_acceptance_commands(tmp_path):
     out = tmp_path / "accept"
     env = {**os.environ, "MUJOCO_GL": "egl"}
     bin_dir = Path(sys.executable).parent
-    run = subprocess.run([bin_dir / "servonet-collect", "grid=coarse", "grid.rows=2", "grid.cols=2",
-                          "grid.speed_mm_s=60", f"out={out}", "progress=false", f"hydra.run.dir={tmp_path / 'h1'}"],
-                         env=env, capture_output=True, text=True, timeout=300)
+    run = subprocess.run(
+        [
+            bin_dir / "servonet-collect",
+            "grid=coarse",
+            "grid.rows=2",
+            "grid.cols=2",
+            "grid.speed_mm_s=60",
+            f"out={out}",
+            "progress=false",
+            f"hydra.run.dir={tmp_path / 'h1'}",
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert run.returncode == 0, run.stderr[-2000:]
-    check = subprocess.run([bin_dir / "servonet-data", "check", str(out), f"hydra.run.dir={tmp_path / 'h2'}"],
-                           env=env, capture_output=True, text=True, timeout=300)
+    check = subprocess.run(
+        [bin_dir / "servonet-data", "check", str(out), f"hydra.run.dir={tmp_path / 'h2'}"],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert check.returncode == 0, check.stdout[-2000:] + check.stderr[-2000:]
     assert "OK" in check.stdout
     assert all(FRAME_NAME_RE.match(p.name) for p in (out / FRAMES_DIR).iterdir())

@@ -46,8 +46,13 @@ def test_batches_match_pngs_and_labels(tiny_coarse_dataset, tmp_path):
 
 
 def test_cell_split_holds_out_whole_trajectories(tiny_coarse_dataset, tiny_refine_dataset, tmp_path):
-    dm = VelocityDataModule(paths=[str(tiny_coarse_dataset), str(tiny_refine_dataset)], image_hw=HW,
-                            cache_dir=str(tmp_path / "cache"), val_fraction=0.25, seed=1)
+    dm = VelocityDataModule(
+        paths=[str(tiny_coarse_dataset), str(tiny_refine_dataset)],
+        image_hw=HW,
+        cache_dir=str(tmp_path / "cache"),
+        val_fraction=0.25,
+        seed=1,
+    )
     train, val = set(dm.train_indices.tolist()), set(dm.val_indices.tolist())
     assert train.isdisjoint(val) and len(train | val) == dm.meta["n_frames"]
     groups_train = set(dm.groups[dm.train_indices].tolist())
@@ -55,8 +60,13 @@ def test_cell_split_holds_out_whole_trajectories(tiny_coarse_dataset, tiny_refin
     assert groups_train.isdisjoint(groups_val)
     assert dm.meta["n_trajectories"] == 8 and len(groups_val) == 2  # round(0.25 * 8)
     assert dm.meta["kind"] == "mixed" and len(dm.meta["datasets"]) == 2
-    other = VelocityDataModule(paths=[str(tiny_coarse_dataset), str(tiny_refine_dataset)], image_hw=HW,
-                               cache_dir=str(tmp_path / "cache"), val_fraction=0.25, seed=1)
+    other = VelocityDataModule(
+        paths=[str(tiny_coarse_dataset), str(tiny_refine_dataset)],
+        image_hw=HW,
+        cache_dir=str(tmp_path / "cache"),
+        val_fraction=0.25,
+        seed=1,
+    )
     np.testing.assert_array_equal(other.val_indices, dm.val_indices)
 
 
@@ -106,8 +116,7 @@ def test_augmentation_only_on_train_split(tiny_refine_dataset, tmp_path):
 
 def test_config_and_dataset_errors_fail_fast(tiny_coarse_dataset, tmp_path):
     with pytest.raises(ConfigError, match="aspect"):
-        VelocityDataModule(paths=[str(tiny_coarse_dataset)], image_hw=[240, 240],
-                           cache_dir=str(tmp_path)).setup("fit")
+        VelocityDataModule(paths=[str(tiny_coarse_dataset)], image_hw=[240, 240], cache_dir=str(tmp_path)).setup("fit")
     with pytest.raises(ConfigError, match="split"):
         VelocityDataModule(paths=[str(tiny_coarse_dataset)], split="shuffle", cache_dir=str(tmp_path)).meta
     with pytest.raises(Exception, match="not in 'DataConfig'"):

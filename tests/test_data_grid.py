@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import compose_app
 from hydra.errors import ConfigCompositionException
 from omegaconf import OmegaConf
 
+from conftest import compose_app
 from servonet.data.config import GridConfig
 from servonet.data.grid import arrival_pose, cell_center_mm, make_plan
 

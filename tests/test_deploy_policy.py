@@ -53,8 +53,14 @@ def test_parity_recomputed_independently_on_dataset_frames(tiny_policies, tiny_c
 
 def test_parity_failure_is_an_export_error(tiny_policies, tiny_coarse_dataset, tmp_path):
     with pytest.raises(ExportError, match="parity"):
-        export_policy(tiny_policies.checkpoints["coarse"], tmp_path / "p", role="coarse",
-                      dataset=tiny_coarse_dataset, frames=2, tolerance=-1.0)
+        export_policy(
+            tiny_policies.checkpoints["coarse"],
+            tmp_path / "p",
+            role="coarse",
+            dataset=tiny_coarse_dataset,
+            frames=2,
+            tolerance=-1.0,
+        )
 
 
 def test_export_errors_name_the_problem(tmp_path, tiny_coarse_dataset):
@@ -119,10 +125,18 @@ def test_export_cli(tiny_policies, tiny_coarse_dataset, tmp_path, monkeypatch, c
     from servonet.cli import export as cli
 
     out = tmp_path / "cli_policy"
-    monkeypatch.setattr(sys, "argv", [
-        "servonet-export", f"checkpoint={tiny_policies.checkpoints['coarse']}", f"out={out}",
-        f"parity.dataset={tiny_coarse_dataset}", "parity.frames=2", f"hydra.run.dir={tmp_path / 'hydra'}",
-    ])
+    monkeypatch.setattr(
+        sys,
+        "argv",
+        [
+            "servonet-export",
+            f"checkpoint={tiny_policies.checkpoints['coarse']}",
+            f"out={out}",
+            f"parity.dataset={tiny_coarse_dataset}",
+            "parity.frames=2",
+            f"hydra.run.dir={tmp_path / 'hydra'}",
+        ],
+    )
     cli.main()
     printed = capsys.readouterr().out
     assert "parity on 2 frames" in printed and str(out) in printed

@@ -55,10 +55,9 @@ def test_adaptive_gain_limits():
 
 def test_ibvs_teach_and_closed_loop_episode():
     from conftest import compose_app
-
     from servonet.control import run_episode
-    from servonet.evaluation.runner import control_for
     from servonet.evaluation.config import ScenarioConfig
+    from servonet.evaluation.runner import control_for
     from servonet.rig import open_rig
 
     cfg = compose_app("evaluate", ["baseline=ibvs", "out=unused", "control.gains.coarse.linear_mm_s=40"])
@@ -71,8 +70,14 @@ def test_ibvs_teach_and_closed_loop_episode():
         # blank view -> no motion
         rig.clear_target()
         assert np.all(ibvs.predict(rig.camera.read().image) == 0.0)
-        result = run_episode(rig, ibvs, control, start_pose=np.array([230.0, 0.0, 100.0, 0.0, 90.0, 0.0]),
-                             die=(237.0, -6.0, 0.0), max_duration_s=20.0)
+        result = run_episode(
+            rig,
+            ibvs,
+            control,
+            start_pose=np.array([230.0, 0.0, 100.0, 0.0, 90.0, 0.0]),
+            die=(237.0, -6.0, 0.0),
+            max_duration_s=20.0,
+        )
     s = result.summary
     assert s["reached"] and s["final_error_mm"] < 0.3
     # the path bends toward the die: the TCP moved ~9.2 mm sideways while descending 83 mm

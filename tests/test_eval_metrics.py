@@ -8,9 +8,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from servonet.control import EpisodeResult, SafetyStatus, summarize
 from servonet.errors import ConfigError
 from servonet.evaluation.config import RegionConfig, SamplingConfig
-from servonet.control import EpisodeResult, SafetyStatus, summarize
 from servonet.evaluation.metrics import aggregate, episode_metrics
 from servonet.evaluation.placements import draw_placements, read_placements, write_placements
 from servonet.evaluation.report import write_report
@@ -28,15 +28,27 @@ def _line_episode(end_xy, die_xy, n=11, reached=True, tcp=None):
     status[7] = int(SafetyStatus.SINGULARITY_DECEL | SafetyStatus.SPEED_SCALED)
     ratio = np.zeros(n)
     ratio[3] = 0.5
-    steps = pd.DataFrame({
-        "t_s": 10.0 + 0.05 * np.arange(n),
-        "tcp_x_mm": tcp[:, 0], "tcp_y_mm": tcp[:, 1], "tcp_z_mm": tcp[:, 2],
-        "tcp_alpha_deg": 0.0, "tcp_beta_deg": 90.0, "tcp_gamma_deg": 0.0,
-        "safety_status": status, "speed_ratio_cmd": ratio, "speed_ratio_raw": ratio * 2,
-        "manipulability": np.linspace(0.3, 0.1, n), "kappa": np.linspace(3.0, 9.0, n),
-        "branch": "cnn", "network": ["coarse"] * (n - 3) + ["refine"] * 3,
-    })
-    summary = summarize(steps, "reached" if reached else "time_limit", None if die_xy is None else np.asarray(die_xy, float), 10.0)
+    steps = pd.DataFrame(
+        {
+            "t_s": 10.0 + 0.05 * np.arange(n),
+            "tcp_x_mm": tcp[:, 0],
+            "tcp_y_mm": tcp[:, 1],
+            "tcp_z_mm": tcp[:, 2],
+            "tcp_alpha_deg": 0.0,
+            "tcp_beta_deg": 90.0,
+            "tcp_gamma_deg": 0.0,
+            "safety_status": status,
+            "speed_ratio_cmd": ratio,
+            "speed_ratio_raw": ratio * 2,
+            "manipulability": np.linspace(0.3, 0.1, n),
+            "kappa": np.linspace(3.0, 9.0, n),
+            "branch": "cnn",
+            "network": ["coarse"] * (n - 3) + ["refine"] * 3,
+        }
+    )
+    summary = summarize(
+        steps, "reached" if reached else "time_limit", None if die_xy is None else np.asarray(die_xy, float), 10.0
+    )
     return EpisodeResult(steps, summary)
 
 

@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import compose_app
 from hydra.errors import ConfigCompositionException
 
+from conftest import compose_app
 from servonet.errors import ConfigError
 from servonet.evaluation.runner import control_for, evaluate
 
@@ -32,7 +32,11 @@ def test_every_scenario_and_baseline_composes(scenario):
 
 
 def test_typos_fail_at_composition():
-    for bad in ("scenarios.nominal.start_pose=[[1,2,3,4,5,6]]", "baselines.ibvs.ibvs.gain_zeroo=1", "sampling.regon.x_mm=[1,2]"):
+    for bad in (
+        "scenarios.nominal.start_pose=[[1,2,3,4,5,6]]",
+        "baselines.ibvs.ibvs.gain_zeroo=1",
+        "sampling.regon.x_mm=[1,2]",
+    ):
         with pytest.raises(ConfigCompositionException):
             compose_app("evaluate", ["baseline=ibvs", bad, "out=x"])
 
@@ -79,8 +83,10 @@ def test_evaluate_ibvs_scenarios_report_and_mlflow(tmp_path):
     assert "| IBVS | moving_die | 2 | 100.0 % |" in (out / "report.md").read_text()
     rows = pd.read_csv(out / "episodes.csv")
     g = {s: rows[rows["scenario"] == s] for s in rows["scenario"].unique()}
-    moved = np.hypot(g["moving_die"]["die_final_x_mm"] - g["moving_die"]["die_x"],
-                     g["moving_die"]["die_final_y_mm"] - g["moving_die"]["die_y"])
+    moved = np.hypot(
+        g["moving_die"]["die_final_x_mm"] - g["moving_die"]["die_x"],
+        g["moving_die"]["die_final_y_mm"] - g["moving_die"]["die_y"],
+    )
     assert (moved > 1.0).all() and (moved <= 25 + 1e-9).all()  # 10-25 mm, less where clipped into the region
     assert (g["moving_die"]["final_error_mm"] < 0.5).all()  # it followed the die
     assert (g["push"]["admittance_steps"] > 0).all() and (g["nominal"]["admittance_steps"] == 0).all()
@@ -88,9 +94,17 @@ def test_evaluate_ibvs_scenarios_report_and_mlflow(tmp_path):
     assert (g["blank"]["max_travel_mm"] < 1e-6).all() and g["blank"]["final_error_mm"].isna().all()
     # every scenario wrote its placements; the same file replays the same episodes
     assert sorted(p.name for p in out.glob("placements_*.csv")) == [f"placements_{s}.csv" for s in sorted(g)]
-    again = compose_app("evaluate", ["baseline=ibvs", f"placements={out / 'placements_nominal.csv'}",
-                                     f"scenarios.nominal.start_poses={start}", f"out={tmp_path / 'again'}",
-                                     "mlflow.enabled=false", *FAST])
+    again = compose_app(
+        "evaluate",
+        [
+            "baseline=ibvs",
+            f"placements={out / 'placements_nominal.csv'}",
+            f"scenarios.nominal.start_poses={start}",
+            f"out={tmp_path / 'again'}",
+            "mlflow.enabled=false",
+            *FAST,
+        ],
+    )
     replay = evaluate(again)
     assert replay["episodes"] == 2
     assert replay["final_error_mm"]["max"] == pytest.approx(on_disk["groups"][0]["final_error_mm"]["max"], abs=1e-9)
@@ -109,10 +123,18 @@ def test_evaluate_ibvs_scenarios_report_and_mlflow(tmp_path):
 def test_cli_compares_networks_and_rejects_bad_placements(tiny_policies, tmp_path):
     out = tmp_path / "cli"
     cmd = [
-        sys.executable, "-m", "servonet.cli.evaluate",
-        f"policy.coarse={tiny_policies.coarse}", f"policy.refine={tiny_policies.refine}",
-        "baseline=[two_network,coarse_only]", "episodes=2", f"out={out}", "mlflow.enabled=false",
-        "scenarios.nominal.start_poses=[[230.0,0.0,60.0,0.0,90.0,0.0]]", "max_duration_s=5", *FAST,
+        sys.executable,
+        "-m",
+        "servonet.cli.evaluate",
+        f"policy.coarse={tiny_policies.coarse}",
+        f"policy.refine={tiny_policies.refine}",
+        "baseline=[two_network,coarse_only]",
+        "episodes=2",
+        f"out={out}",
+        "mlflow.enabled=false",
+        "scenarios.nominal.start_poses=[[230.0,0.0,60.0,0.0,90.0,0.0]]",
+        "max_duration_s=5",
+        *FAST,
     ]
     res = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr[-3000:]

@@ -47,8 +47,9 @@ def test_tare_at_start_and_frame_status_checked():
         tared, _ = _mean_wrench(sensor, 30)
         np.testing.assert_allclose(tared, 0.0, atol=0.1)
         # fault injection: a frame flagged over range must not read as a force
-        flagged = SimpleNamespace(force=[0.0, 0.0, 0.0], torque=[0.0, 0.0, 0.0],
-                                  status=SimpleNamespace(invalid=0, overrange=1, throttled=0))
+        flagged = SimpleNamespace(
+            force=[0.0, 0.0, 0.0], torque=[0.0, 0.0, 0.0], status=SimpleNamespace(invalid=0, overrange=1, throttled=0)
+        )
         sensor._stop.set()  # park the reader so the injected frame stays the newest
         sensor._thread.join(timeout=5)
         sensor._publish(flagged)

@@ -9,8 +9,8 @@ import time
 import imageio.v3 as iio
 import numpy as np
 import pytest
-from conftest import compose_app
 
+from conftest import compose_app
 from servonet.devices import WallClock
 from servonet.hardware import BotaForceSensor, Meca500Robot, UsbCamera
 from servonet.rig import open_rig
@@ -21,11 +21,20 @@ pytestmark = pytest.mark.timeout(60)
 @pytest.mark.parametrize("confirm", [False, True])
 def test_hardware_rig_against_the_twin(start_twin, tmp_path, monkeypatch, confirm):
     twin = start_twin("mjpeg_port=0")
-    cfg = compose_app("servo", [
-        "robot=meca500", f"robot.address={twin.address}", "robot.handle_sigint=false",
-        "robot.vel_timeout_s=1.0", f"robot.confirm_target_placement={str(confirm).lower()}",
-        f"robot.target_snapshot_dir={tmp_path}", "camera=usb", f"camera.source={twin.stream_url}",
-        "force_sensor=bota"])
+    cfg = compose_app(
+        "servo",
+        [
+            "robot=meca500",
+            f"robot.address={twin.address}",
+            "robot.handle_sigint=false",
+            "robot.vel_timeout_s=1.0",
+            f"robot.confirm_target_placement={str(confirm).lower()}",
+            f"robot.target_snapshot_dir={tmp_path}",
+            "camera=usb",
+            f"camera.source={twin.stream_url}",
+            "force_sensor=bota",
+        ],
+    )
     asked = []
     monkeypatch.setattr(builtins, "input", lambda text="": asked.append(text) or "")
     with open_rig(cfg) as rig:

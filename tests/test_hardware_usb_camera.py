@@ -117,8 +117,9 @@ def test_twin_endoscope_stream_reaches_the_usb_adapter(start_twin):
     with UsbCamera(UsbCameraConfig(source=twin.stream_url)) as cam:
         time.sleep(0.3)
         frame = cam.read()
-        served = cv2.cvtColor(cv2.imdecode(np.frombuffer(twin.mjpeg.latest_jpeg(), np.uint8),
-                                           cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
+        served = cv2.cvtColor(
+            cv2.imdecode(np.frombuffer(twin.mjpeg.latest_jpeg(), np.uint8), cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB
+        )
     assert frame.image.shape == (480, 640, 3)
     assert frame.image.std() > 5.0  # a rendered scene, not a blank
     # the arm stands still, so the newest served frame is the one the adapter holds

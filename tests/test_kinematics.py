@@ -39,9 +39,7 @@ def test_zero_pose_matches_the_meca500_manual():
         [190, 0, 308, 0, 90, 0],
         atol=1e-9,
     )
-    np.testing.assert_allclose(
-        matrix_to_pose(forward_kinematics(np.zeros(6))), [245, 0, 253, 0, 90, 0], atol=1e-9
-    )
+    np.testing.assert_allclose(matrix_to_pose(forward_kinematics(np.zeros(6))), [245, 0, 253, 0, 90, 0], atol=1e-9)
 
 
 def test_camera_axis_points_down_at_working_orientation():
@@ -90,9 +88,7 @@ def test_dls_equals_the_formula_and_its_svd_form():
     v = RNG.normal(size=6)
     np.testing.assert_allclose(damped_least_squares_solve(jac, v, lam), expected @ v, atol=1e-10)
     # lambda -> 0 recovers the plain inverse on a well-conditioned matrix.
-    np.testing.assert_allclose(
-        damped_least_squares_solve(jac, v, 1e-9), plain_inverse_solve(jac, v), atol=1e-6
-    )
+    np.testing.assert_allclose(damped_least_squares_solve(jac, v, 1e-9), plain_inverse_solve(jac, v), atol=1e-6)
 
 
 def test_dls_stays_bounded_at_the_wrist_singularity_where_the_inverse_blows_up():
@@ -148,12 +144,9 @@ def _rz(a):
     return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
 
 
-WORKSPACE = [
-    [x, y, z, 0, 90, 0]
-    for x in (210, 230, 250)
-    for y in (-65, -30, 0, 30, 65)
-    for z in (17, 40, 190)
-] + [[230, 0, 310, 0, 90, 0]]
+WORKSPACE = [[x, y, z, 0, 90, 0] for x in (210, 230, 250) for y in (-65, -30, 0, 30, 65) for z in (17, 40, 190)] + [
+    [230, 0, 310, 0, 90, 0]
+]
 
 
 @pytest.mark.parametrize("pose", WORKSPACE)

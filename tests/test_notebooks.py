@@ -49,7 +49,11 @@ def test_notebooks_are_stored_without_outputs(name):
 
 
 def test_dataset_explorer_on_tiny_dataset(tiny_coarse_dataset, tmp_path):
-    nb = _run("dataset_explorer.ipynb", {"SERVONET_DATASET": str(tiny_coarse_dataset), "SERVONET_SAMPLE_TRAJECTORIES": "2"}, tmp_path)
+    nb = _run(
+        "dataset_explorer.ipynb",
+        {"SERVONET_DATASET": str(tiny_coarse_dataset), "SERVONET_SAMPLE_TRAJECTORIES": "2"},
+        tmp_path,
+    )
     labels = pd.read_csv(Path(tiny_coarse_dataset) / "labels.csv")
     text = _text(nb)
     assert f"{len(labels)} frames, {labels['trajectory'].nunique()} trajectories, kind=coarse" in text

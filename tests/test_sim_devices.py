@@ -88,8 +88,9 @@ def test_camera_caches_per_sim_time_and_noise_is_seeded(world):
 def test_force_profile_ramp_bias_and_tare():
     clock = SimClock(threading.RLock(), 0.002)
     cfg = SimForceSensorConfig(
-        segments=[WrenchSegment(t_start_s=1.0, t_end_s=3.0, force_n=[0.0, 0.0, 4.0],
-                                torque_nm=[0.1, 0.0, 0.0], ramp_s=0.5)],
+        segments=[
+            WrenchSegment(t_start_s=1.0, t_end_s=3.0, force_n=[0.0, 0.0, 4.0], torque_nm=[0.1, 0.0, 0.0], ramp_s=0.5)
+        ],
         bias_force_n=[0.5, 0.0, 0.0],
     )
     sensor = SimForceSensor(cfg, clock)
@@ -120,9 +121,7 @@ def test_force_noise_statistics():
 def _rig_cfg(overrides):
     sim_config.register(ConfigStore.instance())
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
-        return compose(
-            overrides=["+world=sim", "+robot=sim", "+camera=sim", "+force_sensor=sim", *overrides]
-        )
+        return compose(overrides=["+world=sim", "+robot=sim", "+camera=sim", "+force_sensor=sim", *overrides])
 
 
 def test_open_rig_from_composed_config_and_closing_stops_the_robot():

@@ -119,4 +119,3 @@ def test_fovy_from_diagonal_fov():
     half_diag = math.hypot(intr["width"] / 2, intr["height"] / 2) / intr["fx"]
     assert math.degrees(2 * math.atan(half_diag)) == pytest.approx(67.0, abs=1e-9)
     assert intr["fovy_deg"] == pytest.approx(43.32, abs=0.01)
-

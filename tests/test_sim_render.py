@@ -71,7 +71,7 @@ def test_arrival_close_up_is_centred_between_fingertips(world, x_mm, y_mm):
     n, _, stats, _ = cv2.connectedComponentsWithStats(pips)
     assert sum(stats[1:, cv2.CC_STAT_AREA] > 200) == 5
     # Fingertips (blue) at the top and bottom edges, not over the face.
-    blue = (image[..., 2].astype(int) - image[..., 0] > 40)
+    blue = image[..., 2].astype(int) - image[..., 0] > 40
     assert blue[:15].mean() > 0.1 and blue[-15:].mean() > 0.1
     assert blue[y : y + h, x : x + w].mean() < 0.01
 

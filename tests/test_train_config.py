@@ -65,8 +65,10 @@ def test_capacity_ladder_rungs_parse_and_end_at_the_coarse_net():
     assert rungs[0] == {"conv_filters": [10], "dense_units": 50}  # thesis §6.1 first attempt
     assert rungs[-1] == {"conv_filters": list(cfg.model.conv_filters), "dense_units": cfg.model.dense_units}
     # conv weights do not depend on the input size: count them at 32×32
-    sizes = [sum(p.numel() for p in VelocityCNN(**{**cfg.model, **r}, input_hw=[32, 32]).features.parameters())
-             for r in rungs]
+    sizes = [
+        sum(p.numel() for p in VelocityCNN(**{**cfg.model, **r}, input_hw=[32, 32]).features.parameters())
+        for r in rungs
+    ]
     assert sizes == sorted(sizes)  # conv capacity grows rung by rung
 
 

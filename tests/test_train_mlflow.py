@@ -19,8 +19,15 @@ from servonet.training import predict_dataloader
 
 COMPONENT_METRICS = [f"val_mae_v{k}" for k in range(1, 7)]
 # CLI runs sized for the test budget: tiny input, one thread, no progress bar.
-FAST = ["model=small", "data.image_hw=[48,64]", "torch_threads=1", "~callbacks.progress_bar",
-        "trainer.enable_model_summary=false", "plots.enabled=false", "trainer.limit_train_batches=5"]
+FAST = [
+    "model=small",
+    "data.image_hw=[48,64]",
+    "torch_threads=1",
+    "~callbacks.progress_bar",
+    "trainer.enable_model_summary=false",
+    "plots.enabled=false",
+    "trainer.limit_train_batches=5",
+]
 
 
 def run_cli(monkeypatch, *args: str) -> None:
@@ -83,16 +90,26 @@ def test_small_model_learns_the_linear_direction(tiny_checkpoint):
 
 def test_cli_run_and_two_point_sweep_create_mlflow_runs(tiny_checkpoint, tmp_path, monkeypatch):
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
-    common = [f"data.paths=[{tiny_checkpoint.dataset_dir}]", f"data.cache_dir={tiny_checkpoint.cache_dir}",
-              f"logger.tracking_uri={uri}", *FAST]
+    common = [
+        f"data.paths=[{tiny_checkpoint.dataset_dir}]",
+        f"data.cache_dir={tiny_checkpoint.cache_dir}",
+        f"logger.tracking_uri={uri}",
+        *FAST,
+    ]
     run_cli(monkeypatch, *common, "trainer.max_epochs=2", f"hydra.run.dir={tmp_path / 'single'}")
-    run_cli(monkeypatch, "-m", *common, "trainer.max_epochs=1", "model.dense_units=16,32",
-            f"hydra.sweep.dir={tmp_path / 'sweep'}")
+    run_cli(
+        monkeypatch,
+        "-m",
+        *common,
+        "trainer.max_epochs=1",
+        "model.dense_units=16,32",
+        f"hydra.sweep.dir={tmp_path / 'sweep'}",
+    )
     client = MlflowClient(uri)
     exp = client.get_experiment_by_name("servonet-coarse")
     runs = client.search_runs([exp.experiment_id])
     assert len(runs) == 3 and all(r.info.status == "FINISHED" for r in runs)
-    assert (exp.artifact_location == (tmp_path / "mlartifacts").as_uri())  # next to the sqlite file
+    assert exp.artifact_location == (tmp_path / "mlartifacts").as_uri()  # next to the sqlite file
     sweep = [r for r in runs if "hydra_job_num" in r.data.tags]
     assert sorted(r.data.params["model.dense_units"] for r in sweep) == ["16", "32"]
     assert {r.data.tags["hydra_job_num"] for r in sweep} == {"0", "1"}
@@ -106,11 +123,21 @@ def test_cli_run_and_two_point_sweep_create_mlflow_runs(tiny_checkpoint, tmp_pat
 def test_the_console_shows_each_lightning_line_once(tiny_checkpoint, tmp_path):
     """Lightning's own console handler is dropped: its lines go through Hydra's logging, once."""
     run = subprocess.run(
-        [Path(sys.executable).parent / "servonet-train", f"data.paths=[{tiny_checkpoint.dataset_dir}]",
-         f"data.cache_dir={tiny_checkpoint.cache_dir}", f"logger.tracking_uri=sqlite:///{tmp_path / 'mlflow.db'}",
-         *FAST, "trainer.max_epochs=1", "trainer.limit_train_batches=1", "trainer.limit_val_batches=1",
-         f"hydra.run.dir={tmp_path / 'run'}"],
-        capture_output=True, text=True, timeout=300, env={**os.environ, "MUJOCO_GL": "egl"},
+        [
+            Path(sys.executable).parent / "servonet-train",
+            f"data.paths=[{tiny_checkpoint.dataset_dir}]",
+            f"data.cache_dir={tiny_checkpoint.cache_dir}",
+            f"logger.tracking_uri=sqlite:///{tmp_path / 'mlflow.db'}",
+            *FAST,
+            "trainer.max_epochs=1",
+            "trainer.limit_train_batches=1",
+            "trainer.limit_val_batches=1",
+            f"hydra.run.dir={tmp_path / 'run'}",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ, "MUJOCO_GL": "egl"},
     )
     assert run.returncode == 0, run.stderr[-3000:]
     console = run.stdout + run.stderr
@@ -121,13 +148,29 @@ def test_the_console_shows_each_lightning_line_once(tiny_checkpoint, tmp_path):
 @pytest.mark.slow
 def test_capacity_and_optuna_sweeps_run(tiny_checkpoint, tmp_path, monkeypatch):
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
-    common = [f"data.paths=[{tiny_checkpoint.dataset_dir}]", f"data.cache_dir={tiny_checkpoint.cache_dir}",
-              f"logger.tracking_uri={uri}", "data.image_hw=[48,64]", "torch_threads=1", "~callbacks.progress_bar",
-              "trainer.enable_model_summary=false", "plots.enabled=false", "trainer.max_epochs=1",
-              "trainer.limit_train_batches=2", "trainer.limit_val_batches=1"]
+    common = [
+        f"data.paths=[{tiny_checkpoint.dataset_dir}]",
+        f"data.cache_dir={tiny_checkpoint.cache_dir}",
+        f"logger.tracking_uri={uri}",
+        "data.image_hw=[48,64]",
+        "torch_threads=1",
+        "~callbacks.progress_bar",
+        "trainer.enable_model_summary=false",
+        "plots.enabled=false",
+        "trainer.max_epochs=1",
+        "trainer.limit_train_batches=2",
+        "trainer.limit_val_batches=1",
+    ]
     run_cli(monkeypatch, "-m", "hparams_search=capacity", *common, f"hydra.sweep.dir={tmp_path / 'cap'}")
-    run_cli(monkeypatch, "-m", "hparams_search=optuna", "hydra.sweeper.n_trials=2", "model=small", *common,
-            f"hydra.sweep.dir={tmp_path / 'opt'}")
+    run_cli(
+        monkeypatch,
+        "-m",
+        "hparams_search=optuna",
+        "hydra.sweeper.n_trials=2",
+        "model=small",
+        *common,
+        f"hydra.sweep.dir={tmp_path / 'opt'}",
+    )
     client = MlflowClient(uri)
     runs = client.search_runs([client.get_experiment_by_name("servonet-coarse").experiment_id])
     capacity = [r for r in runs if r.data.tags.get("sweep") == "capacity"]

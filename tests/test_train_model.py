@@ -19,7 +19,13 @@ from servonet.training import train
 
 CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 # no MLflow, no progress bar: these tests are about the network and the loop
-QUIET = ["~logger", "~callbacks.progress_bar", "trainer.enable_model_summary=false", "plots.enabled=false", "torch_threads=1"]
+QUIET = [
+    "~logger",
+    "~callbacks.progress_bar",
+    "trainer.enable_model_summary=false",
+    "plots.enabled=false",
+    "torch_threads=1",
+]
 
 
 def synthetic_batches(n: int, hw: tuple[int, int], seed: int) -> tuple[torch.Tensor, torch.Tensor]:
@@ -107,7 +113,10 @@ def test_seeded_reruns_give_the_same_val_loss(tmp_path):
 
 def test_best_weights_are_restored_and_checkpoint_is_weights_only(tmp_path):
     cfg = cfg_for(
-        tmp_path, "model=small", "data.image_hw=[32,32]", "trainer.max_epochs=4",
+        tmp_path,
+        "model=small",
+        "data.image_hw=[32,32]",
+        "trainer.max_epochs=4",
         "+callbacks.saboteur._target_=test_train_model.PerturbLastEpoch",
     )
     best = train(cfg, datamodule=SyntheticDataModule())
@@ -121,7 +130,7 @@ def test_best_weights_are_restored_and_checkpoint_is_weights_only(tmp_path):
     hp = ckpt["hyper_parameters"]
     assert hp == {"model": dict(cfg.model), "input_hw": [32, 32], "optim": dict(cfg.optim)}
     net = VelocityCNN(**hp["model"], input_hw=hp["input_hw"]).eval()
-    net.load_state_dict({k[len("net."):]: v for k, v in ckpt["state_dict"].items() if k.startswith("net.")})
+    net.load_state_dict({k[len("net.") :]: v for k, v in ckpt["state_dict"].items() if k.startswith("net.")})
     module = VelocityRegressor.load_from_checkpoint(ckpt_file, map_location="cpu").eval()
     x = torch.rand(2, 3, 32, 32)
     torch.testing.assert_close(net(x), module(x))

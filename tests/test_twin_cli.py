@@ -22,10 +22,17 @@ J1_SPEED = 20.0  # deg/s
 def test_servonet_twin_acceptance(tmp_path, free_port):
     port = free_port()
     proc = subprocess.Popen(
-        [str(Path(sys.executable).with_name("servonet-twin")), f"port={port}", "mjpeg_port=null",
-         f"hydra.run.dir={tmp_path}/hydra"],
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-        env={**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")})
+        [
+            str(Path(sys.executable).with_name("servonet-twin")),
+            f"port={port}",
+            "mjpeg_port=null",
+            f"hydra.run.dir={tmp_path}/hydra",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        env={**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")},
+    )
     robot = mdr.Robot()
     try:
         line = ""

@@ -19,9 +19,9 @@ from servonet.hardware import Meca500Config, Meca500Robot
 
 pytestmark = pytest.mark.timeout(60)
 
-VEL_TIMEOUT_S = 0.125     # conf/robot/meca500.yaml
+VEL_TIMEOUT_S = 0.125  # conf/robot/meca500.yaml
 J1_SPEED, J1_ACCEL = 40.0, 600.0  # deg/s commanded; conf/robot/sim.yaml joint_accel_deg_s2[0]
-SLACK_S = 0.1             # scheduling on a loaded 2-core machine
+SLACK_S = 0.1  # scheduling on a loaded 2-core machine
 
 SERVO_CLIENT = textwrap.dedent("""
     import sys, time
@@ -51,8 +51,11 @@ def _time_to_still(robot, timeout_s: float, since: float | None = None) -> float
 
 def test_servo_client_killed_mid_motion_leaves_arm_stopped(start_twin):
     twin = start_twin()
-    proc = subprocess.Popen([sys.executable, "-c", SERVO_CLIENT, twin.address, str(VEL_TIMEOUT_S),
-                             str(J1_SPEED)], stdout=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", SERVO_CLIENT, twin.address, str(VEL_TIMEOUT_S), str(J1_SPEED)],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     try:
         line = proc.stdout.readline()  # bounded by the test timeout
         assert line.strip() == "streaming"

@@ -77,8 +77,9 @@ def test_connect_activate_home_each_firmware(start_twin, connect, monkeypatch, f
     q_sim = twin.rig.robot.joints_deg()
     np.testing.assert_allclose(q_sim, target, atol=1e-9)
     np.testing.assert_allclose(robot.GetRtJointPos(timeout=2), q_sim, atol=1e-5)
-    np.testing.assert_allclose(robot.GetRtCartPos(timeout=2),
-                               matrix_to_pose(forward_kinematics(q_sim, MECA500)), atol=1e-4)
+    np.testing.assert_allclose(
+        robot.GetRtCartPos(timeout=2), matrix_to_pose(forward_kinematics(q_sim, MECA500)), atol=1e-4
+    )
     # the cyclic stream arrives on its own (control port >= 9, monitoring port 8.4.x)
     robot.WaitEndOfCycle(timeout=2)
     cached = robot.GetRtJointPos(synchronous_update=False, include_timestamp=True)
@@ -120,8 +121,7 @@ def test_joint_vel_limit_scales_speed_and_cart_vel_matches_kinematics(start_twin
     robot.MoveJointsVel(20, -10, 10, 0, 15, 0)
     time.sleep(0.2)
     q, v = robot.GetRtJointPos(timeout=2), robot.GetRtCartVel(timeout=2)
-    np.testing.assert_allclose(v, tcp_velocity(np.array(q), np.array([20, -10, 10, 0, 15, 0.0]), MECA500),
-                               atol=0.5)
+    np.testing.assert_allclose(v, tcp_velocity(np.array(q), np.array([20, -10, 10, 0, 15, 0.0]), MECA500), atol=0.5)
     robot.MoveJointsVel(0, 0, 0, 0, 0, 0)
 
 
@@ -185,8 +185,9 @@ def test_raw_order_checkpoint_before_end_of_block_and_error_codes(start_twin):
         got = c.read_until(lambda g: g[-1] == (2097, "42"))
         assert [m[0] for m in got if m[0] in (2000, 2002)] == [2000, 2002]
         c.send("MovePose(230,0,190,0,90,0)", "SetCheckpoint(7)")
-        got = c.read_until(lambda g: g[-1][0] == 2007 and _status(g[-1][1])[5] == 1
-                           and any(m == (3030, "7") for m in g))
+        got = c.read_until(
+            lambda g: g[-1][0] == 2007 and _status(g[-1][1])[5] == 1 and any(m == (3030, "7") for m in g)
+        )
         statuses = [i for i, m in enumerate(got) if m[0] == 2007]
         busy = [i for i in statuses if _status(got[i][1])[5] == 0]
         assert busy, "an end-of-block=0 status must be pushed while moving"

@@ -393,9 +393,7 @@ def wrap_to_seed(angle_deg: float, seed_deg: float, lo_deg: float, hi_deg: float
     return None if np.isnan(wrapped) else float(wrapped)
 
 
-def _wrap_joints_to_seed(
-    q_deg: np.ndarray, seed_deg: np.ndarray, limits_deg: np.ndarray
-) -> np.ndarray:
+def _wrap_joints_to_seed(q_deg: np.ndarray, seed_deg: np.ndarray, limits_deg: np.ndarray) -> np.ndarray:
     """:func:`wrap_to_seed` of many joint vectors at once.
 
     Args:
@@ -409,9 +407,7 @@ def _wrap_joints_to_seed(
     q = q_deg[..., None]
     seed = seed_deg[:, None]
     turns = q + 360.0 * (np.round((seed - q) / 360.0) + _TURNS)
-    inside = (turns >= limits_deg[:, :1] - _WRAP_TOL_DEG) & (
-        turns <= limits_deg[:, 1:] + _WRAP_TOL_DEG
-    )
+    inside = (turns >= limits_deg[:, :1] - _WRAP_TOL_DEG) & (turns <= limits_deg[:, 1:] + _WRAP_TOL_DEG)
     # argmin keeps the first of equally near turns, like min() over them in order.
     dist = np.where(inside, np.abs(turns - seed), np.inf)
     wrapped = np.take_along_axis(turns, np.argmin(dist, axis=-1)[..., None], axis=-1)[..., 0]
@@ -502,9 +498,7 @@ def inverse_kinematics(
     offsets = arm.dh[:, 3]
     arm_branches = _arm_solutions(_wrist_centre(target, arm), arm)
     if not arm_branches:
-        raise UnreachableError(
-            f"pose {np.round(pose, 3).tolist()} is out of reach (wrist centre beyond the arm)"
-        )
+        raise UnreachableError(f"pose {np.round(pose, 3).tolist()} is out of reach (wrist centre beyond the arm)")
     th123 = np.array(arm_branches)
     # Frame 3 from the joint angles in deg, converted as forward_kinematics does.
     q123 = np.rad2deg(th123) - offsets[:3]
@@ -527,6 +521,5 @@ def inverse_kinematics(
         if pos_err_mm <= tol_mm and rot_err <= _IK_ROT_TOL:
             return q
     raise JointLimitError(
-        f"pose {np.round(pose, 3).tolist()} is reachable only outside the joint ranges "
-        f"{arm.joint_limits_deg.tolist()}"
+        f"pose {np.round(pose, 3).tolist()} is reachable only outside the joint ranges {arm.joint_limits_deg.tolist()}"
     )

@@ -14,7 +14,8 @@ also on exceptions::
 
     with open_rig(cfg) as rig:
         rig.place_target(230, 0, 0)
-        rig.robot.move_pose([230, 0, 190, 0, 90, 0]); rig.robot.wait_idle(10)
+        rig.robot.move_pose([230, 0, 190, 0, 90, 0])
+        rig.robot.wait_idle(10)
         frame = rig.camera.read()
 """
 
@@ -64,8 +65,7 @@ class Rig:
             self.world.place_die(x_mm, y_mm, yaw_deg)
         else:
             self.prompt(
-                f"Place the die five-up at x={x_mm:.1f} mm, y={y_mm:.1f} mm, yaw={yaw_deg:.1f} deg, "
-                "then press Enter"
+                f"Place the die five-up at x={x_mm:.1f} mm, y={y_mm:.1f} mm, yaw={yaw_deg:.1f} deg, then press Enter"
             )
 
     def clear_target(self) -> None:
@@ -192,10 +192,8 @@ def _bota_force_sensor(node: Any, ctx: RigContext) -> ForceSensor:
     return bota_force_sensor(node, ctx)
 
 
-ROBOT_FACTORIES: dict[str, Callable[[Any, RigContext], Robot]] = {"sim": _sim_robot,
-                                                                  "meca500": _meca500_robot}
-CAMERA_FACTORIES: dict[str, Callable[[Any, RigContext], Camera]] = {"sim": _sim_camera,
-                                                                   "usb": _usb_camera}
+ROBOT_FACTORIES: dict[str, Callable[[Any, RigContext], Robot]] = {"sim": _sim_robot, "meca500": _meca500_robot}
+CAMERA_FACTORIES: dict[str, Callable[[Any, RigContext], Camera]] = {"sim": _sim_camera, "usb": _usb_camera}
 FORCE_SENSOR_FACTORIES: dict[str, Callable[[Any, RigContext], ForceSensor | None]] = {
     "none": _no_force_sensor,
     "sim": _sim_force_sensor,
@@ -227,9 +225,14 @@ def open_rig(cfg: Any) -> Iterator[Rig]:
         camera = _build(CAMERA_FACTORIES, cfg, "camera", ctx)
         force_sensor = _build(FORCE_SENSOR_FACTORIES, cfg, "force_sensor", ctx, default="none")
         clock = ctx.clock if ctx.clock is not None else WallClock()
-        rig = Rig(robot=robot, camera=camera, force_sensor=force_sensor, clock=clock,
-                  world=ctx.world,
-                  prompt=ctx.make_prompt(camera) if ctx.make_prompt is not None else input)
+        rig = Rig(
+            robot=robot,
+            camera=camera,
+            force_sensor=force_sensor,
+            clock=clock,
+            world=ctx.world,
+            prompt=ctx.make_prompt(camera) if ctx.make_prompt is not None else input,
+        )
         try:
             yield rig
         finally:

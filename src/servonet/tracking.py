@@ -26,7 +26,7 @@ def default_artifact_location(tracking_uri: str) -> str | None:
     """
     if not tracking_uri.startswith(_SQLITE_PREFIX):
         return None
-    db = Path(tracking_uri[len(_SQLITE_PREFIX):]).resolve()
+    db = Path(tracking_uri[len(_SQLITE_PREFIX) :]).resolve()
     db.parent.mkdir(parents=True, exist_ok=True)
     return (db.parent / "mlartifacts").as_uri()
 

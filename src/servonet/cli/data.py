@@ -46,9 +46,10 @@ def translate_argv(argv: list[str]) -> list[str]:
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="data_tools")
 def _app(cfg: DictConfig) -> None:
+    from omegaconf import OmegaConf
+
     from servonet.data.check import check_dataset, load_dataset
     from servonet.data.stats import write_stats
-    from omegaconf import OmegaConf
 
     folder = Path(cfg.dir)
     if cfg.cmd == "check":
@@ -67,13 +68,17 @@ def _app(cfg: DictConfig) -> None:
         except ServonetError as exc:
             print(exc, file=sys.stderr)
             sys.exit(1)
-        print(f"{folder}: {stats['n_frames']} frames, {stats['n_trajectories']} trajectories, "
-              f"{len(stats['cells'])} cells, {stats['n_blank_frames']} blank frames")
+        print(
+            f"{folder}: {stats['n_frames']} frames, {stats['n_trajectories']} trajectories, "
+            f"{len(stats['cells'])} cells, {stats['n_blank_frames']} blank frames"
+        )
         for c in stats["cells"]:
             print(f"  cell ({c['cell_row']:2d},{c['cell_col']:2d}): {c['trajectories']} traj, {c['frames']} frames")
         for name, s in stats["labels"].items():
-            print(f"  {name}: mean {s['mean']:+.4f} std {s['std']:.4f} min {s['min']:+.4f} max {s['max']:+.4f} "
-                  f"zero {s['zero_fraction']:.3f}")
+            print(
+                f"  {name}: mean {s['mean']:+.4f} std {s['std']:.4f} min {s['min']:+.4f} max {s['max']:+.4f} "
+                f"zero {s['zero_fraction']:.3f}"
+            )
         print(f"outputs: {out_dir}")
     else:
         print(f"cmd={cfg.cmd!r}: use one of {list(COMMANDS)}", file=sys.stderr)

@@ -28,7 +28,9 @@ def main(cfg: DictConfig) -> float:
 
     report = evaluate(cfg, command=" ".join(["servonet-evaluate", *sys.argv[1:]]))
     print(report_markdown(report))
-    print(f"report: {Path(cfg.out) / 'report.json'}  plots: {', '.join(str(Path(cfg.out) / p) for p in report['plots'])}")
+    print(
+        f"report: {Path(cfg.out) / 'report.json'}  plots: {', '.join(str(Path(cfg.out) / p) for p in report['plots'])}"
+    )
     return float(report["success_rate"])
 
 

@@ -25,13 +25,26 @@ def main(cfg: DictConfig) -> None:
     from servonet.deploy.registry import register_policy
 
     meta = export_policy(
-        cfg.checkpoint, cfg.out, role=cfg.role, run_id=cfg.run_id, dataset=cfg.parity.dataset,
-        frames=cfg.parity.frames, tolerance=cfg.parity.tolerance, opset=cfg.opset, threads=cfg.threads,
+        cfg.checkpoint,
+        cfg.out,
+        role=cfg.role,
+        run_id=cfg.run_id,
+        dataset=cfg.parity.dataset,
+        frames=cfg.parity.frames,
+        tolerance=cfg.parity.tolerance,
+        opset=cfg.opset,
+        threads=cfg.threads,
     )
     print(f"policy ({meta['role']}, input {meta['input_hw']}) written to {cfg.out}")
     if cfg.register:
-        reg = register_policy(Path(cfg.out), meta["role"], cfg.registry.alias, cfg.registry.tracking_uri,
-                              cfg.registry.experiment, meta["training"]["run_id"])
+        reg = register_policy(
+            Path(cfg.out),
+            meta["role"],
+            cfg.registry.alias,
+            cfg.registry.tracking_uri,
+            cfg.registry.experiment,
+            meta["training"]["run_id"],
+        )
         print(f"registered {reg['name']} version {reg['version']} as {reg['uri']}")
 
 

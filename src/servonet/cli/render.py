@@ -1,7 +1,7 @@
 """``servonet-render``: the endoscope (and/or scene) view of a TCP pose and a die.
 
-    servonet-render pose=[230,0,190,0,90,0] die=[230,0,0] out=view.png
-    servonet-render die=null view=both out=runs/look.png   # also writes runs/look_scene.png
+servonet-render pose=[230,0,190,0,90,0] die=[230,0,0] out=view.png
+servonet-render die=null view=both out=runs/look.png   # also writes runs/look_scene.png
 """
 
 from __future__ import annotations
@@ -38,9 +38,7 @@ def render(cfg: DictConfig) -> list[Path]:
         raise ConfigError(f"view={cfg.view!r} must be one of {_VIEWS}")
     pose = np.asarray(cfg.pose, dtype=float)
     if pose.shape != (6,):
-        raise ConfigError(
-            f"pose must be [x, y, z, alpha, beta, gamma] (mm, deg), got {list(cfg.pose)}"
-        )
+        raise ConfigError(f"pose must be [x, y, z, alpha, beta, gamma] (mm, deg), got {list(cfg.pose)}")
     try:
         q = inverse_kinematics(pose, np.asarray(cfg.joints_seed_deg, dtype=float))
     except (UnreachableError, JointLimitError) as exc:

@@ -28,9 +28,12 @@ log = logging.getLogger(__name__)
 def serve(cfg: DictConfig, stop: threading.Event) -> None:
     """Runs the twin until ``stop`` is set or ``cfg.duration_s`` passes."""
     with open_twin(cfg) as twin:
-        print(f"servonet-twin ready: control {twin.address}"
-              f"{f' monitor {twin.server.host}:{twin.server.monitor_port}' if twin.server.monitor_port else ''}"
-              f"{f' endoscope {twin.stream_url}' if twin.stream_url else ''}", flush=True)
+        print(
+            f"servonet-twin ready: control {twin.address}"
+            f"{f' monitor {twin.server.host}:{twin.server.monitor_port}' if twin.server.monitor_port else ''}"
+            f"{f' endoscope {twin.stream_url}' if twin.stream_url else ''}",
+            flush=True,
+        )
         stop.wait(cfg.duration_s)
 
 

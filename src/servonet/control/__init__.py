@@ -3,6 +3,7 @@
 Public API::
 
     from servonet.control import ControlConfig, run_episode
+
     result = run_episode(rig, {"coarse": coarse, "refine": refine}, cfg, start_pose=[230, 0, 190, 0, 90, 0])
     result.summary["reached"], result.summary["final_error_mm"], result.steps  # per-step table
 """
@@ -22,7 +23,15 @@ from servonet.control.config import (
 )
 from servonet.control.episode import STOP_REASONS, EpisodeResult, run_episode, summarize
 from servonet.control.events import ScriptedEvents
-from servonet.control.loop import PolicyPair, Predictor, ServoController, TickResult, as_policy_pair, twist_to_joint_rates
+from servonet.control.loop import (
+    PolicyPair,
+    Predictor,
+    ServoController,
+    TickResult,
+    as_policy_pair,
+    twist_to_joint_rates,
+)
+from servonet.control.record import VideoRecorder, plot_episode, write_record
 from servonet.control.safety import (
     ENDING,
     SafetyStatus,
@@ -36,7 +45,6 @@ from servonet.control.safety import (
 )
 from servonet.control.smoothing import EmaFilter
 from servonet.control.switching import COARSE, REFINE, NetworkSwitch
-from servonet.control.record import VideoRecorder, plot_episode, write_record
 from servonet.control.timing import SECTIONS, SectionTimer
 
 __all__ = [

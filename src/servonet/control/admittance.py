@@ -145,8 +145,6 @@ class AdmittanceBranch:
             self.reset()  # decayed into the deadband: hand back to the CNN
             return AdmittanceOutput(False, np.zeros(6), w_bar, f_norm)
         twist = self._from_si(v)
-        twist = np.concatenate(
-            [clip_norm(twist[:3], cfg.max_linear_mm_s), clip_norm(twist[3:], cfg.max_angular_deg_s)]
-        )
+        twist = np.concatenate([clip_norm(twist[:3], cfg.max_linear_mm_s), clip_norm(twist[3:], cfg.max_angular_deg_s)])
         self._v_si = self._to_si(twist)  # the clipped velocity is the integrator's memory (no wind-up)
         return AdmittanceOutput(True, twist, w_bar, f_norm)

@@ -76,7 +76,9 @@ def summarize(steps: pd.DataFrame, stop_reason: str, target_xy: np.ndarray | Non
         return {"reached": False, "stop_reason": stop_reason, "steps": 0}
     xyz = steps[["tcp_x_mm", "tcp_y_mm", "tcp_z_mm"]].to_numpy()
     last = steps.iloc[-1]
-    final_pose = [float(last[c]) for c in ("tcp_x_mm", "tcp_y_mm", "tcp_z_mm", "tcp_alpha_deg", "tcp_beta_deg", "tcp_gamma_deg")]
+    final_pose = [
+        float(last[c]) for c in ("tcp_x_mm", "tcp_y_mm", "tcp_z_mm", "tcp_alpha_deg", "tcp_beta_deg", "tcp_gamma_deg")
+    ]
     reached = stop_reason == "reached"
     duration = float(last["t_s"] - t0_s)
     events = {}
@@ -196,8 +198,13 @@ def run_episode(
                 rec["safety_status"] = int(out.status | SafetyStatus.COMMAND_FAILED)
                 rec["safety"] = SafetyStatus(rec["safety_status"]).names()
                 rec.update({f"qdot_cmd{j}": 0.0 for j in range(1, 7)}, speed_ratio_cmd=0.0)
-            rec = {"step": k, "t_s": now, "frame_index": -1 if frame is None else frame.index, **rec,
-                   **timer.end_tick()}
+            rec = {
+                "step": k,
+                "t_s": now,
+                "frame_index": -1 if frame is None else frame.index,
+                **rec,
+                **timer.end_tick(),
+            }
             rows.append(rec)
             if recorder is not None:
                 recorder.add(frame, rig, rec)
@@ -234,4 +241,3 @@ def run_episode(
     timing = timer.report() | {"late_ticks": late_ticks}
     summary["timing"] = {s: timing[s] for s in ("inference", "total")} | {"overruns": timing["overruns"]}
     return EpisodeResult(steps, summary, timing)
-

@@ -59,8 +59,15 @@ class ScriptedEvents:
             f, tau = np.asarray(p.force_n, float), np.asarray(p.torque_nm, float)
             if p.frame == "base":
                 f, tau = base_to_sensor @ f, base_to_sensor @ tau
-            sensor.add_segment(WrenchSegment(t_start_s=t0 + p.t_start_s, t_end_s=t0 + p.t_end_s,
-                                             force_n=f.tolist(), torque_nm=tau.tolist(), ramp_s=p.ramp_s))
+            sensor.add_segment(
+                WrenchSegment(
+                    t_start_s=t0 + p.t_start_s,
+                    t_end_s=t0 + p.t_end_s,
+                    force_n=f.tolist(),
+                    torque_nm=tau.tolist(),
+                    ramp_s=p.ramp_s,
+                )
+            )
             self.log.append({"t_s": t0 + p.t_start_s, "event": "push", "force_sensor_n": f.tolist()})
 
     def __call__(self, t_s: float, rig: Any, record: dict) -> None:

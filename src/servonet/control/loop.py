@@ -24,11 +24,11 @@ from servonet.errors import ConfigError, KinematicsError, PolicyError
 from servonet.kinematics import (
     MECA500,
     ArmModel,
+    condition_number,
     damped_least_squares_solve,
     forward_kinematics,
     geometric_jacobian,
     manipulability,
-    condition_number,
     matrix_to_pose,
     plain_inverse_solve,
     tcp_velocity,
@@ -207,8 +207,9 @@ class ServoController:
             self.ema.reset()
             self.last_twist = np.zeros(6)
             verdict = SafetyVerdict(np.zeros(6), SafetyStatus.NONFINITE, True)
-            return self._finish(verdict, q, None, v_pred, wrench_vec, "none", network,
-                                np.zeros(6), np.zeros(6), np.zeros(6))
+            return self._finish(
+                verdict, q, None, v_pred, wrench_vec, "none", network, np.zeros(6), np.zeros(6), np.zeros(6)
+            )
         with timer.section("kinematics"):
             tcp = forward_kinematics(q, self.arm)
         z_mm = float(tcp[2, 3])
@@ -216,8 +217,19 @@ class ServoController:
             self.ema.reset()
             self.last_twist = np.zeros(6)
             verdict = SafetyVerdict(np.zeros(6), SafetyStatus.OK, True)
-            return self._finish(verdict, q, tcp, v_pred, wrench_vec, BRANCH_ARRIVED, network,
-                                np.zeros(6), np.zeros(6), np.zeros(6), arrived=True)
+            return self._finish(
+                verdict,
+                q,
+                tcp,
+                v_pred,
+                wrench_vec,
+                BRANCH_ARRIVED,
+                network,
+                np.zeros(6),
+                np.zeros(6),
+                np.zeros(6),
+                arrived=True,
+            )
         adm_engaged = False
         if wrench is not None:
             adm = self.admittance.update(wrench_vec, tcp[:3, :3], self.last_twist)
@@ -261,12 +273,36 @@ class ServoController:
             else:
                 qdot_cmd = self.ema.update(verdict.qdot_deg_s)
             self.last_twist = tcp_velocity(q, qdot_cmd, self.arm)
-        return self._finish(verdict, q, tcp, v_pred, wrench_vec, branch, network, twist, qdot_raw, qdot_cmd,
-                            frame_age=frame_age, jac_uc=jac_uc)
+        return self._finish(
+            verdict,
+            q,
+            tcp,
+            v_pred,
+            wrench_vec,
+            branch,
+            network,
+            twist,
+            qdot_raw,
+            qdot_cmd,
+            frame_age=frame_age,
+            jac_uc=jac_uc,
+        )
 
     def _finish(
-        self, verdict, q, tcp, v_pred, wrench_vec, branch, network, twist, qdot_raw, qdot_cmd,
-        arrived: bool = False, frame_age: float | None = None, jac_uc: np.ndarray | None = None,
+        self,
+        verdict,
+        q,
+        tcp,
+        v_pred,
+        wrench_vec,
+        branch,
+        network,
+        twist,
+        qdot_raw,
+        qdot_cmd,
+        arrived: bool = False,
+        frame_age: float | None = None,
+        jac_uc: np.ndarray | None = None,
     ) -> TickResult:
         pose = matrix_to_pose(tcp) if tcp is not None else np.full(6, np.nan)
         if tcp is not None:

@@ -19,8 +19,12 @@ __all__ = ["servo", "log_to_mlflow"]
 
 def _policy_info(policy) -> dict:
     training = policy.meta.get("training", {})
-    return {"source": str(policy.folder), "input_hw": list(policy.input_hw), "run_id": training.get("run_id"),
-            "dataset_hash": training.get("dataset_hash")}
+    return {
+        "source": str(policy.folder),
+        "input_hw": list(policy.input_hw),
+        "run_id": training.get("run_id"),
+        "dataset_hash": training.get("dataset_hash"),
+    }
 
 
 def log_to_mlflow(cfg: DictConfig, result: EpisodeResult, out: Path) -> str:
@@ -68,21 +72,32 @@ def servo(cfg: DictConfig) -> EpisodeResult:
     refine = Policy.load(cfg.policy.refine, threads=threads) if cfg.policy.refine else None
     for slot, pol in (("coarse", coarse), ("refine", refine)):
         if pol is not None and pol.role != slot:
-            raise PolicyError(f"policy.{slot}={cfg.policy[slot]} is a {pol.role} policy (policy.json role); "
-                              f"pass it as policy.{pol.role}= or re-export it with role={slot}")
+            raise PolicyError(
+                f"policy.{slot}={cfg.policy[slot]} is a {pol.role} policy (policy.json role); "
+                f"pass it as policy.{pol.role}= or re-export it with role={slot}"
+            )
     policies = PolicyPair(coarse, refine)
     events = ScriptedEvents(events_cfg, control.admittance.sensor_to_ee)
     with open_rig(cfg) as rig:
         recorder = None
         if cfg.record.video or cfg.record.scene_video:
-            recorder = VideoRecorder(out, fps=1.0 / control.dt_s, endoscope=cfg.record.video,
-                                     scene=cfg.record.scene_video, every=cfg.record.video_every)
+            recorder = VideoRecorder(
+                out,
+                fps=1.0 / control.dt_s,
+                endoscope=cfg.record.video,
+                scene=cfg.record.scene_video,
+                every=cfg.record.video_every,
+            )
         try:
             result = run_episode(
-                rig, policies, control,
+                rig,
+                policies,
+                control,
                 start_pose=None if cfg.start is None else list(cfg.start),
                 die=None if cfg.die is None else tuple(cfg.die),
-                on_tick=events, recorder=recorder, start_timeout_s=cfg.start_timeout_s,
+                on_tick=events,
+                recorder=recorder,
+                start_timeout_s=cfg.start_timeout_s,
             )
         finally:
             if recorder is not None:
@@ -97,7 +112,9 @@ def servo(cfg: DictConfig) -> EpisodeResult:
         (out / "summary.json").write_text(json.dumps(result.summary, indent=2, default=float))
     s = result.summary
     err = "n/a" if s.get("final_error_mm") is None else f"{s['final_error_mm']:.2f} mm"
-    print(f"{s['stop_reason']}: reached={s['reached']} final xy error {err}, {s['steps']} steps, "
-          f"{s['duration_s']:.2f} s, max |qdot|/limit {s['max_joint_speed_ratio']:.3f}, "
-          f"safety {s['safety_events'] or 'none'}; record in {out}")
+    print(
+        f"{s['stop_reason']}: reached={s['reached']} final xy error {err}, {s['steps']} steps, "
+        f"{s['duration_s']:.2f} s, max |qdot|/limit {s['max_joint_speed_ratio']:.3f}, "
+        f"safety {s['safety_events'] or 'none'}; record in {out}"
+    )
     return result

@@ -216,17 +216,23 @@ def _check(folder: Path, decode: bool, workers: int) -> tuple[dict | None, Label
         if not meta.get("complete", False):
             done = _progress_summary(folder, meta)
             problems.append(
-                Problem(folder / META_FILE, None,
-                        f"collection incomplete ({done}); rerun the same servonet-collect command to resume")
+                Problem(
+                    folder / META_FILE,
+                    None,
+                    f"collection incomplete ({done}); rerun the same servonet-collect command to resume",
+                )
             )
     table = _parse_rows(folder, problems)
     if meta is not None and meta.get("content_hash") and (folder / LABELS_FILE).is_file():
         actual = content_hash(folder)
         if actual != meta["content_hash"]:
             problems.append(
-                Problem(folder / LABELS_FILE, None,
-                        f"content hash {actual} differs from meta.json content_hash {meta['content_hash']}: "
-                        "labels.csv was changed after collection")
+                Problem(
+                    folder / LABELS_FILE,
+                    None,
+                    f"content hash {actual} differs from meta.json content_hash {meta['content_hash']}: "
+                    "labels.csv was changed after collection",
+                )
             )
     frames = folder / FRAMES_DIR
     if not frames.is_dir():

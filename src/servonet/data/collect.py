@@ -56,8 +56,16 @@ __all__ = ["collect", "collection_config", "config_differences"]
 log = logging.getLogger(__name__)
 
 # Keys that change how a collection runs, not what it collects.
-_OPERATIONAL_KEYS = ("out", "progress", "writer_queue", "fsync", "png_compression", "png_filter", "workers",
-                     "move_timeout_s")
+_OPERATIONAL_KEYS = (
+    "out",
+    "progress",
+    "writer_queue",
+    "fsync",
+    "png_compression",
+    "png_filter",
+    "workers",
+    "move_timeout_s",
+)
 STAGING_DIR = ".staging"
 
 
@@ -81,8 +89,11 @@ def _flatten(d: Any, prefix: str = "") -> dict[str, Any]:
 def config_differences(old: dict, new: dict) -> list[str]:
     """``key: old -> new`` for every leaf that differs between two configs."""
     a, b = _flatten(old), _flatten(new)
-    return [f"{k}: {a.get(k, '<absent>')!r} -> {b.get(k, '<absent>')!r}" for k in sorted(set(a) | set(b))
-            if a.get(k, "<absent>") != b.get(k, "<absent>")]
+    return [
+        f"{k}: {a.get(k, '<absent>')!r} -> {b.get(k, '<absent>')!r}"
+        for k in sorted(set(a) | set(b))
+        if a.get(k, "<absent>") != b.get(k, "<absent>")
+    ]
 
 
 def _fingerprint(config: dict) -> str:
@@ -208,8 +219,13 @@ def collect(cfg: DictConfig) -> Path:
     progress = _read_progress(out)
     if state == "resume":
         removed = _rollback(out, progress)
-        log.info("%s: resuming at trajectory %d/%d (removed %d partial files)",
-                 out, progress["trajectories_done"], len(plan), removed)
+        log.info(
+            "%s: resuming at trajectory %d/%d (removed %d partial files)",
+            out,
+            progress["trajectories_done"],
+            len(plan),
+            removed,
+        )
     done = int(progress["trajectories_done"])
     workers = resolve_workers(cfg, len(plan) - done)
     stages = out / STAGING_DIR / uuid.uuid4().hex[:12]  # a fresh name per run: an orphan cannot write here
@@ -218,8 +234,14 @@ def collect(cfg: DictConfig) -> Path:
         return stages / f"trajectory_{traj.trajectory:05d}"
 
     est = [_expected_frames(grid, t) for t in plan]
-    columns = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-               TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn())
+    columns = (
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        TextColumn("ETA"),
+        TimeRemainingColumn(),
+    )
     recorder = open_recorder(cfg, stage_of, workers)
     try:
         if state == "fresh":
@@ -237,8 +259,9 @@ def collect(cfg: DictConfig) -> Path:
                 progress["trajectories_done"] = rec.trajectory.trajectory + 1
                 progress["frames_done"] = int(progress["frames_done"]) + n
                 progress["labels_bytes"] = (out / LABELS_FILE).stat().st_size
-                progress["trajectories"].append({"trajectory": rec.trajectory.trajectory, "n_frames": n,
-                                                 "randomization": rec.randomization})
+                progress["trajectories"].append(
+                    {"trajectory": rec.trajectory.trajectory, "n_frames": n, "randomization": rec.randomization}
+                )
                 write_json_atomic(out / PROGRESS_FILE, progress)
                 shutil.rmtree(stage)
                 bar.update(cells, completed=rec.trajectory.trajectory + 1)

@@ -85,8 +85,9 @@ class FrameDataset(Dataset):
         augment: augmentation ranges, or None for none.
     """
 
-    def __init__(self, cache_paths: list[Path], labels: np.ndarray, indices: np.ndarray,
-                 augment: AugmentConfig | None = None):
+    def __init__(
+        self, cache_paths: list[Path], labels: np.ndarray, indices: np.ndarray, augment: AugmentConfig | None = None
+    ):
         self.cache_paths = [Path(p) for p in cache_paths]
         self.labels = labels
         self.indices = np.asarray(indices, dtype=np.int64)
@@ -161,9 +162,7 @@ class VelocityDataModule(pl.LightningDataModule):
         self._tables: list[LabelTable] = tables
         self._hashes = hashes
         self.labels = np.concatenate([t.labels for t in tables]).astype(np.float32)
-        groups = np.concatenate(
-            [t.ints["trajectory"] + (k << 32) for k, t in enumerate(tables)]
-        )
+        groups = np.concatenate([t.ints["trajectory"] + (k << 32) for k, t in enumerate(tables)])
         self.groups = groups
         self.train_indices, self.val_indices = split_indices(
             groups, self.cfg.split, self.cfg.val_fraction, self.cfg.seed

@@ -94,4 +94,3 @@ def preprocess_image(image_rgb: np.ndarray, image_hw: tuple[int, int]) -> np.nda
         return np.ascontiguousarray(image_rgb)
     interp = cv2.INTER_AREA if h < image_rgb.shape[0] else cv2.INTER_LINEAR
     return cv2.resize(image_rgb, (w, h), interpolation=interp)
-

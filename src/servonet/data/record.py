@@ -33,12 +33,16 @@ def describe_rig(rig) -> dict:
     world = rig.world
     intrinsics = world.intrinsics if world is not None else getattr(rig.camera, "intrinsics", None)
     size_hw = [int(v) for v in rig.camera.size_hw]
-    return {"image_hw": size_hw, "camera": {"size_hw": size_hw, "intrinsics": intrinsics},
-            "world": "sim" if world is not None else "real"}
+    return {
+        "image_hw": size_hw,
+        "camera": {"size_hw": size_hw, "intrinsics": intrinsics},
+        "world": "sim" if world is not None else "real",
+    }
 
 
-def record_trajectory(rig, cfg: DictConfig, grid: GridConfig, traj: Trajectory, stage: Path,
-                      on_frame: Callable[[], None]) -> tuple[int, dict | None]:
+def record_trajectory(
+    rig, cfg: DictConfig, grid: GridConfig, traj: Trajectory, stage: Path, on_frame: Callable[[], None]
+) -> tuple[int, dict | None]:
     """Drives one approach and writes its frames and rows into ``stage``.
 
     Args:
@@ -81,17 +85,22 @@ def record_trajectory(rig, cfg: DictConfig, grid: GridConfig, traj: Trajectory, 
             if robot.is_idle():
                 break
             if clock.now() - t_start > cfg.move_timeout_s:
-                raise DatasetError(f"trajectory {traj.trajectory}: MoveLin did not finish within "
-                                   f"{cfg.move_timeout_s} s")
+                raise DatasetError(
+                    f"trajectory {traj.trajectory}: MoveLin did not finish within {cfg.move_timeout_s} s"
+                )
             frame = rig.camera.read()
             twist = np.asarray(robot.cart_vel(), dtype=float)
             pose = np.asarray(robot.pose(), dtype=float)
             q = np.asarray(robot.joints_deg(), dtype=float)
-            label = np.zeros(6) if traj.blank else normalize_twist(twist, grid.eta_linear_mm_s,
-                                                                   grid.eta_angular_deg_s)
+            label = np.zeros(6) if traj.blank else normalize_twist(twist, grid.eta_linear_mm_s, grid.eta_angular_deg_s)
             values = {f"v_task_{i + 1}": label[i] for i in range(6)}
-            values.update(trajectory=traj.trajectory, cell_row=traj.cell_row, cell_col=traj.cell_col,
-                          t_s=frame.t_s - t_start, blank=int(traj.blank))
+            values.update(
+                trajectory=traj.trajectory,
+                cell_row=traj.cell_row,
+                cell_col=traj.cell_col,
+                t_s=frame.t_s - t_start,
+                blank=int(traj.blank),
+            )
             for names, vec in ((POSE_COLUMNS, pose), (TWIST_COLUMNS, twist), (JOINT_COLUMNS, q)):
                 values.update(zip(names, vec))
             writer.put(frame.image, values)

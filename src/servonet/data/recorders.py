@@ -36,9 +36,9 @@ from servonet.rig import as_schema, open_rig
 __all__ = ["Recorded", "LocalRecorder", "PoolRecorder", "open_recorder", "resolve_workers"]
 
 _SIMULATED = {"robot": ("sim",), "camera": ("sim",), "force_sensor": ("none", "sim")}
-_POLL_S = 0.1          # coordinator: progress/liveness poll while waiting for results, s
+_POLL_S = 0.1  # coordinator: progress/liveness poll while waiting for results, s
 _ORPHAN_CHECK_S = 0.5  # worker: how often an idle worker checks that the coordinator lives, s
-_JOIN_S = 10.0         # coordinator: wait for workers to exit before terminating them, s
+_JOIN_S = 10.0  # coordinator: wait for workers to exit before terminating them, s
 
 
 @dataclass(frozen=True)
@@ -57,8 +57,7 @@ class Recorded:
 
 
 def _simulated(cfg: DictConfig) -> bool:
-    return all(str(OmegaConf.select(cfg, f"{key}.kind", default="none")) in kinds
-               for key, kinds in _SIMULATED.items())
+    return all(str(OmegaConf.select(cfg, f"{key}.kind", default="none")) in kinds for key, kinds in _SIMULATED.items())
 
 
 def _available_cores() -> int:
@@ -184,8 +183,12 @@ class PoolRecorder:
         container = OmegaConf.to_container(cfg, resolve=True)
         render_threads = max(1, _available_cores() // workers)
         self._procs = [
-            ctx.Process(target=_worker_main, name=f"servonet-collect-{i}", daemon=True,
-                        args=(container, self._tasks, self._results, self._frames, os.getpid(), render_threads))
+            ctx.Process(
+                target=_worker_main,
+                name=f"servonet-collect-{i}",
+                daemon=True,
+                args=(container, self._tasks, self._results, self._frames, os.getpid(), render_threads),
+            )
             for i in range(workers)
         ]
         self._finished = False  # every trajectory came back: workers exit by themselves
@@ -211,14 +214,17 @@ class PoolRecorder:
                 on_wait()
             for proc in self._procs:
                 if proc.exitcode is not None and proc.exitcode != 0:
-                    raise DatasetError(f"collection worker {proc.name} died (exit code {proc.exitcode}); "
-                                       "rerun the same command to resume")
+                    raise DatasetError(
+                        f"collection worker {proc.name} died (exit code {proc.exitcode}); "
+                        "rerun the same command to resume"
+                    )
             if not any(proc.is_alive() for proc in self._procs):
                 try:  # a last message may have arrived while they exited
                     return self._results.get(timeout=_POLL_S)
                 except queue.Empty:
-                    raise DatasetError("every collection worker has exited with trajectories left; "
-                                       "rerun the same command to resume") from None
+                    raise DatasetError(
+                        "every collection worker has exited with trajectories left; rerun the same command to resume"
+                    ) from None
 
     def record(self, plan: list[Trajectory], progress: Callable[[int], None]) -> Iterator[Recorded]:
         """Records ``plan``, yielding in plan order; ``progress(frames recorded so far)`` while waiting."""

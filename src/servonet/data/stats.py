@@ -34,12 +34,18 @@ def dataset_stats(meta: dict, table: LabelTable) -> dict:
     cells = []
     for r, c in sorted(set(zip(rows.tolist(), cols.tolist()))):
         sel = (rows == r) & (cols == c)
-        cells.append({"cell_row": r, "cell_col": c, "trajectories": int(len(np.unique(traj[sel]))),
-                      "frames": int(sel.sum())})
+        cells.append(
+            {"cell_row": r, "cell_col": c, "trajectories": int(len(np.unique(traj[sel]))), "frames": int(sel.sum())}
+        )
     lab = table.labels.astype(float)
     labels = {
-        name: {"mean": float(lab[:, i].mean()), "std": float(lab[:, i].std()), "min": float(lab[:, i].min()),
-               "max": float(lab[:, i].max()), "zero_fraction": float(np.mean(lab[:, i] == 0))}
+        name: {
+            "mean": float(lab[:, i].mean()),
+            "std": float(lab[:, i].std()),
+            "min": float(lab[:, i].min()),
+            "max": float(lab[:, i].max()),
+            "zero_fraction": float(np.mean(lab[:, i] == 0)),
+        }
         for i, name in enumerate(LABEL_COLUMNS)
     }
     return {
@@ -66,9 +72,17 @@ def _contact_sheet(folder: Path, table: LabelTable, cfg: StatsConfig) -> np.ndar
         for j, s in enumerate(idx[np.linspace(0, len(idx) - 1, cfg.sheet_frames).round().astype(int)]):
             path = Path(folder) / FRAMES_DIR / table.names[s]
             img = cv2.resize(decode_png(path.read_bytes(), str(path)), (tw, th), interpolation=cv2.INTER_AREA)
-            cv2.putText(img, f"t{k} {table.names[s][6:12]}", (3, 12), cv2.FONT_HERSHEY_SIMPLEX, 0.35,
-                        (255, 255, 0), 1, cv2.LINE_AA)
-            sheet[i * th:(i + 1) * th, j * tw:(j + 1) * tw] = img
+            cv2.putText(
+                img,
+                f"t{k} {table.names[s][6:12]}",
+                (3, 12),
+                cv2.FONT_HERSHEY_SIMPLEX,
+                0.35,
+                (255, 255, 0),
+                1,
+                cv2.LINE_AA,
+            )
+            sheet[i * th : (i + 1) * th, j * tw : (j + 1) * tw] = img
     return sheet
 
 

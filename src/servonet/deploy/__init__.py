@@ -3,9 +3,11 @@
 Public API::
 
     from servonet.deploy import export_policy, Policy
+
     export_policy("runs/train/x/checkpoints/best.ckpt", "runs/policies/coarse")
-    policy = Policy.load("runs/policies/coarse")            # or "models:/servonet-coarse@champion"
-    policy.check_camera(camera.size_hw); v = policy.predict(frame.image)   # (6,) raw
+    policy = Policy.load("runs/policies/coarse")  # or "models:/servonet-coarse@champion"
+    policy.check_camera(camera.size_hw)
+    v = policy.predict(frame.image)  # (6,) raw
 
 Names are imported on first use, so ``servonet.deploy.config`` (needed by every
 CLI's schema registration) does not pull in torch or onnxruntime.

@@ -62,10 +62,12 @@ def load_network(checkpoint: str | Path) -> tuple[VelocityCNN, dict]:
         raise ExportError(f"checkpoint={path}: cannot be loaded weights-only ({exc})") from None
     hp = ckpt.get("hyper_parameters") or {}
     if "model" not in hp or "input_hw" not in hp:
-        raise ExportError(f"checkpoint={path}: hyper_parameters lack 'model'/'input_hw' (got {sorted(hp)}); "
-                          "is it a servonet-train VelocityRegressor checkpoint?")
+        raise ExportError(
+            f"checkpoint={path}: hyper_parameters lack 'model'/'input_hw' (got {sorted(hp)}); "
+            "is it a servonet-train VelocityRegressor checkpoint?"
+        )
     net = VelocityCNN(**hp["model"], input_hw=hp["input_hw"])
-    state = {k[len(_NET_PREFIX):]: v for k, v in ckpt["state_dict"].items() if k.startswith(_NET_PREFIX)}
+    state = {k[len(_NET_PREFIX) :]: v for k, v in ckpt["state_dict"].items() if k.startswith(_NET_PREFIX)}
     try:
         net.load_state_dict(state)
     except RuntimeError as exc:
@@ -85,8 +87,12 @@ def training_record(checkpoint: str | Path) -> dict:
     if metrics.is_file():
         data = json.loads(metrics.read_text())
         meta = data.get("meta") or {}
-        rec.update(run_id=data.get("mlflow_run_id"), dataset_hash=meta.get("dataset_hash"), kind=meta.get("kind"),
-                   val_metrics=data.get("val") or {})
+        rec.update(
+            run_id=data.get("mlflow_run_id"),
+            dataset_hash=meta.get("dataset_hash"),
+            kind=meta.get("kind"),
+            val_metrics=data.get("val") or {},
+        )
     config = run_dir / "config.yaml"
     if config.is_file():
         from omegaconf import OmegaConf
@@ -120,8 +126,16 @@ def export_onnx(net: VelocityCNN, example: torch.Tensor, path: Path, opset: int)
         logging.getLogger(name).setLevel(logging.WARNING)
     batch = torch.export.Dim("batch", min=1, max=1024)
     torch.onnx.export(
-        net, (example,), str(path), opset_version=opset, input_names=[INPUT_NAME], output_names=[OUTPUT_NAME],
-        dynamic_shapes=({0: batch},), dynamo=True, external_data=False, verbose=False,
+        net,
+        (example,),
+        str(path),
+        opset_version=opset,
+        input_names=[INPUT_NAME],
+        output_names=[OUTPUT_NAME],
+        dynamic_shapes=({0: batch},),
+        dynamo=True,
+        external_data=False,
+        verbose=False,
     )
     model = onnx.load(str(path))
     onnx.checker.check_model(model, full_check=True)
@@ -214,7 +228,9 @@ def export_policy(
         raise ExportError(f"role={role!r}: give role=coarse|refine (the training record has kind={rec['kind']!r})")
     dataset = dataset or (rec["dataset_paths"][0] if rec["dataset_paths"] else None)
     if dataset is None:
-        raise ExportError(f"checkpoint={checkpoint}: no training dataset recorded; give parity.dataset=<dataset folder>")
+        raise ExportError(
+            f"checkpoint={checkpoint}: no training dataset recorded; give parity.dataset=<dataset folder>"
+        )
     images = dataset_frames(dataset, frames)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -249,11 +265,18 @@ def export_policy(
         "torchscript": float(np.abs(ts - ref).max()),
         "onnxruntime_single_frame": float(np.abs(single - ref[: len(single)]).max()),
     }
-    meta["parity"] = {"frames": len(images), "dataset": str(dataset), "tolerance": tolerance,
-                      "max_abs_diff": diffs, "output_abs_max": float(np.abs(ref).max())}
+    meta["parity"] = {
+        "frames": len(images),
+        "dataset": str(dataset),
+        "tolerance": tolerance,
+        "max_abs_diff": diffs,
+        "output_abs_max": float(np.abs(ref).max()),
+    }
     (out / POLICY_FILE).write_text(json.dumps(meta, indent=2))
-    print(f"parity on {len(images)} frames of {dataset}: max |torch - onnxruntime| = {diffs['onnxruntime']:.2e}, "
-          f"max |torch - torchscript| = {diffs['torchscript']:.2e} (tolerance {tolerance:.0e})")
+    print(
+        f"parity on {len(images)} frames of {dataset}: max |torch - onnxruntime| = {diffs['onnxruntime']:.2e}, "
+        f"max |torch - torchscript| = {diffs['torchscript']:.2e} (tolerance {tolerance:.0e})"
+    )
     worst = max(diffs.values())
     if not worst <= tolerance:
         raise ExportError(f"{out}: parity {diffs} exceeds tolerance {tolerance}; the export is not trustworthy")

@@ -58,8 +58,9 @@ def register_policy(
             run = None
     if run is None:
         exp_id = experiment_id(client, experiment, uri)
-        run = client.create_run(exp_id, tags={"servonet.kind": "export", "servonet.role": role,
-                                              "servonet.training_run_id": str(run_id)})
+        run = client.create_run(
+            exp_id, tags={"servonet.kind": "export", "servonet.role": role, "servonet.training_run_id": str(run_id)}
+        )
         client.set_terminated(run.info.run_id, "FINISHED")
     client.log_artifacts(run.info.run_id, str(folder), _ARTIFACT_DIR)
     name = registered_name(role)
@@ -69,8 +70,13 @@ def register_policy(
         name, source=f"{run.info.artifact_uri}/{_ARTIFACT_DIR}", run_id=run.info.run_id
     )
     client.set_registered_model_alias(name, alias, version.version)
-    return {"name": name, "version": int(version.version), "alias": alias,
-            "uri": f"models:/{name}@{alias}", "run_id": run.info.run_id}
+    return {
+        "name": name,
+        "version": int(version.version),
+        "alias": alias,
+        "uri": f"models:/{name}@{alias}",
+        "run_id": run.info.run_id,
+    }
 
 
 def download_policy(uri: str, cache_dir: str | Path | None = None, tracking_uri: str | None = None) -> Path:
@@ -90,5 +96,7 @@ def download_policy(uri: str, cache_dir: str | Path | None = None, tracking_uri:
     try:
         return Path(mlflow.artifacts.download_artifacts(artifact_uri=uri, dst_path=str(dst)))
     except Exception as exc:  # noqa: BLE001 - MLflow raises several types for a bad name/alias
-        raise PolicyError(f"{uri}: cannot be fetched from the registry at {store} ({exc}); "
-                          "register it with servonet-export ... register=true") from None
+        raise PolicyError(
+            f"{uri}: cannot be fetched from the registry at {store} ({exc}); "
+            "register it with servonet-export ... register=true"
+        ) from None

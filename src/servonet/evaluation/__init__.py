@@ -3,7 +3,8 @@
 Public API::
 
     from servonet.evaluation import evaluate
-    report = evaluate(cfg)            # cfg = composed conf/evaluate.yaml
+
+    report = evaluate(cfg)  # cfg = composed conf/evaluate.yaml
     report["success_rate"], report["final_error_mm"]["p95"]
 """
 

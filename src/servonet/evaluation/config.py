@@ -67,9 +67,7 @@ class SamplingConfig:
     """
 
     region: RegionConfig = field(default_factory=RegionConfig)
-    relative: RegionConfig = field(
-        default_factory=lambda: RegionConfig(x_mm=[-15.0, 15.0], y_mm=[-60.0, 60.0])
-    )
+    relative: RegionConfig = field(default_factory=lambda: RegionConfig(x_mm=[-15.0, 15.0], y_mm=[-60.0, 60.0]))
     die_yaw_deg: list[float] = field(default_factory=lambda: [0.0, 0.0])
 
 
@@ -107,9 +105,7 @@ class ScenarioConfig:
     """
 
     description: str = ""
-    start_poses: list[list[float]] = field(
-        default_factory=lambda: [[230.0, 0.0, 190.0, 0.0, 90.0, 0.0]]
-    )
+    start_poses: list[list[float]] = field(default_factory=lambda: [[230.0, 0.0, 190.0, 0.0, 90.0, 0.0]])
     die: bool = True
     die_moves: list[DieMoveConfig] = field(default_factory=list)
     pushes: list[PushEvent] = field(default_factory=list)

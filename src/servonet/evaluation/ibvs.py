@@ -103,7 +103,9 @@ class IBVSPolicy:
     ):
         b = np.asarray(image_jacobian_goal, dtype=float)
         if b.shape != (2, 2) or not np.all(np.isfinite(b)) or abs(np.linalg.det(b)) < 1e-9:
-            raise PolicyError(f"IBVS image Jacobian must be a regular 2x2 matrix, got {b.tolist()}; redo the teach step")
+            raise PolicyError(
+                f"IBVS image Jacobian must be a regular 2x2 matrix, got {b.tolist()}; redo the teach step"
+            )
         if not (np.isfinite(depth_goal_mm) and depth_goal_mm > 0):
             raise PolicyError(f"IBVS goal depth must be > 0 mm, got {depth_goal_mm}; redo the teach step")
         self.cfg = cfg
@@ -190,7 +192,9 @@ class IBVSPolicy:
         f_up = view_at(up, "+z")
         ratio = np.sqrt(goal.area_px / f_up.area_px)
         if ratio <= 1.0:
-            raise PolicyError(f"IBVS teach: the die did not shrink when the TCP rose {d} mm (area {goal.area_px} -> {f_up.area_px})")
+            raise PolicyError(
+                f"IBVS teach: the die did not shrink when the TCP rose {d} mm (area {goal.area_px} -> {f_up.area_px})"
+            )
         view_at(goal_pose, "goal (return)")
         size_hw = rig.camera.size_hw
         return cls(cfg, goal, np.array(cols).T, d / (ratio - 1.0), size_hw)

@@ -70,7 +70,9 @@ def episode_metrics(
         err = _num(s.get("final_error_mm"))
         success = bool(reached and err <= success_threshold_mm)
     below = np.flatnonzero(tcp[:, 2] <= handover_z_mm)
-    handover = _NAN if target is None or below.size == 0 else float(np.hypot(*(tcp[below[0], :2] - np.asarray(target, float))))
+    handover = (
+        _NAN if target is None or below.size == 0 else float(np.hypot(*(tcp[below[0], :2] - np.asarray(target, float))))
+    )
     events = s.get("safety_events") or {}
     return {
         "success": success,

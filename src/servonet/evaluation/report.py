@@ -113,15 +113,20 @@ def plot_report(rows: pd.DataFrame, out_dir: str | Path, threshold_mm: float) ->
     fig.savefig(paths[-1], dpi=110)
     plt.close(fig)
 
-    fig, axes = plt.subplots(len(baselines), 2, figsize=(10, 2.9 * len(baselines)), squeeze=False,
-                             gridspec_kw={"width_ratios": [2.4, 1]})
+    fig, axes = plt.subplots(
+        len(baselines), 2, figsize=(10, 2.9 * len(baselines)), squeeze=False, gridspec_kw={"width_ratios": [2.4, 1]}
+    )
     vmax = max(threshold_mm * 2, float(with_die["final_error_mm"].quantile(0.95)) if len(with_die) else 1.0)
-    lim = max(threshold_mm * 1.5, float(np.nanmax(np.abs(with_die[["final_dx_mm", "final_dy_mm"]].to_numpy()))) * 1.1
-              if len(with_die) else 1.0)
+    lim = max(
+        threshold_mm * 1.5,
+        float(np.nanmax(np.abs(with_die[["final_dx_mm", "final_dy_mm"]].to_numpy()))) * 1.1 if len(with_die) else 1.0,
+    )
     circle = np.linspace(0, 2 * np.pi, 100)
     for (ax, ax2), b in zip(axes, baselines, strict=True):
         g = with_die[with_die["baseline"] == b]
-        sc = ax.scatter(g["die_final_y_mm"], g["die_final_x_mm"], c=g["final_error_mm"], cmap="viridis", vmin=0, vmax=vmax, s=22)
+        sc = ax.scatter(
+            g["die_final_y_mm"], g["die_final_x_mm"], c=g["final_error_mm"], cmap="viridis", vmin=0, vmax=vmax, s=22
+        )
         ax.set_title(f"{b}: die positions, colour = final error")
         ax.set_xlabel("y (mm)")
         ax.set_ylabel("x (mm)")
@@ -167,7 +172,9 @@ def plot_report(rows: pd.DataFrame, out_dir: str | Path, threshold_mm: float) ->
     return paths
 
 
-def write_report(rows: pd.DataFrame, out_dir: str | Path, threshold_mm: float, extra: Mapping[str, object] | None = None) -> dict[str, object]:
+def write_report(
+    rows: pd.DataFrame, out_dir: str | Path, threshold_mm: float, extra: Mapping[str, object] | None = None
+) -> dict[str, object]:
     """Writes ``episodes.csv``, ``report.json``, ``report.md`` and the plots into ``out_dir``.
 
     Returns:

@@ -51,7 +51,9 @@ def control_for(cfg: DictConfig, scenario: ScenarioConfig) -> ControlConfig:
     try:
         node = OmegaConf.merge(cfg.control, scenario.control) if scenario.control else cfg.control
     except Exception as exc:  # omegaconf raises several error types
-        raise ConfigError(f"scenario control overrides {scenario.control} do not fit the control config: {exc}") from exc
+        raise ConfigError(
+            f"scenario control overrides {scenario.control} do not fit the control config: {exc}"
+        ) from exc
     return as_schema(node, ControlConfig)
 
 
@@ -97,7 +99,9 @@ class _Policies:
         return self._loaded[role]
 
 
-def _predictors(baseline: BaselineConfig, policies: _Policies, rig: Any, cfg: DictConfig, control: ControlConfig) -> Any:
+def _predictors(
+    baseline: BaselineConfig, policies: _Policies, rig: Any, cfg: DictConfig, control: ControlConfig
+) -> Any:
     """What ``run_episode`` drives with: the networks, or the IBVS peer taught on this rig."""
     if baseline.kind == "two_network":
         return {"coarse": policies.get("coarse"), "refine": policies.get("refine")}
@@ -180,8 +184,12 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
                             max_duration_s=max_duration,
                             start_timeout_s=cfg.move_timeout_s,
                         )
-                        m = episode_metrics(result, cfg.success.threshold_mm, cfg.success.blank_max_travel_mm,
-                                            control.switching.refine_below_mm)
+                        m = episode_metrics(
+                            result,
+                            cfg.success.threshold_mm,
+                            cfg.success.blank_max_travel_mm,
+                            control.switching.refine_below_mm,
+                        )
                         rows.append({"baseline": label, "scenario": sname, "episode": i, **pl.as_row(), **m})
                         ok += int(m["success"])
                         progress.update(task, advance=1, ok=ok)

@@ -42,11 +42,13 @@ _CONF_DIR = Path(__file__).resolve().parents[3] / "conf"
 def resolve_config_file(path: str) -> Path:
     """The driver JSON: absolute as given, else under the repository's ``conf/``, else the cwd."""
     p = Path(path)
-    for candidate in ([p] if p.is_absolute() else [_CONF_DIR / p, Path.cwd() / p]):
+    for candidate in [p] if p.is_absolute() else [_CONF_DIR / p, Path.cwd() / p]:
         if candidate.is_file():
             return candidate
-    raise HardwareError(f"force_sensor.config_file={path!r}: no such file (looked in {_CONF_DIR} "
-                        "and the working directory); point it at the sensor's bota-driver JSON")
+    raise HardwareError(
+        f"force_sensor.config_file={path!r}: no such file (looked in {_CONF_DIR} "
+        "and the working directory); point it at the sensor's bota-driver JSON"
+    )
 
 
 class BotaForceSensor:
@@ -94,12 +96,15 @@ class BotaForceSensor:
         if wrench is None:
             raise HardwareError(f"Bota sensor ({self._path}): no frame within {self._cfg.read_timeout_s} s")
         if bad is not None:
-            raise HardwareError(f"Bota sensor ({self._path}): newest frame flagged {bad}; "
-                                "check the mounting, load range and cable")
+            raise HardwareError(
+                f"Bota sensor ({self._path}): newest frame flagged {bad}; check the mounting, load range and cable"
+            )
         age = time.monotonic() - wrench.t_s
         if age > self._cfg.max_frame_age_s:
-            raise HardwareError(f"Bota sensor ({self._path}): newest frame is {age:.2f} s old "
-                                f"(> force_sensor.max_frame_age_s={self._cfg.max_frame_age_s})")
+            raise HardwareError(
+                f"Bota sensor ({self._path}): newest frame is {age:.2f} s old "
+                f"(> force_sensor.max_frame_age_s={self._cfg.max_frame_age_s})"
+            )
         return wrench
 
     def tare(self) -> None:
@@ -157,8 +162,11 @@ class BotaForceSensor:
     def _publish(self, frame: bd.BotaFrame) -> None:
         st = frame.status
         flags = [name for name in ("invalid", "overrange") if getattr(st, name)]
-        wrench = Wrench(force_n=np.asarray(frame.force, dtype=float),
-                        torque_nm=np.asarray(frame.torque, dtype=float), t_s=time.monotonic())
+        wrench = Wrench(
+            force_n=np.asarray(frame.force, dtype=float),
+            torque_nm=np.asarray(frame.torque, dtype=float),
+            t_s=time.monotonic(),
+        )
         with self._cond:
             self._bad_status = ",".join(flags) if flags else None
             self._newest = wrench

@@ -26,8 +26,7 @@ def meca500_robot(node: Any, ctx: RigContext) -> Meca500Robot:
     robot = Meca500Robot(cfg)
     ctx.stack.callback(robot.close)
     robot.activate_and_home()
-    ctx.make_prompt = lambda camera: OperatorPrompt(camera, cfg.target_snapshot_dir,
-                                                    cfg.confirm_target_placement)
+    ctx.make_prompt = lambda camera: OperatorPrompt(camera, cfg.target_snapshot_dir, cfg.confirm_target_placement)
     return robot
 
 

@@ -81,8 +81,7 @@ class Meca500Robot:
         self._supports_joint_vel_limit = bool(info.supports_joint_vel_limit)
         log.info("connected to %s", info)
         if not cfg.synchronous_reads:  # the cached cart velocity is optional cyclic data: enable it
-            self._call("SetRealTimeMonitoring",
-                       lambda r: r.SetRealTimeMonitoring(MxRobotStatusCode.MX_ST_RT_CART_VEL))
+            self._call("SetRealTimeMonitoring", lambda r: r.SetRealTimeMonitoring(MxRobotStatusCode.MX_ST_RT_CART_VEL))
         atexit.register(self.close)
         if cfg.handle_sigint and threading.current_thread() is threading.main_thread():
             self._prev_sigint = signal.signal(signal.SIGINT, self._on_sigint)
@@ -99,8 +98,9 @@ class Meca500Robot:
         """Activates and homes (no-op when already homed), then applies the
         velocity timeout, joint speed limit and linear speed of the config:
         the robot restores its defaults at every activation."""
-        status = self._call("GetStatusRobot", lambda r: r.GetStatusRobot(synchronous_update=True,
-                                                                           timeout=self._cfg.command_timeout_s))
+        status = self._call(
+            "GetStatusRobot", lambda r: r.GetStatusRobot(synchronous_update=True, timeout=self._cfg.command_timeout_s)
+        )
         if status.error_status:
             self._raise_robot_error("activate_and_home")
         if not (status.activation_state and status.homing_state):
@@ -111,8 +111,12 @@ class Meca500Robot:
         self.set_vel_timeout(self._cfg.vel_timeout_s)
         self.set_joint_vel_limit(self._cfg.joint_vel_limit_percent)
         self.set_cart_lin_vel(self._cfg.cart_lin_vel_mm_s)
-        self._call("GetStatusRobot", lambda r: r.GetStatusRobot(  # round trip: settings are in
-            synchronous_update=True, timeout=self._cfg.command_timeout_s))
+        self._call(
+            "GetStatusRobot",
+            lambda r: r.GetStatusRobot(  # round trip: settings are in
+                synchronous_update=True, timeout=self._cfg.command_timeout_s
+            ),
+        )
 
     def set_vel_timeout(self, timeout_s: float) -> None:
         """SetVelTimeout, s (the robot accepts 0.001-1 s)."""
@@ -123,8 +127,11 @@ class Meca500Robot:
     def set_joint_vel_limit(self, percent: float) -> None:
         """SetJointVelLimit, % of the nominal joint speeds (firmware >= 9.3)."""
         if not self._supports_joint_vel_limit:
-            log.warning("firmware %s has no SetJointVelLimit; joint_vel_limit_percent=%s ignored",
-                        self.firmware_version, percent)
+            log.warning(
+                "firmware %s has no SetJointVelLimit; joint_vel_limit_percent=%s ignored",
+                self.firmware_version,
+                percent,
+            )
             return
         self._call("SetJointVelLimit", lambda r: r.SetJointVelLimit(float(percent)))
 
@@ -157,8 +164,9 @@ class Meca500Robot:
 
     def is_idle(self) -> bool:
         """True when the motion queue is empty and the arm stands still (end of block)."""
-        status = self._call("GetStatusRobot", lambda r: r.GetStatusRobot(
-            synchronous_update=True, timeout=self._cfg.command_timeout_s))
+        status = self._call(
+            "GetStatusRobot", lambda r: r.GetStatusRobot(synchronous_update=True, timeout=self._cfg.command_timeout_s)
+        )
         return bool(status.end_of_block_status) and not status.error_status
 
     def joints_deg(self) -> np.ndarray:
@@ -192,8 +200,10 @@ class Meca500Robot:
         nothing to send (the controller pauses the motion itself when the link drops):
         logs and returns, so a rig closing after a lost link keeps the original error."""
         if self._closed or not self._robot.IsConnected():
-            log.warning("stop(): no connection to the Meca500 at %s; the controller paused the motion "
-                        "when the link dropped", self._cfg.address)
+            log.warning(
+                "stop(): no connection to the Meca500 at %s; the controller paused the motion when the link dropped",
+                self._cfg.address,
+            )
             return
         self._call("MoveJointsVel", lambda r: r.MoveJointsVel(*([0.0] * _N_JOINTS)))
         self._call("ClearMotion", lambda r: r.ClearMotion())
@@ -268,8 +278,10 @@ class Meca500Robot:
         self._error_seen.wait(_ERROR_CODE_WAIT_S)
         with self._error_lock:
             code, text = self._last_error if self._last_error else (None, "no error message received")
-        raise RobotError(f"Meca500 is in error during {what}: {text}. Call reset_error() "
-                         "(ResetError) once the cause is removed.", code=code) from cause
+        raise RobotError(
+            f"Meca500 is in error during {what}: {text}. Call reset_error() (ResetError) once the cause is removed.",
+            code=code,
+        ) from cause
 
     def _call(self, what: str, fn: Callable[[mdr.Robot], Any]) -> Any:
         """Runs one mecademicpy call, translating its exceptions."""
@@ -281,21 +293,24 @@ class Meca500Robot:
             if self._robot.IsConnected() and self.in_error():
                 self._raise_robot_error(what, cause=e)
             if isinstance(e, mdc.TimeoutException):
-                raise HardwareError(f"{what}: no answer from the Meca500 at {self._cfg.address} "
-                                    f"in time ({e})") from e
-            raise HardwareError(f"{what} failed on the Meca500 at {self._cfg.address}: "
-                                f"{type(e).__name__}: {e}") from e
+                raise HardwareError(f"{what}: no answer from the Meca500 at {self._cfg.address} in time ({e})") from e
+            raise HardwareError(f"{what} failed on the Meca500 at {self._cfg.address}: {type(e).__name__}: {e}") from e
         except OSError as e:
-            raise HardwareError(f"{what}: connection to the Meca500 at {self._cfg.address} "
-                                f"failed: {e}") from e
+            raise HardwareError(f"{what}: connection to the Meca500 at {self._cfg.address} failed: {e}") from e
 
     def _rt(self, command: str) -> np.ndarray:
-        data = self._call(command, lambda r: getattr(r, command)(
-            synchronous_update=self._cfg.synchronous_reads, timeout=self._cfg.command_timeout_s))
+        data = self._call(
+            command,
+            lambda r: getattr(r, command)(
+                synchronous_update=self._cfg.synchronous_reads, timeout=self._cfg.command_timeout_s
+            ),
+        )
         values = np.asarray(data, dtype=float)
         if values.shape != (_N_JOINTS,):
-            raise HardwareError(f"{command} returned {values.tolist()}; expected 6 values "
-                                "(is the robot activated and streaming real-time data?)")
+            raise HardwareError(
+                f"{command} returned {values.tolist()}; expected 6 values "
+                "(is the robot activated and streaming real-time data?)"
+            )
         return values
 
 

@@ -33,8 +33,7 @@ class OperatorPrompt:
         read_line: how to wait for the operator (the builtin ``input`` by default).
     """
 
-    def __init__(self, camera: Camera, snapshot_dir: str, confirm: bool,
-                 read_line: Callable[[str], str] | None = None):
+    def __init__(self, camera: Camera, snapshot_dir: str, confirm: bool, read_line: Callable[[str], str] | None = None):
         self._camera = camera
         self._dir = Path(snapshot_dir)
         self._confirm = confirm

@@ -49,8 +49,9 @@ class UsbCamera:
         self._stop = threading.Event()
         self._cap = self._open()
         if self._cap is None:
-            raise HardwareError(f"camera.source={cfg.source!r}: OpenCV cannot open it "
-                                "(wrong index/URL, device busy, or no such file)")
+            raise HardwareError(
+                f"camera.source={cfg.source!r}: OpenCV cannot open it (wrong index/URL, device busy, or no such file)"
+            )
         self._thread = threading.Thread(target=self._grab_loop, name="usb-camera-grabber", daemon=True)
         self._thread.start()
 
@@ -71,14 +72,17 @@ class UsbCamera:
             while self._newest is None:
                 remaining = deadline - time.monotonic()
                 if remaining <= 0 or self._stop.is_set():
-                    raise HardwareError(f"camera.source={self._cfg.source!r}: no frame within "
-                                        f"{self._cfg.read_timeout_s} s")
+                    raise HardwareError(
+                        f"camera.source={self._cfg.source!r}: no frame within {self._cfg.read_timeout_s} s"
+                    )
                 self._cond.wait(remaining)
             frame = self._newest
         age = time.monotonic() - frame.t_s
         if age > self._cfg.max_frame_age_s:
-            raise HardwareError(f"camera.source={self._cfg.source!r}: newest frame is {age:.2f} s old "
-                                f"(> camera.max_frame_age_s={self._cfg.max_frame_age_s}); the stream is down")
+            raise HardwareError(
+                f"camera.source={self._cfg.source!r}: newest frame is {age:.2f} s old "
+                f"(> camera.max_frame_age_s={self._cfg.max_frame_age_s}); the stream is down"
+            )
         return frame
 
     def close(self) -> None:
@@ -102,9 +106,11 @@ class UsbCamera:
     def _open(self) -> cv2.VideoCapture | None:
         if isinstance(self._source, str) and not self._is_file:  # a network stream: bounded waits
             timeout_ms = int(1000 * self._cfg.stream_timeout_s)
-            cap = cv2.VideoCapture(self._source, cv2.CAP_FFMPEG,
-                                   [cv2.CAP_PROP_OPEN_TIMEOUT_MSEC, timeout_ms,
-                                    cv2.CAP_PROP_READ_TIMEOUT_MSEC, timeout_ms])
+            cap = cv2.VideoCapture(
+                self._source,
+                cv2.CAP_FFMPEG,
+                [cv2.CAP_PROP_OPEN_TIMEOUT_MSEC, timeout_ms, cv2.CAP_PROP_READ_TIMEOUT_MSEC, timeout_ms],
+            )
         else:
             cap = cv2.VideoCapture(self._source)
         if not cap.isOpened():
@@ -148,8 +154,7 @@ class UsbCamera:
         if self._cap is not None:
             self._cap.release()
             self._cap = None
-        log.warning("camera.source=%r: read failed, reopening in %.2f s", self._cfg.source,
-                    self._cfg.reconnect_delay_s)
+        log.warning("camera.source=%r: read failed, reopening in %.2f s", self._cfg.source, self._cfg.reconnect_delay_s)
         while not self._stop.wait(self._cfg.reconnect_delay_s):
             cap = self._open()
             if cap is not None:

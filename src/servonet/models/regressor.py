@@ -89,7 +89,9 @@ class VelocityRegressor(L.LightningModule):
             self.val_lin_angle.update(angles)
             self.log("val_lin_angle_deg", self.val_lin_angle, on_step=False, on_epoch=True)
 
-    def predict_step(self, batch: tuple[torch.Tensor, torch.Tensor], batch_idx: int) -> tuple[torch.Tensor, torch.Tensor]:
+    def predict_step(
+        self, batch: tuple[torch.Tensor, torch.Tensor], batch_idx: int
+    ) -> tuple[torch.Tensor, torch.Tensor]:
         """(predictions, labels) of one batch, both (B, 6)."""
         images, labels = batch
         return self(images), labels

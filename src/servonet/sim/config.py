@@ -247,9 +247,7 @@ class SimRobotConfig:
     """
 
     kind: str = "sim"
-    joint_accel_deg_s2: list[float] = field(
-        default_factory=lambda: [600.0, 600.0, 720.0, 1200.0, 1200.0, 2000.0]
-    )
+    joint_accel_deg_s2: list[float] = field(default_factory=lambda: [600.0, 600.0, 720.0, 1200.0, 1200.0, 2000.0])
     joint_limit_margin_deg: float = 0.5
     vel_timeout_s: float = 0.05
     joint_vel_limit_percent: float = 100.0

@@ -38,10 +38,11 @@ class SimForceSensor:
         self._rng = np.random.default_rng(cfg.seed)
         self._segments: list[WrenchSegment] = []
         for i, seg in enumerate(cfg.segments):
-            self.add_segment(WrenchSegment(**dict(seg)) if not isinstance(seg, WrenchSegment)
-                             else seg, where=f"force_sensor.segments[{i}]")
-        self._bias = np.concatenate([np.asarray(cfg.bias_force_n, float),
-                                     np.asarray(cfg.bias_torque_nm, float)])
+            self.add_segment(
+                WrenchSegment(**dict(seg)) if not isinstance(seg, WrenchSegment) else seg,
+                where=f"force_sensor.segments[{i}]",
+            )
+        self._bias = np.concatenate([np.asarray(cfg.bias_force_n, float), np.asarray(cfg.bias_torque_nm, float)])
         self._offset = np.zeros(6)
 
     def add_segment(self, seg: WrenchSegment, where: str = "segment") -> None:

@@ -156,10 +156,7 @@ def _link_geoms(row: np.ndarray, radius_mm: float, rgba: str) -> list[str]:
     """Capsules from the body origin along z by d, then along x by a."""
     a_mm, _, d_mm, _ = row
     p0, p1, p2 = np.zeros(3), np.array([0.0, 0.0, d_mm]), np.array([a_mm, 0.0, d_mm])
-    geoms = [
-        f'<geom type="sphere" size="{_fmt(mm_to_m(radius_mm * 1.05))}" rgba="{rgba}" '
-        f'group="{ARM_GEOM_GROUP}"/>'
-    ]
+    geoms = [f'<geom type="sphere" size="{_fmt(mm_to_m(radius_mm * 1.05))}" rgba="{rgba}" group="{ARM_GEOM_GROUP}"/>']
     for start, end in ((p0, p1), (p1, p2)):
         if np.linalg.norm(end - start) > 1e-9:
             geoms.append(
@@ -183,9 +180,7 @@ def _pip_mesh_asset(cfg: WorldConfig) -> str:
     angle = 2.0 * np.pi * np.arange(d.pip_segments) / d.pip_segments
     ring = np.column_stack([np.cos(angle), np.sin(angle)]) * d.pip_radius_mm
     half_h = max(d.pip_proud_mm, 0.05)
-    vertices = np.concatenate(
-        [np.column_stack([ring, np.full(d.pip_segments, z)]) for z in (-half_h, half_h)]
-    )
+    vertices = np.concatenate([np.column_stack([ring, np.full(d.pip_segments, z)]) for z in (-half_h, half_h)])
     return f'<mesh name="{PIP_MESH}" vertex="{_fmt(mm_to_m(vertices))}"/>'
 
 
@@ -193,8 +188,7 @@ def _die_geoms(cfg: WorldConfig) -> list[str]:
     d = cfg.die
     half = d.size_mm / 2.0
     geoms = [
-        f'<geom name="die_body" type="box" size="{_fmt(mm_to_m([half] * 3))}" '
-        f'rgba="{_fmt(d.rgba)}" material="die"/>'
+        f'<geom name="die_body" type="box" size="{_fmt(mm_to_m([half] * 3))}" rgba="{_fmt(d.rgba)}" material="die"/>'
     ]
     for normal, count in DIE_FACE_PIPS.items():
         n = np.array(normal, dtype=float)
@@ -270,8 +264,10 @@ def _table_assets(cfg: WorldConfig) -> str:
     """Texture + material of the table; ``builtin: none`` gives a plain rgb1 table (faster)."""
     t = cfg.table
     if t.builtin == "none":
-        return (f'<material name="{TABLE_MATERIAL}" rgba="{_fmt([*t.rgb1, 1.0])}" '
-                f'texrepeat="{_fmt(t.texrepeat)}" reflectance="0"/>')
+        return (
+            f'<material name="{TABLE_MATERIAL}" rgba="{_fmt([*t.rgb1, 1.0])}" '
+            f'texrepeat="{_fmt(t.texrepeat)}" reflectance="0"/>'
+        )
     return (
         f'<texture name="table" type="2d" builtin="{t.builtin}" rgb1="{_fmt(t.rgb1)}" '
         f'rgb2="{_fmt(t.rgb2)}" width="{t.texture_px}" height="{t.texture_px}" mark="edge" '
@@ -303,8 +299,7 @@ def build_mjcf(cfg: WorldConfig, arm: ArmModel = MECA500) -> str:
         lo, hi = arm.joint_limits_deg[i]
         body_open.append(f'<body name="link{i + 1}" {_placement(prev, arm.dh[i, 3])}>')
         body_open.append(
-            f'<joint name="j{i + 1}" type="hinge" axis="0 0 1" limited="true" '
-            f'range="{_fmt(np.deg2rad([lo, hi]))}"/>'
+            f'<joint name="j{i + 1}" type="hinge" axis="0 0 1" limited="true" range="{_fmt(np.deg2rad([lo, hi]))}"/>'
         )
         if i < 5:
             body_open.extend(_link_geoms(arm.dh[i], _LINK_RADIUS_MM[i], colours[i % 2]))

@@ -90,9 +90,7 @@ class JointMove:
     def __init__(self, q0_deg, q1_deg, speed_deg_s, accel_deg_s2):
         self.q0 = np.asarray(q0_deg, float)
         self.q1 = np.asarray(q1_deg, float)
-        self.profile = _profile(
-            self.q1 - self.q0, np.asarray(speed_deg_s), np.asarray(accel_deg_s2)
-        )
+        self.profile = _profile(self.q1 - self.q0, np.asarray(speed_deg_s), np.asarray(accel_deg_s2))
 
     @property
     def duration_s(self) -> float:
@@ -143,8 +141,9 @@ class LinearMove:
         arm: arm model.
     """
 
-    def __init__(self, q0_deg, pose1, lin_vel_mm_s, lin_acc_mm_s2, ang_vel_deg_s, ang_acc_deg_s2,
-                 arm: ArmModel = MECA500):
+    def __init__(
+        self, q0_deg, pose1, lin_vel_mm_s, lin_acc_mm_s2, ang_vel_deg_s, ang_acc_deg_s2, arm: ArmModel = MECA500
+    ):
         self.arm = arm
         self.t0 = forward_kinematics(np.asarray(q0_deg, float), arm)
         self.t1 = pose_to_matrix(pose1)

@@ -76,8 +76,7 @@ class SimRobot:
         arm: arm model (limits and DH).
     """
 
-    def __init__(self, cfg: SimRobotConfig, world: SimWorld, clock: SimClock,
-                 arm: ArmModel = MECA500):
+    def __init__(self, cfg: SimRobotConfig, world: SimWorld, clock: SimClock, arm: ArmModel = MECA500):
         self.cfg = cfg
         self.world = world
         self.clock = clock
@@ -156,8 +155,7 @@ class SimRobot:
     # -------------------------------------------------------------- commands
     def _check_can_move(self) -> None:
         if self._error is not None:
-            raise RobotError(f"robot is in error ({self._error_msg}); call reset_error()",
-                             code=self._error)
+            raise RobotError(f"robot is in error ({self._error_msg}); call reset_error()", code=self._error)
         if not self._activated or not self._homed:
             raise RobotError("robot is not activated and homed; call activate_and_home()")
 
@@ -354,8 +352,7 @@ class SimRobot:
     def status(self) -> RobotStatus:
         """Activation, homing, error, pause and idle flags."""
         with self._lock:
-            return RobotStatus(self._activated, self._homed, self._error, self._paused,
-                               self.is_idle())
+            return RobotStatus(self._activated, self._homed, self._error, self._paused, self.is_idle())
 
     # ----------------------------------------------------------- integration
     def _vel_target(self) -> np.ndarray:
@@ -399,8 +396,9 @@ class SimRobot:
         item = self._queue.popleft()
         if item[0] == "lin":
             c = self.cfg
-            self._active = LinearMove(self._q, item[1], item[3], c.cart_lin_acc_mm_s2,
-                                      c.cart_ang_vel_deg_s, c.cart_ang_acc_deg_s2, self.arm)
+            self._active = LinearMove(
+                self._q, item[1], item[3], c.cart_lin_acc_mm_s2, c.cart_ang_vel_deg_s, c.cart_ang_acc_deg_s2, self.arm
+            )
         else:  # "pose" | "joints"
             self._active = JointMove(self._q, item[2], self._speed, self._accel)
         self._active_end_q = item[2]

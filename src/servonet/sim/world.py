@@ -208,17 +208,13 @@ class SimWorld:
             _load_triton_before_gl()
             self._renderers[(height, width)] = mujoco.Renderer(self.model, height, width)
 
-    def _render_on_worker(
-        self, camera: str, height: int, width: int, option: mujoco.MjvOption | None
-    ) -> np.ndarray:
+    def _render_on_worker(self, camera: str, height: int, width: int, option: mujoco.MjvOption | None) -> np.ndarray:
         """Runs on the render thread only (the caller holds ``lock``)."""
         renderer = self._renderers[(height, width)]
         renderer.update_scene(self.data, camera=camera, scene_option=option)
         return renderer.render().copy()
 
-    def _render(
-        self, camera: str, height: int, width: int, option: mujoco.MjvOption | None = None
-    ) -> np.ndarray:
+    def _render(self, camera: str, height: int, width: int, option: mujoco.MjvOption | None = None) -> np.ndarray:
         """RGB uint8 view of a camera; ``option`` picks what is drawn (None: MuJoCo's defaults)."""
         if self._render_pool is None:
             self._render_pool = ThreadPoolExecutor(1, thread_name_prefix="SimWorld-render")

@@ -190,7 +190,9 @@ def _record(
         summary = summary_metrics(pred, label)
         if cfg.plots.enabled:
             files["plots"].append(
-                plot_predictions(pred, label, plots / "val_predictions.png", cfg.plots.dpi, cfg.plots.scatter_max_points)
+                plot_predictions(
+                    pred, label, plots / "val_predictions.png", cfg.plots.dpi, cfg.plots.scatter_max_points
+                )
             )
     stopped = int(early.stopped_epoch) if early is not None and early.stopped_epoch else None
     record = {

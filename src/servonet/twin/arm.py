@@ -36,10 +36,13 @@ log = logging.getLogger(__name__)
 _MOVES = {"MovePose", "MoveLin", "MoveJoints", "MoveJointsVel"}
 _QUEUED_SETTINGS = {"SetVelTimeout", "SetJointVelLimit", "SetCartLinVel"}
 # Argument ranges the controller accepts (Meca500 programming manual).
-_SETTING_RANGES = {"SetVelTimeout": (0.001, 1.0), "SetJointVelLimit": (0.001, 100.0),
-                   "SetCartLinVel": (0.001, 1000.0)}
-_ERROR_TEXT = {Code.OUT_OF_REACH: "Pose out of reach.", Code.JOINT_OVER_LIMIT: "Joint over limit.",
-               Code.SINGULARITY_ERR: "Singularity.", Code.ERROR_MOTION: "Motion error."}
+_SETTING_RANGES = {"SetVelTimeout": (0.001, 1.0), "SetJointVelLimit": (0.001, 100.0), "SetCartLinVel": (0.001, 1000.0)}
+_ERROR_TEXT = {
+    Code.OUT_OF_REACH: "Pose out of reach.",
+    Code.JOINT_OVER_LIMIT: "Joint over limit.",
+    Code.SINGULARITY_ERR: "Singularity.",
+    Code.ERROR_MOTION: "Motion error.",
+}
 _CHECKPOINT_RANGE = (1, 8191)
 
 
@@ -120,12 +123,14 @@ class TwinArm:
         q = self._robot.joints_deg()
         pose = self._robot.pose()
         vel = self._robot.cart_vel()
-        return [Reply(Code.RT_TARGET_JOINT_POS, f"{t_us},{csv(q)}"),
-                Reply(Code.RT_TARGET_CART_POS, f"{t_us},{csv(pose)}"),
-                Reply(Code.RT_JOINT_POS, f"{t_us},{csv(q)}"),
-                Reply(Code.RT_CART_POS, f"{t_us},{csv(pose)}"),
-                Reply(Code.RT_CART_VEL, f"{t_us},{csv(vel)}"),
-                Reply(Code.RT_CYCLE_END, f"{t_us}")]
+        return [
+            Reply(Code.RT_TARGET_JOINT_POS, f"{t_us},{csv(q)}"),
+            Reply(Code.RT_TARGET_CART_POS, f"{t_us},{csv(pose)}"),
+            Reply(Code.RT_JOINT_POS, f"{t_us},{csv(q)}"),
+            Reply(Code.RT_CART_POS, f"{t_us},{csv(pose)}"),
+            Reply(Code.RT_CART_VEL, f"{t_us},{csv(vel)}"),
+            Reply(Code.RT_CYCLE_END, f"{t_us}"),
+        ]
 
     # ------------------------------------------------------------ commands
     def command(self, name: str, args: list[str]) -> list[Reply]:
@@ -169,8 +174,11 @@ class TwinArm:
             if vals is None or not _CHECKPOINT_RANGE[0] <= vals[0] <= _CHECKPOINT_RANGE[1]:
                 return [Reply(Code.ARG_ERR, f"Argument error: SetCheckpoint({','.join(args)}).")]
             if self.error_code is not None:  # refused: the client must not wait for it
-                return [Reply(Code.CHECKPOINT_DISCARDED, str(int(vals[0])))] if self._discards else [
-                    Reply(Code.ALREADY_ERR, "The robot is in error.")]
+                return (
+                    [Reply(Code.CHECKPOINT_DISCARDED, str(int(vals[0])))]
+                    if self._discards
+                    else [Reply(Code.ALREADY_ERR, "The robot is in error.")]
+                )
             self._queue.append(_Item(name, vals))
             self.advance()
             return []
@@ -221,8 +229,9 @@ class TwinArm:
             self._current = None
         while self._queue and self.error_code is None and not self.paused:
             head = self._queue[0]
-            replaces_velocity = (head.name == "MoveJointsVel" and self._current is not None
-                                 and self._current.name == "MoveJointsVel")
+            replaces_velocity = (
+                head.name == "MoveJointsVel" and self._current is not None and self._current.name == "MoveJointsVel"
+            )
             if self._current is not None and not replaces_velocity:
                 return
             self._queue.popleft()
@@ -278,5 +287,4 @@ class TwinArm:
             self._queue.clear()
             self._current = None
             if self._discards:
-                self._events.extend(Reply(Code.CHECKPOINT_DISCARDED, str(int(it.values[0])))
-                                    for it in dropped)
+                self._events.extend(Reply(Code.CHECKPOINT_DISCARDED, str(int(it.values[0]))) for it in dropped)

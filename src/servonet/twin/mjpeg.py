@@ -74,8 +74,9 @@ class MjpegServer:
 
     def publish(self, image_rgb: np.ndarray) -> None:
         """Makes an RGB uint8 (H, W, 3) frame the newest one."""
-        ok, buf = cv2.imencode(".jpg", cv2.cvtColor(image_rgb, cv2.COLOR_RGB2BGR),
-                               [cv2.IMWRITE_JPEG_QUALITY, self._quality])
+        ok, buf = cv2.imencode(
+            ".jpg", cv2.cvtColor(image_rgb, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, self._quality]
+        )
         if not ok:
             raise ConfigError("cv2.imencode could not encode the frame as JPEG")
         with self._cond:
@@ -108,8 +109,11 @@ class MjpegServer:
                 if self._closed:
                     break
                 jpeg, seen = self._jpeg, self._seq
-            part = (f"--{_BOUNDARY}\r\nContent-Type: image/jpeg\r\n"
-                    f"Content-Length: {len(jpeg)}\r\n\r\n").encode("ascii") + jpeg + b"\r\n"
+            part = (
+                (f"--{_BOUNDARY}\r\nContent-Type: image/jpeg\r\nContent-Length: {len(jpeg)}\r\n\r\n").encode("ascii")
+                + jpeg
+                + b"\r\n"
+            )
             try:
                 handler.wfile.write(part)
                 handler.wfile.flush()

@@ -6,7 +6,8 @@ robot behind the Meca500 protocol and, when ``mjpeg_port`` is set, renders the
 endoscope at ``mjpeg_fps`` from a thread and serves it as MJPEG::
 
     with open_twin(cfg) as twin:
-        robot = mecademicpy.robot.Robot(); robot.Connect(twin.address)
+        robot = mecademicpy.robot.Robot()
+        robot.Connect(twin.address)
         cap = cv2.VideoCapture(twin.stream_url)
 """
 
@@ -66,21 +67,29 @@ def open_twin(cfg) -> Iterator[Twin]:
         ConfigError: a non-simulated robot/camera, a busy port, a bad firmware version.
     """
     if cfg.robot.kind != "sim" or cfg.camera.kind != "sim":
-        raise ConfigError(f"servonet-twin serves the simulated arm: robot.kind={cfg.robot.kind!r} and "
-                          f"camera.kind={cfg.camera.kind!r} must both be 'sim'")
+        raise ConfigError(
+            f"servonet-twin serves the simulated arm: robot.kind={cfg.robot.kind!r} and "
+            f"camera.kind={cfg.camera.kind!r} must both be 'sim'"
+        )
     with ExitStack() as stack:
         rig = stack.enter_context(open_rig(cfg))
         if cfg.die is not None:
             if len(cfg.die) != 3:
                 raise ConfigError(f"die must be [x_mm, y_mm, yaw_deg] or null, got {list(cfg.die)}")
             rig.place_target(*[float(v) for v in cfg.die])
-        server = TwinServer(rig.robot, rig.world.lock, host=cfg.host, port=cfg.port,
-                            monitor_port=cfg.monitor_port, firmware_version=str(cfg.firmware_version),
-                            serial=cfg.serial, monitoring_interval_s=cfg.monitoring_interval_s)
+        server = TwinServer(
+            rig.robot,
+            rig.world.lock,
+            host=cfg.host,
+            port=cfg.port,
+            monitor_port=cfg.monitor_port,
+            firmware_version=str(cfg.firmware_version),
+            serial=cfg.serial,
+            monitoring_interval_s=cfg.monitoring_interval_s,
+        )
         stack.callback(server.close)
         stop_clock = threading.Event()
-        clock_thread = threading.Thread(target=_run_clock, args=(rig.clock, stop_clock),
-                                        name="twin-clock", daemon=True)
+        clock_thread = threading.Thread(target=_run_clock, args=(rig.clock, stop_clock), name="twin-clock", daemon=True)
         clock_thread.start()
         stack.callback(clock_thread.join, 5.0)
         stack.callback(stop_clock.set)
@@ -90,14 +99,20 @@ def open_twin(cfg) -> Iterator[Twin]:
             mjpeg = MjpegServer(cfg.host, cfg.mjpeg_port, cfg.jpeg_quality)
             stack.callback(mjpeg.close)
             stop = threading.Event()
-            thread = threading.Thread(target=_serve_frames, args=(rig, mjpeg, cfg.mjpeg_fps, stop),
-                                      name="twin-frames", daemon=True)
+            thread = threading.Thread(
+                target=_serve_frames, args=(rig, mjpeg, cfg.mjpeg_fps, stop), name="twin-frames", daemon=True
+            )
             thread.start()
             stack.callback(thread.join, 5.0)
             stack.callback(stop.set)
-        log.info("twin: Meca500 v%s on %s:%d%s%s", cfg.firmware_version, server.host, server.port,
-                 f", monitoring {server.monitor_port}" if server.monitor_port else "",
-                 f", endoscope {mjpeg.url}" if mjpeg else "")
+        log.info(
+            "twin: Meca500 v%s on %s:%d%s%s",
+            cfg.firmware_version,
+            server.host,
+            server.port,
+            f", monitoring {server.monitor_port}" if server.monitor_port else "",
+            f", endoscope {mjpeg.url}" if mjpeg else "",
+        )
         yield Twin(rig=rig, server=server, mjpeg=mjpeg)
 
 

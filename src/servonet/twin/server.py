@@ -96,13 +96,24 @@ class TwinServer:
         monitoring_interval_s: period of the cyclic stream, s.
     """
 
-    def __init__(self, robot: SimRobot, lock: threading.RLock, *, host: str, port: int,
-                 monitor_port: int, firmware_version: str, serial: str,
-                 monitoring_interval_s: float):
+    def __init__(
+        self,
+        robot: SimRobot,
+        lock: threading.RLock,
+        *,
+        host: str,
+        port: int,
+        monitor_port: int,
+        firmware_version: str,
+        serial: str,
+        monitoring_interval_s: float,
+    ):
         self.version = parse_version(firmware_version)
         if self.version >= (11, 1, 5):
-            raise ConfigError(f"twin firmware_version={firmware_version}: mecademicpy switches to "
-                              "its JSON API from 11.1.5, which the twin does not speak; use <= 11.1.4")
+            raise ConfigError(
+                f"twin firmware_version={firmware_version}: mecademicpy switches to "
+                "its JSON API from 11.1.5, which the twin does not speak; use <= 11.1.4"
+            )
         if not 0.001 <= monitoring_interval_s <= 1.0:
             raise ConfigError(f"twin monitoring_interval_s={monitoring_interval_s}: use 0.001-1 s")
         self._version_text = firmware_version.strip()
@@ -120,8 +131,7 @@ class TwinServer:
         self._listeners: list[socket.socket] = []
         self.host = host
         self.port = self._listen(host, port, "control")
-        self.monitor_port = (self._listen(host, monitor_port, "monitor")
-                             if self.version < (9, 0, 0) else None)
+        self.monitor_port = self._listen(host, monitor_port, "monitor") if self.version < (9, 0, 0) else None
 
     # ----------------------------------------------------------- lifecycle
     def _listen(self, host: str, port: int, kind: str) -> int:
@@ -132,8 +142,10 @@ class TwinServer:
         except OSError as e:
             sock.close()
             self.close()
-            raise ConfigError(f"twin {kind} port {host}:{port} is not free ({e}); pick another "
-                              f"{'port' if kind == 'control' else 'monitor_port'}=") from e
+            raise ConfigError(
+                f"twin {kind} port {host}:{port} is not free ({e}); pick another "
+                f"{'port' if kind == 'control' else 'monitor_port'}="
+            ) from e
         sock.listen(4)
         self._listeners.append(sock)
         self._spawn(self._accept_loop, sock, kind)
@@ -192,8 +204,7 @@ class TwinServer:
             session = _Session(sock, kind)
             if kind == "control":
                 if self._control is not None and self._control.alive:
-                    session.send([Reply(Code.USER_ALREADY, "Another user is already connected, "
-                                        "closing connection.")])
+                    session.send([Reply(Code.USER_ALREADY, "Another user is already connected, closing connection.")])
                     session.close()
                     continue
                 self._control = session
@@ -277,9 +288,13 @@ class TwinServer:
             return [self.arm.status()]
         if name == "SyncCmdQueue":
             return [Reply(Code.SYNC_CMD_QUEUE, args[0] if args else "0")]
-        rt = {"GetRtJointPos": Code.RT_JOINT_POS, "GetRtCartPos": Code.RT_CART_POS,
-              "GetRtCartVel": Code.RT_CART_VEL, "GetRtTargetJointPos": Code.RT_TARGET_JOINT_POS,
-              "GetRtTargetCartPos": Code.RT_TARGET_CART_POS}
+        rt = {
+            "GetRtJointPos": Code.RT_JOINT_POS,
+            "GetRtCartPos": Code.RT_CART_POS,
+            "GetRtCartVel": Code.RT_CART_VEL,
+            "GetRtTargetJointPos": Code.RT_TARGET_JOINT_POS,
+            "GetRtTargetCartPos": Code.RT_TARGET_CART_POS,
+        }
         if name in rt:
             return [r for r in self.arm.rt_messages(self._t_us()) if r.code == rt[name]]
         if name == "GetJoints":
