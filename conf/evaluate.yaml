@@ -21,11 +21,11 @@ episodes: 50          # per scenario and baseline
 seed: 0
 placements: null
 sampling:
-  region:             # the coarse grid's cell centres (grid/coarse: 4 x 13 cells, 10 mm, around (230, 0))
-    x_mm: [215.0, 245.0]
+  region:             # the die region: the coarse grid's cells (4 x 13 cells, 10 mm, around (255, 0))
+    x_mm: [235.0, 275.0]
     y_mm: [-60.0, 60.0]
   relative:           # die offset from the start pose's xy the coarse data covered
-    x_mm: [-15.0, 15.0]
+    x_mm: [-20.0, 20.0]
     y_mm: [-60.0, 60.0]
   die_yaw_deg: [0.0, 0.0]
 success:

@@ -1,6 +1,6 @@
 # servonet-servo: one closed-loop run with exported policies, recorded in `out`.
 #   servonet-servo policy.coarse=runs/policies/coarse policy.refine=runs/policies/refine die=[232,6,0]
-#   servonet-servo policy.coarse=models:/servonet-coarse@champion ... start=[230,0,310,0,90,0] dls=false
+#   servonet-servo policy.coarse=models:/servonet-coarse@champion ... start=[255,0,300,0,90,0] dls=false
 #   servonet-servo ... events=push force_sensor=sim      # §6.3.4;  events=moving_die  # §6.3.1
 #   servonet-servo robot=meca500 camera=usb force_sensor=bota ~world ...   # hardware (no sim world)
 defaults:
@@ -17,8 +17,8 @@ defaults:
 policy:
   coarse: ???
   refine: null
-die: [230.0, 0.0, 0.0]                  # [x_mm, y_mm, yaw_deg]; null: leave the scene as it is
-start: [230.0, 0.0, 190.0, 0.0, 90.0, 0.0]   # MovePose here first; null: start where the arm is
+die: [255.0, 0.0, 0.0]                  # [x_mm, y_mm, yaw_deg]; null: leave the scene as it is
+start: [255.0, 0.0, 190.0, 0.0, 90.0, 0.0]   # MovePose here first; null: start where the arm is
 out: runs/servo/${now:%Y-%m-%d_%H-%M-%S}
 dls: true
 start_timeout_s: 60.0

@@ -1,7 +1,7 @@
 # servonet-twin: the simulated Meca500 behind the real TCP protocol, in real time.
 #   servonet-twin port=10000                      # mecademicpy: robot.Connect("127.0.0.1:10000")
 #   servonet-twin port=10100 firmware_version=8.4.4   # 8.4.x: real-time data on monitor_port (10001)
-#   servonet-twin mjpeg_port=8081 die=[230,20,30]  # endoscope: cv2.VideoCapture("http://127.0.0.1:8081/stream.mjpg")
+#   servonet-twin mjpeg_port=8081 die=[255,20,30]  # endoscope: cv2.VideoCapture("http://127.0.0.1:8081/stream.mjpg")
 defaults:
   - twin_schema
   - world: sim
@@ -19,5 +19,5 @@ monitoring_interval_s: 0.015 # cyclic real-time stream period, s
 mjpeg_port: 8081             # endoscope MJPEG stream (null: none, 0: free port)
 mjpeg_fps: 30.0
 jpeg_quality: 90
-die: [230.0, 0.0, 0.0]       # [x_mm, y_mm, yaw_deg] or null
+die: [255.0, 0.0, 0.0]       # [x_mm, y_mm, yaw_deg] or null
 duration_s: null             # null: serve until Ctrl-C / SIGTERM

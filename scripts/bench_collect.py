@@ -59,7 +59,7 @@ def frame_costs(repeats: int) -> dict[str, float]:
     try:
         pose = np.array([232.0, 3.0, 100.0, 0.0, 90.0, 0.0])
         q = inverse_kinematics(pose, np.zeros(6))
-        world.place_die(230.0, 0.0)
+        world.place_die(255.0, 0.0)
         world.set_joints(q)
         image = world.render_endoscope()
         return {

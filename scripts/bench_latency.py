@@ -53,12 +53,12 @@ def sim_frames(n: int) -> list[np.ndarray]:
     from servonet.sim import SimWorld, WorldConfig
 
     world = SimWorld(WorldConfig())
-    world.place_die(230.0, 0.0, 0.0)
+    world.place_die(255.0, 0.0, 0.0)
     rng = np.random.default_rng(0)
     q = np.zeros(6)
     frames = []
     for z in np.linspace(190.0, 20.0, n):
-        pose = np.array([230.0 + rng.uniform(-10, 10), rng.uniform(-30, 30), z, 0.0, 90.0, 0.0])
+        pose = np.array([255.0 + rng.uniform(-10, 10), rng.uniform(-30, 30), z, 0.0, 90.0, 0.0])
         q = inverse_kinematics(pose, q)
         world.set_joints(q)
         frames.append(world.render_endoscope())
@@ -179,7 +179,7 @@ def main() -> None:
     cfg = ControlConfig(ort_threads=args.threads)
     frames = sim_frames(48)
     calib, held_out = frames[::2], frames[1::2]  # 24 calibration frames, 24 interleaved held-out frames
-    q = inverse_kinematics(np.array([230.0, 0.0, 120.0, 0.0, 90.0, 0.0]), np.zeros(6))
+    q = inverse_kinematics(np.array([255.0, 0.0, 120.0, 0.0, 90.0, 0.0]), np.zeros(6))
     results: dict = {
         "threads": args.threads,
         "iters": args.iters,

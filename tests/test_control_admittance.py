@@ -102,7 +102,7 @@ class Scripted:
 
 def _push_run(cfg: ControlConfig):
     ctl = ServoController({"coarse": Scripted([0.0, 0.0, -1.0, 0.0, 0.0, 0.0])}, cfg)
-    q = inverse_kinematics(np.array([230.0, 0.0, 150.0, 0.0, 90.0, 0.0]), np.zeros(6))
+    q = inverse_kinematics(np.array([255.0, 0.0, 150.0, 0.0, 90.0, 0.0]), np.zeros(6))
     img = np.zeros((8, 8, 3), np.uint8)
     branches, twists = [], []
     t = 0.0

@@ -7,7 +7,7 @@ from servonet.control import ControlConfig, DieMoveEvent, EventsConfig, PushEven
 from servonet.errors import ConfigError
 from servonet.kinematics import forward_kinematics, inverse_kinematics
 
-Q = inverse_kinematics(np.array([230.0, 0.0, 150.0, 0.0, 90.0, 0.0]), np.zeros(6))
+Q = inverse_kinematics(np.array([255.0, 0.0, 150.0, 0.0, 90.0, 0.0]), np.zeros(6))
 R_S2E = np.asarray(ControlConfig().admittance.sensor_to_ee)
 
 

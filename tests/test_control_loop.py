@@ -22,7 +22,7 @@ from servonet.devices import Frame
 from servonet.kinematics import MECA500, inverse_kinematics, tcp_velocity
 
 IMG = np.zeros((8, 8, 3), np.uint8)
-START_HIGH = np.array([230.0, 0.0, 310.0, 0.0, 90.0, 0.0])
+START_HIGH = np.array([255.0, 0.0, 300.0, 0.0, 90.0, 0.0])
 # straight down with the small lateral component a real network always has
 DOWN = np.array([0.0, 0.05, -1.0, 0.0, 0.0, 0.0])
 
@@ -77,12 +77,12 @@ def test_default_supervisor_passes_dls_and_stops_plain_inverse_at_the_singularit
     assert any(r["safety_status"] & SafetyStatus.SINGULARITY_DECEL for r in dls_rows)
     plain_rows, _ = descend(ControlConfig(dls=False), steps=300)
     assert any(r["safety_status"] & SafetyStatus.SINGULARITY_STOP for r in plain_rows)
-    assert min(r["tcp_z_mm"] for r in plain_rows) > 240.0  # held above the q5 = 0 height (~252)
+    assert min(r["tcp_z_mm"] for r in plain_rows) > 240.0  # held above the q5 = 0 height (~252.5)
 
 
 def test_dls_matches_damped_formula_in_scaled_units():
     cfg = ControlConfig()
-    q = inverse_kinematics(np.array([230.0, 0.0, 190.0, 0.0, 90.0, 0.0]), np.zeros(6))
+    q = inverse_kinematics(np.array([255.0, 0.0, 190.0, 0.0, 90.0, 0.0]), np.zeros(6))
     twist = np.array([1.0, -2.0, -10.0, 0.5, 0.0, 1.0])
     qdot, jac_uc = twist_to_joint_rates(q, twist, cfg)
     # second method: SVD filter factors s / (s^2 + lambda^2) on the scaled Jacobian
@@ -110,7 +110,7 @@ def test_saturation_happens_before_smoothing():
     cfg = ControlConfig()
     cfg.gains.coarse.linear_mm_s = 5000.0
     ctl = ServoController({"coarse": Scripted([1.0, 0.0, 0.0, 0.0, 0.0, 0.0])}, cfg)
-    q = inverse_kinematics(np.array([230.0, 0.0, 190.0, 0.0, 90.0, 0.0]), np.zeros(6))
+    q = inverse_kinematics(np.array([255.0, 0.0, 190.0, 0.0, 90.0, 0.0]), np.zeros(6))
     out = ctl.tick(q, Frame(IMG, 0.0, 0), None, 0.0)
     assert out.status & SafetyStatus.SPEED_SCALED
     ratio = np.max(np.abs(out.qdot_deg_s) / MECA500.joint_speed_limits_deg_s)
@@ -140,7 +140,7 @@ def test_controller_uses_refine_below_h_and_gains_per_role():
     coarse, refine = Scripted([0, 0, -1, 0, 0, 0]), Scripted([0, 0, -1, 0, 0, 0])
     ctl = ServoController({"coarse": coarse, "refine": refine}, cfg)
     for z, role, speed in [(60.0, "coarse", 15.0), (39.0, "refine", 5.0)]:
-        q = inverse_kinematics(np.array([230.0, 0.0, z, 0.0, 90.0, 0.0]), np.zeros(6))
+        q = inverse_kinematics(np.array([255.0, 0.0, z, 0.0, 90.0, 0.0]), np.zeros(6))
         out = ctl.tick(q, Frame(IMG, 0.0, 0), None, 0.0)
         assert out.record["network"] == role
         assert out.record["twist_vz_mm_s"] == pytest.approx(-speed)
@@ -150,7 +150,7 @@ def test_controller_uses_refine_below_h_and_gains_per_role():
 def test_stale_frame_halts_then_recovers():
     cfg = ControlConfig()
     ctl = ServoController({"coarse": Scripted(DOWN)}, cfg)
-    q = inverse_kinematics(np.array([230.0, 0.0, 150.0, 0.0, 90.0, 0.0]), np.zeros(6))
+    q = inverse_kinematics(np.array([255.0, 0.0, 150.0, 0.0, 90.0, 0.0]), np.zeros(6))
     assert np.any(ctl.tick(q, Frame(IMG, 0.0, 0), None, 0.0).qdot_deg_s)
     stale = ctl.tick(q, Frame(IMG, 0.0, 0), None, 0.11)  # frame 0.11 s old > 2 dt
     assert stale.status == SafetyStatus.STALE_FRAME and not np.any(stale.qdot_deg_s) and not stale.ends_run
@@ -171,7 +171,7 @@ def test_nan_halts_and_ends(where):
     if where == "network":
         v[2] = np.nan
     ctl = ServoController({"coarse": Scripted(v)}, cfg)
-    q = inverse_kinematics(np.array([230.0, 0.0, 150.0, 0.0, 90.0, 0.0]), np.zeros(6))
+    q = inverse_kinematics(np.array([255.0, 0.0, 150.0, 0.0, 90.0, 0.0]), np.zeros(6))
     wrench = None
     if where == "joints":
         q = q.copy()
@@ -195,7 +195,7 @@ def test_presence_gate_holds_still_when_the_network_sees_no_target(raw, moves):
     """Blank frames are labelled 0: a small raw output means no die, so no motion."""
     cfg = ControlConfig(presence_threshold=0.5)
     ctl = ServoController({"coarse": Scripted(raw)}, cfg)
-    q = inverse_kinematics(np.array([230.0, 0.0, 190.0, 0.0, 90.0, 0.0]), np.zeros(6))
+    q = inverse_kinematics(np.array([255.0, 0.0, 190.0, 0.0, 90.0, 0.0]), np.zeros(6))
     rec = ctl.tick(q, Frame(IMG, 0.0, 0), None, 0.0).record
     linear = np.linalg.norm([rec["twist_vx_mm_s"], rec["twist_vy_mm_s"], rec["twist_vz_mm_s"]])
     # Above the gate the direction is renormalized to the full coarse gain; below it, nothing.

@@ -15,7 +15,7 @@ from servonet.control import (
 )
 from servonet.kinematics import MECA500, geometric_jacobian, inverse_kinematics, unit_consistent_jacobian
 
-BASE_POSE = np.array([230.0, 0.0, 190.0, 0.0, 90.0, 0.0])
+BASE_POSE = np.array([255.0, 0.0, 190.0, 0.0, 90.0, 0.0])
 Q_BASE = inverse_kinematics(BASE_POSE, np.zeros(6))
 LIMITS = MECA500.joint_speed_limits_deg_s
 
@@ -89,10 +89,10 @@ def test_effective_condition_number_matches_singular_values():
 
 
 def test_singularity_rule_decelerates_and_stops_near_q5_zero():
-    # z = 252 on the descent from 310: q5 ~ 0 (kappa ~ 1e4 undamped)
+    # z = 252.5 on the descent from the singularity scenario's start z = 300: q5 ~ 0 (kappa ~ 1e4 undamped)
     q = inverse_kinematics(
-        np.array([230.0, 0.0, 253.0, 0.0, 90.0, 0.0]),
-        inverse_kinematics(np.array([230.0, 0, 310, 0, 90, 0]), np.zeros(6)),
+        np.array([255.0, 0.0, 252.5, 0.0, 90.0, 0.0]),
+        inverse_kinematics(np.array([255.0, 0, 300, 0, 90, 0]), np.zeros(6)),
     )
     assert abs(q[4]) < 1.0
     toward = np.array([0.0, 0.0, 0.0, 0.0, -5.0, 0.0])  # drives q5 toward 0

@@ -20,14 +20,14 @@ def _grid(name: str) -> GridConfig:
 def test_coarse_grid_matches_thesis():
     g = _grid("coarse")
     assert (g.kind, g.rows, g.cols, g.step_mm, g.speed_mm_s) == ("coarse", 4, 13, 10.0, 15.0)
-    assert g.base_pose == [230.0, 0.0, 190.0, 0.0, 90.0, 0.0]
+    assert g.base_pose == [255.0, 0.0, 190.0, 0.0, 90.0, 0.0]
     assert (g.z_arrival_mm, g.eta_linear_mm_s, g.eta_angular_deg_s) == (17.0, 0.01, 0.1)
     assert g.log_period_s == pytest.approx(1 / 30)
     centres = np.array([cell_center_mm(g, r, c) for r in range(g.rows) for c in range(g.cols)])
-    assert sorted(set(centres[:, 0])) == [215.0, 225.0, 235.0, 245.0]
+    assert sorted(set(centres[:, 0])) == [240.0, 250.0, 260.0, 270.0]
     assert sorted(set(centres[:, 1])) == [float(y) for y in range(-60, 61, 10)]
-    # 40 x 130 mm region centred on (230, 0)
-    assert centres.mean(axis=0) == pytest.approx([230.0, 0.0])
+    # the thesis's 40 x 130 mm region, centred on (255, 0) inside the real arm's reach (thesis: (230, 0))
+    assert centres.mean(axis=0) == pytest.approx([255.0, 0.0])
     assert np.ptp(centres[:, 0]) + g.step_mm == 40.0 and np.ptp(centres[:, 1]) + g.step_mm == 130.0
 
 
@@ -36,8 +36,8 @@ def test_refine_grid_matches_thesis():
     assert (g.rows, g.cols, g.step_mm, g.speed_mm_s, g.base_pose[2]) == (10, 10, 1.0, 5.0, 40.0)
     x0, y0 = cell_center_mm(g, 0, 0)
     x9, y9 = cell_center_mm(g, 9, 9)
-    assert (x0, y0, x9, y9) == (225.5, -4.5, 234.5, 4.5)
-    np.testing.assert_allclose(arrival_pose(g, 9, 0), [234.5, -4.5, 17.0, 0.0, 90.0, 0.0])
+    assert (x0, y0, x9, y9) == (250.5, -4.5, 259.5, 4.5)
+    np.testing.assert_allclose(arrival_pose(g, 9, 0), [259.5, -4.5, 17.0, 0.0, 90.0, 0.0])
 
 
 def test_plan_is_scan_line_deterministic_and_adds_blanks():

@@ -33,16 +33,16 @@ def _view(world, pose, die):
 def test_detect_die_centroid_and_area_follow_geometry(world):
     cfg = IBVSConfig()
     fx = world.intrinsics["fx"]
-    centred = detect_die(_view(world, [230, 0, 190, 0, 90, 0], (230, 0, 0)), cfg)
+    centred = detect_die(_view(world, [255, 0, 190, 0, 90, 0], (255, 0, 0)), cfg)
     assert abs(centred.u_px - 320) < 3 and abs(centred.v_px - 240) < 3
     # depth of the die's top face: TCP z + 26 mm lens offset - 16 mm die
     side_px = np.sqrt(centred.area_px)
     assert side_px == pytest.approx(fx * 16.0 / 200.0, rel=0.08)
-    near = detect_die(_view(world, [230, 0, 100, 0, 90, 0], (230, 0, 0)), cfg)
+    near = detect_die(_view(world, [255, 0, 100, 0, 90, 0], (255, 0, 0)), cfg)
     assert near.area_px / centred.area_px == pytest.approx((200.0 / 110.0) ** 2, rel=0.1)
-    shifted = detect_die(_view(world, [230, 0, 190, 0, 90, 0], (240, 0, 0)), cfg)
+    shifted = detect_die(_view(world, [255, 0, 190, 0, 90, 0], (265, 0, 0)), cfg)
     assert np.hypot(shifted.u_px - centred.u_px, shifted.v_px - centred.v_px) == pytest.approx(fx * 10 / 200, rel=0.1)
-    assert detect_die(_view(world, [230, 0, 190, 0, 90, 0], None), cfg) is None
+    assert detect_die(_view(world, [255, 0, 190, 0, 90, 0], None), cfg) is None
 
 
 def test_adaptive_gain_limits():
@@ -63,7 +63,7 @@ def test_ibvs_teach_and_closed_loop_episode():
     cfg = compose_app("evaluate", ["baseline=ibvs", "out=unused", "control.gains.coarse.linear_mm_s=40"])
     control = control_for(cfg, ScenarioConfig())
     with open_rig(cfg) as rig:
-        ibvs = IBVSPolicy.teach(rig, IBVSConfig(), np.array([230.0, 0.0, 17.0, 0.0, 90.0, 0.0]), settle_s=0.05)
+        ibvs = IBVSPolicy.teach(rig, IBVSConfig(), np.array([255.0, 0.0, 17.0, 0.0, 90.0, 0.0]), settle_s=0.05)
         # the teach step measures the goal depth from the area change alone: lens 26 mm above the
         # TCP at z_a = 17 mm, die top at 16 mm -> 27 mm
         assert ibvs.depth_goal_mm == pytest.approx(27.0, rel=0.1)
@@ -74,7 +74,7 @@ def test_ibvs_teach_and_closed_loop_episode():
             rig,
             ibvs,
             control,
-            start_pose=np.array([230.0, 0.0, 100.0, 0.0, 90.0, 0.0]),
+            start_pose=np.array([255.0, 0.0, 100.0, 0.0, 90.0, 0.0]),
             die=(237.0, -6.0, 0.0),
             max_duration_s=20.0,
         )

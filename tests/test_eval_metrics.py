@@ -17,9 +17,9 @@ from servonet.evaluation.report import write_report
 
 
 def _line_episode(end_xy, die_xy, n=11, reached=True, tcp=None):
-    """Straight descent from (230, 0, 190) to (end_xy, 17) in n ticks of 0.05 s, summarized by control."""
+    """Straight descent from (255, 0, 190) to (end_xy, 17) in n ticks of 0.05 s, summarized by control."""
     if tcp is None:
-        start = np.array([230.0, 0.0, 190.0])
+        start = np.array([255.0, 0.0, 190.0])
         end = np.array([*end_xy, 17.0])
         tcp = start + np.linspace(0, 1, n)[:, None] * (end - start)
     n = len(tcp)
@@ -53,7 +53,7 @@ def _line_episode(end_xy, die_xy, n=11, reached=True, tcp=None):
 
 
 def test_episode_metrics_numbers():
-    m = episode_metrics(_line_episode((233.0, 4.0), (230.0, 0.0)), 1.0, 5.0)
+    m = episode_metrics(_line_episode((258.0, 4.0), (255.0, 0.0)), 1.0, 5.0)
     assert m["final_error_mm"] == pytest.approx(5.0)
     assert (m["final_dx_mm"], m["final_dy_mm"]) == pytest.approx((3.0, 4.0))
     assert m["handover_error_mm"] == pytest.approx(0.9 * 5.0)  # first tick at z <= 40: 9 of 10 steps down
@@ -66,14 +66,14 @@ def test_episode_metrics_numbers():
     assert m["max_kappa"] == pytest.approx(9.0) and m["refine_steps"] == 3
     assert m["safety_events"] == 4
     assert m["safety_codes"] == "JOINT_LIMIT:2;SINGULARITY_DECEL:1;SPEED_SCALED:1"
-    ok = episode_metrics(_line_episode((230.6, 0.8), (230.0, 0.0)), 1.0, 5.0)
+    ok = episode_metrics(_line_episode((255.6, 0.8), (255.0, 0.0)), 1.0, 5.0)
     assert ok["final_error_mm"] == pytest.approx(1.0) and ok["success"] is True
-    late = episode_metrics(_line_episode((230.6, 0.8), (230.0, 0.0), reached=False), 1.0, 5.0)
+    late = episode_metrics(_line_episode((255.6, 0.8), (255.0, 0.0), reached=False), 1.0, 5.0)
     assert late["success"] is False and np.isnan(late["time_to_target_s"])
 
 
 def test_blank_episode_success_is_about_travel():
-    tcp = np.array([[230, 0, 190], [231, 0, 190], [232, 1, 190], [233, 0, 190]] + [[230, 0, 186]] * 7, dtype=float)
+    tcp = np.array([[255, 0, 190], [256, 0, 190], [257, 1, 190], [258, 0, 190]] + [[255, 0, 186]] * 7, dtype=float)
     still = _line_episode(None, None, tcp=tcp, reached=False)
     m = episode_metrics(still, 1.0, 5.0)
     assert np.isnan(m["final_error_mm"]) and m["success"] is True and m["max_travel_mm"] == pytest.approx(4.0)
@@ -83,8 +83,8 @@ def test_blank_episode_success_is_about_travel():
 def test_aggregate_quantiles_and_rates():
     errs = np.arange(1, 21, dtype=float) / 10.0  # 0.1 .. 2.0 mm
     rows = pd.DataFrame(
-        [episode_metrics(_line_episode((230.0 + e, 0.0), (230.0, 0.0)), 1.0, 5.0) for e in errs]
-        + [episode_metrics(_line_episode((230.0, 0.0), None), 1.0, 5.0)]
+        [episode_metrics(_line_episode((255.0 + e, 0.0), (255.0, 0.0)), 1.0, 5.0) for e in errs]
+        + [episode_metrics(_line_episode((255.0, 0.0), None), 1.0, 5.0)]
     )
     agg = aggregate(rows)
     assert agg["episodes"] == 21
@@ -97,29 +97,29 @@ def test_aggregate_quantiles_and_rates():
 
 def test_draw_placements_seeded_and_inside_windows():
     s = SamplingConfig()
-    starts = [[230, -60, 195, 0, 90, 0], [230, 0, 195, 0, 90, 0], [230, 30, 195, 0, 90, 0]]
+    starts = [[255, -60, 195, 0, 90, 0], [255, 0, 195, 0, 90, 0], [255, 30, 195, 0, 90, 0]]
     a = draw_placements(300, s, starts, seed=7)
     assert a == draw_placements(300, s, starts, seed=7)
     assert a != draw_placements(300, s, starts, seed=8)
     for i, p in enumerate(a):
         assert p.start_pose[1] == starts[i % 3][1]
-        assert 215 <= p.die_x_mm <= 245 and -60 <= p.die_y_mm <= 60
+        assert 235 <= p.die_x_mm <= 275 and -60 <= p.die_y_mm <= 60
         assert abs(p.die_y_mm - p.start_pose[1]) <= 60 + 1e-9
     ys = np.array([p.die_y_mm for p in a[0::3]])  # start y = -60: die y in [-60, 0]
     assert ys.max() <= 0.0 and ys.min() < -50 and ys.max() > -10
     with pytest.raises(ConfigError, match="do not overlap"):
-        draw_placements(3, SamplingConfig(relative=RegionConfig([-1, 1], [-1, 1])), [[230, 200, 195, 0, 90, 0]], 0)
+        draw_placements(3, SamplingConfig(relative=RegionConfig([-1, 1], [-1, 1])), [[255, 200, 195, 0, 90, 0]], 0)
 
 
 def test_placements_file_roundtrip_and_errors(tmp_path):
-    pl = draw_placements(5, SamplingConfig(), [[230, 0, 190, 0, 90, 0]], seed=1)
+    pl = draw_placements(5, SamplingConfig(), [[255, 0, 190, 0, 90, 0]], seed=1)
     f = write_placements(tmp_path / "p.csv", pl)
     back = read_placements(f)
     assert [b.seed for b in back] == [p.seed for p in pl]
     assert np.allclose([b.die_x_mm for b in back], [p.die_x_mm for p in pl])
     assert back[0].start_pose == (*pl[0].start_pose[:3], 0.0, 90.0, 0.0)
     no_seed = tmp_path / "n.csv"
-    no_seed.write_text("start_x,start_y,start_z,die_x,die_y,die_yaw\n230,0,190,231,2,5\n230,0,190,229,-2,0\n")
+    no_seed.write_text("start_x,start_y,start_z,die_x,die_y,die_yaw\n255,0,190,256,2,5\n255,0,190,254,-2,0\n")
     assert [p.seed for p in read_placements(no_seed)] == [0, 1]
     assert read_placements(no_seed)[0].die_yaw_deg == 5.0
     bad = {
@@ -145,8 +145,8 @@ def test_write_report_files(tmp_path):
     for b, off in (("two-network", 0.3), ("coarse-only", 4.0)):
         for s in ("nominal", "start_y"):
             for k in range(4):
-                m = episode_metrics(_line_episode((230.0 + off * (k + 1) / 4, 0.0), (230.0, 0.0)), 1.0, 5.0)
-                rows.append({"baseline": b, "scenario": s, "die_x": 230.0, "die_y": 0.0, **m})
+                m = episode_metrics(_line_episode((255.0 + off * (k + 1) / 4, 0.0), (255.0, 0.0)), 1.0, 5.0)
+                rows.append({"baseline": b, "scenario": s, "die_x": 255.0, "die_y": 0.0, **m})
     report = write_report(pd.DataFrame(rows), tmp_path, 1.0, {"command": "servonet-evaluate x"})
     on_disk = json.loads((tmp_path / "report.json").read_text())
     assert on_disk["baseline"] == "two-network" and on_disk["episodes"] == 8

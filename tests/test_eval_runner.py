@@ -42,11 +42,11 @@ def test_typos_fail_at_composition():
 
 
 def test_scenario_control_overrides_are_typed():
-    cfg = compose_app("evaluate", ["scenario=[start_z310_dls,start_z310_nodls]", "out=x"])
+    cfg = compose_app("evaluate", ["scenario=[start_z300_dls,start_z300_nodls]", "out=x"])
     from omegaconf import OmegaConf
 
-    nodls = OmegaConf.to_object(cfg.scenarios.start_z310_nodls)
-    dls = OmegaConf.to_object(cfg.scenarios.start_z310_dls)
+    nodls = OmegaConf.to_object(cfg.scenarios.start_z300_nodls)
+    dls = OmegaConf.to_object(cfg.scenarios.start_z300_dls)
     assert control_for(cfg, nodls).dls is False and control_for(cfg, dls).dls is True
     assert control_for(cfg, nodls).damping == cfg.control.damping
     nodls.control = {"dlss": False}
@@ -57,7 +57,7 @@ def test_scenario_control_overrides_are_typed():
 def test_evaluate_ibvs_scenarios_report_and_mlflow(tmp_path):
     out = tmp_path / "eval"
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
-    start = "[[230.0,0.0,100.0,0.0,90.0,0.0]]"
+    start = "[[255.0,0.0,100.0,0.0,90.0,0.0]]"
     cfg = compose_app(
         "evaluate",
         [
@@ -132,7 +132,7 @@ def test_cli_compares_networks_and_rejects_bad_placements(tiny_policies, tmp_pat
         "episodes=2",
         f"out={out}",
         "mlflow.enabled=false",
-        "scenarios.nominal.start_poses=[[230.0,0.0,60.0,0.0,90.0,0.0]]",
+        "scenarios.nominal.start_poses=[[255.0,0.0,60.0,0.0,90.0,0.0]]",
         "max_duration_s=5",
         *FAST,
     ]
@@ -145,7 +145,7 @@ def test_cli_compares_networks_and_rejects_bad_placements(tiny_policies, tmp_pat
     assert (rows.loc[rows["baseline"] == "two-network", "refine_steps"] > 0).any()
     assert (rows.loc[rows["baseline"] == "coarse-only", "refine_steps"] == 0).all()
     bad = tmp_path / "bad.csv"
-    bad.write_text("die_x,die_y,die_yaw,start_x,start_y\n230,0,0,230,0\n")
+    bad.write_text("die_x,die_y,die_yaw,start_x,start_y\n255,0,0,255,0\n")
     res = subprocess.run([*cmd, f"placements={bad}"], capture_output=True, text=True, timeout=300)
     assert res.returncode != 0 and "missing columns ['start_z']" in res.stderr
 

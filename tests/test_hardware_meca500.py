@@ -46,11 +46,11 @@ def test_activation_applies_settings_and_reads_match_the_arm(adapter):
     sim = twin.rig.robot
     assert sim.vel_timeout_s == pytest.approx(0.15)
     np.testing.assert_allclose(sim.joint_speed_limits_deg_s, 0.5 * MECA500.joint_speed_limits_deg_s)
-    robot.move_pose(np.array([230.0, 30.0, 170.0, 0.0, 90.0, 0.0]))
+    robot.move_pose(np.array([255.0, 30.0, 170.0, 0.0, 90.0, 0.0]))
     assert not robot.is_idle()  # the status round trip sees the queued move at once
     robot.wait_idle(10.0)
     assert robot.is_idle()
-    np.testing.assert_allclose(robot.pose(), [230.0, 30.0, 170.0, 0.0, 90.0, 0.0], atol=1e-3)
+    np.testing.assert_allclose(robot.pose(), [255.0, 30.0, 170.0, 0.0, 90.0, 0.0], atol=1e-3)
     qdot = np.array([10.0, -5.0, 5.0, 0.0, 8.0, 0.0])
     robot.move_joints_vel(qdot)
     time.sleep(0.1)
@@ -60,9 +60,9 @@ def test_activation_applies_settings_and_reads_match_the_arm(adapter):
     np.testing.assert_allclose(robot.cart_vel(), tcp_velocity(q, qdot, MECA500), atol=0.5)
     robot.stop()
     assert _speed(twin) == 0.0
-    robot.move_lin(np.array([230.0, 0.0, 190.0, 0.0, 90.0, 0.0]))  # stop() leaves it usable
+    robot.move_lin(np.array([255.0, 0.0, 190.0, 0.0, 90.0, 0.0]))  # stop() leaves it usable
     robot.wait_idle(10.0)
-    np.testing.assert_allclose(robot.pose()[:3], [230.0, 0.0, 190.0], atol=1e-3)
+    np.testing.assert_allclose(robot.pose()[:3], [255.0, 0.0, 190.0], atol=1e-3)
     robot.move_joints(np.array([10.0, -5.0, 5.0, 0.0, 30.0, 0.0]))
     robot.wait_idle(10.0)
     np.testing.assert_allclose(robot.joints_deg(), [10.0, -5.0, 5.0, 0.0, 30.0, 0.0], atol=1e-5)
@@ -86,7 +86,7 @@ def test_error_states_surface_with_meca500_codes(adapter):
         robot.wait_idle(5.0)
     assert over_limit.value.code == 1007
     robot.reset_error()
-    robot.move_pose(np.array([230.0, 0.0, 190.0, 0.0, 90.0, 0.0]))
+    robot.move_pose(np.array([255.0, 0.0, 190.0, 0.0, 90.0, 0.0]))
     robot.wait_idle(10.0)
     assert robot.is_idle() and not robot.in_error()
 

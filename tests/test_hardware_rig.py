@@ -43,12 +43,12 @@ def test_hardware_rig_against_the_twin(start_twin, tmp_path, monkeypatch, confir
         assert rig.world is None
         assert twin.server.arm.activated and twin.server.arm.homed  # the rig activated it
         assert twin.rig.robot.vel_timeout_s == pytest.approx(1.0)
-        rig.place_target(230.0, 5.0, 0.0)
+        rig.place_target(255.0, 5.0, 0.0)
         saved = sorted(tmp_path.glob("live_view_*.png"))
         assert len(saved) == 1 and iio.imread(saved[0]).shape == (480, 640, 3)
         assert len(asked) == (1 if confirm else 0)
         if confirm:
-            assert "x=230.0 mm, y=5.0 mm" in asked[0] and str(saved[0]) in asked[0]
+            assert "x=255.0 mm, y=5.0 mm" in asked[0] and str(saved[0]) in asked[0]
         np.testing.assert_allclose(rig.force_sensor.read().force_n, 0.0, atol=0.5)  # tared at start
         rig.robot.move_joints_vel(np.array([20.0, 0, 0, 0, 0, 0]))
         time.sleep(0.2)

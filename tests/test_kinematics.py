@@ -1,5 +1,7 @@
 """Kinematics against independent oracles: the manual, finite differences, SVD."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -92,7 +94,7 @@ def test_dls_equals_the_formula_and_its_svd_form():
 
 
 def test_dls_stays_bounded_at_the_wrist_singularity_where_the_inverse_blows_up():
-    q_base = inverse_kinematics(np.array([230.0, 0, 250, 0, 90, 0]), np.zeros(6))
+    q_base = inverse_kinematics(np.array([255.0, 0, 250, 0, 90, 0]), np.zeros(6))
     # 10 mm/s down plus a little angular noise, as a CNN's output carries.
     twist = np.array([0, 0, -10.0, 0.01, 0.01, 0.01])
     rates = []
@@ -144,8 +146,10 @@ def _rz(a):
     return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
 
 
-WORKSPACE = [[x, y, z, 0, 90, 0] for x in (210, 230, 250) for y in (-65, -30, 0, 30, 65) for z in (17, 40, 190)] + [
-    [230, 0, 310, 0, 90, 0]
+# The working region (README, Working region): die x in [235, 275], y in [-65, 65] at z_a = 17 up to the
+# base pose's z = 190, and the singularity scenario's start.
+WORKSPACE = [[x, y, z, 0, 90, 0] for x in (235, 255, 275) for y in (-65, -30, 0, 30, 65) for z in (17, 40, 190)] + [
+    [255, 0, 300, 0, 90, 0]
 ]
 
 
@@ -154,6 +158,23 @@ def test_ik_round_trips_over_the_working_region_from_home(pose):
     q = inverse_kinematics(np.array(pose, float), np.zeros(6))
     assert within_joint_limits(q)
     np.testing.assert_allclose(forward_kinematics(q), pose_to_matrix(pose), atol=1e-7)
+
+
+def test_j5_is_the_real_arms_range():
+    np.testing.assert_array_equal(MECA500.joint_limits_deg[4], [-115.0, 115.0])
+    np.testing.assert_array_equal(MECA500.joint_limits_deg[5], [-36000.0, 36000.0])
+
+
+@pytest.mark.parametrize("pose", [[210, 0, 17, 0, 90, 0], [225, 0, 17, 0, 90, 0], [228, 0, 17, 0, 90, 0]])
+def test_the_thesis_region_arrival_needs_j5_past_its_range(pose):
+    # The TCP at [210, 0, 17] needs q5 = -124.8 deg; every x < ~229 mm on y = 0 needs |q5| > 115 deg.
+    wide = replace(
+        MECA500, joint_limits_deg=MECA500.joint_limits_deg * np.array([[1.0, 1.0]] * 4 + [[2.0, 2.0]] + [[1.0, 1.0]])
+    )
+    q_wide = inverse_kinematics(np.array(pose, float), np.zeros(6), wide)
+    assert abs(q_wide[4]) > 115.0
+    with pytest.raises(JointLimitError, match="joint ranges"):
+        inverse_kinematics(np.array(pose, float), np.zeros(6))
 
 
 def test_ik_returns_the_solution_nearest_the_seed():
@@ -165,7 +186,7 @@ def test_ik_returns_the_solution_nearest_the_seed():
 
 def test_ik_keeps_j6_multi_turn_near_the_seed():
     seed = np.array([0, -7.9, 36.4, 0, -28.4, 720.0])
-    q = inverse_kinematics(np.array([230.0, 0, 190, 0, 90, 0]), seed)
+    q = inverse_kinematics(np.array([255.0, 0, 190, 0, 90, 0]), seed)
     assert q[5] == pytest.approx(720.0, abs=1e-6)
 
 

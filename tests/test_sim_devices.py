@@ -71,7 +71,7 @@ def test_camera_caches_per_sim_time_and_noise_is_seeded(world):
     clock = SimClock(world.lock, 0.002)
     cam = SimCamera(SimCameraConfig(noise_std=4.0, blur_sigma_px=1.0, seed=7), world, clock)
     assert isinstance(cam, Camera) and cam.size_hw == (480, 640)
-    world.place_die(230.0, 0.0, 0.0)
+    world.place_die(255.0, 0.0, 0.0)
     f0, f0b = cam.read(), cam.read()
     assert f0 is f0b and f0.index == 0 and f0.t_s == 0.0
     clock.sleep(1 / 30)
@@ -128,9 +128,9 @@ def test_open_rig_from_composed_config_and_closing_stops_the_robot():
     cfg = _rig_cfg(["force_sensor.bias_force_n=[0,0,1.5]"])
     with open_rig(cfg) as rig:
         assert rig.world is not None and rig.clock.now() == 0.0
-        rig.place_target(230.0, 10.0, 0.0)
-        np.testing.assert_allclose(rig.world.die_xy_mm(), [230.0, 10.0])
-        rig.robot.move_pose([230.0, 0.0, 190.0, 0.0, 90.0, 0.0])
+        rig.place_target(255.0, 10.0, 0.0)
+        np.testing.assert_allclose(rig.world.die_xy_mm(), [255.0, 10.0])
+        rig.robot.move_pose([255.0, 0.0, 190.0, 0.0, 90.0, 0.0])
         rig.robot.wait_idle(10.0)
         assert rig.world.tcp_die_error_mm() == pytest.approx(10.0)
         assert rig.camera.read().image.shape == (480, 640, 3)

@@ -61,7 +61,7 @@ def test_die_pips_standard_layout(world):
     names = [world.model.geom(i).name for i in range(world.model.ngeom)]
     assert sum(name.startswith("pip") for name in names) == 21
     # Top-face pips stand proud of the face.
-    world.place_die(230.0, 0.0, 0.0)
+    world.place_die(255.0, 0.0, 0.0)
     top = [i for i, name in enumerate(names) if name.startswith("pip5_")]
     z_top_mm = np.array([_mesh_vertices_mm(world, i)[:, 2].max() for i in top])
     assert np.all(z_top_mm > 16.05) and np.all(z_top_mm < 16.5)
@@ -70,7 +70,7 @@ def test_die_pips_standard_layout(world):
 def test_pips_are_prism_meshes_centred_on_their_faces(world):
     """Each pip: pip_segments-gon prism, vertices on the rim circles of radius pip_radius_mm."""
     d = world.cfg.die
-    world.place_die(230.0, 0.0, 0.0)
+    world.place_die(255.0, 0.0, 0.0)
     pips = [i for i in range(world.model.ngeom) if world.model.geom(i).name.startswith("pip")]
     for i in pips:
         assert world.model.geom_type[i] == mujoco.mjtGeom.mjGEOM_MESH
@@ -84,7 +84,7 @@ def test_pips_are_prism_meshes_centred_on_their_faces(world):
         np.testing.assert_allclose(np.linalg.norm(rim, axis=1), d.pip_radius_mm, atol=1e-5)
         np.testing.assert_allclose(np.abs(verts[:, axis] - centre[axis]), d.pip_proud_mm, atol=1e-5)
         # Centred on a face: half an edge from the die centre along the axis.
-        offset = np.abs(centre - [230.0, 0.0, d.size_mm / 2])[axis]
+        offset = np.abs(centre - [255.0, 0.0, d.size_mm / 2])[axis]
         assert offset == pytest.approx(d.size_mm / 2, abs=1e-6)
 
 

@@ -14,7 +14,7 @@ from servonet.sim import SimWorld, WorldConfig
 from servonet.sim import config as sim_config
 from servonet.sim.model import ARM_GEOM_GROUP, ENDOSCOPE_CAMERA, SCENE_CAMERA
 
-BASE = [230.0, 0.0, 190.0, 0.0, 90.0, 0.0]
+BASE = [255.0, 0.0, 190.0, 0.0, 90.0, 0.0]
 
 
 def white_blob(image):
@@ -39,7 +39,7 @@ def _at(world, pose):
     world.set_joints(inverse_kinematics(pose, np.zeros(6)))
 
 
-@pytest.mark.parametrize("x_mm,y_mm", [(210, -65), (210, 65), (250, -65), (250, 65)])
+@pytest.mark.parametrize("x_mm,y_mm", [(235, -65), (235, 65), (275, -65), (275, 65)])
 def test_base_view_shows_each_grid_corner_in_its_quadrant(world, x_mm, y_mm):
     _at(world, BASE)
     world.place_die(x_mm, y_mm, 0.0)
@@ -52,10 +52,10 @@ def test_base_view_shows_each_grid_corner_in_its_quadrant(world, x_mm, y_mm):
     assert 300 < blob["area"] < 5000  # a whole 16 mm face at ~200 mm, not a sliver
     # Image right = base +y; image up = base -x (towards the robot).
     assert (blob["cx"] > 320) == (y_mm > 0)
-    assert (blob["cy"] > 240) == (x_mm > 230)
+    assert (blob["cy"] > 240) == (x_mm > 255)
 
 
-@pytest.mark.parametrize("x_mm,y_mm", [(230, 0), (210, -65)])
+@pytest.mark.parametrize("x_mm,y_mm", [(255, 0), (235, -65)])
 def test_arrival_close_up_is_centred_between_fingertips(world, x_mm, y_mm):
     _at(world, [x_mm, y_mm, 17.0, 0.0, 90.0, 0.0])
     world.place_die(x_mm, y_mm, 0.0)
@@ -94,7 +94,7 @@ def test_no_die_no_blob_and_randomize_is_seeded(world):
     _at(world, BASE)
     world.remove_die()
     assert white_blob(world.render_endoscope()) is None
-    world.place_die(230.0, 0.0, 0.0)
+    world.place_die(255.0, 0.0, 0.0)
     nominal = world.render_endoscope()
     a = world.randomize(np.random.default_rng(5))
     img_a = world.render_endoscope()
@@ -112,8 +112,8 @@ def test_no_die_no_blob_and_randomize_is_seeded(world):
         BASE,
         [210.0, -65.0, 17.0, 0.0, 90.0, 0.0],
         [250.0, 65.0, 40.0, 0.0, 90.0, 0.0],
-        [230.0, 0.0, 100.0, 0.0, 90.0, 0.0],
-        [230.0, 0.0, 190.0, 10.0, 100.0, -30.0],
+        [255.0, 0.0, 100.0, 0.0, 90.0, 0.0],
+        [255.0, 0.0, 190.0, 10.0, 100.0, -30.0],
         [250.0, 65.0, 100.0, 0.0, 80.0, 30.0],
     ],
 )
@@ -146,7 +146,7 @@ def test_render_cli_writes_png(tmp_path):
     from servonet.cli.render import render
 
     out = tmp_path / "view.png"
-    cfg = _render_cfg([f"out={out}", "view=both", "die=[230,0,0]"])
+    cfg = _render_cfg([f"out={out}", "view=both", "die=[255,0,0]"])
     written = render(cfg)
     assert [p.name for p in written] == ["view.png", "view_scene.png"]
     image = cv2.imread(str(out))

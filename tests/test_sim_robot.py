@@ -8,7 +8,7 @@ from servonet.errors import RobotError
 from servonet.kinematics import MECA500, forward_kinematics, inverse_kinematics
 from servonet.sim import SimClock, SimRobot, SimRobotConfig, SimWorld, WorldConfig
 
-BASE = [230.0, 0.0, 190.0, 0.0, 90.0, 0.0]
+BASE = [255.0, 0.0, 190.0, 0.0, 90.0, 0.0]
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +61,7 @@ def test_move_pose_reaches_target_within_joint_speeds(make, world):
     "start,goal",
     [
         (BASE, [215.0, -40.0, 60.0, 0.0, 90.0, 0.0]),
-        ([230.0, 0.0, 310.0, 0.0, 90.0, 0.0], BASE),  # crosses the q5 = 0 wrist singularity
+        ([255.0, 0.0, 300.0, 0.0, 90.0, 0.0], BASE),  # crosses the q5 = 0 wrist singularity
     ],
 )
 def test_move_lin_is_a_straight_line_at_the_commanded_speed(make, start, goal):
@@ -213,7 +213,7 @@ def test_move_lin_velocity_is_exact_at_a_coarse_substep(world):
 
 def test_wait_idle_timeout_and_pause(make):
     robot, clock = make()
-    robot.move_pose([230.0, 60.0, 40.0, 0.0, 90.0, 0.0])
+    robot.move_pose([255.0, 60.0, 40.0, 0.0, 90.0, 0.0])
     with pytest.raises(RobotError, match="timed out"):
         robot.wait_idle(0.05)
     robot.pause_motion()
@@ -222,7 +222,7 @@ def test_wait_idle_timeout_and_pause(make):
     np.testing.assert_array_equal(robot.joints_deg(), q)
     robot.resume_motion()
     robot.wait_idle(10)
-    expected = inverse_kinematics([230.0, 60.0, 40.0, 0.0, 90.0, 0.0], np.zeros(6))
+    expected = inverse_kinematics([255.0, 60.0, 40.0, 0.0, 90.0, 0.0], np.zeros(6))
     np.testing.assert_allclose(robot.joints_deg(), expected, atol=1e-6)
 
 
@@ -240,7 +240,7 @@ def test_world_follows_a_queued_move_without_robot_reads(make, world):
     robot.move_pose(BASE)
     robot.wait_idle(10)
     robot.set_cart_lin_vel(20.0)
-    robot.move_lin([230.0, 0.0, 90.0, 0.0, 90.0, 0.0])
+    robot.move_lin([255.0, 0.0, 90.0, 0.0, 90.0, 0.0])
     clock.sleep(2.0)
     z_world = world.tcp_pose()[2]  # the world's sync hook evaluates the move
     # 2 s at 20 mm/s with a 0.1 s ramp (200 mm/s^2): 190 - (20*2 - 20*0.1/2) = 151 mm.
@@ -254,7 +254,7 @@ def test_pause_resume_continues_where_it_stopped(make):
     robot.wait_idle(10)
     robot.set_cart_lin_vel(20.0)
     t0 = clock.now()
-    robot.move_lin([230.0, 0.0, 90.0, 0.0, 90.0, 0.0])
+    robot.move_lin([255.0, 0.0, 90.0, 0.0, 90.0, 0.0])
     clock.sleep(1.0)
     robot.pause_motion()
     z_paused = robot.pose()[2]
@@ -284,7 +284,7 @@ def test_velocity_mode_after_queued_move_starts_from_its_rates(make):
     robot.move_pose(BASE)
     robot.wait_idle(10)
     robot.set_cart_lin_vel(30.0)
-    robot.move_lin([230.0, 0.0, 120.0, 0.0, 90.0, 0.0])
+    robot.move_lin([255.0, 0.0, 120.0, 0.0, 90.0, 0.0])
     clock.sleep(1.0)
     q_before = robot.joints_deg()
     qdot_before = robot.joint_vel_deg_s()

@@ -129,8 +129,8 @@ def test_checkpoint_fires_between_queued_moves(start_twin, connect):
     twin = start_twin()
     robot = connect(twin)
     _activate(robot)
-    a = np.array([230.0, 40.0, 190.0, 0.0, 90.0, 0.0])
-    b = np.array([230.0, -40.0, 150.0, 0.0, 90.0, 0.0])
+    a = np.array([255.0, 40.0, 190.0, 0.0, 90.0, 0.0])
+    b = np.array([255.0, -40.0, 150.0, 0.0, 90.0, 0.0])
     robot.MovePose(*a)
     checkpoint = robot.SetCheckpoint(1)
     robot.MovePose(*b)
@@ -179,12 +179,12 @@ def test_raw_order_checkpoint_before_end_of_block_and_error_codes(start_twin):
     try:
         hello = c.read_until(lambda g: g[-1][0] == 3000)
         assert hello[-1] == (3000, "Connected to Meca500 R3 v9.3.0")
-        c.send("MovePose(230,0,190,0,90,0)")
+        c.send("MovePose(255,0,190,0,90,0)")
         assert c.read_until(lambda g: g[-1][0] == 1005)[-1][0] == 1005  # not activated
         c.send("ActivateRobot", "Home", "SyncCmdQueue(42)")
         got = c.read_until(lambda g: g[-1] == (2097, "42"))
         assert [m[0] for m in got if m[0] in (2000, 2002)] == [2000, 2002]
-        c.send("MovePose(230,0,190,0,90,0)", "SetCheckpoint(7)")
+        c.send("MovePose(255,0,190,0,90,0)", "SetCheckpoint(7)")
         got = c.read_until(
             lambda g: g[-1][0] == 2007 and _status(g[-1][1])[5] == 1 and any(m == (3030, "7") for m in g)
         )
@@ -228,7 +228,7 @@ def test_pause_resume_and_clear_motion(start_twin, connect):
     robot.WaitMotionResumed(timeout=2)
     robot.WaitIdle(timeout=10)
     np.testing.assert_allclose(robot.GetRtCartPos(timeout=2), target, atol=1e-3)
-    robot.MovePose(230.0, 0.0, 190.0, 0.0, 90.0, 0.0)
+    robot.MovePose(255.0, 0.0, 190.0, 0.0, 90.0, 0.0)
     time.sleep(0.15)
     robot.ClearMotion()
     robot.WaitMotionCleared(timeout=2)
@@ -244,12 +244,12 @@ def test_set_cart_lin_vel_sets_the_moveLin_speed(start_twin, connect):
     twin = start_twin()
     robot = connect(twin)
     _activate(robot)
-    robot.MovePose(230.0, -15.0, 190.0, 0.0, 90.0, 0.0)
+    robot.MovePose(255.0, -15.0, 190.0, 0.0, 90.0, 0.0)
     robot.WaitIdle(timeout=10)
     robot.SetCartLinVel(20.0)
-    robot.MoveLin(230.0, 15.0, 190.0, 0.0, 90.0, 0.0)  # 30 mm: 1.5 s at 20 mm/s
+    robot.MoveLin(255.0, 15.0, 190.0, 0.0, 90.0, 0.0)  # 30 mm: 1.5 s at 20 mm/s
     time.sleep(0.75)
     v = np.array(robot.GetRtCartVel(timeout=2))
     np.testing.assert_allclose(v[:3], [0.0, 20.0, 0.0], atol=0.5)
     robot.WaitIdle(timeout=10)
-    np.testing.assert_allclose(robot.GetRtCartPos(timeout=2)[:3], [230.0, 15.0, 190.0], atol=1e-3)
+    np.testing.assert_allclose(robot.GetRtCartPos(timeout=2)[:3], [255.0, 15.0, 190.0], atol=1e-3)

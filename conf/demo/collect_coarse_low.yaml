@@ -7,6 +7,6 @@
 # (thesis §4.5.2: moving the TCP is the same view as moving the die).
 grid:
   cols: 15
-  base_pose: [230.0, 0.0, 100.0, 0.0, 90.0, 0.0]
+  base_pose: [255.0, 0.0, 100.0, 0.0, 90.0, 0.0]
   speed_mm_s: 30.0
   log_period_s: 0.1

@@ -4,7 +4,7 @@ defaults:
   - nominal
   - start_y
   - moving_die
-  - start_z310_dls
-  - start_z310_nodls
+  - start_z300_dls
+  - start_z300_nodls
   - push
   - blank

@@ -1,4 +1,4 @@
 # @package scenarios.nominal
 description: start at the collection base pose, die fixed
 start_poses:
-  - [230.0, 0.0, 190.0, 0.0, 90.0, 0.0]
+  - [255.0, 0.0, 190.0, 0.0, 90.0, 0.0]

@@ -4,7 +4,7 @@
 # (control's PushEvent: times after the first tick, force in the base frame.)
 description: 3 N sideways push (base y) for 1 s, 2 s into the approach
 start_poses:
-  - [230.0, 0.0, 195.0, 0.0, 90.0, 0.0]
+  - [255.0, 0.0, 195.0, 0.0, 90.0, 0.0]
 pushes:
   - t_start_s: 2.0
     t_end_s: 3.0

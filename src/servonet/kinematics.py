@@ -14,18 +14,17 @@ divided by a characteristic length (mm), making every entry rad-like.
 
 The DH table is thesis Table 4.2 (a, alpha, d, theta offset), with the tool
 translation absorbed in the last row (a6 = 55 mm, d6 = 125 mm). The flange-only
-row is a6 = 0, d6 = 70 mm. Joint ranges and speeds are Table 3.1, with two
-deliberate deviations:
+row is a6 = 0, d6 = 70 mm. Joint ranges and speeds are Table 3.1, the Meca500
+R3 firmware's own (``SetJointLimits`` can only narrow them), with J6 the
+multi-turn joint: +-36,000 deg (100 turns; the table's "+-36" lost its
+thousands).
 
-- J6, the Meca500's multi-turn joint: +-36,000 deg (100 turns); the table's
-  "+-36" lost its thousands (DESIGN.md).
-- J5: +-125 deg instead of the table's +-115 deg. With the tool row above, the
-  working region DESIGN.md declares reachable at orientation [0, 90, 0] needs
-  it: the TCP at [210, 0, 17] has q5 = -124.8 deg, and every TCP with
-  x < 229.4 mm on y = 0 at z = 17 mm needs |q5| > 115 deg. The thesis arm
-  reached that region physically, so the table row and the tool offsets can't
-  both be exact; on the real arm the controller enforces its own limit (it
-  answers 1007/1016), which the hardware adapter surfaces.
+J5 is +-115 deg, as on the real arm. With the tool row above, arrival at
+z = 17 mm at orientation [0, 90, 0] then needs |q5| > 115 deg for x < ~229 mm
+on y = 0 (the TCP at [210, 0, 17] needs q5 = -124.8 deg), so the thesis's
+working region around x = 230 is half out of reach: its DH or tool numbers
+can't all be exact. Our working region sits inside the reachable set
+(``servonet.workspace``); nothing widens a range to fit a target.
 """
 
 from __future__ import annotations
@@ -91,7 +90,7 @@ class ArmModel:
                 [-70.0, 90.0],
                 [-135.0, 70.0],
                 [-170.0, 170.0],
-                [-125.0, 125.0],
+                [-115.0, 115.0],
                 [-36000.0, 36000.0],
             ]
         )

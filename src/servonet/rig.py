@@ -13,8 +13,8 @@ Leaving the context stops the robot (zero velocity) and closes every device,
 also on exceptions::
 
     with open_rig(cfg) as rig:
-        rig.place_target(230, 0, 0)
-        rig.robot.move_pose([230, 0, 190, 0, 90, 0])
+        rig.place_target(255, 0, 0)
+        rig.robot.move_pose([255, 0, 190, 0, 90, 0])
         rig.robot.wait_idle(10)
         frame = rig.camera.read()
 """

@@ -1,6 +1,6 @@
 """``servonet-render``: the endoscope (and/or scene) view of a TCP pose and a die.
 
-servonet-render pose=[230,0,190,0,90,0] die=[230,0,0] out=view.png
+servonet-render pose=[255,0,190,0,90,0] die=[255,0,0] out=view.png
 servonet-render die=null view=both out=runs/look.png   # also writes runs/look_scene.png
 """
 

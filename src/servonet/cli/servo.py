@@ -3,7 +3,7 @@
 Examples::
 
     servonet-servo policy.coarse=runs/policies/coarse policy.refine=runs/policies/refine die=[232,6,0]
-    servonet-servo policy.coarse=models:/servonet-coarse@champion start=[230,0,310,0,90,0] dls=false
+    servonet-servo policy.coarse=models:/servonet-coarse@champion start=[255,0,300,0,90,0] dls=false
     servonet-servo policy.coarse=... events=push force_sensor=sim
 """
 

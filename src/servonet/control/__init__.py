@@ -4,7 +4,7 @@ Public API::
 
     from servonet.control import ControlConfig, run_episode
 
-    result = run_episode(rig, {"coarse": coarse, "refine": refine}, cfg, start_pose=[230, 0, 190, 0, 90, 0])
+    result = run_episode(rig, {"coarse": coarse, "refine": refine}, cfg, start_pose=[255, 0, 190, 0, 90, 0])
     result.summary["reached"], result.summary["final_error_mm"], result.steps  # per-step table
 """
 

@@ -192,7 +192,7 @@ class DieMoveEvent:
     """
 
     t_s: float = 0.0
-    die: list[float] = field(default_factory=lambda: [230.0, 0.0, 0.0])
+    die: list[float] = field(default_factory=lambda: [255.0, 0.0, 0.0])
 
 
 @dataclass
@@ -280,8 +280,8 @@ class ServoConfig:
     control: ControlConfig = MISSING
     events: EventsConfig = MISSING
     policy: PolicyPathsConfig = field(default_factory=PolicyPathsConfig)
-    die: Optional[list[float]] = field(default_factory=lambda: [230.0, 0.0, 0.0])
-    start: Optional[list[float]] = field(default_factory=lambda: [230.0, 0.0, 190.0, 0.0, 90.0, 0.0])
+    die: Optional[list[float]] = field(default_factory=lambda: [255.0, 0.0, 0.0])
+    start: Optional[list[float]] = field(default_factory=lambda: [255.0, 0.0, 190.0, 0.0, 90.0, 0.0])
     out: str = MISSING
     dls: bool = True
     start_timeout_s: float = 60.0

@@ -8,8 +8,8 @@ Cell ``(r, c)`` — row ``r`` along base x, column ``c`` along base y, both from
 
 so the ``rows * step_mm`` × ``cols * step_mm`` region is centred on
 ``(center_x_mm, center_y_mm)``. Coarse: 4 × 13 cells, Δ = 10 mm around
-(230, 0) -> x ∈ {215, 225, 235, 245}, y ∈ {-60, …, 60}. Refine: 10 × 10, Δ = 1 mm
--> x ∈ {225.5, …, 234.5}, y ∈ {-4.5, …, 4.5}. Scan-line order (§4.1.2): down
+(255, 0) -> x ∈ {240, 250, 260, 270}, y ∈ {-60, …, 60}. Refine: 10 × 10, Δ = 1 mm
+-> x ∈ {250.5, …, 259.5}, y ∈ {-4.5, …, 4.5}. Scan-line order (§4.1.2): down
 a column (rows 0 … rows-1), then the next column. The hover and arrival pose
 of a cell is its centre at ``z_arrival_mm`` with the base pose's orientation;
 the die is placed there (under the gripper, as the operator does).

@@ -47,7 +47,7 @@ class RegionConfig:
         y_mm: ``[lo, hi]`` along base y, mm.
     """
 
-    x_mm: list[float] = field(default_factory=lambda: [215.0, 245.0])
+    x_mm: list[float] = field(default_factory=lambda: [235.0, 275.0])
     y_mm: list[float] = field(default_factory=lambda: [-60.0, 60.0])
 
 
@@ -61,13 +61,13 @@ class SamplingConfig:
 
     Attributes:
         region: absolute table region of the die (default: the coarse grid's
-            cell centres, 4 x 13 cells of 10 mm around (230, 0)).
+            cells, 4 x 13 cells of 10 mm around (255, 0): x in [235, 275]).
         relative: die offset window from the start pose's xy, mm.
         die_yaw_deg: ``[lo, hi]`` uniform die yaw, deg.
     """
 
     region: RegionConfig = field(default_factory=RegionConfig)
-    relative: RegionConfig = field(default_factory=lambda: RegionConfig(x_mm=[-15.0, 15.0], y_mm=[-60.0, 60.0]))
+    relative: RegionConfig = field(default_factory=lambda: RegionConfig(x_mm=[-20.0, 20.0], y_mm=[-60.0, 60.0]))
     die_yaw_deg: list[float] = field(default_factory=lambda: [0.0, 0.0])
 
 
@@ -105,7 +105,7 @@ class ScenarioConfig:
     """
 
     description: str = ""
-    start_poses: list[list[float]] = field(default_factory=lambda: [[230.0, 0.0, 190.0, 0.0, 90.0, 0.0]])
+    start_poses: list[list[float]] = field(default_factory=lambda: [[255.0, 0.0, 190.0, 0.0, 90.0, 0.0]])
     die: bool = True
     die_moves: list[DieMoveConfig] = field(default_factory=list)
     pushes: list[PushEvent] = field(default_factory=list)

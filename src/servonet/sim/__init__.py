@@ -5,9 +5,9 @@ Typical use goes through :func:`servonet.rig.open_rig`; directly::
     world = SimWorld(WorldConfig())
     clock = SimClock(world.lock, 0.002)
     robot = SimRobot(SimRobotConfig(), world, clock)
-    robot.move_pose([230, 0, 190, 0, 90, 0])
+    robot.move_pose([255, 0, 190, 0, 90, 0])
     robot.wait_idle(10)
-    world.place_die(230, 0, 0)
+    world.place_die(255, 0, 0)
     image = SimCamera(SimCameraConfig(), world, clock).read().image
 """
 

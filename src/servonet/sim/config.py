@@ -338,8 +338,8 @@ class RenderConfig:
     """
 
     world: Any = MISSING
-    pose: list[float] = field(default_factory=lambda: [230.0, 0.0, 190.0, 0.0, 90.0, 0.0])
-    die: Optional[list[float]] = field(default_factory=lambda: [230.0, 0.0, 0.0])
+    pose: list[float] = field(default_factory=lambda: [255.0, 0.0, 190.0, 0.0, 90.0, 0.0])
+    die: Optional[list[float]] = field(default_factory=lambda: [255.0, 0.0, 0.0])
     out: str = "view.png"
     view: str = "endoscope"
     joints_seed_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0])

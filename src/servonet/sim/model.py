@@ -353,7 +353,7 @@ def build_mjcf(cfg: WorldConfig, arm: ArmModel = MECA500) -> str:
           pos="{_fmt(mm_to_m([0, 0, 40]))}" rgba="0.8 0.8 0.82 1" group="{ARM_GEOM_GROUP}"/>
     <camera name="{SCENE_CAMERA}" pos="{_fmt(mm_to_m(sc.pos_mm))}"
             quat="{_fmt(_look_at_quat(sc.pos_mm, sc.target_mm))}" fovy="{sc.fovy_deg:.6g}"/>
-    <body name="{DIE_BODY}" mocap="true" pos="{_fmt(mm_to_m([230, 0, cfg.die.size_mm / 2]))}">
+    <body name="{DIE_BODY}" mocap="true" pos="{_fmt(mm_to_m([255, 0, cfg.die.size_mm / 2]))}">
       {"".join(_die_geoms(cfg))}
     </body>
     {"".join(body_open)}

@@ -43,7 +43,7 @@ class TwinConfig:
     mjpeg_port: Optional[int] = 8081
     mjpeg_fps: float = 30.0
     jpeg_quality: int = 90
-    die: Optional[list[float]] = field(default_factory=lambda: [230.0, 0.0, 0.0])
+    die: Optional[list[float]] = field(default_factory=lambda: [255.0, 0.0, 0.0])
     duration_s: Optional[float] = None
     world: Any = MISSING
     robot: Any = MISSING
