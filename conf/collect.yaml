@@ -2,6 +2,7 @@
 #   servonet-collect grid=coarse out=runs/data/coarse
 #   servonet-collect grid=refine out=runs/data/refine
 #   servonet-collect grid=coarse grid.rows=2 grid.cols=2 grid.speed_mm_s=60 out=DIR
+#   servonet-collect grid=coarse world.randomize.light.enabled=true out=DIR   # a varied world per trajectory
 # Rerunning the same command resumes an interrupted collection.
 defaults:
   - collect_schema
@@ -18,7 +19,6 @@ seed: 0
 die_yaw_deg: 0.0          # nominal die yaw at every cell, deg
 die_yaw_jitter_deg: 0.0   # uniform jitter half-width, deg (ch. 7)
 blank_fraction: 0.0       # extra die-absent trajectories (zero label) per grid cell (ch. 7)
-randomize_world: false    # re-randomize lights/table/die per trajectory (sim only), seeded
 png_compression: 1        # zlib level 0-9 (1 = fast)
 png_filter: none          # PNG row filter: none (fast) | sub | up | avg | paeth | all (libpng adaptive)
 writer_queue: 64          # frames buffered for the PNG writer thread

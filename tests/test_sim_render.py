@@ -90,20 +90,11 @@ def test_intrinsics_project_the_die_where_it_renders(world):
     assert abs(blob["cx"] - u) < 1.5 and abs(blob["cy"] - v) < 1.5
 
 
-def test_no_die_no_blob_and_randomize_is_seeded(world):
+def test_no_die_no_blob(world):
+    """(Seeded world variation: tests/test_sim_variation.py.)"""
     _at(world, BASE)
     world.remove_die()
     assert white_blob(world.render_endoscope()) is None
-    world.place_die(255.0, 0.0, 0.0)
-    nominal = world.render_endoscope()
-    a = world.randomize(np.random.default_rng(5))
-    img_a = world.render_endoscope()
-    b = world.randomize(np.random.default_rng(5))
-    img_b = world.render_endoscope()
-    world.reset_appearance()
-    assert a == b and np.array_equal(img_a, img_b)
-    assert np.abs(img_a.astype(int) - nominal).mean() > 1.0
-    assert np.array_equal(world.render_endoscope(), nominal)
 
 
 @pytest.mark.parametrize(

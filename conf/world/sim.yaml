@@ -60,11 +60,67 @@ gripper:
   rgba: [0.55, 0.56, 0.6, 1.0]
   finger_rgba: [0.15, 0.35, 0.75, 1.0]
 
+# The world's variation (schema: servonet.sim.variation_config). Each factor has its own switch and
+# ranges ([lo, hi] drawn uniformly). Collection draws one world per trajectory (the plan's world_seed),
+# evaluation one per episode (the placement's seed); a rig opened with any factor on starts in the
+# world of `seed`. Each factor draws from its own generator: the same seed gives the same world.
 randomize:
-  enabled: false          # rig randomizes the world on open when true
   seed: 0
-  light_intensity: [0.7, 1.2]
-  light_color_jitter: 0.08
-  table_tint_jitter: 0.15
-  table_texrepeat_scale: [0.7, 1.4]
-  die_tint_jitter: 0.06
+  die:
+    enabled: false
+    yaw_deg: [0.0, 90.0]          # added to every placement's yaw (the five face's full symmetry)
+    size_scale: [0.95, 1.05]      # edge length factor
+    tint_jitter: 0.05             # body colour factor 1 +- this per channel
+    pip_spacing_scale: [0.92, 1.06]
+    pip_grey: [0.03, 0.25]        # pip colour (grey level)
+  light:
+    enabled: false
+    intensity: [0.6, 1.4]         # overhead light and headlight factor
+    colour_jitter: 0.1            # white balance, per channel 1 +- this, every light
+    direction_deg: 40.0           # overhead light tilted up to this from nominal, any azimuth
+    led_intensity: [0.7, 1.2]     # LED ring factor
+    led_exponent: [1.0, 10.0]     # LED spot fall-off exponent (nominal 2)
+    led_attenuation_quadratic: [0.0, 20.0]   # LED distance fall-off 1 / (1 + q d^2), 1/m^2
+  table:
+    enabled: false
+    patterns: [checker, wood, granite, linen, blotches, flat]
+    textures: 6                   # textures built with the world (from `seed`); each draw picks one
+    texture_px: 1024
+    texture_mm: 300.0             # table length one texture covers
+    hue_deg: [0.0, 360.0]         # tint
+    saturation: [0.0, 0.5]
+    value: [0.15, 0.6]            # brightness (the die is white)
+    specks_per_dm2: [0.0, 40.0]   # per texture
+    scratches_per_dm2: [0.0, 6.0]
+    shift_mm: 100.0               # the table slides (and turns freely) under the scene
+  camera:
+    enabled: false                # replaces camera.noise_std / blur_sigma_px when on
+    blur_sigma_px: [0.0, 1.2]
+    gain: [0.75, 1.3]             # exposure/gain
+    noise_std: [0.5, 4.0]         # grey levels
+    jpeg_quality: [60, 90]        # MJPEG quality of the USB stream
+  latency:
+    enabled: false
+    periods: [1, 3]               # frames delivered this many camera periods late
+    fps: 30.0                     # camera rate on the rig's clock (the loop keeps its own)
+  mount:
+    enabled: false                # the controller is not told
+    tilt_deg: 2.0                 # optical axis tilted up to this, any direction
+    offset_mm: 1.0                # lens offset up to this along each tool axis
+  clutter:
+    enabled: false
+    count: [0, 2]                 # distractor objects
+    distance_mm: [20.0, 70.0]     # centre distance from the die
+    clearance_mm: 4.0             # gap kept between their footprints and the die's
+    radius_mm: [3.0, 14.0]        # footprint radius
+    height_mm: [2.0, 12.0]
+    shapes: [box, cylinder, capsule, sphere]
+    colours:                      # red, blue, green, yellow caps; black cable; steel; brass; white eraser
+      - [0.80, 0.12, 0.10]
+      - [0.12, 0.30, 0.80]
+      - [0.15, 0.60, 0.20]
+      - [0.90, 0.78, 0.12]
+      - [0.05, 0.05, 0.06]
+      - [0.62, 0.62, 0.64]
+      - [0.72, 0.56, 0.26]
+      - [0.92, 0.92, 0.90]

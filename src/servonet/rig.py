@@ -25,7 +25,6 @@ from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
 from typing import Any, Callable, Iterator
 
-import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from servonet.devices import Camera, Clock, ForceSensor, Robot, WallClock
@@ -137,8 +136,6 @@ def _sim_world(ctx: RigContext):
         ctx.stack.callback(ctx.world.close)
         ctx.clock = SimClock(ctx.world.lock, wcfg.substep_s, wcfg.realtime)
         ctx.stack.callback(ctx.clock.stop_background)
-        if wcfg.randomize.enabled:
-            ctx.world.randomize(np.random.default_rng(wcfg.randomize.seed))
     return ctx.world, ctx.clock
 
 

@@ -21,7 +21,7 @@ from typing import Any
 
 from servonet.errors import ConfigError
 
-__all__ = ["check_range", "check_each_in_range", "check_choice", "check_length"]
+__all__ = ["check_range", "check_each_in_range", "check_choice", "check_length", "check_interval", "check_each_choice"]
 
 
 def _interval(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool) -> str:
@@ -117,3 +117,30 @@ def check_length(owner: Any, name: str, length: int) -> None:
     value = getattr(owner, name)
     if len(value) != length:
         raise ConfigError(f"{_field(owner, name)} has {len(value)} values {list(value)}; expected {length}")
+
+
+def check_interval(owner: Any, name: str, lo: float | None = None, hi: float | None = None) -> None:
+    """Raises unless ``owner.name`` is a ``[low, high]`` pair inside ``[lo, hi]`` with ``low <= high``.
+
+    Raises:
+        ConfigError: naming the field, the pair and what is wrong with it.
+    """
+    check_length(owner, name, 2)
+    check_each_in_range(owner, name, lo, hi)
+    low, high = getattr(owner, name)
+    if low > high:
+        raise ConfigError(f"{_field(owner, name)}={list(getattr(owner, name))}: the low end {low!r} exceeds the high end")
+
+
+def check_each_choice(owner: Any, name: str, choices: Sequence[Any]) -> None:
+    """Raises unless ``owner.name`` is a non-empty sequence whose every entry is one of ``choices``.
+
+    Raises:
+        ConfigError: naming ``Schema.field[i]``, the entry and the choices (or the empty list).
+    """
+    values = list(getattr(owner, name))
+    if not values:
+        raise ConfigError(f"{_field(owner, name)} is empty; give at least one of {list(choices)}")
+    for i, v in enumerate(values):
+        if v not in choices:
+            raise ConfigError(f"{_field(owner, name)}[{i}]={v!r} is not one of {list(choices)}")

@@ -165,6 +165,14 @@ def _rollback(out: Path, progress: dict) -> int:
     return removed
 
 
+def _variation_factors(cfg: DictConfig) -> list[str]:
+    """The world factors drawn per trajectory (sim), from ``world.randomize``."""
+    from servonet.sim.variation_config import RandomizeConfig
+
+    node = OmegaConf.select(cfg, "world.randomize", default=None)
+    return [] if node is None else list(as_schema(node, RandomizeConfig).enabled_factors())
+
+
 def _meta(cfg: DictConfig, grid: GridConfig, rig_description: dict, plan: list[Trajectory], config: dict) -> dict:
     return {
         "format_version": FORMAT_VERSION,
@@ -178,7 +186,7 @@ def _meta(cfg: DictConfig, grid: GridConfig, rig_description: dict, plan: list[T
         "blank_fraction": float(cfg.blank_fraction),
         "die_yaw_deg": float(cfg.die_yaw_deg),
         "die_yaw_jitter_deg": float(cfg.die_yaw_jitter_deg),
-        "randomize_world": bool(cfg.randomize_world),
+        "variation_factors": _variation_factors(cfg),
         "world": rig_description["world"],
         "trajectories": [t.as_dict() for t in plan],
         "config": config,
@@ -260,7 +268,7 @@ def collect(cfg: DictConfig) -> Path:
                 progress["frames_done"] = int(progress["frames_done"]) + n
                 progress["labels_bytes"] = (out / LABELS_FILE).stat().st_size
                 progress["trajectories"].append(
-                    {"trajectory": rec.trajectory.trajectory, "n_frames": n, "randomization": rec.randomization}
+                    {"trajectory": rec.trajectory.trajectory, "n_frames": n, "variation": rec.variation}
                 )
                 write_json_atomic(out / PROGRESS_FILE, progress)
                 shutil.rmtree(stage)
@@ -272,7 +280,7 @@ def collect(cfg: DictConfig) -> Path:
         complete=True,
         n_frames=int(progress["frames_done"]),
         trajectory_frames=[t["n_frames"] for t in progress["trajectories"]],
-        world_randomization=[t["randomization"] for t in progress["trajectories"]],
+        world_variation=[t["variation"] for t in progress["trajectories"]],
         content_hash=content_hash(out),
     )
     write_json_atomic(out / META_FILE, meta)

@@ -75,13 +75,11 @@ class CollectConfig:
         robot, camera, force_sensor, world: rig nodes (owned and typed by the
             sim/hardware groups), handed to :func:`servonet.rig.open_rig`.
         out: dataset folder to create or resume.
-        seed: seed of every random choice (yaw jitter, blanks, world randomization).
+        seed: seed of every random choice (yaw jitter, blanks, each trajectory's world seed).
         die_yaw_deg: nominal die yaw at every cell, deg.
         die_yaw_jitter_deg: half-width of the uniform yaw jitter, deg (0 = none).
         blank_fraction: extra trajectories with the die absent (zero labels),
             as a fraction of the number of cells (ch. 7); rounded.
-        randomize_world: re-randomize the world (lights, textures, ...) per
-            trajectory with a seed drawn from ``seed`` (sim only).
         png_compression: PNG zlib level 0–9 (1 = fast).
         png_filter: PNG row filter (``none`` | ``sub`` | ``up`` | ``avg`` | ``paeth`` |
             ``all``); ``none`` encodes sim frames ~2.5x faster than libpng's
@@ -104,7 +102,6 @@ class CollectConfig:
     die_yaw_deg: float = 0.0
     die_yaw_jitter_deg: float = 0.0
     blank_fraction: float = 0.0
-    randomize_world: bool = False
     png_compression: int = 1
     png_filter: str = "none"
     writer_queue: int = 64

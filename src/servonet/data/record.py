@@ -2,7 +2,9 @@
 
 MovePose to the hover pose at z_a over the cell, place the die there (sim:
 the world places it; real: the rig's operator step) or clear it for a blank
-trajectory, MovePose back to the base pose, SetCartLinVel, MoveLin to the
+trajectory, draw this trajectory's world from its ``world_seed`` (sim:
+``world.randomize``; the camera's noise is reseeded too, so a trajectory's
+frames do not depend on the ones before), MovePose back to the base pose, SetCartLinVel, MoveLin to the
 arrival pose, and while it moves, every T_l on the rig's clock: read a frame,
 the TCP velocity (GetRtCartVel), pose and joints; label =
 ``normalize_twist(v, η1, η2)`` (zero for blank trajectories). Only the Robot,
@@ -48,14 +50,14 @@ def record_trajectory(
     Args:
         rig: an open, activated and homed rig.
         cfg: the collection config (:class:`~servonet.data.config.CollectConfig`: timeouts,
-            PNG settings, randomization).
+            PNG settings).
         grid: the scan.
         traj: the trajectory of the plan.
         stage: new folder for this trajectory's frames (see :class:`StageWriter`).
         on_frame: called after each captured frame (progress, liveness checks).
 
     Returns:
-        ``(frames written, world randomization drawn or None)``.
+        ``(frames written, the world drawn for it (sim; ``Variation.as_dict``) or None)``.
 
     Raises:
         DatasetError: a move did not finish within ``cfg.move_timeout_s``, or writing failed.
@@ -69,9 +71,9 @@ def record_trajectory(
         rig.clear_target()
     else:
         rig.place_target(traj.die_x_mm, traj.die_y_mm, traj.die_yaw_deg)
-    randomization = None
-    if cfg.randomize_world and rig.world is not None:
-        randomization = rig.world.randomize(np.random.default_rng(traj.world_seed))
+    variation = None  # sim: this trajectory's world, drawn from its seed (nominal when no factor is on)
+    if rig.world is not None:
+        variation = rig.world.vary(traj.world_seed, anchor_xy_mm=(traj.die_x_mm, traj.die_y_mm))
     robot.move_pose(base)
     robot.wait_idle(cfg.move_timeout_s)
     with StageWriter(stage, cfg.png_compression, cfg.png_filter, cfg.writer_queue) as writer:
@@ -108,4 +110,4 @@ def record_trajectory(
         n = writer.close()
     if traj.blank:
         rig.clear_target()
-    return n, randomization
+    return n, variation

@@ -48,12 +48,12 @@ class Recorded:
     Attributes:
         trajectory: the plan entry.
         n_frames: frames in the stage.
-        randomization: world randomization drawn for it (None when off).
+        variation: the world drawn for it (sim, ``Variation.as_dict``; None on hardware).
     """
 
     trajectory: Trajectory
     n_frames: int
-    randomization: dict | None
+    variation: dict | None
 
 
 def _simulated(cfg: DictConfig) -> bool:
@@ -118,8 +118,8 @@ class LocalRecorder:
             progress(count)
 
         for traj in plan:
-            n, randomization = record_trajectory(self.rig, self.cfg, self.grid, traj, self._stage_of(traj), tick)
-            yield Recorded(traj, n, randomization)
+            n, variation = record_trajectory(self.rig, self.cfg, self.grid, traj, self._stage_of(traj), tick)
+            yield Recorded(traj, n, variation)
 
     def close(self) -> None:
         """Stops the robot and closes the rig (safe to call twice)."""
@@ -157,8 +157,8 @@ def _worker_main(container: dict, tasks, results, frames, parent_pid: int, rende
                 if item is None:
                     return
                 current, stage = item
-                n, randomization = record_trajectory(rig, cfg, grid, current, Path(stage), tick)
-                results.put(("done", current.trajectory, n, randomization))
+                n, variation = record_trajectory(rig, cfg, grid, current, Path(stage), tick)
+                results.put(("done", current.trajectory, n, variation))
                 current = None
     except BaseException as exc:  # reported to the coordinator, which stops the pool
         where = "opening the rig" if current is None else f"trajectory {current.trajectory}"
@@ -239,8 +239,8 @@ class PoolRecorder:
                 msg = self._next_message(lambda: progress(self._frames.value))
                 if msg[0] == "error":
                     raise DatasetError(f"collection worker {msg[1]} failed in {msg[2]}: {msg[3]}")
-                _, tid, n, randomization = msg
-                finished[tid] = Recorded(by_id[tid], n, randomization)
+                _, tid, n, variation = msg
+                finished[tid] = Recorded(by_id[tid], n, variation)
             progress(self._frames.value)
             yield finished.pop(traj.trajectory)
         self._finished = True

@@ -14,6 +14,8 @@ from typing import Any, Optional
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from servonet.sim.variation_config import RandomizeConfig
+
 __all__ = [
     "EndoscopeConfig",
     "LedConfig",
@@ -176,29 +178,6 @@ class GripperConfig:
 
 
 @dataclass
-class RandomizeConfig:
-    """Domain randomization applied by ``SimWorld.randomize(rng)``.
-
-    Attributes:
-        enabled: whether the rig randomizes the world when it opens it.
-        seed: seed of the rig's randomization generator.
-        light_intensity: [min, max] factor on the LED and ambient intensity.
-        light_color_jitter: +- per-channel jitter of the light colour.
-        table_tint_jitter: +- per-channel jitter of the table tint.
-        table_texrepeat_scale: [min, max] factor on the table texture repeat.
-        die_tint_jitter: +- per-channel jitter of the die colour.
-    """
-
-    enabled: bool = False
-    seed: int = 0
-    light_intensity: list[float] = field(default_factory=lambda: [0.7, 1.2])
-    light_color_jitter: float = 0.08
-    table_tint_jitter: float = 0.15
-    table_texrepeat_scale: list[float] = field(default_factory=lambda: [0.7, 1.4])
-    die_tint_jitter: float = 0.06
-
-
-@dataclass
 class WorldConfig:
     """The simulated world (``conf/world/sim.yaml``).
 
@@ -206,6 +185,8 @@ class WorldConfig:
         kind: always ``sim``.
         substep_s: fixed integration step of the simulated clock, s.
         realtime: whether ``SimClock.sleep`` also waits wall time.
+        randomize: the world's variation, one node per factor
+            (:class:`servonet.sim.variation_config.RandomizeConfig`).
     """
 
     kind: str = "sim"
@@ -267,11 +248,14 @@ class SimRobotConfig:
 class SimCameraConfig:
     """Simulated endoscope camera (``conf/camera/sim.yaml``).
 
+    The world's camera factor (``world.randomize.camera``), when drawn, replaces
+    ``noise_std`` and ``blur_sigma_px``; frame latency is the world's latency factor.
+
     Attributes:
         kind: ``sim``.
         noise_std: std of Gaussian sensor noise, in 0-255 grey levels (0 = off).
         blur_sigma_px: Gaussian blur sigma, px (0 = off).
-        seed: seed of the sensor noise.
+        seed: seed of the sensor noise (combined with the world's seed at every draw).
     """
 
     kind: str = "sim"

@@ -43,6 +43,13 @@ __all__ = [
     "TABLE_MATERIAL",
     "ARM_GEOM_GROUP",
     "DIE_FACE_PIPS",
+    "ENDOSCOPE_BODY",
+    "TABLE_GEOM",
+    "table_variant_name",
+    "clutter_geom_name",
+    "CLUTTER_SLOTS",
+    "HIDDEN_Z_MM",
+    "pip_centres_mm",
 ]
 
 _M_PER_MM = 1e-3
@@ -51,6 +58,10 @@ DIE_BODY = "die"
 TCP_SITE = "tcp"
 FLANGE_SITE = "flange"
 ENDOSCOPE_CAMERA = "endoscope"
+ENDOSCOPE_BODY = "endoscope_body"
+TABLE_GEOM = "table"
+CLUTTER_SLOTS = 2  # distractor geoms in the model when the clutter factor is on
+HIDDEN_Z_MM = -1000.0  # below the table top, out of every view (the absent die, unused clutter)
 SCENE_CAMERA = "scene"
 LED_LIGHT = "led"
 AMBIENT_LIGHT = "ambient"
@@ -184,26 +195,42 @@ def _pip_mesh_asset(cfg: WorldConfig) -> str:
     return f'<mesh name="{PIP_MESH}" vertex="{_fmt(mm_to_m(vertices))}"/>'
 
 
+def pip_centres_mm(size_mm: float, spacing_mm: float) -> list[tuple[tuple[int, int, int], int, np.ndarray]]:
+    """Every pip of the die: ``(face normal, pips on that face, centre in the die frame (3,) mm)``.
+
+    The pip's axis is the face normal; ``u, v`` (the face axes) follow :func:`_face_axes`.
+    """
+    half = size_mm / 2.0
+    out = []
+    for normal, count in DIE_FACE_PIPS.items():
+        n = np.array(normal, dtype=float)
+        u, v = _face_axes(n)
+        for iu, iv in _PIP_LAYOUT[count]:
+            out.append((normal, count, n * half + (iu * u + iv * v) * spacing_mm))
+    return out
+
+
+def _face_axes(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Face axes u, v perpendicular to the face normal ``n``."""
+    u = np.roll(np.abs(n), 1)
+    return u, np.cross(n, u)
+
+
 def _die_geoms(cfg: WorldConfig) -> list[str]:
     d = cfg.die
     half = d.size_mm / 2.0
     geoms = [
         f'<geom name="die_body" type="box" size="{_fmt(mm_to_m([half] * 3))}" rgba="{_fmt(d.rgba)}" material="die"/>'
     ]
-    for normal, count in DIE_FACE_PIPS.items():
+    seen: dict[int, int] = {}
+    for normal, count, centre in pip_centres_mm(d.size_mm, d.pip_spacing_mm):
         n = np.array(normal, dtype=float)
-        # Face axes u, v perpendicular to n.
-        u = np.roll(np.abs(n), 1)
-        v = np.cross(n, u)
-        # Pip axis along n: rotation whose z column is n.
-        rot = np.column_stack([u, v, n])
-        quat = _mat_to_quat(rot)
-        for k, (iu, iv) in enumerate(_PIP_LAYOUT[count]):
-            centre = n * half + (iu * u + iv * v) * d.pip_spacing_mm
-            geoms.append(
-                f'<geom name="pip{count}_{k}" type="mesh" mesh="{PIP_MESH}" '
-                f'pos="{_fmt(mm_to_m(centre))}" quat="{_fmt(quat)}" rgba="{_fmt(d.pip_rgba)}"/>'
-            )
+        quat = _mat_to_quat(np.column_stack([*_face_axes(n), n]))  # pip axis (z) along n
+        k = seen[count] = seen.get(count, -1) + 1
+        geoms.append(
+            f'<geom name="pip{count}_{k}" type="mesh" mesh="{PIP_MESH}" '
+            f'pos="{_fmt(mm_to_m(centre))}" quat="{_fmt(quat)}" rgba="{_fmt(d.pip_rgba)}"/>'
+        )
     return geoms
 
 
@@ -260,20 +287,58 @@ def _look_at_quat(pos_mm, target_mm) -> np.ndarray:
     return _mat_to_quat(np.column_stack([right, up, back]))
 
 
+def table_variant_name(i: int) -> str:
+    """Texture and material name of the ``i``-th varied table texture."""
+    return f"table_v{i}"
+
+
+def clutter_geom_name(i: int) -> str:
+    """Name of the ``i``-th distractor geom."""
+    return f"clutter{i}"
+
+
 def _table_assets(cfg: WorldConfig) -> str:
-    """Texture + material of the table; ``builtin: none`` gives a plain rgb1 table (faster)."""
+    """Texture + material of the table; ``builtin: none`` gives a plain rgb1 table (faster).
+
+    With the table factor on, also ``randomize.table.textures`` blank textures and their
+    materials (filled by :class:`servonet.sim.appearance.Appearance` before the first render).
+    """
     t = cfg.table
     if t.builtin == "none":
-        return (
+        assets = (
             f'<material name="{TABLE_MATERIAL}" rgba="{_fmt([*t.rgb1, 1.0])}" '
             f'texrepeat="{_fmt(t.texrepeat)}" reflectance="0"/>'
         )
-    return (
-        f'<texture name="table" type="2d" builtin="{t.builtin}" rgb1="{_fmt(t.rgb1)}" '
-        f'rgb2="{_fmt(t.rgb2)}" width="{t.texture_px}" height="{t.texture_px}" mark="edge" '
-        f'markrgb="0.5 0.5 0.5"/>'
-        f'<material name="{TABLE_MATERIAL}" texture="table" texrepeat="{_fmt(t.texrepeat)}" '
-        f'texuniform="true" reflectance="0"/>'
+    else:
+        assets = (
+            f'<texture name="table" type="2d" builtin="{t.builtin}" rgb1="{_fmt(t.rgb1)}" '
+            f'rgb2="{_fmt(t.rgb2)}" width="{t.texture_px}" height="{t.texture_px}" mark="edge" '
+            f'markrgb="0.5 0.5 0.5"/>'
+            f'<material name="{TABLE_MATERIAL}" texture="table" texrepeat="{_fmt(t.texrepeat)}" '
+            f'texuniform="true" reflectance="0"/>'
+        )
+    v = cfg.randomize.table
+    if v.enabled:
+        repeat = 1000.0 / v.texture_mm  # texuniform: repeats per metre
+        for i in range(v.textures):
+            name = table_variant_name(i)
+            assets += (
+                f'<texture name="{name}" type="2d" builtin="flat" rgb1="1 1 1" '
+                f'width="{v.texture_px}" height="{v.texture_px}"/>'
+                f'<material name="{name}" texture="{name}" texrepeat="{repeat:.9g} {repeat:.9g}" '
+                f'texuniform="true" reflectance="0"/>'
+            )
+    return assets
+
+
+def _clutter_geoms(cfg: WorldConfig) -> str:
+    """Distractor slots (hidden below the table until a draw places them), with the clutter factor on."""
+    if not cfg.randomize.clutter.enabled:
+        return ""
+    return "".join(
+        f'<geom name="{clutter_geom_name(i)}" type="box" size="0.005 0.005 0.005" pos="0 0 {_fmt(mm_to_m(HIDDEN_Z_MM))}" '
+        f'rgba="0.5 0.5 0.5 1"/>'
+        for i in range(CLUTTER_SLOTS)
     )
 
 
@@ -318,7 +383,7 @@ def build_mjcf(cfg: WorldConfig, arm: ArmModel = MECA500) -> str:
         f'quat="{_fmt(_mat_to_quat(_rot([arm.dh[5, 1], 0.0, 0.0])))}">',
         f'<site name="{TCP_SITE}" size="0.001" rgba="1 0 0 0"/>',
         *_gripper_geoms(cfg),
-        f'<body name="endoscope_body" pos="{_fmt(cam_pos)}" quat="{_fmt(cam_quat)}">',
+        f'<body name="{ENDOSCOPE_BODY}" pos="{_fmt(cam_pos)}" quat="{_fmt(cam_quat)}">',
         f'<camera name="{ENDOSCOPE_CAMERA}" fovy="{endoscope_fovy_deg(cfg):.9g}"/>',
         f'<light name="{LED_LIGHT}" mode="fixed" directional="false" pos="0 0 0" dir="0 0 -1" '
         f'diffuse="{_fmt(led.diffuse)}" specular="0.2 0.2 0.2" cutoff="{led.cutoff_deg:.6g}" '
@@ -347,8 +412,9 @@ def build_mjcf(cfg: WorldConfig, arm: ArmModel = MECA500) -> str:
   <worldbody>
     <light name="{AMBIENT_LIGHT}" directional="true" pos="0.2 0 1.5" dir="{_fmt(li.overhead_dir)}"
            diffuse="{_fmt(li.overhead_diffuse)}" specular="0 0 0" castshadow="false"/>
-    <geom name="table" type="box" size="{_fmt(half_table)}"
+    <geom name="{TABLE_GEOM}" type="box" size="{_fmt(half_table)}"
           pos="{_fmt(mm_to_m([*t.centre_xy_mm, -5.0]))}" material="{TABLE_MATERIAL}"/>
+    {_clutter_geoms(cfg)}
     <geom name="base" type="cylinder" size="{_fmt(mm_to_m([55, 40]))}"
           pos="{_fmt(mm_to_m([0, 0, 40]))}" rgba="0.8 0.8 0.82 1" group="{ARM_GEOM_GROUP}"/>
     <camera name="{SCENE_CAMERA}" pos="{_fmt(mm_to_m(sc.pos_mm))}"

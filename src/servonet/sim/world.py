@@ -16,31 +16,45 @@ import importlib
 import importlib.util
 import threading
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from typing import Callable
 
 import mujoco
 import numpy as np
 
 from servonet.errors import SimError
 from servonet.kinematics import matrix_to_pose
+from servonet.sim.appearance import Appearance
 from servonet.sim.config import WorldConfig
 from servonet.sim.model import (
-    AMBIENT_LIGHT,
     ARM_GEOM_GROUP,
     DIE_BODY,
     ENDOSCOPE_CAMERA,
-    LED_LIGHT,
+    HIDDEN_Z_MM,
     SCENE_CAMERA,
-    TABLE_MATERIAL,
     TCP_SITE,
     build_mjcf,
     endoscope_intrinsics,
     m_to_mm,
     mm_to_m,
 )
+from servonet.sim.variation import Variation, draw_variation
 
-__all__ = ["SimWorld"]
+__all__ = ["SimWorld", "WorldState"]
 
-_HIDDEN_DIE_Z_MM = -1000.0  # below the table, out of every view
+
+@dataclass(frozen=True)
+class WorldState:
+    """What moves in the world at one instant (for renders of an earlier time).
+
+    Attributes:
+        qpos: (6,) joint angles, rad.
+        die_pos: (3,) die mocap position, m. die_quat: (4,) its orientation.
+    """
+
+    qpos: np.ndarray
+    die_pos: np.ndarray
+    die_quat: np.ndarray
 
 
 def _load_triton_before_gl() -> None:
@@ -80,21 +94,15 @@ class SimWorld:
         self._endoscope_option.geomgroup[ARM_GEOM_GROUP] = 0
         self._tcp_site = self.model.site(TCP_SITE).id
         self._die_mocap = int(self.model.body(DIE_BODY).mocapid[0])
-        self._die_geoms = np.flatnonzero(self.model.geom_bodyid == self.model.body(DIE_BODY).id)
-        self._led = self.model.light(LED_LIGHT).id
-        self._ambient = self.model.light(AMBIENT_LIGHT).id
-        self._table_mat = self.model.material(TABLE_MATERIAL).id
-        self._nominal = {
-            "led": self.model.light_diffuse[self._led].copy(),
-            "ambient": self.model.light_diffuse[self._ambient].copy(),
-            "table_rgba": self.model.mat_rgba[self._table_mat].copy(),
-            "texrepeat": self.model.mat_texrepeat[self._table_mat].copy(),
-            "die_rgba": self.model.geom_rgba[self._die_geoms].copy(),
-        }
-        self._die_xy_yaw: tuple[float, float, float] | None = None
+        self._appearance = Appearance(self.model, cfg)  # fills the table textures before any render
+        self._variation_hooks: list[Callable[[Variation], None]] = []
+        self.variation_version = 0
+        self._die_xy_yaw: tuple[float, float, float] | None = None  # as placed (without the drawn yaw)
         self._sync_hooks: list = []
         self.remove_die()
         self.set_joints(np.zeros(6))
+        if cfg.randomize.enabled_factors():
+            self.vary(cfg.randomize.seed)
 
     # ----------------------------------------------------------------- state
     def add_sync_hook(self, fn) -> None:
@@ -161,33 +169,42 @@ class SimWorld:
 
     # ------------------------------------------------------------------- die
     def place_die(self, x_mm: float, y_mm: float, yaw_deg: float = 0.0) -> None:
-        """Puts the die on the table, five up, centred at (x, y) mm, yawed about z (deg)."""
+        """Puts the die on the table, five up, centred at (x, y) mm, yawed about z (deg).
+
+        A drawn die factor adds its yaw and sets the size; the first placement after
+        a draw without an anchor lays the clutter out around the die.
+        """
         vals = np.array([x_mm, y_mm, yaw_deg], dtype=float)
         if not np.all(np.isfinite(vals)):
             raise SimError(f"place_die needs finite x_mm, y_mm, yaw_deg, got {vals.tolist()}")
-        half = self.cfg.die.size_mm / 2.0
         quat = np.empty(4)
-        mujoco.mju_axisAngle2Quat(quat, np.array([0.0, 0.0, 1.0]), np.deg2rad(yaw_deg))
+        yaw = np.deg2rad(yaw_deg + self._appearance.die_yaw_offset_deg())
+        mujoco.mju_axisAngle2Quat(quat, np.array([0.0, 0.0, 1.0]), yaw)
         with self.lock:
-            self.data.mocap_pos[self._die_mocap] = mm_to_m([x_mm, y_mm, half])
+            if not self._appearance.clutter_anchored:
+                self._appearance.anchor_clutter((float(x_mm), float(y_mm)))
+            self.data.mocap_pos[self._die_mocap] = mm_to_m([x_mm, y_mm, self._appearance.die_half_mm()])
             self.data.mocap_quat[self._die_mocap] = quat
             self._update_frames()
-        self._die_xy_yaw = (float(x_mm), float(y_mm), float(yaw_deg))
+            self._die_xy_yaw = (float(x_mm), float(y_mm), float(yaw_deg))
 
     def remove_die(self) -> None:
         """Takes the die out of the scene."""
         with self.lock:
-            self.data.mocap_pos[self._die_mocap] = mm_to_m([0.0, 0.0, _HIDDEN_DIE_Z_MM])
+            self.data.mocap_pos[self._die_mocap] = mm_to_m([0.0, 0.0, HIDDEN_Z_MM])
             self._update_frames()
-        self._die_xy_yaw = None
+            self._die_xy_yaw = None
 
     def die_xy_mm(self) -> np.ndarray | None:
         """Die centre (x, y) in mm, or None when absent."""
         return None if self._die_xy_yaw is None else np.array(self._die_xy_yaw[:2])
 
     def die_placement(self) -> tuple[float, float, float] | None:
-        """``(x_mm, y_mm, yaw_deg)`` of the die, or None when absent."""
-        return self._die_xy_yaw
+        """``(x_mm, y_mm, yaw_deg)`` of the die as it lies (drawn yaw included), or None when absent."""
+        if self._die_xy_yaw is None:
+            return None
+        x, y, yaw = self._die_xy_yaw
+        return (x, y, yaw + self._appearance.die_yaw_offset_deg())
 
     def tcp_die_error_mm(self) -> float | None:
         """Horizontal distance TCP - die centre, mm (None without a die)."""
@@ -214,7 +231,9 @@ class SimWorld:
         renderer.update_scene(self.data, camera=camera, scene_option=option)
         return renderer.render().copy()
 
-    def _render(self, camera: str, height: int, width: int, option: mujoco.MjvOption | None = None) -> np.ndarray:
+    def _render(
+        self, camera: str, height: int, width: int, option: mujoco.MjvOption | None = None, sync: bool = True
+    ) -> np.ndarray:
         """RGB uint8 view of a camera; ``option`` picks what is drawn (None: MuJoCo's defaults)."""
         if self._render_pool is None:
             self._render_pool = ThreadPoolExecutor(1, thread_name_prefix="SimWorld-render")
@@ -222,68 +241,101 @@ class SimWorld:
             # GL setup takes ~0.5 s: done without the world lock so the clock keeps running.
             self._render_pool.submit(self._make_renderer, height, width).result()
         with self.lock:
-            self.sync()
+            if sync:
+                self.sync()
             job = self._render_pool.submit(self._render_on_worker, camera, height, width, option)
             return job.result()
 
-    def render_endoscope(self) -> np.ndarray:
+    def render_endoscope(self, state: WorldState | None = None) -> np.ndarray:
         """Endoscope view, RGB uint8 (H, W, 3) (480, 640, 3 by default).
 
         Drawn without the arm's links and base (``ARM_GEOM_GROUP``): they are behind
         the lens, so the pixels are the same, and the render is cheaper.
+
+        Args:
+            state: render the arm and die as they were in this snapshot (:meth:`snapshot`)
+                instead of now; the world is left as it was.
         """
         e = self.cfg.endoscope
-        return self._render(ENDOSCOPE_CAMERA, e.height_px, e.width_px, self._endoscope_option)
+        if state is None:
+            return self._render(ENDOSCOPE_CAMERA, e.height_px, e.width_px, self._endoscope_option)
+        with self.lock:
+            now = self.snapshot()
+            self._set_state(state)
+            try:
+                return self._render(ENDOSCOPE_CAMERA, e.height_px, e.width_px, self._endoscope_option, sync=False)
+            finally:
+                self._set_state(now)
+
+    def snapshot(self) -> WorldState:
+        """The joints and the die now (after the sync hooks), for :meth:`render_endoscope`."""
+        with self.lock:
+            self.sync()
+            return WorldState(
+                qpos=self.data.qpos[:6].copy(),
+                die_pos=self.data.mocap_pos[self._die_mocap].copy(),
+                die_quat=self.data.mocap_quat[self._die_mocap].copy(),
+            )
+
+    def _set_state(self, state: WorldState) -> None:
+        self.data.qpos[:6] = state.qpos
+        self.data.mocap_pos[self._die_mocap] = state.die_pos
+        self.data.mocap_quat[self._die_mocap] = state.die_quat
+        self._update_frames()
 
     def render_scene(self) -> np.ndarray:
         """External scene-camera view, RGB uint8 (H, W, 3)."""
         s = self.cfg.scene_camera
         return self._render(SCENE_CAMERA, s.height_px, s.width_px)
 
-    # --------------------------------------------------------- randomization
-    def randomize(self, rng: np.random.Generator) -> dict[str, list[float]]:
-        """Draws light intensity/colour, table tint/texture scale and die tint.
+    # ------------------------------------------------------------- variation
+    @property
+    def variation(self) -> Variation:
+        """The world drawn last (``Variation(seed)`` with every factor None: nominal)."""
+        return self._appearance.variation
 
-        Ranges come from ``cfg.randomize``; each call starts from the nominal
-        values, so randomizations do not accumulate.
+    def add_variation_hook(self, fn: Callable[[Variation], None]) -> None:
+        """Registers ``fn(variation)``, run (under the lock) each time a world is set (the camera's sensor)."""
+        self._variation_hooks.append(fn)
 
-        Args:
-            rng: numpy generator (seeded by the caller).
+    def remove_variation_hook(self, fn: Callable[[Variation], None]) -> None:
+        """Unregisters a variation hook (no-op when absent)."""
+        if fn in self._variation_hooks:
+            self._variation_hooks.remove(fn)
+
+    def set_variation(self, variation: Variation, anchor_xy_mm: tuple[float, float] | None = None) -> None:
+        """Applies ``variation`` (every factor; None factors nominal) and tells the hooks.
+
+        A die on the table is placed again (the drawn yaw and size). The clutter is laid
+        out around ``anchor_xy_mm``, else around the die on the table, else around the
+        die's next placement.
+        """
+        with self.lock:
+            self.sync()
+            die = self._die_xy_yaw
+            if anchor_xy_mm is None and die is not None:
+                anchor_xy_mm = die[:2]
+            self._appearance.apply(variation, None if anchor_xy_mm is None else tuple(map(float, anchor_xy_mm)))
+            if die is not None:
+                self.place_die(*die)
+            self._update_frames()
+            self.variation_version += 1
+            for fn in self._variation_hooks:
+                fn(variation)
+
+    def vary(self, seed: int, anchor_xy_mm: tuple[float, float] | None = None) -> dict:
+        """Draws the world of ``seed`` from ``cfg.randomize`` and applies it (:meth:`set_variation`).
 
         Returns:
-            The drawn values (for meta.json).
+            The drawn values (``Variation.as_dict``, for meta.json and reports).
         """
-        r = self.cfg.randomize
-        gain = rng.uniform(*r.light_intensity)
-        colour = 1.0 + rng.uniform(-r.light_color_jitter, r.light_color_jitter, 3)
-        table = 1.0 + rng.uniform(-r.table_tint_jitter, r.table_tint_jitter, 3)
-        rep = rng.uniform(*r.table_texrepeat_scale)
-        die = 1.0 + rng.uniform(-r.die_tint_jitter, r.die_tint_jitter, 3)
-        n = self._nominal
-        with self.lock:
-            self.model.light_diffuse[self._led] = np.clip(n["led"] * gain * colour, 0, 1)
-            self.model.light_diffuse[self._ambient] = np.clip(n["ambient"] * gain * colour, 0, 1)
-            self.model.mat_rgba[self._table_mat, :3] = np.clip(n["table_rgba"][:3] * table, 0, 1)
-            self.model.mat_texrepeat[self._table_mat] = n["texrepeat"] * rep
-            body = self._die_geoms[0]
-            self.model.geom_rgba[body, :3] = np.clip(n["die_rgba"][0, :3] * die, 0, 1)
-        return {
-            "light_gain": [float(gain)],
-            "light_colour": colour.tolist(),
-            "table_tint": table.tolist(),
-            "table_texrepeat_scale": [float(rep)],
-            "die_tint": die.tolist(),
-        }
+        variation = draw_variation(self.cfg.randomize, seed, self.cfg.die.size_mm)
+        self.set_variation(variation, anchor_xy_mm)
+        return variation.as_dict()
 
-    def reset_appearance(self) -> None:
-        """Restores the nominal lights, table and die colours."""
-        n = self._nominal
-        with self.lock:
-            self.model.light_diffuse[self._led] = n["led"]
-            self.model.light_diffuse[self._ambient] = n["ambient"]
-            self.model.mat_rgba[self._table_mat] = n["table_rgba"]
-            self.model.mat_texrepeat[self._table_mat] = n["texrepeat"]
-            self.model.geom_rgba[self._die_geoms] = n["die_rgba"]
+    def reset_variation(self) -> None:
+        """Back to the nominal world (the current seed kept for the camera's noise)."""
+        self.set_variation(Variation(seed=self.variation.seed))
 
     def close(self) -> None:
         """Frees the renderers and the render thread; safe to call twice."""
