@@ -89,9 +89,10 @@ def test_effective_condition_number_matches_singular_values():
 
 
 def test_singularity_rule_decelerates_and_stops_near_q5_zero():
-    # z = 252.5 on the descent from the singularity scenario's start z = 300: q5 ~ 0 (kappa ~ 1e4 undamped)
+    # z = 253.5 on the descent from the singularity scenario's start z = 300: q5 ~ +0.5 deg, half a tick
+    # from q5 = 0 at 5 deg/s
     q = inverse_kinematics(
-        np.array([255.0, 0.0, 252.5, 0.0, 90.0, 0.0]),
+        np.array([255.0, 0.0, 253.5, 0.0, 90.0, 0.0]),
         inverse_kinematics(np.array([255.0, 0, 300, 0, 90, 0]), np.zeros(6)),
     )
     assert abs(q[4]) < 1.0
@@ -100,12 +101,12 @@ def test_singularity_rule_decelerates_and_stops_near_q5_zero():
         toward = -toward
     sv = supervisor(kappa_decelerate=20.0, kappa_hard_stop=1e9)
     kappa = effective_condition_number(unit_consistent_jacobian(geometric_jacobian(q), 100.0), ControlConfig().damping)
-    v = sv.check(q, toward, 253.0, 0.0)
+    v = sv.check(q, toward, 253.5, 0.0)
     assert v.status & SafetyStatus.SINGULARITY_DECEL
     assert v.singularity_scale == pytest.approx(1.0 - (kappa - 20.0) / (1e9 - 20.0), rel=1e-9)
-    v = supervisor(kappa_decelerate=5.0, kappa_hard_stop=10.0).check(q, toward, 253.0, 0.0)
+    v = supervisor(kappa_decelerate=5.0, kappa_hard_stop=10.0).check(q, toward, 253.5, 0.0)
     assert v.status & SafetyStatus.SINGULARITY_STOP and v.halted and not np.any(v.qdot_deg_s)
-    v = supervisor(kappa_decelerate=5.0, kappa_hard_stop=10.0).check(q, -toward, 253.0, 0.0)
+    v = supervisor(kappa_decelerate=5.0, kappa_hard_stop=10.0).check(q, -toward, 253.5, 0.0)
     assert not v.status & (SafetyStatus.SINGULARITY_STOP | SafetyStatus.SINGULARITY_DECEL)
 
 

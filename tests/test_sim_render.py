@@ -168,7 +168,7 @@ def test_untextured_table_option_keeps_the_die_visible():
     w = SimWorld(cfg)
     try:
         _at(w, BASE)
-        w.place_die(250.0, 65.0, 0.0)
+        w.place_die(275.0, 65.0, 0.0)
         image = w.render_endoscope()
         blob = white_blob(image)
         assert blob is not None and blob["cx"] > 320 and blob["cy"] > 240
