@@ -29,9 +29,9 @@ from pathlib import Path
 import numpy as np
 from hydra import compose, initialize_config_dir
 
+from servonet.config_utils import as_schema
 from servonet.data.image import encode_png
 from servonet.kinematics import inverse_kinematics
-from servonet.rig import as_schema
 from servonet.schemas import register_all
 from servonet.sim import SimWorld
 from servonet.sim.config import WorldConfig

@@ -4,10 +4,13 @@
 ``cfg.camera.kind`` (``sim`` | ``usb``) and ``cfg.force_sensor.kind``
 (``none`` | ``sim`` | ``bota``) and builds each device with the factory
 registered for its kind in ``ROBOT_FACTORIES``, ``CAMERA_FACTORIES`` and
-``FORCE_SENSOR_FACTORIES``. Adding a backend is one factory function and one
-dictionary entry. Sim devices share one :class:`~servonet.sim.SimWorld` and one
-:class:`~servonet.sim.SimClock` (built from ``cfg.world`` when any device is
-simulated); a rig without simulated devices uses the wall clock.
+``FORCE_SENSOR_FACTORIES``. The factories live with their devices
+(:mod:`servonet.sim.factories`, :mod:`servonet.hardware.factories`, under the
+contract of :mod:`servonet.factory`); adding a backend is one factory function
+and one dictionary entry here. Sim devices share one
+:class:`~servonet.sim.SimWorld` and one :class:`~servonet.sim.SimClock` (built
+from ``cfg.world`` when any device is simulated); a rig without simulated
+devices uses the wall clock.
 
 Leaving the context stops the robot (zero velocity) and closes every device,
 also on exceptions::
@@ -21,24 +24,25 @@ also on exceptions::
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterator
+from typing import Any
 
-import numpy as np
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from servonet.devices import Camera, Clock, ForceSensor, Robot, WallClock
 from servonet.errors import ConfigError
+from servonet.factory import Factory, RigContext, config_node
+from servonet.hardware import factories as hardware_factories
+from servonet.sim import factories as sim_factories
 
 __all__ = [
-    "Rig",
-    "RigContext",
-    "open_rig",
-    "as_schema",
-    "ROBOT_FACTORIES",
     "CAMERA_FACTORIES",
     "FORCE_SENSOR_FACTORIES",
+    "ROBOT_FACTORIES",
+    "Rig",
+    "open_rig",
 ]
 
 
@@ -76,45 +80,8 @@ class Rig:
             self.prompt("Remove the die from the workspace, then press Enter")
 
 
-@dataclass
-class RigContext:
-    """What factories share while a rig is opened.
-
-    Attributes:
-        cfg: the whole config (nodes robot, camera, force_sensor, world).
-        stack: closes devices in reverse order when the rig closes.
-        world, clock: the shared simulated world and clock (None without sim devices).
-    """
-
-    cfg: Any
-    stack: ExitStack
-    world: Any = None
-    clock: Any = None
-    make_prompt: Callable[[Camera], Callable[[str], Any]] | None = None  # real robots: operator prompt
-
-
-def as_schema(node: Any, schema: type) -> Any:
-    """A config node (dataclass, dict or DictConfig) as a validated ``schema`` instance.
-
-    Raises:
-        ConfigError: a key is unknown or a value has the wrong type.
-    """
-    if isinstance(node, schema):
-        return node
-    try:
-        merged = OmegaConf.merge(OmegaConf.structured(schema), node)
-        return OmegaConf.to_object(merged)
-    except Exception as exc:  # omegaconf raises several error types
-        raise ConfigError(f"config for {schema.__name__} is invalid: {exc}") from exc
-
-
-def _node(cfg: Any, key: str) -> Any:
-    value = cfg.get(key) if isinstance(cfg, (dict, DictConfig)) else getattr(cfg, key, None)
-    return value
-
-
 def _kind(cfg: Any, key: str, default: str | None = None) -> str:
-    node = _node(cfg, key)
+    node = config_node(cfg, key)
     if node is None:
         if default is not None:
             return default
@@ -125,79 +92,16 @@ def _kind(cfg: Any, key: str, default: str | None = None) -> str:
     return str(kind)
 
 
-# ------------------------------------------------------------- sim factories
-def _sim_world(ctx: RigContext):
-    """The shared SimWorld + SimClock, built on first use from ``cfg.world``."""
-    if ctx.world is None:
-        from servonet.sim import SimClock, SimWorld, WorldConfig
-
-        node = _node(ctx.cfg, "world")
-        wcfg = as_schema(node if node is not None else {}, WorldConfig)
-        ctx.world = SimWorld(wcfg)
-        ctx.stack.callback(ctx.world.close)
-        ctx.clock = SimClock(ctx.world.lock, wcfg.substep_s, wcfg.realtime)
-        ctx.stack.callback(ctx.clock.stop_background)
-        if wcfg.randomize.enabled:
-            ctx.world.randomize(np.random.default_rng(wcfg.randomize.seed))
-    return ctx.world, ctx.clock
-
-
-def _sim_robot(node: Any, ctx: RigContext) -> Robot:
-    from servonet.sim import SimRobot, SimRobotConfig
-
-    world, clock = _sim_world(ctx)
-    robot = SimRobot(as_schema(node, SimRobotConfig), world, clock)
-    ctx.stack.callback(robot.close)
-    return robot
-
-
-def _sim_camera(node: Any, ctx: RigContext) -> Camera:
-    from servonet.sim import SimCamera, SimCameraConfig
-
-    world, clock = _sim_world(ctx)
-    camera = SimCamera(as_schema(node, SimCameraConfig), world, clock)
-    ctx.stack.callback(camera.close)
-    return camera
-
-
-def _sim_force_sensor(node: Any, ctx: RigContext) -> ForceSensor:
-    from servonet.sim import SimForceSensor, SimForceSensorConfig
-
-    _, clock = _sim_world(ctx)
-    sensor = SimForceSensor(as_schema(node, SimForceSensorConfig), clock)
-    ctx.stack.callback(sensor.close)
-    return sensor
-
-
 def _no_force_sensor(node: Any, ctx: RigContext) -> None:
     return None
 
 
-# -------------------------------------------------------- hardware factories
-def _meca500_robot(node: Any, ctx: RigContext) -> Robot:
-    from servonet.hardware.factories import meca500_robot
-
-    return meca500_robot(node, ctx)
-
-
-def _usb_camera(node: Any, ctx: RigContext) -> Camera:
-    from servonet.hardware.factories import usb_camera
-
-    return usb_camera(node, ctx)
-
-
-def _bota_force_sensor(node: Any, ctx: RigContext) -> ForceSensor:
-    from servonet.hardware.factories import bota_force_sensor
-
-    return bota_force_sensor(node, ctx)
-
-
-ROBOT_FACTORIES: dict[str, Callable[[Any, RigContext], Robot]] = {"sim": _sim_robot, "meca500": _meca500_robot}
-CAMERA_FACTORIES: dict[str, Callable[[Any, RigContext], Camera]] = {"sim": _sim_camera, "usb": _usb_camera}
-FORCE_SENSOR_FACTORIES: dict[str, Callable[[Any, RigContext], ForceSensor | None]] = {
+ROBOT_FACTORIES: dict[str, Factory] = {"sim": sim_factories.sim_robot, "meca500": hardware_factories.meca500_robot}
+CAMERA_FACTORIES: dict[str, Factory] = {"sim": sim_factories.sim_camera, "usb": hardware_factories.usb_camera}
+FORCE_SENSOR_FACTORIES: dict[str, Factory] = {
     "none": _no_force_sensor,
-    "sim": _sim_force_sensor,
-    "bota": _bota_force_sensor,
+    "sim": sim_factories.sim_force_sensor,
+    "bota": hardware_factories.bota_force_sensor,
 }
 
 
@@ -205,7 +109,7 @@ def _build(factories: dict, cfg: Any, key: str, ctx: RigContext, default: str | 
     kind = _kind(cfg, key, default)
     if kind not in factories:
         raise ConfigError(f"{key}.kind={kind!r} is not one of {sorted(factories)}")
-    return factories[kind](_node(cfg, key), ctx)
+    return factories[kind](config_node(cfg, key), ctx)
 
 
 @contextmanager

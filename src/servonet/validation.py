@@ -1,6 +1,6 @@
 """Range checks for config schemas, called from their ``__post_init__``.
 
-``OmegaConf.to_object`` (and :func:`servonet.rig.as_schema`) build the schema
+``OmegaConf.to_object`` (and :func:`servonet.config_utils.as_schema`) build the schema
 dataclasses, so a value out of range fails there, before anything moves, with a
 :class:`~servonet.errors.ConfigError` naming the schema field, the value and the
 allowed range::

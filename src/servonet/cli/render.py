@@ -15,9 +15,9 @@ import numpy as np
 from omegaconf import DictConfig
 
 from servonet.cli import CONF_DIR
+from servonet.config_utils import as_schema
 from servonet.errors import ConfigError, JointLimitError, UnreachableError
 from servonet.kinematics import inverse_kinematics
-from servonet.rig import as_schema
 from servonet.schemas import register_all
 
 __all__ = ["main", "render"]

@@ -32,6 +32,7 @@ from omegaconf import DictConfig, OmegaConf
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 import servonet
+from servonet.config_utils import as_schema
 from servonet.data.config import GridConfig
 from servonet.data.format import (
     FORMAT_VERSION,
@@ -49,7 +50,6 @@ from servonet.data.image import PNG_FILTERS
 from servonet.data.recorders import open_recorder, resolve_workers
 from servonet.data.writer import commit_stage
 from servonet.errors import ConfigError, DatasetError
-from servonet.rig import as_schema
 
 __all__ = ["collect", "collection_config", "config_differences"]
 

@@ -27,11 +27,12 @@ from typing import Callable, Iterator
 
 from omegaconf import DictConfig, OmegaConf
 
+from servonet.config_utils import as_schema
 from servonet.data.config import GridConfig
 from servonet.data.grid import Trajectory
 from servonet.data.record import describe_rig, record_trajectory
 from servonet.errors import ConfigError, DatasetError
-from servonet.rig import as_schema, open_rig
+from servonet.rig import open_rig
 
 __all__ = ["Recorded", "LocalRecorder", "PoolRecorder", "open_recorder", "resolve_workers"]
 

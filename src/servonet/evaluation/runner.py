@@ -23,6 +23,7 @@ import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
+from servonet.config_utils import as_schema
 from servonet.control import ControlConfig, EpisodeResult, run_episode
 from servonet.control.config import DieMoveEvent, EventsConfig
 from servonet.control.events import ScriptedEvents
@@ -32,7 +33,7 @@ from servonet.evaluation.ibvs import IBVSPolicy
 from servonet.evaluation.metrics import episode_metrics
 from servonet.evaluation.placements import Placement, draw_placements, read_placements, write_placements
 from servonet.evaluation.report import write_report
-from servonet.rig import as_schema, open_rig
+from servonet.rig import open_rig
 
 __all__ = ["evaluate", "scenario_placements", "scenario_events", "control_for"]
 
