@@ -47,7 +47,7 @@ def test_typos_fail_at_composition(app, bad):
 
 
 def test_servo_refuses_a_policy_in_the_wrong_slot(tiny_policies, tmp_path):
-    from servonet.control.servo import servo
+    from servonet.apps.servo import servo
     from servonet.errors import PolicyError
 
     cfg = compose_app("servo", [f"policy.coarse={tiny_policies.refine}", f"out={tmp_path}"])

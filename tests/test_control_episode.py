@@ -129,7 +129,7 @@ def test_policy_mismatch_fails_before_the_arm_moves(policies):
 @pytest.mark.slow
 def test_servo_app_with_push_writes_the_record(tiny_policies, tmp_path, deploy_mlflow_uri):
     from conftest import compose_app
-    from servonet.control.servo import servo
+    from servonet.apps.servo import servo
 
     out = tmp_path / "run"
     cfg = compose_app(

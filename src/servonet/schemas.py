@@ -35,10 +35,12 @@ def register_all() -> ConfigStore:
 
     hardware_config.register(cs)
     twin_config.register(cs)
+    from servonet.apps import config as apps_config
     from servonet.control import config as control_config
     from servonet.deploy import config as deploy_config
 
     control_config.register(cs)
     deploy_config.register(cs)
+    apps_config.register(cs)
     _registered = True
     return cs

@@ -22,7 +22,7 @@ register_all()
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="servo")
 def main(cfg: DictConfig) -> None:
     """Runs the episode, writes the record into ``cfg.out`` and prints the summary."""
-    from servonet.control.servo import servo
+    from servonet.apps.servo import servo
 
     servo(cfg)
 

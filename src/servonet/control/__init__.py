@@ -12,17 +12,12 @@ from servonet.control.admittance import AdmittanceBranch, AdmittanceOutput, clip
 from servonet.control.config import (
     AdmittanceConfig,
     ControlConfig,
-    DieMoveEvent,
-    EventsConfig,
     GainConfig,
     GainsConfig,
-    PushEvent,
     SafetyConfig,
-    ServoConfig,
     SwitchingConfig,
 )
 from servonet.control.episode import STOP_REASONS, EpisodeResult, run_episode, summarize
-from servonet.control.events import ScriptedEvents
 from servonet.control.loop import (
     PolicyPair,
     Predictor,
@@ -31,7 +26,7 @@ from servonet.control.loop import (
     as_policy_pair,
     twist_to_joint_rates,
 )
-from servonet.control.record import VideoRecorder, plot_episode, write_record
+from servonet.control.record import plot_episode, write_record
 from servonet.control.safety import (
     ENDING,
     SafetyStatus,
@@ -53,8 +48,6 @@ __all__ = [
     "AdmittanceOutput",
     "COARSE",
     "ControlConfig",
-    "DieMoveEvent",
-    "EventsConfig",
     "ENDING",
     "EmaFilter",
     "EpisodeResult",
@@ -62,7 +55,6 @@ __all__ = [
     "GainsConfig",
     "NetworkSwitch",
     "PolicyPair",
-    "PushEvent",
     "Predictor",
     "REFINE",
     "SECTIONS",
@@ -71,13 +63,10 @@ __all__ = [
     "SafetyStatus",
     "SafetySupervisor",
     "SafetyVerdict",
-    "ScriptedEvents",
     "SectionTimer",
-    "ServoConfig",
     "ServoController",
     "SwitchingConfig",
     "TickResult",
-    "VideoRecorder",
     "all_finite",
     "as_policy_pair",
     "clip_norm",

@@ -8,10 +8,9 @@ lives here, with its unit. The defaults are the thesis's (§4.3-4.5, ch. 5,
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Optional
 
 from hydra.core.config_store import ConfigStore
-from omegaconf import MISSING
 
 __all__ = [
     "GainConfig",
@@ -20,12 +19,6 @@ __all__ = [
     "SafetyConfig",
     "AdmittanceConfig",
     "ControlConfig",
-    "DieMoveEvent",
-    "PushEvent",
-    "EventsConfig",
-    "PolicyPathsConfig",
-    "ServoRecordConfig",
-    "ServoConfig",
     "register",
 ]
 
@@ -182,114 +175,6 @@ class ControlConfig:
     admittance: AdmittanceConfig = field(default_factory=AdmittanceConfig)
 
 
-@dataclass
-class DieMoveEvent:
-    """The die is moved (sim: placed; hardware: the operator is asked) during the run.
-
-    Attributes:
-        t_s: time after the loop's first tick, s.
-        die: new placement ``[x_mm, y_mm, yaw_deg]``.
-    """
-
-    t_s: float = 0.0
-    die: list[float] = field(default_factory=lambda: [230.0, 0.0, 0.0])
-
-
-@dataclass
-class PushEvent:
-    """An operator push, felt by the (simulated) force sensor.
-
-    Attributes:
-        t_start_s, t_end_s: window after the loop's first tick, s.
-        force_n: (3,) force, N, in ``frame``.
-        torque_nm: (3,) torque, N*m, in ``frame``.
-        ramp_s: linear ramp in and out, s.
-        frame: ``base`` (converted to the sensor frame with the EE orientation
-            at the first tick and the admittance ``sensor_to_ee``) or ``sensor``.
-    """
-
-    t_start_s: float = 0.0
-    t_end_s: float = 0.0
-    force_n: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
-    torque_nm: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
-    ramp_s: float = 0.1
-    frame: str = "base"
-
-
-@dataclass
-class EventsConfig:
-    """Scripted events of a run (``conf/events/*.yaml``, thesis §6.3.1 and §6.3.4)."""
-
-    name: str = "none"
-    die_moves: list[DieMoveEvent] = field(default_factory=list)
-    pushes: list[PushEvent] = field(default_factory=list)
-
-
-@dataclass
-class PolicyPathsConfig:
-    """Exported policy folders or ``models:/servonet-<role>@<alias>`` URIs (refine optional)."""
-
-    coarse: str = MISSING
-    refine: Optional[str] = None
-
-
-@dataclass
-class ServoRecordConfig:
-    """What ``servonet-servo`` records besides the table and summary.
-
-    Attributes:
-        video: endoscope video (``endoscope.mp4``).
-        scene_video: external view (``scene.mp4``, sim only).
-        video_every: keep one tick in this many in the videos.
-        plots: PNG plots.
-        mlflow: log the run (params, summary metrics, the record folder).
-        tracking_uri: MLflow tracking URI.
-        experiment: MLflow experiment name.
-    """
-
-    video: bool = True
-    scene_video: bool = True
-    video_every: int = 1
-    plots: bool = True
-    mlflow: bool = True
-    tracking_uri: str = "sqlite:///runs/mlflow.db"
-    experiment: str = "servonet-servo"
-
-
-@dataclass
-class ServoConfig:
-    """Root of ``servonet-servo``.
-
-    Attributes:
-        robot, camera, force_sensor, world: device groups (sim or hardware options).
-        control: the loop (``conf/control``).
-        events: scripted events (``conf/events``).
-        policy: coarse and optional refine policies.
-        die: die placement ``[x_mm, y_mm, yaw_deg]`` (null: leave the scene as is).
-        start: start TCP pose ``[x, y, z, a, b, g]`` mm/deg (null: start where the arm is).
-        out: record folder.
-        dls: damped least squares (false: plain inverse, §6.3.3); sets ``control.dls``.
-        start_timeout_s: time allowed for the move to the start pose, s.
-        record: recording options.
-    """
-
-    robot: Any = MISSING
-    camera: Any = MISSING
-    force_sensor: Any = MISSING
-    world: Any = None
-    control: ControlConfig = MISSING
-    events: EventsConfig = MISSING
-    policy: PolicyPathsConfig = field(default_factory=PolicyPathsConfig)
-    die: Optional[list[float]] = field(default_factory=lambda: [230.0, 0.0, 0.0])
-    start: Optional[list[float]] = field(default_factory=lambda: [230.0, 0.0, 190.0, 0.0, 90.0, 0.0])
-    out: str = MISSING
-    dls: bool = True
-    start_timeout_s: float = 60.0
-    record: ServoRecordConfig = field(default_factory=ServoRecordConfig)
-
-
 def register(cs: ConfigStore) -> None:
-    """Stores ``control/default_schema``, ``events/schema`` and ``servo_schema``."""
+    """Stores ``control/default_schema``."""
     cs.store(group="control", name="default_schema", node=ControlConfig)
-    cs.store(group="events", name="schema", node=EventsConfig)
-    cs.store(name="servo_schema", node=ServoConfig)

@@ -145,7 +145,7 @@ def run_episode(
         on_tick: hook(s) ``(t_s, rig, record)`` after each command (scripted
             events); a hook may add keys to ``record``.
         recorder: object with ``add(frame, rig, record)`` called each tick with
-            the frame the tick used (e.g. :class:`servonet.control.record.VideoRecorder`);
+            the frame the tick used (``servonet-servo`` passes its video recorder);
             the caller closes it.
         max_steps: overrides ``cfg.max_steps``.
         max_duration_s: overrides ``cfg.max_duration_s`` (rig clock, s).

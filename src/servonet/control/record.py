@@ -1,12 +1,10 @@
-"""Run record of an episode: per-step table, videos, plots, summary and timing.
+"""Run record of an episode: per-step table, plots, summary and timing.
 
-Files written into the output folder by :func:`write_record` (and the
-:class:`VideoRecorder` passed to ``run_episode``)::
+Files written into the output folder by :func:`write_record`::
 
     steps.csv, steps.parquet   one row per tick (see run_episode)
     summary.json               reached, final_error_mm, steps, ... (+ timing)
     timing.json                per-section p50/p99/max (ms) and overruns
-    endoscope.mp4, scene.mp4   the network's view and the external view
     plots/tcp_path.png, plots/joint_speeds.png, plots/branch_timeline.png
 """
 
@@ -14,7 +12,6 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -22,58 +19,7 @@ from servonet.control.episode import EpisodeResult
 from servonet.control.safety import SafetyStatus
 from servonet.kinematics import MECA500, ArmModel
 
-__all__ = ["VideoRecorder", "write_record", "plot_episode"]
-
-
-class VideoRecorder:
-    """Streams the endoscope frames (and the sim scene view) of each tick to mp4.
-
-    Args:
-        out_dir: folder for ``endoscope.mp4`` / ``scene.mp4``.
-        fps: frame rate of the videos (1 / dt plays in real time).
-        endoscope: write the camera frames the ticks used.
-        scene: render the world's external camera (sim only).
-        every: keep one tick in ``every``.
-    """
-
-    def __init__(self, out_dir: str | Path, fps: float, endoscope: bool = True, scene: bool = True, every: int = 1):
-        self.out_dir = Path(out_dir)
-        self.out_dir.mkdir(parents=True, exist_ok=True)
-        self.fps = fps
-        self.endoscope = endoscope
-        self.scene = scene
-        self.every = max(1, int(every))
-        self._writers: dict[str, Any] = {}
-        self._n = 0
-
-    def _write(self, name: str, image: np.ndarray) -> None:
-        import imageio.v2 as imageio
-
-        if name not in self._writers:
-            self._writers[name] = imageio.get_writer(
-                self.out_dir / f"{name}.mp4", fps=self.fps, codec="libx264", quality=7, macro_block_size=16
-            )
-        self._writers[name].append_data(np.asarray(image))
-
-    def add(self, frame: Any, rig: Any, record: dict) -> None:
-        """Adds one tick (``frame`` is the camera Frame the tick used, or None)."""
-        self._n += 1
-        if (self._n - 1) % self.every:
-            return
-        if self.endoscope and frame is not None:
-            self._write("endoscope", frame.image)
-        world = getattr(rig, "world", None)
-        if self.scene and world is not None:
-            self._write("scene", world.render_scene())
-
-    def close(self) -> list[Path]:
-        """Finishes the files; returns their paths."""
-        paths = []
-        for name, writer in self._writers.items():
-            writer.close()
-            paths.append(self.out_dir / f"{name}.mp4")
-        self._writers = {}
-        return paths
+__all__ = ["plot_episode", "write_record"]
 
 
 def plot_episode(result: EpisodeResult, plots_dir: str | Path, arm: ArmModel = MECA500, dpi: int = 110) -> list[Path]:

@@ -18,6 +18,7 @@ from servonet.evaluation.config import (
     SamplingConfig,
     ScenarioConfig,
 )
+from servonet.evaluation.events import DieMoveEvent, EventsConfig, PushEvent, ScriptedEvents
 from servonet.evaluation.ibvs import DieFeatures, IBVSPolicy, adaptive_gain, detect_die
 from servonet.evaluation.metrics import aggregate, episode_metrics, error_stats
 from servonet.evaluation.placements import (
@@ -35,13 +36,17 @@ __all__ = [
     "BaselineConfig",
     "DieFeatures",
     "DieMoveConfig",
+    "DieMoveEvent",
     "EvaluateConfig",
+    "EventsConfig",
     "IBVSConfig",
     "IBVSPolicy",
     "PLACEMENT_COLUMNS",
     "Placement",
+    "PushEvent",
     "RegionConfig",
     "SamplingConfig",
+    "ScriptedEvents",
     "ScenarioConfig",
     "adaptive_gain",
     "aggregate",

@@ -18,7 +18,7 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
-from servonet.control.config import PushEvent
+from servonet.evaluation.events import EventsConfig, PushEvent
 
 __all__ = [
     "RegionConfig",
@@ -97,7 +97,7 @@ class ScenarioConfig:
             position when a ``placements`` file gives it.
         die: false = blank table (no die; the arm must not wander).
         die_moves: displacements of the die during the approach.
-        pushes: operator pushes (the control stage's :class:`~servonet.control.config.PushEvent`;
+        pushes: operator pushes (:class:`~servonet.evaluation.events.PushEvent`;
             need ``force_sensor=sim``, the default).
         control: overrides merged into the control config (e.g. ``{dls: false}``).
         episodes: episodes of this scenario (null: the root ``episodes``).
@@ -254,5 +254,6 @@ class EvaluateConfig:
 
 
 def register(cs: ConfigStore) -> None:
-    """Stores the evaluation schema in Hydra's ConfigStore."""
+    """Stores ``evaluate_schema`` and ``events/schema`` in Hydra's ConfigStore."""
     cs.store(name="evaluate_schema", node=EvaluateConfig)
+    cs.store(group="events", name="schema", node=EventsConfig)

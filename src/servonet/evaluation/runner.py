@@ -4,8 +4,8 @@ For every scenario the rig is opened once; every baseline runs the same
 placements in that world (coarse-only, two-network, IBVS side by side).
 Each episode is :func:`servonet.control.run_episode` from the placement's
 start pose with the die placed (or the table cleared); scripted events of the
-scenario (die moves, pushes) are played by the control stage's
-:class:`~servonet.control.events.ScriptedEvents` hook. Rows of
+scenario (die moves, pushes) are played by the
+:class:`~servonet.evaluation.events.ScriptedEvents` hook. Rows of
 :func:`~servonet.evaluation.metrics.episode_metrics` go to
 :func:`~servonet.evaluation.report.write_report` and an MLflow run.
 """
@@ -25,10 +25,9 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from servonet.config_utils import as_schema
 from servonet.control import ControlConfig, EpisodeResult, run_episode
-from servonet.control.config import DieMoveEvent, EventsConfig
-from servonet.control.events import ScriptedEvents
 from servonet.errors import ConfigError
 from servonet.evaluation.config import BASELINE_KINDS, BaselineConfig, ScenarioConfig
+from servonet.evaluation.events import DieMoveEvent, EventsConfig, ScriptedEvents
 from servonet.evaluation.ibvs import IBVSPolicy
 from servonet.evaluation.metrics import episode_metrics
 from servonet.evaluation.placements import Placement, draw_placements, read_placements, write_placements
@@ -59,7 +58,7 @@ def control_for(cfg: DictConfig, scenario: ScenarioConfig) -> ControlConfig:
 
 
 def scenario_events(scenario: ScenarioConfig, placement: Placement, region: Any) -> EventsConfig:
-    """The scripted events of one episode (played by :class:`servonet.control.events.ScriptedEvents`).
+    """The scripted events of one episode (played by :class:`servonet.evaluation.events.ScriptedEvents`).
 
     Each ``die_moves`` entry becomes a move to the placement's die position plus
     an offset of uniform length in ``distance_mm`` and uniform direction (drawn

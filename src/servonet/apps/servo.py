@@ -1,4 +1,9 @@
-"""What ``servonet-servo`` does: load policies, open the rig, run one episode, record it."""
+"""What ``servonet-servo`` does: load policies, open the rig, run one episode, record it.
+
+The controller (:mod:`servonet.control`) runs the episode and writes its
+per-step record; this application adds what lies around it: the exported
+policies, the rig, scripted events, the videos and the MLflow run.
+"""
 
 from __future__ import annotations
 
@@ -7,12 +12,13 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from servonet.control.config import ControlConfig, EventsConfig
+from servonet.apps.video import VideoRecorder
+from servonet.control.config import ControlConfig
 from servonet.control.episode import EpisodeResult, run_episode
-from servonet.control.events import ScriptedEvents
 from servonet.control.loop import PolicyPair
-from servonet.control.record import VideoRecorder, write_record
+from servonet.control.record import write_record
 from servonet.errors import PolicyError
+from servonet.evaluation.events import EventsConfig, ScriptedEvents
 
 __all__ = ["servo", "log_to_mlflow"]
 

@@ -1,6 +1,8 @@
 """Scripted events during an episode: die moves (§6.3.1) and operator pushes (§6.3.4).
 
-:class:`ScriptedEvents` is an ``on_tick`` hook for ``run_episode``. Times are
+The ``events`` config group (``conf/events/*.yaml``) is typed by
+:class:`EventsConfig`; evaluation scenarios build one per episode.
+:class:`ScriptedEvents` plays it as an ``on_tick`` hook for ``run_episode``. Times are
 relative to the loop's first tick. Die moves go through ``rig.place_target``
 (sim: placed; hardware: the operator is prompted). Pushes are scheduled on
 the simulated force sensor (``add_segment``) at the first tick; a push given
@@ -10,17 +12,60 @@ that tick (the servo keeps the orientation nearly constant).
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from servonet.control.config import EventsConfig
 from servonet.errors import ConfigError
 from servonet.kinematics import MECA500, ArmModel, forward_kinematics
 
-__all__ = ["ScriptedEvents"]
+__all__ = ["DieMoveEvent", "EventsConfig", "PushEvent", "ScriptedEvents"]
 
 _FRAMES = ("base", "sensor")
+
+
+@dataclass
+class DieMoveEvent:
+    """The die is moved (sim: placed; hardware: the operator is asked) during the run.
+
+    Attributes:
+        t_s: time after the loop's first tick, s.
+        die: new placement ``[x_mm, y_mm, yaw_deg]``.
+    """
+
+    t_s: float = 0.0
+    die: list[float] = field(default_factory=lambda: [230.0, 0.0, 0.0])
+
+
+@dataclass
+class PushEvent:
+    """An operator push, felt by the (simulated) force sensor.
+
+    Attributes:
+        t_start_s, t_end_s: window after the loop's first tick, s.
+        force_n: (3,) force, N, in ``frame``.
+        torque_nm: (3,) torque, N*m, in ``frame``.
+        ramp_s: linear ramp in and out, s.
+        frame: ``base`` (converted to the sensor frame with the EE orientation
+            at the first tick and the admittance ``sensor_to_ee``) or ``sensor``.
+    """
+
+    t_start_s: float = 0.0
+    t_end_s: float = 0.0
+    force_n: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    torque_nm: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    ramp_s: float = 0.1
+    frame: str = "base"
+
+
+@dataclass
+class EventsConfig:
+    """Scripted events of a run (``conf/events/*.yaml``, thesis §6.3.1 and §6.3.4)."""
+
+    name: str = "none"
+    die_moves: list[DieMoveEvent] = field(default_factory=list)
+    pushes: list[PushEvent] = field(default_factory=list)
 
 
 class ScriptedEvents:

@@ -3,8 +3,9 @@
 import numpy as np
 import pytest
 
-from servonet.control import ControlConfig, DieMoveEvent, EventsConfig, PushEvent, ScriptedEvents
+from servonet.control import ControlConfig
 from servonet.errors import ConfigError
+from servonet.evaluation.events import DieMoveEvent, EventsConfig, PushEvent, ScriptedEvents
 from servonet.kinematics import forward_kinematics, inverse_kinematics
 
 Q = inverse_kinematics(np.array([230.0, 0.0, 150.0, 0.0, 90.0, 0.0]), np.zeros(6))

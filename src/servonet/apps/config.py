@@ -1,0 +1,88 @@
+"""Typed settings of ``servonet-servo`` (``conf/servo.yaml``): policies, rig, events, recording.
+
+The loop's own settings are :class:`servonet.control.config.ControlConfig`, the
+scripted events :class:`servonet.evaluation.config.EventsConfig`; this root
+adds what the application does around the loop (which policies, where to
+start, what to record).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING
+
+from servonet.control.config import ControlConfig
+from servonet.evaluation.config import EventsConfig
+
+__all__ = ["PolicyPathsConfig", "ServoConfig", "ServoRecordConfig", "register"]
+
+
+@dataclass
+class PolicyPathsConfig:
+    """Exported policy folders or ``models:/servonet-<role>@<alias>`` URIs (refine optional)."""
+
+    coarse: str = MISSING
+    refine: Optional[str] = None
+
+
+@dataclass
+class ServoRecordConfig:
+    """What ``servonet-servo`` records besides the table and summary.
+
+    Attributes:
+        video: endoscope video (``endoscope.mp4``).
+        scene_video: external view (``scene.mp4``, sim only).
+        video_every: keep one tick in this many in the videos.
+        plots: PNG plots.
+        mlflow: log the run (params, summary metrics, the record folder).
+        tracking_uri: MLflow tracking URI.
+        experiment: MLflow experiment name.
+    """
+
+    video: bool = True
+    scene_video: bool = True
+    video_every: int = 1
+    plots: bool = True
+    mlflow: bool = True
+    tracking_uri: str = "sqlite:///runs/mlflow.db"
+    experiment: str = "servonet-servo"
+
+
+@dataclass
+class ServoConfig:
+    """Root of ``servonet-servo``.
+
+    Attributes:
+        robot, camera, force_sensor, world: device groups (sim or hardware options).
+        control: the loop (``conf/control``).
+        events: scripted events (``conf/events``).
+        policy: coarse and optional refine policies.
+        die: die placement ``[x_mm, y_mm, yaw_deg]`` (null: leave the scene as is).
+        start: start TCP pose ``[x, y, z, a, b, g]`` mm/deg (null: start where the arm is).
+        out: record folder.
+        dls: damped least squares (false: plain inverse, §6.3.3); sets ``control.dls``.
+        start_timeout_s: time allowed for the move to the start pose, s.
+        record: recording options.
+    """
+
+    robot: Any = MISSING
+    camera: Any = MISSING
+    force_sensor: Any = MISSING
+    world: Any = None
+    control: ControlConfig = MISSING
+    events: EventsConfig = MISSING
+    policy: PolicyPathsConfig = field(default_factory=PolicyPathsConfig)
+    die: Optional[list[float]] = field(default_factory=lambda: [230.0, 0.0, 0.0])
+    start: Optional[list[float]] = field(default_factory=lambda: [230.0, 0.0, 190.0, 0.0, 90.0, 0.0])
+    out: str = MISSING
+    dls: bool = True
+    start_timeout_s: float = 60.0
+    record: ServoRecordConfig = field(default_factory=ServoRecordConfig)
+
+
+def register(cs: ConfigStore) -> None:
+    """Stores ``servo_schema``."""
+    cs.store(name="servo_schema", node=ServoConfig)

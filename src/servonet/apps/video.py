@@ -1,0 +1,66 @@
+"""Videos of an episode: the endoscope frames each tick used and the simulated scene.
+
+A :class:`VideoRecorder` is the ``recorder`` of
+:func:`servonet.control.episode.run_episode`; it writes ``endoscope.mp4`` and
+(sim only) ``scene.mp4`` into the run's folder.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["VideoRecorder"]
+
+
+class VideoRecorder:
+    """Streams the endoscope frames (and the sim scene view) of each tick to mp4.
+
+    Args:
+        out_dir: folder for ``endoscope.mp4`` / ``scene.mp4``.
+        fps: frame rate of the videos (1 / dt plays in real time).
+        endoscope: write the camera frames the ticks used.
+        scene: render the world's external camera (sim only).
+        every: keep one tick in ``every``.
+    """
+
+    def __init__(self, out_dir: str | Path, fps: float, endoscope: bool = True, scene: bool = True, every: int = 1):
+        self.out_dir = Path(out_dir)
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self.fps = fps
+        self.endoscope = endoscope
+        self.scene = scene
+        self.every = max(1, int(every))
+        self._writers: dict[str, Any] = {}
+        self._n = 0
+
+    def _write(self, name: str, image: np.ndarray) -> None:
+        import imageio.v2 as imageio
+
+        if name not in self._writers:
+            self._writers[name] = imageio.get_writer(
+                self.out_dir / f"{name}.mp4", fps=self.fps, codec="libx264", quality=7, macro_block_size=16
+            )
+        self._writers[name].append_data(np.asarray(image))
+
+    def add(self, frame: Any, rig: Any, record: dict) -> None:
+        """Adds one tick (``frame`` is the camera Frame the tick used, or None)."""
+        self._n += 1
+        if (self._n - 1) % self.every:
+            return
+        if self.endoscope and frame is not None:
+            self._write("endoscope", frame.image)
+        world = getattr(rig, "world", None)
+        if self.scene and world is not None:
+            self._write("scene", world.render_scene())
+
+    def close(self) -> list[Path]:
+        """Finishes the files; returns their paths."""
+        paths = []
+        for name, writer in self._writers.items():
+            writer.close()
+            paths.append(self.out_dir / f"{name}.mp4")
+        self._writers = {}
+        return paths
