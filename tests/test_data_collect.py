@@ -15,6 +15,7 @@ import pytest
 from omegaconf import OmegaConf
 
 from conftest import TINY_COARSE_OVERRIDES, collect_tiny, compose_app, file_digests
+from servonet.config_utils import as_schema
 from servonet.data.check import check_dataset, load_dataset
 from servonet.data.collect import STAGING_DIR, collect
 from servonet.data.format import FRAME_NAME_RE, FRAMES_DIR, HEADER, LABELS_FILE, content_hash, frame_name, read_meta
@@ -283,7 +284,12 @@ def test_foreign_folders_are_refused_untouched(tiny_coarse_dataset, tmp_path):
     assert [p.name for p in other.iterdir()] == ["notes.txt"]
 
 
-def test_blank_trajectories_yaw_jitter_and_world_randomization(tmp_path):
+_VARIED = [
+    f"world.randomize.{f}.enabled=true" for f in ("die", "light", "table", "camera", "latency", "mount", "clutter")
+]
+
+
+def test_blank_trajectories_yaw_jitter_and_world_variation(tmp_path):
     out = collect_tiny(
         tmp_path / "blank",
         [
@@ -293,7 +299,8 @@ def test_blank_trajectories_yaw_jitter_and_world_randomization(tmp_path):
             "grid.speed_mm_s=40",
             "blank_fraction=1.0",
             "die_yaw_jitter_deg=20",
-            "randomize_world=true",
+            "world.randomize.light.enabled=true",
+            "world.randomize.die.enabled=true",
             "progress=false",
             "fsync=false",
         ],
@@ -302,7 +309,15 @@ def test_blank_trajectories_yaw_jitter_and_world_randomization(tmp_path):
     assert [t["blank"] for t in meta["trajectories"]] == [False, True]
     yaws = [t["die_yaw_deg"] for t in meta["trajectories"]]
     assert all(abs(y) <= 20 for y in yaws) and yaws[0] != yaws[1]
-    gains = [r["light_gain"][0] for r in meta["world_randomization"]]
+    assert meta["variation_factors"] == ["die", "light"]
+    from servonet.sim.variation import draw_variation
+    from servonet.sim.variation_config import RandomizeConfig
+
+    randomize = as_schema(meta["config"]["world"]["randomize"], RandomizeConfig)
+    for traj, drawn in zip(meta["trajectories"], meta["world_variation"], strict=True):
+        replay = draw_variation(randomize, traj["world_seed"]).as_dict()  # each trajectory's world, from its seed
+        assert json.loads(json.dumps(replay)) == drawn and drawn["camera"] is None
+    gains = [r["light"]["intensity"] for r in meta["world_variation"]]
     assert len(gains) == 2 and gains[0] != gains[1]
     blank = table.ints["blank"] == 1
     assert blank.any() and (~blank).any()
@@ -313,6 +328,20 @@ def test_blank_trajectories_yaw_jitter_and_world_randomization(tmp_path):
 
     die, empty = (decode_png((out / FRAMES_DIR / table.names[i]).read_bytes(), "x").astype(float) for i in last)
     assert np.abs(die - empty).mean() > 5.0
+
+
+@pytest.mark.slow
+def test_serial_collection_equals_parallel_in_a_varied_world(tmp_path):
+    """Every factor on (sensor noise and latency included): each trajectory's world and noise come from its
+    own seed, so two recording processes write the same PNG bytes as one."""
+    overrides = [*TINY_COARSE_OVERRIDES, *_VARIED, "grid.speed_mm_s=200"]
+    parallel = collect_tiny(tmp_path / "parallel", overrides)
+    serial = collect_tiny(tmp_path / "serial", [*overrides, "workers=1"])
+    _assert_same_as(serial, parallel)
+    meta = read_meta(serial)
+    assert meta["variation_factors"] == ["die", "light", "table", "camera", "latency", "mount", "clutter"]
+    assert meta["world_variation"] == read_meta(parallel)["world_variation"]
+    assert len({json.dumps(v) for v in meta["world_variation"]}) == 4
 
 
 @pytest.mark.slow

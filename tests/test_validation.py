@@ -53,3 +53,31 @@ def test_omegaconf_to_object_raises_the_config_error_itself():
     node = OmegaConf.merge(OmegaConf.structured(_Schema), {"fraction": 5})
     with pytest.raises(ConfigError, match=r"_Schema.fraction=5.0 is out of range"):
         OmegaConf.to_object(node)
+
+
+@dataclass
+class _Pairs:
+    window: list[float] = field(default_factory=lambda: [0.0, 1.0])
+    shapes: list[str] = field(default_factory=lambda: ["box"])
+
+    def __post_init__(self) -> None:
+        from servonet.validation import check_each_choice, check_interval
+
+        check_interval(self, "window", 0.0, 5.0)
+        check_each_choice(self, "shapes", ("box", "sphere"))
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"window": [2.0, 1.0]}, r"_Pairs.window=\[2.0, 1.0\]: the low end 2.0 exceeds the high end"),
+        ({"window": [1.0, 6.0]}, r"_Pairs.window\[1\]=6.0 is out of range: must be in \[0, 5\]"),
+        ({"window": [1.0]}, r"_Pairs.window has 1 values"),
+        ({"shapes": []}, r"_Pairs.shapes is empty; give at least one of \['box', 'sphere'\]"),
+        ({"shapes": ["box", "cone"]}, r"_Pairs.shapes\[1\]='cone' is not one of"),
+    ],
+)
+def test_intervals_and_lists_of_choices(kwargs, message):
+    assert _Pairs(window=[1.0, 1.0]).window == [1.0, 1.0]  # a point interval is allowed
+    with pytest.raises(ConfigError, match=message):
+        _Pairs(**kwargs)

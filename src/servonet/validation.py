@@ -21,7 +21,7 @@ from typing import Any
 
 from servonet.errors import ConfigError
 
-__all__ = ["check_range", "check_each_in_range", "check_choice", "check_length", "check_interval", "check_each_choice"]
+__all__ = ["check_choice", "check_each_choice", "check_each_in_range", "check_interval", "check_length", "check_range"]
 
 
 def _interval(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool) -> str:
@@ -129,7 +129,9 @@ def check_interval(owner: Any, name: str, lo: float | None = None, hi: float | N
     check_each_in_range(owner, name, lo, hi)
     low, high = getattr(owner, name)
     if low > high:
-        raise ConfigError(f"{_field(owner, name)}={list(getattr(owner, name))}: the low end {low!r} exceeds the high end")
+        raise ConfigError(
+            f"{_field(owner, name)}={list(getattr(owner, name))}: the low end {low!r} exceeds the high end"
+        )
 
 
 def check_each_choice(owner: Any, name: str, choices: Sequence[Any]) -> None:

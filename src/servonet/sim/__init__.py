@@ -9,6 +9,10 @@ Typical use goes through :func:`servonet.rig.open_rig`; directly::
     robot.wait_idle(10)
     world.place_die(255, 0, 0)
     image = SimCamera(SimCameraConfig(), world, clock).read().image
+
+A varied world (``world.randomize``: die, light, table, camera, latency, mount,
+clutter) is drawn from a seed: ``world.vary(seed)``; ``world.reset_variation()``
+goes back to the nominal one.
 """
 
 from servonet.sim.camera import SimCamera
@@ -23,20 +27,29 @@ from servonet.sim.config import (
 from servonet.sim.force import SimForceSensor
 from servonet.sim.model import build_mjcf, endoscope_intrinsics
 from servonet.sim.robot import RobotStatus, SimRobot
-from servonet.sim.world import SimWorld
+from servonet.sim.sensor import SensorEffects
+from servonet.sim.variation import Variation, draw_variation
+from servonet.sim.variation_config import FACTORS, RandomizeConfig
+from servonet.sim.world import SimWorld, WorldState
 
 __all__ = [
-    "SimWorld",
-    "SimRobot",
+    "FACTORS",
+    "RandomizeConfig",
     "RobotStatus",
+    "SensorEffects",
     "SimCamera",
+    "SimCameraConfig",
     "SimClock",
     "SimForceSensor",
-    "WorldConfig",
-    "SimRobotConfig",
-    "SimCameraConfig",
     "SimForceSensorConfig",
+    "SimRobot",
+    "SimRobotConfig",
+    "SimWorld",
+    "Variation",
+    "WorldConfig",
+    "WorldState",
     "WrenchSegment",
     "build_mjcf",
+    "draw_variation",
     "endoscope_intrinsics",
 ]

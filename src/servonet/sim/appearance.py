@@ -34,7 +34,6 @@ from servonet.sim.model import (
     HIDDEN_Z_MM,
     LED_LIGHT,
     TABLE_GEOM,
-    TABLE_MATERIAL,
     clutter_geom_name,
     mm_to_m,
     pip_centres_mm,
@@ -98,7 +97,9 @@ class Appearance:
             if cfg.randomize.table.enabled
             else []
         )
-        self._clutter = [m.geom(clutter_geom_name(i)).id for i in range(CLUTTER_SLOTS)] if cfg.randomize.clutter.enabled else []
+        self._clutter = (
+            [m.geom(clutter_geom_name(i)).id for i in range(CLUTTER_SLOTS)] if cfg.randomize.clutter.enabled else []
+        )
         self._nominal = {
             "geom_size": m.geom_size[self._die_geoms].copy(),
             "geom_pos": m.geom_pos[self._die_geoms].copy(),
@@ -170,7 +171,9 @@ class Appearance:
             return
         room = li.intensity * np.asarray(li.colour)
         m.light_diffuse[self._ambient] = n["light_diffuse"][self._ambient] * room
-        m.light_dir[self._ambient] = _tilted(n["light_dir"][self._ambient], li.direction_tilt_deg, li.direction_azimuth_deg)
+        m.light_dir[self._ambient] = _tilted(
+            n["light_dir"][self._ambient], li.direction_tilt_deg, li.direction_azimuth_deg
+        )
         m.vis.headlight.ambient[:] = n["headlight"][0] * room
         m.vis.headlight.diffuse[:] = n["headlight"][1] * room
         m.light_diffuse[self._led] = n["light_diffuse"][self._led] * li.led_intensity * np.asarray(li.colour)

@@ -72,10 +72,10 @@ def apply_sensor(image: np.ndarray, effects: SensorEffects, rng: np.random.Gener
         if effects.gain != 1.0:
             values *= np.float32(effects.gain)
         if effects.noise_std > 0:
-            noise = np.empty(values.shape, np.float32)
+            noise = np.empty((values.shape[0], values[0].size), np.float32)  # one channel: randn fills it all
             cv2.setRNGSeed(int(rng.integers(2**31 - 1)))
             cv2.randn(noise, 0.0, float(effects.noise_std))
-            values += noise
+            values += noise.reshape(values.shape)
         values += np.float32(0.5)  # round to nearest on the cast below
         np.clip(values, 0.0, 255.0, out=values)
         out = values.astype(np.uint8)

@@ -44,7 +44,9 @@ def _pattern(pattern: str, rng: np.random.Generator, px: int, mm_per_px: float) 
         warp = _smooth_noise(rng, px, px / 6.0) * float(rng.uniform(4.0, 12.0))
         rings = np.sin(2.0 * np.pi * (yy + warp) * mm_per_px / float(rng.uniform(3.0, 9.0)))
         plank_px = px / planks
-        seams = (np.abs((yy % plank_px) - plank_px / 2.0) > plank_px / 2.0 - max(1.0, 0.6 / mm_per_px)).astype(np.float32)
+        seams = (np.abs((yy % plank_px) - plank_px / 2.0) > plank_px / 2.0 - max(1.0, 0.6 / mm_per_px)).astype(
+            np.float32
+        )
         base = 0.7 + 0.08 * rings + 0.05 * _smooth_noise(rng, px, px / 20.0)
         return base - 0.25 * seams + grain
     if pattern == "granite":
@@ -63,11 +65,11 @@ def _pattern(pattern: str, rng: np.random.Generator, px: int, mm_per_px: float) 
 
 
 def _marks(grey: np.ndarray, rng: np.random.Generator, mm_per_px: float, specks: int, scratches: int) -> None:
-    """Draws specks (dots 0.3-1.5 mm) and scratches (thin polylines 5-60 mm) into ``grey`` in place."""
+    """Draws specks (dots 0.2-0.8 mm in radius) and scratches (thin polylines 5-60 mm) into ``grey`` in place."""
     px = grey.shape[0]
     for _ in range(specks):
         centre = (int(rng.integers(px)), int(rng.integers(px)))
-        radius = max(1, int(round(float(rng.uniform(0.3, 1.5)) / mm_per_px)))
+        radius = max(1, round(float(rng.uniform(0.2, 0.8)) / mm_per_px))
         level = float(rng.choice([rng.uniform(0.05, 0.35), rng.uniform(0.85, 1.0)]))
         cv2.circle(grey, centre, radius, level, thickness=-1, lineType=cv2.LINE_AA)
     for _ in range(scratches):
@@ -107,7 +109,7 @@ def table_texture(
     mm_per_px = texture_mm / px
     grey = _pattern(pattern, rng, px, mm_per_px).astype(np.float32)
     area_dm2 = (texture_mm / 100.0) ** 2
-    _marks(grey, rng, mm_per_px, int(round(specks_per_dm2 * area_dm2)), int(round(scratches_per_dm2 * area_dm2)))
+    _marks(grey, rng, mm_per_px, round(specks_per_dm2 * area_dm2), round(scratches_per_dm2 * area_dm2))
     cast = 1.0 + rng.uniform(-0.04, 0.04, 3).astype(np.float32)
     rgb = np.clip(grey[..., None] * cast * 255.0, 0, 255)
     return np.ascontiguousarray(rgb.astype(np.uint8))

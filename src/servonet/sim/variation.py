@@ -21,14 +21,14 @@ from servonet.errors import ConfigError
 from servonet.sim.variation_config import FACTORS, RandomizeConfig
 
 __all__ = [
-    "DieDraw",
-    "LightDraw",
-    "TableDraw",
     "CameraDraw",
-    "LatencyDraw",
-    "MountDraw",
-    "ClutterObject",
     "ClutterDraw",
+    "ClutterObject",
+    "DieDraw",
+    "LatencyDraw",
+    "LightDraw",
+    "MountDraw",
+    "TableDraw",
     "Variation",
     "draw_variation",
     "factor_rng",

@@ -16,17 +16,17 @@ from servonet.errors import ConfigError
 from servonet.validation import check_each_choice, check_interval, check_range
 
 __all__ = [
-    "FACTORS",
     "CLUTTER_SHAPES",
+    "FACTORS",
     "TABLE_PATTERNS",
-    "DieVariation",
-    "LightVariation",
-    "TableVariation",
     "CameraVariation",
-    "LatencyVariation",
-    "MountVariation",
     "ClutterVariation",
+    "DieVariation",
+    "LatencyVariation",
+    "LightVariation",
+    "MountVariation",
     "RandomizeConfig",
+    "TableVariation",
 ]
 
 FACTORS = ("die", "light", "table", "camera", "latency", "mount", "clutter")

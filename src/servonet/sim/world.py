@@ -8,6 +8,11 @@ belong to :class:`servonet.sim.clock.SimClock` and
 A GL context is current in one thread only, so all rendering runs on one
 private worker thread of the world: ``render_*`` may be called from any thread
 (servo loop, twin MJPEG server, ...).
+
+The world's variation (``cfg.randomize``) is drawn with :meth:`SimWorld.vary`
+(:mod:`servonet.sim.variation`) and applied to the model by
+:class:`servonet.sim.appearance.Appearance`; the camera's part (sensor, latency)
+reaches :class:`servonet.sim.camera.SimCamera` through a variation hook.
 """
 
 from __future__ import annotations
@@ -15,9 +20,9 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import threading
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from typing import Callable
 
 import mujoco
 import numpy as np
