@@ -25,11 +25,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from bench_collect import timed_collection  # noqa: E402
-
-from servonet.kinematics import inverse_kinematics  # noqa: E402
-from servonet.sim import FACTORS, SimCamera, SimCameraConfig, SimClock, SimWorld, WorldConfig  # noqa: E402
-from servonet.sim.sensor import SensorEffects, apply_sensor  # noqa: E402
+from bench_collect import timed_collection
+from servonet.kinematics import inverse_kinematics
+from servonet.sim import FACTORS, SimCamera, SimCameraConfig, SimClock, SimWorld, WorldConfig
+from servonet.sim.sensor import SensorEffects, apply_sensor
 
 VARIED = [f"world.randomize.{f}.enabled=true" for f in FACTORS]
 
