@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from hydra.errors import ConfigCompositionException
+from omegaconf import OmegaConf
 
 from conftest import compose_app
 from servonet.errors import ConfigError
@@ -18,6 +19,10 @@ from servonet.evaluation.runner import control_for, evaluate
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 SCENARIOS = sorted(p.stem for p in (CONF / "scenario").glob("*.yaml"))
+# options that select several scenarios (their defaults list)
+GROUPS = {
+    p.stem: set(OmegaConf.load(p).defaults) for p in (CONF / "scenario").glob("*.yaml") if "defaults" in p.read_text()
+}
 BASELINES = sorted(p.stem for p in (CONF / "baseline").glob("*.yaml"))
 # short episodes: start at z = 100, 40 mm/s
 FAST = ["control.gains.coarse.linear_mm_s=40", "progress=false"]
@@ -27,7 +32,7 @@ FAST = ["control.gains.coarse.linear_mm_s=40", "progress=false"]
 def test_every_scenario_and_baseline_composes(scenario):
     cfg = compose_app("evaluate", [f"scenario={scenario}", "baseline=all", "out=x"])
     assert list(cfg.baselines) == ["two_network", "coarse_only", "ibvs"]
-    assert set(cfg.scenarios) == (set(SCENARIOS) - {"all"} if scenario == "all" else {scenario})
+    assert set(cfg.scenarios) == GROUPS.get(scenario, {scenario})
     assert set(BASELINES) == {"all", "two_network", "coarse_only", "ibvs"}
 
 
@@ -41,9 +46,17 @@ def test_typos_fail_at_composition():
             compose_app("evaluate", ["baseline=ibvs", bad, "out=x"])
 
 
+def test_robustness_selects_one_scenario_per_factor_and_all():
+    from servonet.sim.variation_config import FACTORS
+
+    cfg = compose_app("evaluate", ["scenario=robustness", "out=x"])
+    assert sorted(cfg.scenarios) == sorted([f"vary_{f}" for f in FACTORS] + ["vary_all"])
+    with pytest.raises(Exception, match=r"ScenarioConfig.vary\[0\]='lite' is not one of"):
+        OmegaConf.to_object(compose_app("evaluate", ["scenarios.nominal.vary=[lite]", "out=x"]).scenarios.nominal)
+
+
 def test_scenario_control_overrides_are_typed():
     cfg = compose_app("evaluate", ["scenario=[start_z300_dls,start_z300_nodls]", "out=x"])
-    from omegaconf import OmegaConf
 
     nodls = OmegaConf.to_object(cfg.scenarios.start_z300_nodls)
     dls = OmegaConf.to_object(cfg.scenarios.start_z300_dls)
@@ -118,6 +131,47 @@ def test_evaluate_ibvs_scenarios_report_and_mlflow(tmp_path):
     # artifacts next to the sqlite file (runs/mlartifacts by default), never ./mlruns in the tree
     assert run.info.artifact_uri.startswith((tmp_path / "mlartifacts").as_uri())
     assert "report.json" in [f.path for f in client.list_artifacts(run.info.run_id)]
+
+
+def test_each_episode_draws_its_world_from_the_placement_seed(tmp_path):
+    """IBVS under the light and mount factors: every row's world replays from its placement's seed,
+    only the scenario's factor is drawn, and the report has a row per scenario with IBVS's failures."""
+    from servonet.sim.variation import draw_variation
+    from servonet.sim.variation_config import RandomizeConfig
+
+    out = tmp_path / "eval"
+    start = "[[255.0,0.0,100.0,0.0,90.0,0.0]]"
+    cfg = compose_app(
+        "evaluate",
+        [
+            "baseline=ibvs",
+            "scenario=[vary_light,vary_mount]",
+            "episodes=3",
+            f"out={out}",
+            "mlflow.enabled=false",
+            "max_duration_s=20",
+            *(f"scenarios.{s}.start_poses={start}" for s in ("vary_light", "vary_mount")),
+            *FAST,
+        ],
+    )
+    evaluate(cfg)
+    rows = pd.read_csv(out / "episodes.csv")
+    assert len(rows) == 6
+    for _, row in rows.iterrows():
+        factor = row["scenario"].removeprefix("vary_")
+        only = RandomizeConfig()
+        getattr(only, factor).enabled = True
+        assert json.loads(row["world"]) == json.loads(json.dumps(draw_variation(only, int(row["seed"])).as_dict()))
+    md = (out / "report.md").read_text()
+    assert "## By scenario" in md and "| vary_light | " in md and "| vary_mount | " in md
+    # the mount error is not known to IBVS (taught on the nominal mount): it centres the die in a tilted,
+    # shifted view, off by up to ~27 mm (lens to die top at z_a) x tan(tilt) + the lateral lens offset
+    mount = rows[rows["scenario"] == "vary_mount"]
+    drawn = [json.loads(w)["mount"] for w in mount["world"]]
+    bound = np.array([27.0 * np.tan(np.radians(d["tilt_deg"])) + np.hypot(*d["offset_mm"][1:]) for d in drawn])
+    reached = mount["reached"].astype(bool).to_numpy()
+    errors = mount["final_error_mm"].to_numpy()
+    assert reached.all() and np.all(errors < bound + 0.3) and errors.max() > 0.4
 
 
 def test_cli_compares_networks_and_rejects_bad_placements(tiny_policies, tmp_path):

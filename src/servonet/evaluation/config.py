@@ -19,6 +19,8 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from servonet.evaluation.events import EventsConfig, PushEvent
+from servonet.sim.variation_config import FACTORS
+from servonet.validation import check_each_choice
 
 __all__ = [
     "RegionConfig",
@@ -102,6 +104,9 @@ class ScenarioConfig:
         control: overrides merged into the control config (e.g. ``{dls: false}``).
         episodes: episodes of this scenario (null: the root ``episodes``).
         max_duration_s: episode time limit on the rig's clock (null: root value).
+        vary: the world factors drawn per episode from the placement's seed (names of
+            ``world.randomize``'s factors, or ``all``); they replace the ``enabled``
+            switches of ``world.randomize`` for this scenario; null: those switches as set.
     """
 
     description: str = ""
@@ -112,6 +117,11 @@ class ScenarioConfig:
     control: dict[str, Any] = field(default_factory=dict)
     episodes: int | None = None
     max_duration_s: float | None = None
+    vary: list[str] | None = None
+
+    def __post_init__(self) -> None:
+        if self.vary:
+            check_each_choice(self, "vary", (*FACTORS, "all"))
 
 
 @dataclass

@@ -24,7 +24,7 @@ import pandas as pd  # noqa: E402
 
 from servonet.evaluation.metrics import aggregate  # noqa: E402
 
-__all__ = ["build_report", "write_report", "report_markdown", "plot_report"]
+__all__ = ["build_report", "write_report", "report_markdown", "plot_report", "scenario_table", "failure_counts"]
 
 
 def _clean(obj: object) -> object:
@@ -52,12 +52,19 @@ def build_report(rows: pd.DataFrame, extra: Mapping[str, object] | None = None) 
     report: dict[str, object] = {"baseline": primary, **aggregate(rows[rows["baseline"] == primary])}
     report["by_baseline"] = {b: aggregate(rows[rows["baseline"] == b]) for b in baselines}
     report["groups"] = [
-        {"baseline": b, "scenario": s, **aggregate(g)}
+        {"baseline": b, "scenario": s, **aggregate(g), "failures": failure_counts(g)}
         for (b, s), g in rows.groupby(["baseline", "scenario"], sort=False)
     ]
     if extra:
         report.update(extra)
     return _clean(report)  # type: ignore[return-value]
+
+
+def failure_counts(rows: pd.DataFrame) -> dict[str, int]:
+    """How the failed episodes ended: ``missed`` (reached z_a off target) or the stop reason."""
+    failed = rows[~rows["success"].astype(bool)]
+    kinds = np.where(failed["reached"].astype(bool), "missed", failed["stop_reason"].astype(str))
+    return {str(k): int(n) for k, n in zip(*np.unique(kinds, return_counts=True), strict=True)}
 
 
 def _fmt(v: object, digits: int = 3) -> str:
@@ -87,7 +94,25 @@ def report_markdown(report: Mapping[str, object]) -> str:
 
     body = "".join(line(g["baseline"], g["scenario"], g) for g in report["groups"])
     body += "".join(line(f"**{b}**", "all", g) for b, g in report["by_baseline"].items())
-    return "# Evaluation\n\n" + head + body
+    return "# Evaluation\n\n" + head + body + "\n" + scenario_table(report)
+
+
+def scenario_table(report: Mapping[str, object]) -> str:
+    """One row per scenario, the baselines side by side: success, p95 final error, how failures ended."""
+    baselines = list(report["by_baseline"])
+    cells: dict[str, dict[str, str]] = {}
+    for g in report["groups"]:
+        e = g["final_error_mm"]
+        fails = ", ".join(f"{k} {n}" for k, n in g.get("failures", {}).items()) or "–"
+        cells.setdefault(g["scenario"], {})[g["baseline"]] = (
+            f"{100 * g['success_rate']:.1f} % of {g['episodes']} | {_fmt(e['p95'])} | {fails}"
+        )
+    head = "| scenario | " + " | ".join(f"{b}: success | p95 (mm) | failures" for b in baselines) + " |\n"
+    head += "| --- |" + " ---: | ---: | --- |" * len(baselines) + "\n"
+    body = "".join(
+        f"| {s} | " + " | ".join(row.get(b, "– | – | –") for b in baselines) + " |\n" for s, row in cells.items()
+    )
+    return "## By scenario\n\n" + head + body
 
 
 def plot_report(rows: pd.DataFrame, out_dir: str | Path, threshold_mm: float) -> list[Path]:

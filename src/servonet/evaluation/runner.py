@@ -3,7 +3,9 @@
 For every scenario the rig is opened once; every baseline runs the same
 placements in that world (coarse-only, two-network, IBVS side by side).
 Each episode is :func:`servonet.control.run_episode` from the placement's
-start pose with the die placed (or the table cleared); scripted events of the
+start pose with the die placed (or the table cleared), in the world drawn
+from the placement's seed (the scenario's ``vary`` factors; nominal, with the
+camera's noise reseeded, when none); scripted events of the
 scenario (die moves, pushes) are played by the
 :class:`~servonet.evaluation.events.ScriptedEvents` hook. Rows of
 :func:`~servonet.evaluation.metrics.episode_metrics` go to
@@ -12,6 +14,7 @@ scenario (die moves, pushes) are played by the
 
 from __future__ import annotations
 
+import json
 import zlib
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
@@ -33,8 +36,9 @@ from servonet.evaluation.metrics import episode_metrics
 from servonet.evaluation.placements import Placement, draw_placements, read_placements, write_placements
 from servonet.evaluation.report import write_report
 from servonet.rig import open_rig
+from servonet.sim.variation_config import FACTORS
 
-__all__ = ["evaluate", "scenario_placements", "scenario_events", "control_for"]
+__all__ = ["evaluate", "scenario_placements", "scenario_events", "control_for", "rig_config_for"]
 
 
 def scenario_placements(cfg: DictConfig, name: str, scenario: ScenarioConfig) -> list[Placement]:
@@ -55,6 +59,21 @@ def control_for(cfg: DictConfig, scenario: ScenarioConfig) -> ControlConfig:
             f"scenario control overrides {scenario.control} do not fit the control config: {exc}"
         ) from exc
     return as_schema(node, ControlConfig)
+
+
+def rig_config_for(cfg: DictConfig, scenario: ScenarioConfig) -> DictConfig:
+    """The rig config of a scenario: ``world.randomize``'s switches set to the scenario's ``vary``.
+
+    Raises:
+        ConfigError: the scenario varies the world but the rig has no simulated world.
+    """
+    if scenario.vary is None:
+        return cfg
+    factors = FACTORS if "all" in scenario.vary else tuple(scenario.vary)
+    if factors and cfg.get("world") is None:
+        raise ConfigError(f"scenario vary={list(scenario.vary)} needs the simulated world (world=sim)")
+    switches = {f: {"enabled": f in factors} for f in FACTORS}
+    return OmegaConf.merge(cfg, {"world": {"randomize": switches}})
 
 
 def scenario_events(scenario: ScenarioConfig, placement: Placement, region: Any) -> EventsConfig:
@@ -166,11 +185,16 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
         for sname, scenario in scenarios.items():
             control = control_for(cfg, scenario)
             max_duration = scenario.max_duration_s if scenario.max_duration_s is not None else cfg.max_duration_s
-            with open_rig(cfg) as rig:
+            with open_rig(rig_config_for(cfg, scenario)) as rig:
                 for label, baseline in baselines:
                     progress.update(task, description=f"{sname} · {label}")
+                    if rig.world is not None:
+                        rig.world.reset_variation()  # IBVS is taught once, in the nominal world
                     predictors = _predictors(baseline, policies, rig, cfg, control)
                     for i, pl in enumerate(plan[sname][: baseline.episodes]):
+                        world = None  # this episode's world, drawn from the placement's seed (sim)
+                        if rig.world is not None:
+                            world = rig.world.vary(pl.seed, anchor_xy_mm=(pl.die_x_mm, pl.die_y_mm))
                         if not scenario.die:
                             rig.clear_target()
                         events = scenario_events(scenario, pl, cfg.sampling.region)
@@ -190,7 +214,10 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
                             cfg.success.blank_max_travel_mm,
                             control.switching.refine_below_mm,
                         )
-                        rows.append({"baseline": label, "scenario": sname, "episode": i, **pl.as_row(), **m})
+                        rows.append(
+                            {"baseline": label, "scenario": sname, "episode": i, **pl.as_row(), **m}
+                            | {"world": json.dumps(world)}
+                        )
                         ok += int(m["success"])
                         progress.update(task, advance=1, ok=ok)
     frame = pd.DataFrame(rows)

@@ -1,0 +1,9 @@
+# @package scenarios.vary_all
+# Robustness (issue 11): each episode's world drawn from its placement's seed with
+# the world.randomize factor(s) named in vary (ranges in conf/world/sim.yaml).
+description: "every factor at once"
+start_poses:
+  - [255.0, -60.0, 195.0, 0.0, 90.0, 0.0]
+  - [255.0, 0.0, 195.0, 0.0, 90.0, 0.0]
+  - [255.0, 30.0, 195.0, 0.0, 90.0, 0.0]
+vary: [all]
