@@ -102,10 +102,10 @@ def test_frozen_camera_gives_zero_commands(policies):
         res = run_episode(rig, policies, ControlConfig(), max_steps=20)
         z1 = rig.robot.pose()[2]
     stale = (res.steps["safety_status"].to_numpy() & int(SafetyStatus.STALE_FRAME)) != 0
-    assert stale.sum() >= 17  # every tick once the frame is > 2 dt old
+    assert stale.sum() >= 15  # every tick once the frame is > 4 dt old (control.safety.stale_frame_periods)
     cmd = res.steps[[f"qdot_cmd{i}" for i in range(1, 7)]].to_numpy()
     assert not np.any(cmd[stale])
-    assert abs(z1 - z0) < 1.0  # the arm barely moved
+    assert abs(z1 - z0) < 3.0  # the arm moved only until the frame was 4 dt old (~2.4 mm)
 
 
 def test_policy_mismatch_fails_before_the_arm_moves(policies):

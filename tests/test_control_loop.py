@@ -152,13 +152,13 @@ def test_stale_frame_halts_then_recovers():
     ctl = ServoController({"coarse": Scripted(DOWN)}, cfg)
     q = inverse_kinematics(np.array([255.0, 0.0, 150.0, 0.0, 90.0, 0.0]), np.zeros(6))
     assert np.any(ctl.tick(q, Frame(IMG, 0.0, 0), None, 0.0).qdot_deg_s)
-    stale = ctl.tick(q, Frame(IMG, 0.0, 0), None, 0.11)  # frame 0.11 s old > 2 dt
+    stale = ctl.tick(q, Frame(IMG, 0.0, 0), None, 0.21)  # frame 0.21 s old > 4 dt
     assert stale.status == SafetyStatus.STALE_FRAME and not np.any(stale.qdot_deg_s) and not stale.ends_run
-    fresh = ctl.tick(q, Frame(IMG, 0.15, 1), None, 0.15)
+    fresh = ctl.tick(q, Frame(IMG, 0.25, 1), None, 0.25)
     # the EMA restarts from rest after a halt: half of the raw command
     assert fresh.status == SafetyStatus.OK
     assert np.max(np.abs(fresh.qdot_deg_s)) > 0
-    missing = ctl.tick(q, None, None, 0.2)
+    missing = ctl.tick(q, None, None, 0.3)
     assert missing.status == SafetyStatus.STALE_FRAME
 
 

@@ -131,8 +131,8 @@ def test_nonfinite_anywhere_stops_and_ends(field, value):
 
 def test_stale_frame_gives_zero_command_but_not_the_end():
     sv = supervisor()
-    assert sv.check(Q_BASE, np.ones(6), 190.0, 0.099).status == SafetyStatus.OK  # < 2 dt
-    v = sv.check(Q_BASE, np.ones(6), 190.0, 0.101)
+    assert sv.check(Q_BASE, np.ones(6), 190.0, 0.199).status == SafetyStatus.OK  # < 4 dt
+    v = sv.check(Q_BASE, np.ones(6), 190.0, 0.201)
     assert v.status == SafetyStatus.STALE_FRAME and v.halted and not v.ends_run
     assert not np.any(v.qdot_deg_s)
     assert sv.check(Q_BASE, np.ones(6), 190.0, None).status == SafetyStatus.OK  # no frame used

@@ -34,7 +34,7 @@ safety:                  # MoveIt Servo's rules (servonet.control.safety)
   halt_all_on_joint_limit: true
   kappa_decelerate: 60.0      # condition number (unit-consistent J, damped as the inverse sees it)
   kappa_hard_stop: 200.0      #   linear slow-down between the two, zero beyond; only when approaching
-  stale_frame_periods: 2.0    # frame older than 2 dt -> zero command
+  stale_frame_periods: 4.0    # frame older than 4 dt -> zero command (a USB endoscope streams 33-133 ms late)
   z_floor_margin_mm: 3.0      # never below z_a - 3 mm (now or one tick ahead)
 
 admittance:              # SI inside; converted to mm/s and deg/s once

@@ -75,7 +75,8 @@ class SafetyConfig:
         kappa_hard_stop: condition number where the command toward the
             singularity becomes zero.
         stale_frame_periods: a frame older than this many loop periods gives a
-            zero command.
+            zero command (4 x 50 ms: a USB endoscope delivers frames 1-3 camera
+            periods late, up to ~133 ms at 30 fps, which 2 periods would halt).
         z_floor_margin_mm: the TCP may never go below z_a minus this, mm.
     """
 
@@ -84,7 +85,7 @@ class SafetyConfig:
     halt_all_on_joint_limit: bool = True
     kappa_decelerate: float = 60.0
     kappa_hard_stop: float = 200.0
-    stale_frame_periods: float = 2.0
+    stale_frame_periods: float = 4.0
     z_floor_margin_mm: float = 3.0
 
 
