@@ -126,3 +126,27 @@ def test_config_and_dataset_errors_fail_fast(tiny_coarse_dataset, tmp_path):
     (bad / LABELS_FILE).write_text("")
     with pytest.raises(DatasetError, match="labels.csv"):
         VelocityDataModule(paths=[str(bad)], cache_dir=str(tmp_path)).setup("fit")
+
+
+def test_colour_jitter_and_blur_augmentations():
+    from servonet.data.augment import augment_image
+    from servonet.data.config import AugmentConfig
+
+    g = torch.Generator().manual_seed(3)
+    flat = torch.full((3, 24, 32), 0.5)
+    only = dict(brightness=0.0, contrast=0.0, shift_px=0, noise_std=0.0)
+    tinted = augment_image(flat, AugmentConfig(colour_jitter=0.2, **only), g)
+    gains = tinted.mean(dim=(1, 2)) / 0.5
+    assert torch.all((gains - 1.0).abs() <= 0.2) and float(gains.std()) > 0.01  # one gain per channel
+    assert torch.allclose(tinted, tinted[:, :1, :1].expand_as(tinted))  # uniform within a channel
+    step = torch.zeros(3, 24, 64)
+    step[:, :, 32:] = 1.0
+    widths = []
+    for _ in range(30):  # sigma uniform in [0, 3] px: 10-90 % edge width 2.563 sigma
+        blurred = augment_image(step, AugmentConfig(blur_sigma_px=3.0, **only), g)
+        assert torch.allclose(blurred.sum(), step.sum(), rtol=0.01)  # the blur keeps the light
+        row = blurred[0, 12].numpy()
+        widths.append(np.interp(0.9, row, np.arange(64)) - np.interp(0.1, row, np.arange(64)))
+    assert max(widths) <= 2.563 * 3.0 + 0.3 and max(widths) > 2.563 * 2.0 and min(widths) < 2.563 * 1.0
+    with pytest.raises(ConfigError, match=r"AugmentConfig.colour_jitter=2.0 is out of range"):
+        AugmentConfig(colour_jitter=2.0)

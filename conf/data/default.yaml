@@ -16,5 +16,7 @@ augment:                  # train split only (ch. 7)
   enabled: false
   brightness: 0.1         # additive, image in [0, 1]
   contrast: 0.1           # factor 1 ± contrast
+  colour_jitter: 0.0      # per-channel gain 1 ± this (white balance)
+  blur_sigma_px: 0.0      # Gaussian blur sigma drawn in [0, this], px at image_hw
   shift_px: 4             # px at image_hw
   noise_std: 0.01         # Gaussian, image in [0, 1]

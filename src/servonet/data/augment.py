@@ -6,12 +6,27 @@ which way the arm should move.
 
 from __future__ import annotations
 
+import math
+
 import torch
 import torch.nn.functional as F
 
 from servonet.data.config import AugmentConfig
 
 __all__ = ["augment_image"]
+
+
+def _blur(image: torch.Tensor, sigma_px: float) -> torch.Tensor:
+    """Separable Gaussian blur of a (3, H, W) image (edges replicated); sigma < 0.1 px: unchanged."""
+    if sigma_px < 0.1:
+        return image
+    radius = max(1, math.ceil(3.0 * sigma_px))
+    x = torch.arange(-radius, radius + 1, dtype=image.dtype)
+    kernel = torch.exp(-0.5 * (x / sigma_px) ** 2)
+    kernel = kernel / kernel.sum()
+    padded = F.pad(image[None], (radius, radius, radius, radius), mode="replicate")
+    rows = F.conv2d(padded, kernel.view(1, 1, 1, -1).repeat(3, 1, 1, 1), groups=3)
+    return F.conv2d(rows, kernel.view(1, 1, -1, 1).repeat(3, 1, 1, 1), groups=3)[0]
 
 
 def augment_image(image: torch.Tensor, cfg: AugmentConfig, generator: torch.Generator | None = None) -> torch.Tensor:
@@ -24,9 +39,10 @@ def augment_image(image: torch.Tensor, cfg: AugmentConfig, generator: torch.Gene
 
     Returns:
         (3, H, W) float32 in [0, 1]: contrast ``c ~ U(1±contrast)`` about the
-        mean, brightness offset ``b ~ U(±brightness)``, an integer shift of at
-        most ``shift_px`` in each axis (edges replicated), Gaussian noise of
-        std ``noise_std``, then clamped.
+        mean, brightness offset ``b ~ U(±brightness)``, per-channel gains
+        ``U(1±colour_jitter)``, a Gaussian blur of sigma ``U(0, blur_sigma_px)``,
+        an integer shift of at most ``shift_px`` in each axis (edges replicated),
+        Gaussian noise of std ``noise_std``, then clamped.
     """
 
     def uniform(half_width: float) -> float:
@@ -38,6 +54,11 @@ def augment_image(image: torch.Tensor, cfg: AugmentConfig, generator: torch.Gene
         out = (out - mean) * (1.0 + uniform(cfg.contrast)) + mean
     if cfg.brightness > 0:
         out = out + uniform(cfg.brightness)
+    if cfg.colour_jitter > 0:
+        gains = 1.0 + (torch.rand((3, 1, 1), generator=generator) * 2.0 - 1.0) * cfg.colour_jitter
+        out = out * gains
+    if cfg.blur_sigma_px > 0:
+        out = _blur(out, float(torch.rand((), generator=generator)) * cfg.blur_sigma_px)
     if cfg.shift_px > 0:
         s = int(cfg.shift_px)
         dy, dx = (int(v) for v in torch.randint(-s, s + 1, (2,), generator=generator))

@@ -18,6 +18,8 @@ from typing import Any, Optional
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from servonet.validation import check_range
+
 __all__ = [
     "GridConfig",
     "CollectConfig",
@@ -119,15 +121,28 @@ class AugmentConfig:
         enabled: master switch.
         brightness: additive brightness offset, uniform in ±brightness (image in [0, 1]).
         contrast: contrast factor, uniform in 1 ± contrast, around the image mean.
-        shift_px: largest translation, px at ``image_hw`` (edges replicated).
+        colour_jitter: per-channel gain, uniform in 1 ± colour_jitter (white balance).
+        blur_sigma_px: Gaussian blur sigma uniform in [0, blur_sigma_px], px at ``image_hw``.
+        shift_px: largest translation, px at ``image_hw`` (edges replicated); the
+            fingertips move with the die, as under a camera-mount tilt.
         noise_std: std of additive Gaussian noise (image in [0, 1]).
     """
 
     enabled: bool = False
     brightness: float = 0.1
     contrast: float = 0.1
+    colour_jitter: float = 0.0
+    blur_sigma_px: float = 0.0
     shift_px: int = 4
     noise_std: float = 0.01
+
+    def __post_init__(self) -> None:
+        check_range(self, "brightness", 0.0, 1.0)
+        check_range(self, "contrast", 0.0, 1.0)
+        check_range(self, "colour_jitter", 0.0, 1.0)
+        check_range(self, "blur_sigma_px", 0.0, 5.0)
+        check_range(self, "shift_px", 0, 64)
+        check_range(self, "noise_std", 0.0, 1.0)
 
 
 @dataclass
