@@ -134,7 +134,7 @@ def test_colour_jitter_and_blur_augmentations():
 
     g = torch.Generator().manual_seed(3)
     flat = torch.full((3, 24, 32), 0.5)
-    only = dict(brightness=0.0, contrast=0.0, shift_px=0, noise_std=0.0)
+    only = {"brightness": 0.0, "contrast": 0.0, "shift_px": 0, "noise_std": 0.0}
     tinted = augment_image(flat, AugmentConfig(colour_jitter=0.2, **only), g)
     gains = tinted.mean(dim=(1, 2)) / 0.5
     assert torch.all((gains - 1.0).abs() <= 0.2) and float(gains.std()) > 0.01  # one gain per channel
