@@ -18,29 +18,18 @@ import argparse
 import statistics
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from bench_collect import timed_collection
+from bench_collect import _median_ms, timed_collection
 from servonet.kinematics import inverse_kinematics
 from servonet.sim import FACTORS, SimCamera, SimCameraConfig, SimClock, SimWorld, WorldConfig
 from servonet.sim.sensor import SensorEffects, apply_sensor
 
 VARIED = [f"world.randomize.{f}.enabled=true" for f in FACTORS]
-
-
-def _median_ms(fn, repeats: int, inner: int) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        for _ in range(inner):
-            fn()
-        times.append((time.perf_counter() - start) / inner * 1e3)
-    return statistics.median(times)
 
 
 def _frame_ms(cfg: WorldConfig, repeats: int) -> float:
