@@ -2,31 +2,22 @@
 
 Labels are left unchanged: the perturbations are small enough not to change
 which way the arm should move.
+
+The work is done in numpy/OpenCV on the one small image: torch's intra-op
+threads make per-item tensor ops on a 3 x 48 x 64 image 10-50x slower on a
+busy CPU (measured 10-26 ms an item with two threads under load, against
+~0.1 ms here), which made augmented training CPU-bound on the augmentation.
 """
 
 from __future__ import annotations
 
-import math
-
+import cv2
+import numpy as np
 import torch
-import torch.nn.functional as F
 
 from servonet.data.config import AugmentConfig
 
 __all__ = ["augment_image"]
-
-
-def _blur(image: torch.Tensor, sigma_px: float) -> torch.Tensor:
-    """Separable Gaussian blur of a (3, H, W) image (edges replicated); sigma < 0.1 px: unchanged."""
-    if sigma_px < 0.1:
-        return image
-    radius = max(1, math.ceil(3.0 * sigma_px))
-    x = torch.arange(-radius, radius + 1, dtype=image.dtype)
-    kernel = torch.exp(-0.5 * (x / sigma_px) ** 2)
-    kernel = kernel / kernel.sum()
-    padded = F.pad(image[None], (radius, radius, radius, radius), mode="replicate")
-    rows = F.conv2d(padded, kernel.view(1, 1, 1, -1).repeat(3, 1, 1, 1), groups=3)
-    return F.conv2d(rows, kernel.view(1, 1, -1, 1).repeat(3, 1, 1, 1), groups=3)[0]
 
 
 def augment_image(image: torch.Tensor, cfg: AugmentConfig, generator: torch.Generator | None = None) -> torch.Tensor:
@@ -35,36 +26,40 @@ def augment_image(image: torch.Tensor, cfg: AugmentConfig, generator: torch.Gene
     Args:
         image: (3, H, W) float32 in [0, 1].
         cfg: ranges (see :class:`AugmentConfig`); ``enabled`` is not consulted here.
-        generator: torch RNG (None = torch's global one, seeded per DataLoader worker).
+        generator: torch RNG (None = torch's global one, seeded per DataLoader worker);
+            one integer is drawn from it per image and seeds the image's draws.
 
     Returns:
         (3, H, W) float32 in [0, 1]: contrast ``c ~ U(1±contrast)`` about the
         mean, brightness offset ``b ~ U(±brightness)``, per-channel gains
-        ``U(1±colour_jitter)``, a Gaussian blur of sigma ``U(0, blur_sigma_px)``,
-        an integer shift of at most ``shift_px`` in each axis (edges replicated),
-        Gaussian noise of std ``noise_std``, then clamped.
+        ``U(1±colour_jitter)``, a Gaussian blur of sigma ``U(0, blur_sigma_px)``
+        (none below 0.1 px), an integer shift of at most ``shift_px`` in each
+        axis (edges replicated), Gaussian noise of std ``noise_std``, then clamped.
     """
+    rng = np.random.default_rng(int(torch.randint(0, 2**31 - 1, (), generator=generator)))
+    out = np.ascontiguousarray(image.numpy().transpose(1, 2, 0), dtype=np.float32)  # (H, W, 3)
 
-    def uniform(half_width: float) -> float:
-        return float((torch.rand((), generator=generator) * 2.0 - 1.0) * half_width)
+    def uniform(half_width: float, size=None):
+        return rng.uniform(-half_width, half_width, size)
 
-    out = image
     if cfg.contrast > 0:
         mean = out.mean()
-        out = (out - mean) * (1.0 + uniform(cfg.contrast)) + mean
+        out = (out - mean) * np.float32(1.0 + uniform(cfg.contrast)) + mean
     if cfg.brightness > 0:
-        out = out + uniform(cfg.brightness)
+        out = out + np.float32(uniform(cfg.brightness))
     if cfg.colour_jitter > 0:
-        gains = 1.0 + (torch.rand((3, 1, 1), generator=generator) * 2.0 - 1.0) * cfg.colour_jitter
-        out = out * gains
+        out = out * (1.0 + uniform(cfg.colour_jitter, 3)).astype(np.float32)
     if cfg.blur_sigma_px > 0:
-        out = _blur(out, float(torch.rand((), generator=generator)) * cfg.blur_sigma_px)
+        sigma = float(rng.uniform(0.0, cfg.blur_sigma_px))
+        if sigma >= 0.1:
+            out = cv2.GaussianBlur(out, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE)
     if cfg.shift_px > 0:
         s = int(cfg.shift_px)
-        dy, dx = (int(v) for v in torch.randint(-s, s + 1, (2,), generator=generator))
-        h, w = out.shape[-2:]
-        padded = F.pad(out[None], (s, s, s, s), mode="replicate")[0]
-        out = padded[:, s + dy : s + dy + h, s + dx : s + dx + w]
+        dy, dx = (int(v) for v in rng.integers(-s, s + 1, 2))
+        h, w = out.shape[:2]
+        padded = np.pad(out, ((s, s), (s, s), (0, 0)), mode="edge")
+        out = padded[s + dy : s + dy + h, s + dx : s + dx + w]
     if cfg.noise_std > 0:
-        out = out + torch.randn(out.shape, generator=generator) * cfg.noise_std
-    return out.clamp(0.0, 1.0).contiguous()
+        out = out + rng.standard_normal(out.shape, dtype=np.float32) * np.float32(cfg.noise_std)
+    out = np.clip(out, 0.0, 1.0)
+    return torch.from_numpy(np.ascontiguousarray(out.transpose(2, 0, 1), dtype=np.float32))
