@@ -4,6 +4,8 @@ The adapter connects in mecademicpy's asynchronous mode (commands return once
 sent; the robot answers on its own time) with ``disconnect_on_exception=False``,
 so that this module, not the client, decides what happens after a failure:
 
+- connecting clears the motion queue before resuming: moves a previous client left
+  queued (the controller keeps them when a link drops) never run;
 - every exit path (``close``, leaving the ``with`` block, ``atexit``) sends zero
   joint velocity and ``PauseMotion``, then disconnects; a SIGINT handler sends the
   same two commands at once before the interrupt propagates. All idempotent.
@@ -107,7 +109,9 @@ class Meca500Robot:
             self._call("ActivateAndHome", lambda r: r.ActivateAndHome())
             self._call("WaitActivated", lambda r: r.WaitActivated(timeout=self._cfg.activate_timeout_s))
             self._call("WaitHomed", lambda r: r.WaitHomed(timeout=self._cfg.home_timeout_s))
-        self._resume()  # a dropped connection leaves the motion paused
+        # A dropped connection leaves the motion paused with the previous client's queue in it:
+        # clear it first, or ResumeMotion would run those moves now.
+        self._clear_and_resume()
         self.set_vel_timeout(self._cfg.vel_timeout_s)
         self.set_joint_vel_limit(self._cfg.joint_vel_limit_percent)
         self.set_cart_lin_vel(self._cfg.cart_lin_vel_mm_s)
@@ -206,9 +210,7 @@ class Meca500Robot:
             )
             return
         self._call("MoveJointsVel", lambda r: r.MoveJointsVel(*([0.0] * _N_JOINTS)))
-        self._call("ClearMotion", lambda r: r.ClearMotion())
-        self._call("WaitMotionCleared", lambda r: r.WaitMotionCleared(timeout=self._cfg.command_timeout_s))
-        self._resume()
+        self._clear_and_resume()
 
     def close(self) -> None:
         """Zero velocity, PauseMotion, Disconnect. Safe to call twice, never raises."""
@@ -235,6 +237,12 @@ class Meca500Robot:
         v = _vector(values, name)
         self._check_error(command)
         self._call(command, lambda r: getattr(r, command)(*v))
+
+    def _clear_and_resume(self) -> None:
+        """ClearMotion (decelerates, empties the motion queue), then ResumeMotion, each confirmed."""
+        self._call("ClearMotion", lambda r: r.ClearMotion())
+        self._call("WaitMotionCleared", lambda r: r.WaitMotionCleared(timeout=self._cfg.command_timeout_s))
+        self._resume()
 
     def _resume(self) -> None:
         self._call("ResumeMotion", lambda r: r.ResumeMotion())

@@ -8,15 +8,20 @@ from firmware 9.2 housekeeping commands come prefixed with ``-`` (silent).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
-__all__ = ["Reply", "Code", "parse_command", "encode", "split_messages", "floats", "csv"]
+__all__ = ["MAX_MESSAGE_BYTES", "Code", "MessageFramer", "Reply", "csv", "encode", "floats", "parse_command"]
+
+MAX_MESSAGE_BYTES = 4096
+"""Longest client message the twin accepts, terminator excluded (a MoveJointsVel is ~100 bytes)."""
 
 
 class Code:
     """Meca500 status codes (``MxRobotStatusCode`` in mecademicpy)."""
 
     UNKNOWN_CMD = 1001
+    SYNTAX_ERR = 1002
     ARG_ERR = 1003
     NOT_ACTIVATED = 1005
     NOT_HOMED = 1006
@@ -64,14 +69,44 @@ class Reply:
 
 
 def encode(reply: Reply) -> bytes:
-    """``[code][data]\\0`` in ASCII."""
-    return f"[{reply.code}][{reply.data}]\0".encode("ascii")
+    """``[code][data]\\0`` in ASCII (anything else in ``data`` is backslash-escaped, never an error)."""
+    return f"[{reply.code}][{reply.data}]\0".encode("ascii", errors="backslashreplace")
 
 
-def split_messages(buffer: str) -> tuple[list[str], str]:
-    """Splits received text at ``\\0``: (complete messages, remainder)."""
-    parts = buffer.split("\0")
-    return parts[:-1], parts[-1]
+class MessageFramer:
+    """Splits a received byte stream at ``\\0`` into messages, in bounded memory.
+
+    A message longer than ``max_bytes`` is reported once, as ``None``, when it crosses
+    the limit; its bytes are dropped up to its terminator, and framing resumes after it.
+
+    Args:
+        max_bytes: longest message kept, terminator excluded.
+    """
+
+    def __init__(self, max_bytes: int = MAX_MESSAGE_BYTES):
+        self.max_bytes = max_bytes
+        self._buf = bytearray()
+        self._discarding = False
+
+    def feed(self, data: bytes) -> list[bytes | None]:
+        """The messages completed by ``data`` (bytes, terminator stripped), ``None`` for an overlong one."""
+        out: list[bytes | None] = []
+        start = 0
+        while True:
+            end = data.find(b"\0", start)
+            if not self._discarding:
+                self._buf += data[start:] if end < 0 else data[start:end]
+                if len(self._buf) > self.max_bytes:
+                    out.append(None)
+                    self._buf.clear()
+                    self._discarding = True
+            if end < 0:
+                return out
+            if not self._discarding:
+                out.append(bytes(self._buf))
+            self._buf.clear()
+            self._discarding = False
+            start = end + 1
 
 
 def parse_command(text: str) -> tuple[str, list[str]]:
@@ -85,14 +120,15 @@ def parse_command(text: str) -> tuple[str, list[str]]:
 
 
 def floats(args: list[str], n: int | tuple[int, ...]) -> list[float] | None:
-    """The arguments as floats when their count is ``n`` (or one of ``n``) and all parse; else None."""
+    """The arguments as finite floats when their count is ``n`` (or one of ``n``) and all parse; else None."""
     counts = (n,) if isinstance(n, int) else n
     if len(args) not in counts:
         return None
     try:
-        return [float(a) for a in args]
+        values = [float(a) for a in args]
     except ValueError:
         return None
+    return values if all(math.isfinite(v) for v in values) else None
 
 
 def csv(values: object) -> str:

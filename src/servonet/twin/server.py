@@ -16,7 +16,12 @@ What the unmodified mecademicpy 3.0.3 client needs (read from its source):
 - status [2007] is never polled: it is pushed on every change.
 
 One control client at a time (a second one gets [3001] and is closed, as on the
-robot); when it disconnects, the motion pauses.
+robot); when it disconnects, the motion pauses and its motion queue stays (as the
+controller may keep it): the next client must ClearMotion before ResumeMotion.
+Whatever a client sends, it gets an answer or is refused and the twin keeps
+serving: non-ASCII bytes get [1001], a message longer than ``MAX_MESSAGE_BYTES``
+gets [1002] and is dropped up to its terminator (memory stays bounded), and a
+session ends by releasing the control slot on every path.
 """
 
 from __future__ import annotations
@@ -30,7 +35,7 @@ from collections.abc import Iterable
 from servonet.errors import ConfigError
 from servonet.sim import SimRobot
 from servonet.twin.arm import ArmDefaults, TwinArm
-from servonet.twin.protocol import Code, Reply, csv, encode, floats, parse_command, split_messages
+from servonet.twin.protocol import MAX_MESSAGE_BYTES, Code, MessageFramer, Reply, csv, encode, floats, parse_command
 
 __all__ = ["TwinServer", "parse_version"]
 
@@ -39,6 +44,7 @@ log = logging.getLogger(__name__)
 _RECV_BYTES = 4096
 _SOCKET_TIMEOUT_S = 1.0  # a client that stops reading for this long is dropped (sends hold the world lock)
 _RT_CODES = "2200,2201,2210,2211,2214,2230"
+_BACKLOG = 64  # pending connections the kernel queues: a connect storm must not wait for SYN retries (1 s)
 
 
 def parse_version(text: str) -> tuple[int, int, int]:
@@ -146,7 +152,7 @@ class TwinServer:
                 f"twin {kind} port {host}:{port} is not free ({e}); pick another "
                 f"{'port' if kind == 'control' else 'monitor_port'}="
             ) from e
-        sock.listen(4)
+        sock.listen(_BACKLOG)
         self._listeners.append(sock)
         self._spawn(self._accept_loop, sock, kind)
         return sock.getsockname()[1]
@@ -189,6 +195,7 @@ class TwinServer:
 
     def _spawn(self, target, *args) -> None:
         t = threading.Thread(target=target, args=args, name=f"twin-{target.__name__}", daemon=True)
+        self._threads = [old for old in self._threads if old.is_alive()]  # sessions come and go
         self._threads.append(t)
         t.start()
 
@@ -230,32 +237,54 @@ class TwinServer:
             self._monitors.remove(session)
 
     def _control_loop(self, session: _Session) -> None:
-        remainder = ""
-        while session.alive and not self._stop.is_set():
-            try:
-                data = session.sock.recv(_RECV_BYTES)
-            except TimeoutError:
-                continue
-            except OSError:
-                break
-            if not data:
-                break
-            messages, remainder = split_messages(remainder + data.decode("ascii", errors="replace"))
-            for text in messages:
-                name, args = parse_command(text)
-                if not name:
+        """Serves one control client; whatever it sends or however it leaves, its slot is released."""
+        framer = MessageFramer()
+        try:
+            while session.alive and not self._stop.is_set():
+                try:
+                    data = session.sock.recv(_RECV_BYTES)
+                except TimeoutError:
                     continue
-                with self._lock:
-                    replies = self._handle(session, name, args)
-                    replies += self.arm.drain()
-                    session.send(replies)
-        session.close()
+                except OSError:
+                    break
+                if not data:
+                    break
+                for raw in framer.feed(data):
+                    self._answer(session, raw)
+        except Exception:  # a twin bug must not keep the slot taken: log, drop this client
+            log.exception("twin: control session failed; closing it")
+        finally:
+            session.close()
+            with self._lock:
+                if self._control is session:
+                    self._control = None
+                    if not self._stop.is_set():
+                        log.info("twin: control client disconnected; motion paused")
+                        self.arm.connection_lost()
+
+    def _answer(self, session: _Session, raw: bytes | None) -> None:
+        """Answers one framed message (``None``: one longer than MAX_MESSAGE_BYTES).
+
+        Replies go out under the world lock, so they and the cycle's events keep their order.
+        """
+        if raw is None:
+            session.send([Reply(Code.SYNTAX_ERR, f"Syntax error: command longer than {MAX_MESSAGE_BYTES} bytes.")])
+            return
+        try:
+            text = raw.decode("ascii")
+        except UnicodeDecodeError:
+            session.send([Reply(Code.UNKNOWN_CMD, f"Unknown command: non-ASCII bytes {raw[:40]!r}.")])
+            return
+        name, args = parse_command(text)
+        if not name:
+            return
         with self._lock:
-            if self._control is session:
-                self._control = None
-                if not self._stop.is_set():
-                    log.info("twin: control client disconnected; motion paused")
-                    self.arm.connection_lost()
+            try:
+                replies = self._handle(session, name, args)
+            except Exception:  # answer and keep serving; the log keeps the trace
+                log.exception("twin: command %.80r failed", text)
+                replies = [Reply(Code.ARG_ERR, f"Argument error: {name[:40]} could not be executed.")]
+            session.send(replies + self.arm.drain())
 
     # ----------------------------------------------------------- commands
     def _t_us(self) -> int:
