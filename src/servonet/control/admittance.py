@@ -21,7 +21,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from servonet.control.config import AdmittanceConfig
-from servonet.errors import ConfigError
 
 __all__ = ["AdmittanceOutput", "AdmittanceBranch", "wrench_to_base", "gate", "clip_norm"]
 
@@ -81,16 +80,9 @@ class AdmittanceBranch:
     """
 
     def __init__(self, cfg: AdmittanceConfig, dt_s: float):
-        mass = np.asarray(cfg.mass, dtype=float)
+        mass = np.asarray(cfg.mass, dtype=float)  # ranges checked by AdmittanceConfig
         damping = np.asarray(cfg.damping, dtype=float)
-        if mass.shape != (6,) or damping.shape != (6,) or np.any(mass < 0) or np.any(damping <= 0):
-            raise ConfigError(
-                f"control.admittance.mass must be 6 values >= 0 and damping 6 values > 0, "
-                f"got mass={cfg.mass}, damping={cfg.damping}"
-            )
         rot = np.asarray(cfg.sensor_to_ee, dtype=float)
-        if rot.shape != (3, 3) or not np.allclose(rot @ rot.T, np.eye(3), atol=1e-6):
-            raise ConfigError(f"control.admittance.sensor_to_ee must be a 3x3 rotation, got {cfg.sensor_to_ee}")
         self.cfg = cfg
         self.dt_s = dt_s
         self._m_dt = mass / dt_s

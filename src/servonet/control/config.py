@@ -7,11 +7,16 @@ lives here, with its unit. The defaults are the thesis's (§4.3-4.5, ch. 5,
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
+import numpy as np
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
+
+from servonet.errors import ConfigError
+from servonet.validation import check_each_in_range, check_length, check_range
 
 __all__ = [
     "GainConfig",
@@ -26,8 +31,20 @@ __all__ = [
     "PolicyPathsConfig",
     "ServoRecordConfig",
     "ServoConfig",
+    "MAX_CART_LIN_VEL_MM_S",
+    "MAX_CART_ANG_VEL_DEG_S",
+    "VEL_TIMEOUT_RANGE_S",
     "register",
 ]
+
+MAX_CART_LIN_VEL_MM_S = 1000.0
+"""The Meca500's Cartesian linear speed limit, mm/s: MoveLinVelWrf/Trf accept each component in
+[-1000, 1000] mm/s and SetCartLinVel 0.001-1000 mm/s (Meca500 programming manual, firmware 9.2,
+section 2.1.10-2.1.11). No gain or speed clip may ask for more."""
+MAX_CART_ANG_VEL_DEG_S = 300.0
+"""The Meca500's Cartesian angular speed limit, deg/s ([-300, 300] deg/s, same manual sections)."""
+VEL_TIMEOUT_RANGE_S = (0.001, 1.0)
+"""SetVelTimeout's accepted range on the Meca500, s (``shared/meca500-protocol.md``)."""
 
 
 @dataclass
@@ -41,6 +58,10 @@ class GainConfig:
 
     linear_mm_s: float = 15.0
     angular_deg_s: float = 2.0
+
+    def __post_init__(self) -> None:
+        check_range(self, "linear_mm_s", 0.0, MAX_CART_LIN_VEL_MM_S)
+        check_range(self, "angular_deg_s", 0.0, MAX_CART_ANG_VEL_DEG_S)
 
 
 @dataclass
@@ -63,6 +84,10 @@ class SwitchingConfig:
     refine_below_mm: float = 40.0
     hysteresis_mm: float = 5.0
 
+    def __post_init__(self) -> None:
+        check_range(self, "refine_below_mm")
+        check_range(self, "hysteresis_mm", 0.0)
+
 
 @dataclass
 class SafetyConfig:
@@ -80,7 +105,8 @@ class SafetyConfig:
             (dimensionless, on the unit-consistent Jacobian, damped as the
             inverse in use sees it, see ``servonet.control.safety``).
         kappa_hard_stop: condition number where the command toward the
-            singularity becomes zero.
+            singularity becomes zero (> kappa_decelerate; ``.inf``: never; both
+            ``.inf``: the singularity rule is off, the speed limits still hold).
         stale_frame_periods: a frame older than this many loop periods gives a
             zero command.
         z_floor_margin_mm: the TCP may never go below z_a minus this, mm.
@@ -93,6 +119,16 @@ class SafetyConfig:
     kappa_hard_stop: float = 200.0
     stale_frame_periods: float = 2.0
     z_floor_margin_mm: float = 3.0
+
+    def __post_init__(self) -> None:
+        check_range(self, "speed_limit_fraction", 0.0, 1.0, lo_open=True)  # never past Table 3.1
+        check_range(self, "joint_margin_deg", 0.0, 10.0)
+        if not self.kappa_decelerate == self.kappa_hard_stop == math.inf:  # both inf: the rule is off
+            check_range(self, "kappa_decelerate", 1.0)  # a condition number is >= 1
+            if self.kappa_hard_stop != math.inf:  # inf: decelerate, never stop
+                check_range(self, "kappa_hard_stop", self.kappa_decelerate, lo_open=True)
+        check_range(self, "stale_frame_periods", 0.0, 10.0, lo_open=True)
+        check_range(self, "z_floor_margin_mm", 0.0)
 
 
 @dataclass
@@ -131,6 +167,20 @@ class AdmittanceConfig:
         default_factory=lambda: [[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]]
     )
     handback_ramp_s: float = 0.25
+
+    def __post_init__(self) -> None:
+        for name in ("mass", "damping"):
+            check_length(self, name, 6)
+        check_each_in_range(self, "mass", 0.0)
+        check_each_in_range(self, "damping", 0.0, lo_open=True)  # backward Euler divides by D + M/dt
+        for name in ("force_eps_n", "torque_eps_nm", "velocity_deadband", "switch_force_n", "handback_ramp_s"):
+            check_range(self, name, 0.0)
+        check_range(self, "switch_torque_nm", 0.0, allow_none=True)
+        check_range(self, "max_linear_mm_s", 0.0, MAX_CART_LIN_VEL_MM_S)
+        check_range(self, "max_angular_deg_s", 0.0, MAX_CART_ANG_VEL_DEG_S)
+        rot = np.asarray(self.sensor_to_ee, dtype=float)
+        if rot.shape != (3, 3) or not np.allclose(rot @ rot.T, np.eye(3), atol=1e-6) or np.linalg.det(rot) < 0:
+            raise ConfigError(f"AdmittanceConfig.sensor_to_ee={self.sensor_to_ee} must be a 3x3 rotation (det +1)")
 
 
 @dataclass
@@ -180,6 +230,25 @@ class ControlConfig:
     switching: SwitchingConfig = field(default_factory=SwitchingConfig)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     admittance: AdmittanceConfig = field(default_factory=AdmittanceConfig)
+
+    def __post_init__(self) -> None:
+        check_range(self, "dt_s", 0.001, 0.5)  # the Meca500's 1 ms cycle .. a loop that still servos
+        for name in ("eta_linear", "eta_angular", "presence_threshold"):
+            check_range(self, name, 0.0, 1.0)  # on unit-norm network outputs
+        check_range(self, "damping", 0.0)
+        check_range(self, "length_scale_mm", 0.0, lo_open=True)
+        check_range(self, "ema_alpha", 0.0, 1.0, lo_open=True)
+        check_range(self, "vel_timeout_periods", 1.0, lo_open=True)  # the watchdog outlasts one tick
+        lo, hi = VEL_TIMEOUT_RANGE_S
+        timeout_s = self.vel_timeout_periods * self.dt_s
+        if not lo <= timeout_s <= hi:
+            raise ConfigError(
+                f"ControlConfig.vel_timeout_periods * dt_s = {self.vel_timeout_periods} * {self.dt_s} = "
+                f"{timeout_s:g} s: the Meca500 accepts a velocity timeout in [{lo:g}, {hi:g}] s"
+            )
+        check_range(self, "max_steps", 1)
+        check_range(self, "max_duration_s", 0.0, lo_open=True)
+        check_range(self, "ort_threads", 1)
 
 
 @dataclass
@@ -255,6 +324,9 @@ class ServoRecordConfig:
     tracking_uri: str = "sqlite:///runs/mlflow.db"
     experiment: str = "servonet-servo"
 
+    def __post_init__(self) -> None:
+        check_range(self, "video_every", 1)
+
 
 @dataclass
 class ServoConfig:
@@ -286,6 +358,9 @@ class ServoConfig:
     dls: bool = True
     start_timeout_s: float = 60.0
     record: ServoRecordConfig = field(default_factory=ServoRecordConfig)
+
+    def __post_init__(self) -> None:
+        check_range(self, "start_timeout_s", 0.0, lo_open=True)
 
 
 def register(cs: ConfigStore) -> None:
