@@ -41,6 +41,7 @@ done
 POLICIES=(policy.coarse="$OUT/policies/coarse" policy.refine="$OUT/policies/refine")
 
 step "5/7 servo once with video (die at an unseen spot)"
+rm -rf "$OUT/servo"  # servonet-servo never overwrites a record
 $B/servonet-servo "${POLICIES[@]}" +demo=servo out="$OUT/servo"
 
 step "6/7 evaluate: coarse-only vs two-network vs IBVS on unseen placements (conf/demo/evaluate.yaml)"

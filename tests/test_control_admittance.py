@@ -4,8 +4,7 @@ import numpy as np
 import pytest
 
 from servonet.control import AdmittanceBranch, AdmittanceConfig, ControlConfig, ServoController, gate, wrench_to_base
-from servonet.control.config import MAX_CART_ANG_VEL_DEG_S, MAX_CART_LIN_VEL_MM_S
-from servonet.devices import Frame, Wrench
+from servonet.devices import TCP_ANGULAR_SPEED_LIMIT_DEG_S, TCP_SPEED_LIMIT_MM_S, Frame, Wrench
 from servonet.kinematics import euler_xyz_to_matrix, forward_kinematics, inverse_kinematics
 
 R_THESIS = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
@@ -36,7 +35,9 @@ def test_per_axis_gate():
 
 @pytest.mark.parametrize("force_n, damping", [(2.0, 100.0), (5.0, 100.0), (3.0, 40.0)])
 def test_step_response_settles_at_f_over_d(force_n, damping):
-    cfg = AdmittanceConfig(damping=[damping] * 6, max_linear_mm_s=MAX_CART_LIN_VEL_MM_S)  # the arm's own limit: no clip at F/D
+    cfg = AdmittanceConfig(
+        damping=[damping] * 6, max_linear_mm_s=TCP_SPEED_LIMIT_MM_S
+    )  # the arm's own limit: no clip at F/D
     adm = AdmittanceBranch(cfg, DT)
     f_base = np.array([0.0, force_n, 0.0])
     w = np.concatenate([sensor_force_for_base(f_base), np.zeros(3)])
@@ -57,7 +58,7 @@ def test_torque_maps_to_deg_per_s_and_tau_switch_is_optional():
     w = np.array([0.0, 0.0, 0.0, 0.0, 2.0, 0.0])  # 2 N*m about sensor y = EE y
     off = AdmittanceBranch(AdmittanceConfig(), DT).update(w, EE_WORK, np.zeros(6))
     assert not off.engaged  # thesis: torque alone does not switch
-    cfg = AdmittanceConfig(switch_torque_nm=1.0, max_angular_deg_s=MAX_CART_ANG_VEL_DEG_S)
+    cfg = AdmittanceConfig(switch_torque_nm=1.0, max_angular_deg_s=TCP_ANGULAR_SPEED_LIMIT_DEG_S)
     adm = AdmittanceBranch(cfg, DT)
     for _ in range(200):
         out = adm.update(w, EE_WORK, np.zeros(6))

@@ -225,8 +225,10 @@ def test_overrunning_ticks_are_skipped_keeping_the_cadence(policies):
     res = run_episode(Rig(), policies, ControlConfig(), max_steps=6)
     assert Rig.robot.timeout == pytest.approx(0.125)  # 2.5 loop periods
     assert res.timing["late_ticks"] == 5
+    # the run ends on the stop that was sent (max_steps ends between ticks), after the last tick
+    assert res.steps["branch"].iloc[-1] == "stop" and res.steps["t_s"].iloc[-1] >= res.steps["t_s"].iloc[-2]
     # every tick starts on the 50 ms grid (missed slots skipped, no burst of catch-up ticks)
-    t = res.steps["t_s"].to_numpy()
+    t = res.steps["t_s"].to_numpy()[:-1]
     np.testing.assert_allclose(t / 0.05, np.round(t / 0.05), atol=1e-9)
     assert np.all(np.diff(t) >= 0.05 - 1e-9)
     assert res.summary["final_error_mm"] is None  # no world on this rig

@@ -1,4 +1,4 @@
-"""Helpers on config nodes: a node as its typed schema.
+"""Helpers on config nodes: a node as its typed schema, a whole composed config validated.
 
 Every stage reads its Hydra node through :func:`as_schema`, so a node that
 came from YAML, a plain dict (tests, notebooks) or an already built dataclass
@@ -10,11 +10,12 @@ from __future__ import annotations
 
 from typing import Any
 
-from omegaconf import OmegaConf
+from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import MissingMandatoryValue, OmegaConfBaseException
 
 from servonet.errors import ConfigError
 
-__all__ = ["as_schema"]
+__all__ = ["as_schema", "validate_config"]
 
 
 def as_schema(node: Any, schema: type) -> Any:
@@ -28,5 +29,34 @@ def as_schema(node: Any, schema: type) -> Any:
     try:
         merged = OmegaConf.merge(OmegaConf.structured(schema), node)
         return OmegaConf.to_object(merged)
+    except ConfigError:  # a schema's own range check: already names the field and the range
+        raise
     except Exception as exc:  # omegaconf raises several error types
         raise ConfigError(f"config for {schema.__name__} is invalid: {exc}") from exc
+
+
+def validate_config(cfg: Any, keys: tuple[str, ...] | None = None) -> None:
+    """Builds every typed schema in a composed config, so each ``__post_init__`` range check runs.
+
+    Call it before anything moves: a value out of range then fails with nothing started.
+
+    Args:
+        cfg: a composed config (DictConfig); anything else (dicts, dataclasses) is left alone.
+        keys: only these top-level nodes (those present); None: the whole config.
+
+    Raises:
+        ConfigError: a value out of range (naming ``Schema.field``), a mandatory value left
+            unset (naming its key) or a value that does not convert.
+    """
+    if not isinstance(cfg, DictConfig):
+        return
+    nodes = [cfg] if keys is None else [cfg[k] for k in keys if isinstance(cfg.get(k), DictConfig)]
+    try:
+        for node in nodes:
+            OmegaConf.to_object(node)
+    except ConfigError:
+        raise
+    except MissingMandatoryValue as exc:
+        raise ConfigError(f"{exc.full_key} is not set: give {exc.full_key}=... on the command line") from None
+    except OmegaConfBaseException as exc:
+        raise ConfigError(f"config key {exc.full_key or '?'}: {str(exc).splitlines()[0]}") from None

@@ -18,7 +18,32 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["Frame", "Wrench", "Robot", "Camera", "ForceSensor", "Clock", "WallClock"]
+__all__ = [
+    "SETTING_RANGES",
+    "TCP_ANGULAR_SPEED_LIMIT_DEG_S",
+    "TCP_SPEED_LIMIT_MM_S",
+    "Camera",
+    "Clock",
+    "ForceSensor",
+    "Frame",
+    "Robot",
+    "WallClock",
+    "Wrench",
+]
+
+TCP_SPEED_LIMIT_MM_S = 1000.0
+"""The Meca500's Cartesian linear speed limit, mm/s: MoveLinVelWrf/Trf take each component in
+[-1000, 1000] mm/s (Meca500 programming manual, firmware 9.2, sections 2.1.10-2.1.11)."""
+TCP_ANGULAR_SPEED_LIMIT_DEG_S = 300.0
+"""The Meca500's Cartesian angular speed limit, deg/s ([-300, 300] deg/s, same sections)."""
+SETTING_RANGES: dict[str, tuple[float, float]] = {
+    "SetVelTimeout": (0.001, 1.0),  # s
+    "SetJointVelLimit": (0.001, 100.0),  # % of the Table 3.1 joint speeds (R3)
+    "SetCartLinVel": (0.001, TCP_SPEED_LIMIT_MM_S),  # mm/s
+    "SetCartAngVel": (0.001, TCP_ANGULAR_SPEED_LIMIT_DEG_S),  # deg/s
+    "SetMonitoringInterval": (0.001, 1.0),  # s
+}
+"""``[lo, hi]`` each Meca500 setting accepts: the controller refuses anything else with [1003]."""
 
 
 @dataclass(frozen=True)

@@ -31,6 +31,7 @@ from typing import Any
 
 from omegaconf import DictConfig
 
+from servonet.config_utils import validate_config
 from servonet.devices import Camera, Clock, ForceSensor, Robot, WallClock
 from servonet.errors import ConfigError
 from servonet.factory import Factory, RigContext, config_node
@@ -122,7 +123,11 @@ def open_rig(cfg: Any) -> Iterator[Rig]:
 
     Yields:
         The :class:`Rig`. On exit the robot is stopped and everything closed.
+
+    Raises:
+        ConfigError: a device setting out of range, before any device is opened.
     """
+    validate_config(cfg, ("robot", "camera", "force_sensor", "world"))
     with ExitStack() as stack:
         ctx = RigContext(cfg=cfg, stack=stack)
         robot = _build(ROBOT_FACTORIES, cfg, "robot", ctx)

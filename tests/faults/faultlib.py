@@ -2,11 +2,83 @@
 
 from __future__ import annotations
 
+import os
+import re
+import signal
 import socket
+import subprocess
+import sys
 import time
+from pathlib import Path
 from typing import Self
 
-__all__ = ["TwinSocket"]
+import numpy as np
+import pandas as pd
+
+import servonet.errors
+from servonet.kinematics import MECA500
+
+__all__ = ["TwinSocket", "assert_one_line_error", "assert_record_safe", "cli", "run_cli"]
+
+BIN = Path(sys.executable).parent
+_ERROR_LINE = re.compile(r"^(servonet-[a-z]+): ([A-Za-z]+): (.+)$")
+
+
+def cli(app: str, *args: str, tmp_path: Path, **popen) -> subprocess.Popen:
+    """Starts ``servonet-<app> *args`` (Hydra's run dir under ``tmp_path``, SIGINT deliverable)."""
+    if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:  # a background shell's: children would inherit it
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # handlers (unlike SIG_IGN) reset at exec
+    return subprocess.Popen(
+        [str(BIN / f"servonet-{app}"), *args, f"hydra.run.dir={tmp_path / 'hydra' / app}"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")},
+        **popen,
+    )
+
+
+def run_cli(app: str, *args: str, tmp_path: Path, timeout_s: float = 300) -> subprocess.CompletedProcess:
+    """Runs ``servonet-<app> *args`` to the end; returns its exit code and output."""
+    proc = cli(app, *args, tmp_path=tmp_path)
+    out, err = proc.communicate(timeout=timeout_s)
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+
+def assert_one_line_error(res: subprocess.CompletedProcess, error: str, fragment: str) -> str:
+    """The run ended on one ``servonet-<app>: <error>: <message>`` line with ``error``'s exit code.
+
+    Returns:
+        The message.
+    """
+    assert "Traceback" not in res.stderr, res.stderr[-3000:]
+    lines = res.stderr.strip().splitlines()
+    assert lines, f"no error line; stdout: {res.stdout[-2000:]}"
+    errors = [m for m in map(_ERROR_LINE.match, lines) if m]
+    assert len(errors) == 1, res.stderr[-3000:]
+    _, name, message = errors[0].groups()
+    assert name == error and fragment in message, errors[0].group(0)
+    assert res.returncode == getattr(servonet.errors, name).exit_code, (res.returncode, errors[0].group(0))
+    return message
+
+
+def assert_record_safe(out: Path, stop_reason: str) -> pd.DataFrame:
+    """A servo record in ``out``: table, summary, the stop it ended with, and no speed limit exceeded.
+
+    Returns:
+        The step table.
+    """
+    import json
+
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["stop_reason"] == stop_reason, summary
+    steps = pd.read_csv(out / "steps.csv")
+    assert len(steps) == summary["steps"] >= 1
+    cmd = steps[[f"qdot_cmd{j}" for j in range(1, 7)]].to_numpy()
+    assert not np.any(cmd[-1]), f"last recorded command {cmd[-1]} is not the stop"
+    assert np.all(np.abs(cmd) <= MECA500.joint_speed_limits_deg_s + 1e-9)  # Table 3.1, every row
+    assert steps["speed_ratio_cmd"].max() <= 1.0 + 1e-9
+    return steps
 
 
 class TwinSocket:

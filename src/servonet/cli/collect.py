@@ -8,41 +8,24 @@ Rerunning the same command resumes an interrupted collection.
 
 from __future__ import annotations
 
-import logging
-import sys
-from pathlib import Path
-
-import hydra
 from omegaconf import DictConfig
 
-from servonet.errors import ServonetError
-from servonet.schemas import register_all
+from servonet.cli.app import hydra_app
+from servonet.errors import Interrupted
 
 __all__ = ["main"]
 
-CONF_DIR = str(Path(__file__).resolve().parents[3] / "conf")
-log = logging.getLogger("servonet-collect")
 
-
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="collect")
-def _app(cfg: DictConfig) -> None:
+@hydra_app("collect")
+def main(cfg: DictConfig) -> None:
+    """Collects (or resumes, or confirms) ``cfg.out``; prints where the dataset is."""
     from servonet.data.collect import collect
 
     try:
         out = collect(cfg)
-    except ServonetError as exc:
-        log.error("%s", exc)
-        sys.exit(1)
     except KeyboardInterrupt:
-        log.error("interrupted: %s keeps every finished trajectory; rerun the same command to resume", cfg.out)
-        sys.exit(130)
+        raise Interrupted(f"{cfg.out} keeps every finished trajectory; rerun the same command to resume") from None
     print(f"dataset: {out}")
-
-
-def main() -> None:
-    """Console entry point."""
-    register_all()
-    _app()
 
 
 if __name__ == "__main__":

@@ -15,16 +15,14 @@ import re
 import sys
 from pathlib import Path
 
-import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from servonet.errors import ServonetError
-from servonet.schemas import register_all
+from servonet.cli.app import hydra_app
+from servonet.errors import ConfigError
 
 __all__ = ["main", "translate_argv"]
 
-CONF_DIR = str(Path(__file__).resolve().parents[3] / "conf")
 COMMANDS = ("check", "stats")
 _PLAIN = re.compile(r"^[A-Za-z0-9_./~+-]+$")
 
@@ -44,8 +42,9 @@ def translate_argv(argv: list[str]) -> list[str]:
     return list(argv)
 
 
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="data_tools")
-def _app(cfg: DictConfig) -> None:
+@hydra_app("data_tools", argv=translate_argv)
+def main(cfg: DictConfig) -> None:
+    """``check`` (exit 1 when it finds problems) or ``stats``."""
     from omegaconf import OmegaConf
 
     from servonet.data.check import check_dataset, load_dataset
@@ -63,11 +62,7 @@ def _app(cfg: DictConfig) -> None:
         print(f"{folder}: OK ({len(table)} frames, kind {meta.get('kind')}, hash {meta.get('content_hash')})")
     elif cfg.cmd == "stats":
         out_dir = Path(cfg.stats.out_dir or HydraConfig.get().runtime.output_dir)
-        try:
-            stats = write_stats(folder, out_dir, OmegaConf.to_object(cfg.stats))
-        except ServonetError as exc:
-            print(exc, file=sys.stderr)
-            sys.exit(1)
+        stats = write_stats(folder, out_dir, OmegaConf.to_object(cfg.stats))
         print(
             f"{folder}: {stats['n_frames']} frames, {stats['n_trajectories']} trajectories, "
             f"{len(stats['cells'])} cells, {stats['n_blank_frames']} blank frames"
@@ -81,15 +76,7 @@ def _app(cfg: DictConfig) -> None:
             )
         print(f"outputs: {out_dir}")
     else:
-        print(f"cmd={cfg.cmd!r}: use one of {list(COMMANDS)}", file=sys.stderr)
-        sys.exit(2)
-
-
-def main() -> None:
-    """Console entry point."""
-    register_all()
-    sys.argv = translate_argv(sys.argv)
-    _app()
+        raise ConfigError(f"cmd={cfg.cmd!r}: use one of {list(COMMANDS)}")
 
 
 if __name__ == "__main__":

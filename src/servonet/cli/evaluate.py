@@ -11,17 +11,12 @@ Examples::
 import sys
 from pathlib import Path
 
-import hydra
 from omegaconf import DictConfig
 
-from servonet.schemas import register_all
-
-CONF_DIR = str(Path(__file__).resolve().parents[3] / "conf")
-
-register_all()
+from servonet.cli.app import hydra_app
 
 
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="evaluate")
+@hydra_app("evaluate")
 def main(cfg: DictConfig) -> float:
     """Runs the evaluation, prints the summary table; returns the primary baseline's success rate."""
     from servonet.evaluation import evaluate, report_markdown

@@ -8,17 +8,12 @@ Examples::
 
 from pathlib import Path
 
-import hydra
 from omegaconf import DictConfig
 
-from servonet.schemas import register_all
-
-CONF_DIR = str(Path(__file__).resolve().parents[3] / "conf")
-
-register_all()
+from servonet.cli.app import hydra_app
 
 
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="export")
+@hydra_app("export")
 def main(cfg: DictConfig) -> None:
     """Exports, checks parity, optionally registers; prints where the policy is."""
     from servonet.deploy.export import export_policy

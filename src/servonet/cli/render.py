@@ -9,16 +9,14 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-import hydra
 import imageio.v3 as iio
 import numpy as np
 from omegaconf import DictConfig
 
-from servonet.cli import CONF_DIR
+from servonet.cli.app import hydra_app
 from servonet.config_utils import as_schema
 from servonet.errors import ConfigError, JointLimitError, UnreachableError
 from servonet.kinematics import inverse_kinematics
-from servonet.schemas import register_all
 
 __all__ = ["main", "render"]
 
@@ -69,15 +67,10 @@ def render(cfg: DictConfig) -> list[Path]:
     return written
 
 
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="render")
-def _hydra_main(cfg: DictConfig) -> None:
+@hydra_app("render")
+def main(cfg: DictConfig) -> None:
+    """Entry point of ``servonet-render``."""
     render(cfg)
-
-
-def main() -> None:
-    """Entry point of ``servonet-render``: registers the schemas, then runs Hydra."""
-    register_all()
-    _hydra_main()
 
 
 if __name__ == "__main__":

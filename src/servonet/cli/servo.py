@@ -7,19 +7,12 @@ Examples::
     servonet-servo policy.coarse=... events=push force_sensor=sim
 """
 
-from pathlib import Path
-
-import hydra
 from omegaconf import DictConfig
 
-from servonet.schemas import register_all
-
-CONF_DIR = str(Path(__file__).resolve().parents[3] / "conf")
-
-register_all()
+from servonet.cli.app import hydra_app
 
 
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="servo")
+@hydra_app("servo")
 def main(cfg: DictConfig) -> None:
     """Runs the episode, writes the record into ``cfg.out`` and prints the summary."""
     from servonet.apps.servo import servo

@@ -8,16 +8,10 @@ Examples::
 """
 
 import logging
-from pathlib import Path
 
-import hydra
 from omegaconf import DictConfig
 
-from servonet.schemas import register_all
-
-CONF_DIR = str(Path(__file__).resolve().parents[3] / "conf")
-
-register_all()
+from servonet.cli.app import hydra_app
 
 
 def _log_lightning_through_hydra() -> None:
@@ -33,7 +27,7 @@ def _log_lightning_through_hydra() -> None:
                 lightning_logger.removeHandler(handler)
 
 
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="train")
+@hydra_app("train")
 def main(cfg: DictConfig) -> float:
     """Trains one configuration; returns the best val_loss (what sweepers minimise)."""
     from servonet.training import train

@@ -13,11 +13,9 @@ import logging
 import signal
 import threading
 
-import hydra
 from omegaconf import DictConfig
 
-from servonet.cli import CONF_DIR
-from servonet.schemas import register_all
+from servonet.cli.app import hydra_app
 from servonet.twin.runner import open_twin
 
 __all__ = ["main", "serve"]
@@ -37,10 +35,7 @@ def serve(cfg: DictConfig, stop: threading.Event) -> None:
         stop.wait(cfg.duration_s)
 
 
-register_all()
-
-
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="twin")
+@hydra_app("twin")
 def main(cfg: DictConfig) -> None:
     """Hydra entry point of ``servonet-twin``."""
     stop = threading.Event()

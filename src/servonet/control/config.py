@@ -14,6 +14,7 @@ from typing import Optional
 import numpy as np
 from hydra.core.config_store import ConfigStore
 
+from servonet.devices import SETTING_RANGES, TCP_ANGULAR_SPEED_LIMIT_DEG_S, TCP_SPEED_LIMIT_MM_S
 from servonet.errors import ConfigError
 from servonet.validation import check_each_in_range, check_length, check_range
 
@@ -24,20 +25,8 @@ __all__ = [
     "SafetyConfig",
     "AdmittanceConfig",
     "ControlConfig",
-    "MAX_CART_LIN_VEL_MM_S",
-    "MAX_CART_ANG_VEL_DEG_S",
-    "VEL_TIMEOUT_RANGE_S",
     "register",
 ]
-
-MAX_CART_LIN_VEL_MM_S = 1000.0
-"""The Meca500's Cartesian linear speed limit, mm/s: MoveLinVelWrf/Trf accept each component in
-[-1000, 1000] mm/s and SetCartLinVel 0.001-1000 mm/s (Meca500 programming manual, firmware 9.2,
-section 2.1.10-2.1.11). No gain or speed clip may ask for more."""
-MAX_CART_ANG_VEL_DEG_S = 300.0
-"""The Meca500's Cartesian angular speed limit, deg/s ([-300, 300] deg/s, same manual sections)."""
-VEL_TIMEOUT_RANGE_S = (0.001, 1.0)
-"""SetVelTimeout's accepted range on the Meca500, s (``shared/meca500-protocol.md``)."""
 
 
 @dataclass
@@ -53,8 +42,8 @@ class GainConfig:
     angular_deg_s: float = 2.0
 
     def __post_init__(self) -> None:
-        check_range(self, "linear_mm_s", 0.0, MAX_CART_LIN_VEL_MM_S)
-        check_range(self, "angular_deg_s", 0.0, MAX_CART_ANG_VEL_DEG_S)
+        check_range(self, "linear_mm_s", 0.0, TCP_SPEED_LIMIT_MM_S)
+        check_range(self, "angular_deg_s", 0.0, TCP_ANGULAR_SPEED_LIMIT_DEG_S)
 
 
 @dataclass
@@ -169,8 +158,8 @@ class AdmittanceConfig:
         for name in ("force_eps_n", "torque_eps_nm", "velocity_deadband", "switch_force_n", "handback_ramp_s"):
             check_range(self, name, 0.0)
         check_range(self, "switch_torque_nm", 0.0, allow_none=True)
-        check_range(self, "max_linear_mm_s", 0.0, MAX_CART_LIN_VEL_MM_S)
-        check_range(self, "max_angular_deg_s", 0.0, MAX_CART_ANG_VEL_DEG_S)
+        check_range(self, "max_linear_mm_s", 0.0, TCP_SPEED_LIMIT_MM_S)
+        check_range(self, "max_angular_deg_s", 0.0, TCP_ANGULAR_SPEED_LIMIT_DEG_S)
         rot = np.asarray(self.sensor_to_ee, dtype=float)
         if rot.shape != (3, 3) or not np.allclose(rot @ rot.T, np.eye(3), atol=1e-6) or np.linalg.det(rot) < 0:
             raise ConfigError(f"AdmittanceConfig.sensor_to_ee={self.sensor_to_ee} must be a 3x3 rotation (det +1)")
@@ -232,7 +221,7 @@ class ControlConfig:
         check_range(self, "length_scale_mm", 0.0, lo_open=True)
         check_range(self, "ema_alpha", 0.0, 1.0, lo_open=True)
         check_range(self, "vel_timeout_periods", 1.0, lo_open=True)  # the watchdog outlasts one tick
-        lo, hi = VEL_TIMEOUT_RANGE_S
+        lo, hi = SETTING_RANGES["SetVelTimeout"]
         timeout_s = self.vel_timeout_periods * self.dt_s
         if not lo <= timeout_s <= hi:
             raise ConfigError(

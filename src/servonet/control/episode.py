@@ -6,6 +6,13 @@ wrench (section ``capture``); :class:`ServoController.tick` (``inference``,
 ``kinematics``); ``move_joints_vel`` (``command``); then sleep to the next
 tick deadline. A robot that refuses a velocity command ends the run with a
 stop (``COMMAND_FAILED``).
+
+However the run ends, zero velocity is sent and is the table's last row (a
+``stop`` row is added when the last tick still commanded motion: time or step
+limit, Ctrl-C, an error). Ctrl-C or any exception (a dead camera stream, a
+robot error, a bug) is re-raised after that, carrying the partial
+:class:`EpisodeResult` as ``exc.episode`` (stop reason ``interrupted`` or
+``error``, with ``summary["error"]``), so the caller can write the record.
 """
 
 from __future__ import annotations
@@ -25,7 +32,7 @@ from servonet.kinematics import MECA500, ArmModel
 
 __all__ = ["EpisodeResult", "run_episode", "summarize", "STOP_REASONS"]
 
-STOP_REASONS = ("reached", "safety", "command_failed", "max_steps", "time_limit")
+STOP_REASONS = ("reached", "safety", "command_failed", "max_steps", "time_limit", "interrupted", "error")
 """Why an episode ended (``summary["stop_reason"]``)."""
 
 OnTick = Callable[[float, Any, dict], None]
@@ -157,6 +164,8 @@ def run_episode(
 
     Raises:
         PolicyError: a policy does not match the camera (before the arm moves).
+        BaseException: whatever stopped the run early (KeyboardInterrupt, a ServonetError,
+            ...), after the stop, with the partial result as its ``episode`` attribute.
     """
     pair = as_policy_pair(policies)
     hooks = [] if on_tick is None else (list(on_tick) if isinstance(on_tick, (list, tuple)) else [on_tick])
@@ -164,22 +173,24 @@ def run_episode(
     max_duration_s = cfg.max_duration_s if max_duration_s is None else max_duration_s
     robot, camera, sensor, clock = rig.robot, rig.camera, rig.force_sensor, rig.clock
     _check_policies(pair, camera)
-    if die is not None:
-        rig.place_target(*die)
-    if start_pose is not None:
-        robot.move_pose(np.asarray(start_pose, dtype=float))
-        robot.wait_idle(start_timeout_s)
-    robot.set_vel_timeout(cfg.vel_timeout_periods * cfg.dt_s)
-    if sensor is not None:
-        sensor.tare()
     controller = ServoController(pair, cfg, arm)
     timer = SectionTimer(cfg.dt_s)
     rows: list[dict] = []
     stop_reason = "max_steps"
+    failure: BaseException | None = None
     t0 = clock.now()
-    deadline = t0
     late_ticks = 0
     try:
+        if die is not None:
+            rig.place_target(*die)
+        if start_pose is not None:
+            robot.move_pose(np.asarray(start_pose, dtype=float))
+            robot.wait_idle(start_timeout_s)
+        robot.set_vel_timeout(cfg.vel_timeout_periods * cfg.dt_s)
+        if sensor is not None:
+            sensor.tare()
+        t0 = clock.now()
+        deadline = t0
         for k in range(max_steps):
             now = clock.now()
             with timer.section("capture"):
@@ -231,13 +242,34 @@ def run_episode(
                 late_ticks += 1
                 deadline += np.ceil(late / cfg.dt_s) * cfg.dt_s  # skip missed ticks, keep the cadence
             clock.sleep(deadline - clock.now())
+    except BaseException as exc:  # Ctrl-C, a dead stream, any error: stop, record, then re-raise
+        failure = exc
+        stop_reason = "interrupted" if isinstance(exc, KeyboardInterrupt) else "error"
+        raise
     finally:
         try:
             robot.move_joints_vel(np.zeros(6))
         except ServonetError:
             robot.stop()
-    steps = pd.DataFrame(rows)
-    summary = summarize(steps, stop_reason, _target_xy(rig), t0)
-    timing = timer.report() | {"late_ticks": late_ticks}
-    summary["timing"] = {s: timing[s] for s in ("inference", "total")} | {"overruns": timing["overruns"]}
-    return EpisodeResult(steps, summary, timing)
+        _record_stop(rows, robot, controller, clock)
+        steps = pd.DataFrame(rows)
+        summary = summarize(steps, stop_reason, _target_xy(rig), t0)
+        if failure is not None:
+            summary["error"] = f"{type(failure).__name__}: {failure}" if str(failure) else type(failure).__name__
+        timing = timer.report() | {"late_ticks": late_ticks}
+        summary["timing"] = {s: timing[s] for s in ("inference", "total")} | {"overruns": timing["overruns"]}
+        result = EpisodeResult(steps, summary, timing)
+        if failure is not None:
+            failure.episode = result  # type: ignore[attr-defined]  # the caller records it, then re-raises
+    return result
+
+
+def _record_stop(rows: list[dict], robot: Any, controller: ServoController, clock: Any) -> None:
+    """Appends the zero command that ended the run when the last row still holds a non-zero one."""
+    if not rows or not any(rows[-1].get(f"qdot_cmd{j}", 0.0) for j in range(1, 7)):
+        return
+    try:
+        q = robot.joints_deg()
+    except ServonetError:  # the link is gone: the stop was sent at the last measured joints
+        q = np.array([rows[-1][f"q{j}"] for j in range(1, 7)], dtype=float)
+    rows.append({"step": rows[-1]["step"] + 1, "t_s": clock.now(), "frame_index": -1, **controller.stop_record(q)})

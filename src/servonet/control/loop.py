@@ -41,6 +41,8 @@ __all__ = ["Predictor", "PolicyPair", "as_policy_pair", "TickResult", "ServoCont
 BRANCH_CNN = "cnn"
 BRANCH_ADMITTANCE = "admittance"
 BRANCH_ARRIVED = "arrived"
+BRANCH_STOP = "stop"
+"""The row :meth:`ServoController.stop_record` adds: the zero command that ended a run."""
 
 
 class Predictor(Protocol):
@@ -287,6 +289,18 @@ class ServoController:
             frame_age=frame_age,
             jac_uc=jac_uc,
         )
+
+    def stop_record(self, q_deg: np.ndarray) -> dict:
+        """The record of the zero command sent when a run ends, at joints ``q_deg`` (deg, (6,)).
+
+        Runs that end between ticks (time limit, step limit, Ctrl-C, an error) get it as their
+        last row, so a record always ends on the stop that was actually sent.
+        """
+        q = np.asarray(q_deg, dtype=float)
+        tcp = forward_kinematics(q, self.arm) if all_finite(q) else None
+        zero, nan = np.zeros(6), np.full(6, np.nan)
+        verdict = SafetyVerdict(zero, SafetyStatus.OK, True)
+        return self._finish(verdict, q, tcp, nan, nan, BRANCH_STOP, "none", zero, zero, zero).record
 
     def _finish(
         self,

@@ -45,8 +45,10 @@ from servonet.data.format import (
     read_meta,
     write_json_atomic,
 )
+from servonet.data.check import check_dataset
 from servonet.data.grid import Trajectory, arrival_pose, make_plan
 from servonet.data.image import PNG_FILTERS
+from servonet.data.lock import folder_lock
 from servonet.data.recorders import open_recorder, resolve_workers
 from servonet.data.writer import commit_stage
 from servonet.errors import ConfigError, DatasetError
@@ -204,16 +206,40 @@ def collect(cfg: DictConfig) -> Path:
         The dataset folder.
 
     Raises:
-        DatasetError: ``out`` holds something else (nothing touched), or collection failed.
+        DatasetError: ``out`` holds something else (nothing touched), another collection is
+            writing it, a complete dataset there lost or changed files, or collection failed.
     """
     grid: GridConfig = as_schema(cfg.grid, GridConfig)
     if cfg.png_filter not in PNG_FILTERS:
         raise ConfigError(f"png_filter={cfg.png_filter!r}: choose one of {sorted(PNG_FILTERS)}")
     out = Path(cfg.out)
+    with folder_lock(out):
+        return _collect(cfg, grid, out)
+
+
+def _confirm_complete(out: Path, meta: dict) -> None:
+    """A folder marked complete must still hold every file it lists: checked on the files.
+
+    Raises:
+        DatasetError: naming the first problems (a deleted or damaged frame, an edited labels.csv).
+    """
+    problems = check_dataset(out, decode=False)
+    if problems:
+        listed = "; ".join(str(p) for p in problems[:3])
+        raise DatasetError(
+            f"out={out} is marked complete but {len(problems)} problem(s) were found, e.g. {listed}. "
+            f"Nothing was touched; `servonet-data check {out}` lists them. Collect into a new out "
+            "(or delete this folder and rerun)"
+        )
+
+
+def _collect(cfg: DictConfig, grid: GridConfig, out: Path) -> Path:
+    """:func:`collect` once ``out`` is locked."""
     config = collection_config(cfg)
     state, meta = _prepare(out, config)
     if state == "done":
-        log.info("%s: already complete (%s frames); nothing to do", out, meta.get("n_frames"))
+        _confirm_complete(out, meta)
+        log.info("%s: already complete (%s frames, every file checked); nothing to do", out, meta.get("n_frames"))
         return out
     plan = make_plan(grid, cfg.seed, cfg.die_yaw_deg, cfg.die_yaw_jitter_deg, cfg.blank_fraction)
     progress = _read_progress(out)

@@ -18,6 +18,9 @@ from typing import Any, Optional
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from servonet.devices import SETTING_RANGES
+from servonet.validation import check_length, check_range
+
 __all__ = [
     "GridConfig",
     "CollectConfig",
@@ -64,6 +67,16 @@ class GridConfig:
     log_period_s: float = MISSING
     eta_linear_mm_s: float = MISSING
     eta_angular_deg_s: float = MISSING
+
+    def __post_init__(self) -> None:
+        check_range(self, "rows", 1)
+        check_range(self, "cols", 1)
+        check_range(self, "step_mm", 0.0, lo_open=True)
+        check_length(self, "base_pose", 6)
+        check_range(self, "speed_mm_s", *SETTING_RANGES["SetCartLinVel"])  # the MoveLin speed the arm is sent
+        check_range(self, "log_period_s", 0.001, 1.0)
+        check_range(self, "eta_linear_mm_s", 0.0)
+        check_range(self, "eta_angular_deg_s", 0.0)
 
 
 @dataclass
@@ -112,6 +125,14 @@ class CollectConfig:
     workers: Optional[int] = None
     move_timeout_s: float = 120.0
     progress: bool = True
+
+    def __post_init__(self) -> None:
+        check_range(self, "die_yaw_jitter_deg", 0.0, 180.0)
+        check_range(self, "blank_fraction", 0.0)
+        check_range(self, "png_compression", 0, 9)
+        check_range(self, "writer_queue", 1)
+        check_range(self, "workers", 1, allow_none=True)
+        check_range(self, "move_timeout_s", 0.0, lo_open=True)
 
 
 @dataclass

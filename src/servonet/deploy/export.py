@@ -23,7 +23,7 @@ import servonet
 from servonet.data import decode_png
 from servonet.deploy.policy import ONNX_FILE, POLICY_FILE, POLICY_FORMAT, ROLES, TORCHSCRIPT_FILE, Policy
 from servonet.errors import ExportError
-from servonet.models import VelocityCNN
+from servonet.models import VelocityCNN, load_checkpoint
 
 __all__ = [
     "load_network",
@@ -54,12 +54,7 @@ def load_network(checkpoint: str | Path) -> tuple[VelocityCNN, dict]:
             ``model`` / ``input_hw`` hyper-parameters.
     """
     path = Path(checkpoint)
-    if not path.is_file():
-        raise ExportError(f"checkpoint={path}: no such file")
-    try:
-        ckpt = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as exc:  # noqa: BLE001 - torch raises several types
-        raise ExportError(f"checkpoint={path}: cannot be loaded weights-only ({exc})") from None
+    ckpt = load_checkpoint(path, ExportError)
     hp = ckpt.get("hyper_parameters") or {}
     if "model" not in hp or "input_hw" not in hp:
         raise ExportError(

@@ -70,8 +70,9 @@ class Policy:
             cache_dir: where registry downloads go (default: a temp folder).
 
         Raises:
-            PolicyError: missing files, malformed metadata, or a graph whose
-                input/output shapes disagree with policy.json.
+            PolicyError: missing files, malformed metadata, a model.onnx that does not
+                load (truncated, garbage), or a graph whose input/output shapes disagree
+                with policy.json.
         """
         import onnxruntime as ort
 
@@ -84,6 +85,8 @@ class Policy:
             meta = json.loads(meta_path.read_text())
         except json.JSONDecodeError as exc:
             raise PolicyError(f"{meta_path}: not valid JSON ({exc}); re-export") from None
+        if not isinstance(meta, dict):
+            raise PolicyError(f"{meta_path}: a JSON {type(meta).__name__}, not an object; re-export")
         missing = [k for k in _REQUIRED if k not in meta]
         if missing:
             raise PolicyError(f"{meta_path}: missing keys {missing}; re-export with this servonet version")
@@ -99,7 +102,14 @@ class Policy:
         opts = ort.SessionOptions()
         opts.intra_op_num_threads = int(threads)
         opts.inter_op_num_threads = 1
-        session = ort.InferenceSession(str(onnx_path), opts, providers=["CPUExecutionProvider"])
+        try:
+            session = ort.InferenceSession(str(onnx_path), opts, providers=["CPUExecutionProvider"])
+        except Exception as exc:  # noqa: BLE001 - onnxruntime raises its own types (InvalidProtobuf, Fail, ...)
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else "empty file"
+            raise PolicyError(
+                f"{onnx_path}: not a loadable ONNX graph ({type(exc).__name__}: {first[:200]}); "
+                "the file is truncated or damaged: re-export the checkpoint with servonet-export"
+            ) from None
         policy = cls(folder, meta, session)
         policy._check_graph()
         return policy

@@ -11,6 +11,9 @@ from dataclasses import dataclass
 
 from hydra.core.config_store import ConfigStore
 
+from servonet.devices import SETTING_RANGES
+from servonet.validation import check_range
+
 __all__ = ["Meca500Config", "UsbCameraConfig", "BotaConfig", "register"]
 
 
@@ -55,6 +58,13 @@ class Meca500Config:
     confirm_target_placement: bool = True
     target_snapshot_dir: str = "runs/operator"
 
+    def __post_init__(self) -> None:
+        for name in ("connect_timeout_s", "activate_timeout_s", "home_timeout_s", "command_timeout_s"):
+            check_range(self, name, 0.0, 600.0, lo_open=True)
+        check_range(self, "vel_timeout_s", *SETTING_RANGES["SetVelTimeout"])
+        check_range(self, "joint_vel_limit_percent", *SETTING_RANGES["SetJointVelLimit"])  # R3: <= Table 3.1
+        check_range(self, "cart_lin_vel_mm_s", *SETTING_RANGES["SetCartLinVel"])
+
 
 @dataclass
 class UsbCameraConfig:
@@ -84,6 +94,13 @@ class UsbCameraConfig:
     max_frame_age_s: float = 2.0
     stream_timeout_s: float = 3.0
 
+    def __post_init__(self) -> None:
+        for name in ("width", "height"):
+            check_range(self, name, 1, 10000)
+        for name in ("fps", "read_timeout_s", "max_frame_age_s", "stream_timeout_s"):
+            check_range(self, name, 0.0, 600.0, lo_open=True)
+        check_range(self, "reconnect_delay_s", 0.0, 600.0)
+
 
 @dataclass
 class BotaConfig:
@@ -107,6 +124,10 @@ class BotaConfig:
     read_timeout_s: float = 1.0
     max_frame_age_s: float = 0.5
     poll_period_s: float = 0.005
+
+    def __post_init__(self) -> None:
+        for name in ("read_timeout_s", "max_frame_age_s", "poll_period_s"):
+            check_range(self, name, 0.0, 600.0, lo_open=True)
 
 
 def register(cs: ConfigStore) -> None:

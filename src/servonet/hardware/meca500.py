@@ -31,6 +31,7 @@ import mecademicpy.robot_classes as mdc
 import numpy as np
 from mecademicpy.mx_robot_def import MxRobotStatusCode, robot_status_code_info
 
+from servonet.devices import SETTING_RANGES
 from servonet.errors import HardwareError, RobotError
 from servonet.hardware.config import Meca500Config
 
@@ -124,8 +125,9 @@ class Meca500Robot:
 
     def set_vel_timeout(self, timeout_s: float) -> None:
         """SetVelTimeout, s (the robot accepts 0.001-1 s)."""
-        if not 0.001 <= timeout_s <= 1.0:
-            raise HardwareError(f"robot.vel_timeout_s={timeout_s}: the Meca500 accepts 0.001-1 s")
+        lo, hi = SETTING_RANGES["SetVelTimeout"]
+        if not lo <= timeout_s <= hi:
+            raise HardwareError(f"robot.vel_timeout_s={timeout_s}: the Meca500 accepts {lo:g}-{hi:g} s")
         self._call("SetVelTimeout", lambda r: r.SetVelTimeout(float(timeout_s)))
 
     def set_joint_vel_limit(self, percent: float) -> None:

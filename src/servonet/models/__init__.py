@@ -11,6 +11,7 @@ _EXPORTS = {
     "VelocityCNN": "servonet.models.cnn",
     "VelocityRegressor": "servonet.models.regressor",
     "ModelConfig": "servonet.models.config",
+    "load_checkpoint": "servonet.models.checkpoint",
     "linear_direction_angle_deg": "servonet.models.metrics",
 }
 

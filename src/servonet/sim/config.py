@@ -14,6 +14,9 @@ from typing import Any, Optional
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from servonet.devices import SETTING_RANGES
+from servonet.validation import check_each_in_range, check_length, check_range
+
 __all__ = [
     "EndoscopeConfig",
     "LedConfig",
@@ -262,6 +265,20 @@ class SimRobotConfig:
     start_activated: bool = True
     initial_joints_deg: list[float] = field(default_factory=lambda: [0.0] * 6)
 
+    def __post_init__(self) -> None:
+        check_length(self, "joint_accel_deg_s2", 6)
+        check_each_in_range(self, "joint_accel_deg_s2", 0.0, lo_open=True)
+        check_length(self, "initial_joints_deg", 6)
+        check_range(self, "joint_limit_margin_deg", 0.0, 10.0)
+        check_range(self, "vel_timeout_s", *SETTING_RANGES["SetVelTimeout"])
+        check_range(self, "joint_vel_limit_percent", *SETTING_RANGES["SetJointVelLimit"])
+        check_range(self, "cart_lin_vel_mm_s", *SETTING_RANGES["SetCartLinVel"])
+        check_range(self, "cart_ang_vel_deg_s", *SETTING_RANGES["SetCartAngVel"])
+        for name in ("cart_lin_acc_mm_s2", "cart_ang_acc_deg_s2", "rate_difference_s"):
+            check_range(self, name, 0.0, lo_open=True)
+        check_range(self, "move_lin_ik_period_s", 0.0)
+        check_range(self, "encoder_noise_deg", 0.0)
+
 
 @dataclass
 class SimCameraConfig:
@@ -278,6 +295,10 @@ class SimCameraConfig:
     noise_std: float = 0.0
     blur_sigma_px: float = 0.0
     seed: int = 0
+
+    def __post_init__(self) -> None:
+        check_range(self, "noise_std", 0.0)
+        check_range(self, "blur_sigma_px", 0.0)
 
 
 @dataclass

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from servonet.devices import SETTING_RANGES
 from servonet.errors import JointLimitError, RobotError, UnreachableError
 from servonet.kinematics import (
     MECA500,
@@ -53,6 +54,13 @@ __all__ = ["SimRobot", "RobotStatus", "ERROR_OUT_OF_REACH", "ERROR_JOINT_LIMIT"]
 ERROR_OUT_OF_REACH = 1016
 ERROR_JOINT_LIMIT = 1007
 _IDLE_EPS_DEG_S = 1e-9
+
+
+def _check_setting(command: str, value: float, unit: str) -> None:
+    """RobotError unless ``value`` lies in the range the Meca500 accepts for ``command``."""
+    lo, hi = SETTING_RANGES[command]
+    if not lo <= float(value) <= hi:
+        raise RobotError(f"{command}({value}) outside {lo:g}-{hi:g} {unit}")
 
 
 @dataclass(frozen=True)
@@ -126,20 +134,17 @@ class SimRobot:
 
     def set_vel_timeout(self, timeout_s: float) -> None:
         """SetVelTimeout, s; valid 0.001-1 s."""
-        if not 0.001 <= float(timeout_s) <= 1.0:
-            raise RobotError(f"SetVelTimeout({timeout_s}) outside 0.001-1 s")
+        _check_setting("SetVelTimeout", timeout_s, "s")
         self._vel_timeout_s = float(timeout_s)
 
     def set_joint_vel_limit(self, percent: float) -> None:
         """SetJointVelLimit: scales the Table 3.1 joint speeds, % in (0, 100]."""
-        if not 0.001 <= float(percent) <= 100.0:
-            raise RobotError(f"SetJointVelLimit({percent}) outside 0.001-100 %")
+        _check_setting("SetJointVelLimit", percent, "%")
         self._speed = self.arm.joint_speed_limits_deg_s * float(percent) / 100.0
 
     def set_cart_lin_vel(self, speed_mm_s: float) -> None:
         """SetCartLinVel, mm/s in (0, 1000]; used by moves queued afterwards."""
-        if not 0.001 <= float(speed_mm_s) <= 1000.0:
-            raise RobotError(f"SetCartLinVel({speed_mm_s}) outside 0.001-1000 mm/s")
+        _check_setting("SetCartLinVel", speed_mm_s, "mm/s")
         self._cart_lin_vel = float(speed_mm_s)
 
     @property

@@ -16,7 +16,7 @@ from lightning.pytorch.callbacks import EarlyStopping, LearningRateMonitor, Mode
 from omegaconf import DictConfig, OmegaConf
 
 from servonet.errors import ConfigError, TrainingError
-from servonet.models import OUTPUT_DIM, VelocityRegressor, linear_direction_angle_deg
+from servonet.models import OUTPUT_DIM, VelocityRegressor, linear_direction_angle_deg, load_checkpoint
 from servonet.training.history import EpochHistory
 from servonet.training.mlflow_logging import build_logger, log_artifacts
 from servonet.training.plots import plot_learning_curves, plot_predictions
@@ -60,10 +60,7 @@ def load_best_weights(model: L.LightningModule, ckpt_path: str | Path) -> dict[s
     Raises:
         TrainingError: the checkpoint holds objects other than tensors and plain containers.
     """
-    try:
-        ckpt = torch.load(ckpt_path, map_location="cpu", weights_only=True)
-    except Exception as exc:  # torch raises UnpicklingError with the offending global
-        raise TrainingError(f"{ckpt_path}: does not load with torch.load(weights_only=True): {exc}") from exc
+    ckpt = load_checkpoint(ckpt_path, TrainingError)
     model.load_state_dict(ckpt["state_dict"])
     return ckpt
 
@@ -128,8 +125,10 @@ def train(cfg: DictConfig, datamodule: L.LightningDataModule | None = None) -> f
 def _train(cfg: DictConfig, datamodule: L.LightningDataModule | None) -> float:
     L.seed_everything(int(cfg.seed), workers=True)
     out_dir = resolve_out_dir(cfg)
-    if cfg.ckpt_path is not None and not Path(cfg.ckpt_path).is_file():
-        raise ConfigError(f"ckpt_path={cfg.ckpt_path}: no such checkpoint file")
+    if cfg.ckpt_path is not None:
+        if not Path(cfg.ckpt_path).is_file():
+            raise ConfigError(f"ckpt_path={cfg.ckpt_path}: no such checkpoint file")
+        load_checkpoint(cfg.ckpt_path, TrainingError, "ckpt_path")  # refused here, not inside Lightning
     if datamodule is None:
         from servonet.data import VelocityDataModule
 

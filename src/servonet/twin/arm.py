@@ -25,6 +25,7 @@ import logging
 from collections import deque
 from dataclasses import dataclass
 
+from servonet.devices import SETTING_RANGES
 from servonet.errors import JointLimitError, RobotError, ServonetError, UnreachableError
 from servonet.sim import SimRobot
 from servonet.twin.protocol import Code, Reply, csv, floats
@@ -35,8 +36,6 @@ log = logging.getLogger(__name__)
 
 _MOVES = {"MovePose", "MoveLin", "MoveJoints", "MoveJointsVel"}
 _QUEUED_SETTINGS = {"SetVelTimeout", "SetJointVelLimit", "SetCartLinVel"}
-# Argument ranges the controller accepts (Meca500 programming manual).
-_SETTING_RANGES = {"SetVelTimeout": (0.001, 1.0), "SetJointVelLimit": (0.001, 100.0), "SetCartLinVel": (0.001, 1000.0)}
 _ERROR_TEXT = {
     Code.OUT_OF_REACH: "Pose out of reach.",
     Code.JOINT_OVER_LIMIT: "Joint over limit.",
@@ -207,8 +206,8 @@ class TwinArm:
         vals = floats(args, 1 if name in _QUEUED_SETTINGS else 6)
         if vals is None:
             return [Reply(Code.ARG_ERR, f"Argument error: {name}({','.join(args)}).")]
-        if name in _SETTING_RANGES:
-            lo, hi = _SETTING_RANGES[name]
+        if name in SETTING_RANGES:
+            lo, hi = SETTING_RANGES[name]
             if not lo <= vals[0] <= hi:
                 return [Reply(Code.ARG_ERR, f"Argument error: {name}({args[0]}) outside [{lo}, {hi}].")]
         self._queue.append(_Item(name, vals))

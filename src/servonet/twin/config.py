@@ -8,6 +8,9 @@ from typing import Any, Optional
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from servonet.devices import SETTING_RANGES
+from servonet.validation import check_range
+
 __all__ = ["TwinConfig", "register"]
 
 
@@ -48,6 +51,15 @@ class TwinConfig:
     world: Any = MISSING
     robot: Any = MISSING
     camera: Any = MISSING
+
+    def __post_init__(self) -> None:
+        check_range(self, "port", 0, 65535)
+        check_range(self, "monitor_port", 1, 65535)
+        check_range(self, "mjpeg_port", 0, 65535, allow_none=True)
+        check_range(self, "monitoring_interval_s", *SETTING_RANGES["SetMonitoringInterval"])
+        check_range(self, "mjpeg_fps", 0.0, 120.0, lo_open=True)
+        check_range(self, "jpeg_quality", 1, 100)
+        check_range(self, "duration_s", 0.0, lo_open=True, allow_none=True)
 
 
 def register(cs: ConfigStore) -> None:

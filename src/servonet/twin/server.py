@@ -32,6 +32,7 @@ import threading
 import time
 from collections.abc import Iterable
 
+from servonet.devices import SETTING_RANGES
 from servonet.errors import ConfigError
 from servonet.sim import SimRobot
 from servonet.twin.arm import ArmDefaults, TwinArm
@@ -120,8 +121,6 @@ class TwinServer:
                 f"twin firmware_version={firmware_version}: mecademicpy switches to "
                 "its JSON API from 11.1.5, which the twin does not speak; use <= 11.1.4"
             )
-        if not 0.001 <= monitoring_interval_s <= 1.0:
-            raise ConfigError(f"twin monitoring_interval_s={monitoring_interval_s}: use 0.001-1 s")
         self._version_text = firmware_version.strip()
         self._serial = serial
         self._interval_s = float(monitoring_interval_s)
@@ -306,7 +305,8 @@ class TwinServer:
             return []
         if name == "SetMonitoringInterval":
             vals = floats(args, 1)
-            if vals is None or not 0.001 <= vals[0] <= 1.0:
+            lo, hi = SETTING_RANGES["SetMonitoringInterval"]
+            if vals is None or not lo <= vals[0] <= hi:
                 return [Reply(Code.ARG_ERR, f"Argument error: SetMonitoringInterval({','.join(args)}).")]
             self._interval_s = vals[0]
             return []

@@ -1,0 +1,44 @@
+"""One writer per dataset folder: an exclusive, non-blocking ``flock`` on the folder itself.
+
+The lock is taken on the folder's own file descriptor, so no lock file is added
+to the dataset, and the kernel releases it when the holder exits in any way
+(``kill -9`` included): a stale lock cannot outlive its process. Recording
+processes are spawned, not forked, so they never hold it.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+from servonet.errors import DatasetError
+
+__all__ = ["folder_lock"]
+
+
+@contextmanager
+def folder_lock(folder: Path) -> Iterator[Path]:
+    """Holds the exclusive lock of ``folder`` (created when missing) for the ``with`` block.
+
+    Raises:
+        DatasetError: ``folder`` exists and is not a folder, or another process holds the lock.
+    """
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise DatasetError(f"out={folder} exists and is not a folder; choose another out")
+    folder.mkdir(parents=True, exist_ok=True)
+    fd = os.open(folder, os.O_RDONLY | os.O_DIRECTORY)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise DatasetError(
+                f"out={folder} is being written by another servonet-collect right now; nothing was touched. "
+                "Wait for it to finish (rerunning the same command then resumes or confirms it), or choose another out"
+            ) from None
+        yield folder
+    finally:
+        os.close(fd)
