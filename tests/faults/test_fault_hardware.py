@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import os
+import signal
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -39,3 +43,28 @@ def test_stale_moves_of_a_previous_client_do_not_replay_on_connect(start_twin):
         assert robot.is_idle()  # and nothing is left queued
     finally:
         robot.close()
+
+
+def test_a_frozen_client_sigstop_is_stopped_by_the_velocity_timeout(start_twin):
+    """Row 'SIGSTOP': a servo client frozen mid-motion; the robot's watchdog stops the arm by itself."""
+    from test_twin_faults import J1_ACCEL, J1_SPEED, SERVO_CLIENT, SLACK_S, VEL_TIMEOUT_S, _time_to_still
+
+    twin = start_twin()
+    proc = subprocess.Popen(
+        [sys.executable, "-c", SERVO_CLIENT, twin.address, str(VEL_TIMEOUT_S), str(J1_SPEED)],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert proc.stdout.readline().strip() == "streaming"
+        _wait(lambda: twin.rig.robot.joint_vel_deg_s()[0] == pytest.approx(J1_SPEED), 2.0, "J1 at speed")
+        os.kill(proc.pid, signal.SIGSTOP)
+        stop_s = _time_to_still(twin.rig.robot, 2.0)
+        assert twin.server.control_connected  # frozen, not gone: only the watchdog can stop the arm
+        q = twin.rig.robot.joints_deg()
+        time.sleep(0.3)
+        np.testing.assert_allclose(twin.rig.robot.joints_deg(), q, atol=1e-12)
+    finally:
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=10)
+    assert stop_s <= VEL_TIMEOUT_S + J1_SPEED / J1_ACCEL + SLACK_S

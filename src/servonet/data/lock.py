@@ -23,14 +23,19 @@ __all__ = ["folder_lock"]
 def folder_lock(folder: Path) -> Iterator[Path]:
     """Holds the exclusive lock of ``folder`` (created when missing) for the ``with`` block.
 
+    A folder this call created is removed again if it is still empty at the end (a run
+    refused before writing anything leaves nothing behind).
+
     Raises:
         DatasetError: ``folder`` exists and is not a folder, or another process holds the lock.
     """
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
         raise DatasetError(f"out={folder} exists and is not a folder; choose another out")
+    created = not folder.exists()
     folder.mkdir(parents=True, exist_ok=True)
     fd = os.open(folder, os.O_RDONLY | os.O_DIRECTORY)
+    locked = False
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -39,6 +44,9 @@ def folder_lock(folder: Path) -> Iterator[Path]:
                 f"out={folder} is being written by another servonet-collect right now; nothing was touched. "
                 "Wait for it to finish (rerunning the same command then resumes or confirms it), or choose another out"
             ) from None
+        locked = True
         yield folder
     finally:
+        if locked and created and not any(folder.iterdir()):
+            folder.rmdir()  # still held: no other collection can be writing into it
         os.close(fd)
