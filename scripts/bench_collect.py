@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 from hydra import compose, initialize_config_dir
 
+from servonet.conf import CONF_DIR
 from servonet.config_utils import as_schema
 from servonet.data.image import encode_png
 from servonet.kinematics import inverse_kinematics
@@ -36,7 +37,6 @@ from servonet.schemas import register_all
 from servonet.sim import SimWorld
 from servonet.sim.config import WorldConfig
 
-ROOT = Path(__file__).resolve().parents[1]
 GOAL_S = 120.0
 
 
@@ -53,7 +53,7 @@ def _median_ms(fn, repeats: int, inner: int) -> float:
 def frame_costs(repeats: int) -> dict[str, float]:
     """Median ms of render, PNG encode (all / none) and IK at a mid-approach pose."""
     register_all()
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base=None):
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
         cfg = compose("collect")
     world = SimWorld(as_schema(cfg.world, WorldConfig))
     try:

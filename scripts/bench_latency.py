@@ -37,6 +37,7 @@ import numpy as np
 import torch
 from omegaconf import OmegaConf
 
+from servonet.conf import CONF_DIR
 from servonet.control import ControlConfig, SectionTimer, ServoController
 from servonet.deploy import Policy, export_onnx, load_network, policy_metadata
 from servonet.deploy.policy import ONNX_FILE, POLICY_FILE
@@ -44,8 +45,6 @@ from servonet.devices import Frame
 from servonet.kinematics import inverse_kinematics
 from servonet.models import VelocityCNN
 from servonet.twist import normalize_twist
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def sim_frames(n: int) -> list[np.ndarray]:
@@ -73,7 +72,7 @@ def network(role: str, ckpt: str | None, input_hw: tuple[int, int]) -> VelocityC
             raise SystemExit(f"{ckpt}: input_hw {hp['input_hw']}, the benchmark runs {list(input_hw)} (--input-hw)")
         return net
     torch.manual_seed(0)
-    arch = OmegaConf.to_container(OmegaConf.load(ROOT / "conf" / "model" / f"{role}.yaml"))
+    arch = OmegaConf.to_container(OmegaConf.load(CONF_DIR / "model" / f"{role}.yaml"))
     arch.pop("defaults", None)
     return VelocityCNN(**arch, input_hw=input_hw).eval()
 

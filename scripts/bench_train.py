@@ -26,17 +26,15 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
-from pathlib import Path
 
 import torch
 import torch.nn.functional as F
 from hydra import compose, initialize_config_dir
 
+from servonet.conf import CONF_DIR
 from servonet.data import VelocityDataModule
 from servonet.models import VelocityRegressor
 from servonet.schemas import register_all
-
-CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 
 
 def _median_rate(batch_sizes: list[int], seconds: list[float]) -> float:

@@ -14,11 +14,11 @@ minimum (the default 0.25 was chosen from the demo's coarse net this way).
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import numpy as np
 from hydra import compose, initialize_config_dir
 
+from servonet.conf import CONF_DIR
 from servonet.config_utils import as_schema
 from servonet.deploy.policy import Policy
 from servonet.errors import JointLimitError, UnreachableError
@@ -26,8 +26,6 @@ from servonet.kinematics import inverse_kinematics
 from servonet.schemas import register_all
 from servonet.sim import SimWorld
 from servonet.sim.config import WorldConfig
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def main() -> None:
@@ -41,7 +39,7 @@ def main() -> None:
     args = parser.parse_args()
 
     register_all()
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base=None):
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
         cfg = compose("collect")
     world = SimWorld(as_schema(cfg.world, WorldConfig))
     policy = Policy.load(args.policy)

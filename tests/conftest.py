@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
+from servonet.conf import CONF_DIR
 
 # 2 x 2 cells; fast MoveLin so each trajectory is ~1.5 s of sim time (~45 frames); two recording
 # processes (the refine fixture leaves workers on auto).

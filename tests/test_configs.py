@@ -17,9 +17,10 @@ from hydra.errors import HydraException
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
+from servonet.conf import CONF_DIR
 from servonet.schemas import register_all
 
-CONF = Path(__file__).resolve().parents[1] / "conf"
+CONF = CONF_DIR
 # Groups whose nodes are `_target_` specs for Lightning/Hydra objects or sweeper
 # settings: deliberately untyped (the instantiated class validates them).
 UNTYPED_GROUPS = {"trainer", "logger", "callbacks", "hparams_search", "launcher"}

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -13,10 +12,11 @@ import pytest
 from hydra.errors import ConfigCompositionException
 
 from conftest import compose_app
+from servonet.conf import CONF_DIR
 from servonet.errors import ConfigError
 from servonet.evaluation.runner import control_for, evaluate
 
-CONF = Path(__file__).resolve().parents[1] / "conf"
+CONF = CONF_DIR
 SCENARIOS = sorted(p.stem for p in (CONF / "scenario").glob("*.yaml"))
 BASELINES = sorted(p.stem for p in (CONF / "baseline").glob("*.yaml"))
 # short episodes: start at z = 100, 40 mm/s

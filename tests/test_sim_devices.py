@@ -8,7 +8,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 from hydra.core.config_store import ConfigStore
 
-from servonet.cli import CONF_DIR
+from servonet.conf import CONF_DIR
 from servonet.devices import Camera, Clock, ForceSensor
 from servonet.errors import ConfigError
 from servonet.rig import open_rig

@@ -7,7 +7,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 from hydra.core.config_store import ConfigStore
 
-from servonet.cli import CONF_DIR
+from servonet.conf import CONF_DIR
 from servonet.errors import ConfigError
 from servonet.kinematics import inverse_kinematics
 from servonet.sim import SimWorld, WorldConfig

@@ -13,10 +13,10 @@ from hydra.errors import ConfigCompositionException
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
+from servonet.conf import CONF_DIR
 from servonet.models import VelocityCNN
 from servonet.schemas import register_all
 
-CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 GROUPS = ["model", "trainer", "logger", "callbacks", "hparams_search"]
 
 

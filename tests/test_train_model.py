@@ -12,12 +12,12 @@ import torch
 from hydra import compose, initialize_config_dir
 from torch.utils.data import DataLoader, TensorDataset
 
+from servonet.conf import CONF_DIR
 from servonet.errors import ConfigError
 from servonet.models import VelocityCNN, VelocityRegressor, linear_direction_angle_deg
 from servonet.schemas import register_all
 from servonet.training import train
 
-CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 # no MLflow, no progress bar: these tests are about the network and the loop
 QUIET = [
     "~logger",

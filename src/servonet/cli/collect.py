@@ -10,21 +10,20 @@ from __future__ import annotations
 
 import logging
 import sys
-from pathlib import Path
 
 import hydra
 from omegaconf import DictConfig
 
+from servonet.conf import CONFIG_PATH
 from servonet.errors import ServonetError
 from servonet.schemas import register_all
 
 __all__ = ["main"]
 
-CONF_DIR = str(Path(__file__).resolve().parents[3] / "conf")
 log = logging.getLogger("servonet-collect")
 
 
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="collect")
+@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="collect")
 def _app(cfg: DictConfig) -> None:
     from servonet.data.collect import collect
 

@@ -19,12 +19,12 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
+from servonet.conf import CONFIG_PATH
 from servonet.errors import ServonetError
 from servonet.schemas import register_all
 
 __all__ = ["main", "translate_argv"]
 
-CONF_DIR = str(Path(__file__).resolve().parents[3] / "conf")
 COMMANDS = ("check", "stats")
 _PLAIN = re.compile(r"^[A-Za-z0-9_./~+-]+$")
 
@@ -44,7 +44,7 @@ def translate_argv(argv: list[str]) -> list[str]:
     return list(argv)
 
 
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="data_tools")
+@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="data_tools")
 def _app(cfg: DictConfig) -> None:
     from omegaconf import OmegaConf
 

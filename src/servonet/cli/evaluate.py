@@ -14,14 +14,13 @@ from pathlib import Path
 import hydra
 from omegaconf import DictConfig
 
+from servonet.conf import CONFIG_PATH
 from servonet.schemas import register_all
-
-CONF_DIR = str(Path(__file__).resolve().parents[3] / "conf")
 
 register_all()
 
 
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="evaluate")
+@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="evaluate")
 def main(cfg: DictConfig) -> float:
     """Runs the evaluation, prints the summary table; returns the primary baseline's success rate."""
     from servonet.evaluation import evaluate, report_markdown

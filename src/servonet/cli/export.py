@@ -11,14 +11,13 @@ from pathlib import Path
 import hydra
 from omegaconf import DictConfig
 
+from servonet.conf import CONFIG_PATH
 from servonet.schemas import register_all
-
-CONF_DIR = str(Path(__file__).resolve().parents[3] / "conf")
 
 register_all()
 
 
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="export")
+@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="export")
 def main(cfg: DictConfig) -> None:
     """Exports, checks parity, optionally registers; prints where the policy is."""
     from servonet.deploy.export import export_policy

@@ -14,7 +14,7 @@ import imageio.v3 as iio
 import numpy as np
 from omegaconf import DictConfig
 
-from servonet.cli import CONF_DIR
+from servonet.conf import CONFIG_PATH
 from servonet.config_utils import as_schema
 from servonet.errors import ConfigError, JointLimitError, UnreachableError
 from servonet.kinematics import inverse_kinematics
@@ -69,7 +69,7 @@ def render(cfg: DictConfig) -> list[Path]:
     return written
 
 
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="render")
+@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="render")
 def _hydra_main(cfg: DictConfig) -> None:
     render(cfg)
 

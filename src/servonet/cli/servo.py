@@ -7,19 +7,16 @@ Examples::
     servonet-servo policy.coarse=... events=push force_sensor=sim
 """
 
-from pathlib import Path
-
 import hydra
 from omegaconf import DictConfig
 
+from servonet.conf import CONFIG_PATH
 from servonet.schemas import register_all
-
-CONF_DIR = str(Path(__file__).resolve().parents[3] / "conf")
 
 register_all()
 
 
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="servo")
+@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="servo")
 def main(cfg: DictConfig) -> None:
     """Runs the episode, writes the record into ``cfg.out`` and prints the summary."""
     from servonet.apps.servo import servo

@@ -8,14 +8,12 @@ Examples::
 """
 
 import logging
-from pathlib import Path
 
 import hydra
 from omegaconf import DictConfig
 
+from servonet.conf import CONFIG_PATH
 from servonet.schemas import register_all
-
-CONF_DIR = str(Path(__file__).resolve().parents[3] / "conf")
 
 register_all()
 
@@ -33,7 +31,7 @@ def _log_lightning_through_hydra() -> None:
                 lightning_logger.removeHandler(handler)
 
 
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="train")
+@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="train")
 def main(cfg: DictConfig) -> float:
     """Trains one configuration; returns the best val_loss (what sweepers minimise)."""
     from servonet.training import train

@@ -16,7 +16,7 @@ import threading
 import hydra
 from omegaconf import DictConfig
 
-from servonet.cli import CONF_DIR
+from servonet.conf import CONFIG_PATH
 from servonet.schemas import register_all
 from servonet.twin.runner import open_twin
 
@@ -40,7 +40,7 @@ def serve(cfg: DictConfig, stop: threading.Event) -> None:
 register_all()
 
 
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="twin")
+@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="twin")
 def main(cfg: DictConfig) -> None:
     """Hydra entry point of ``servonet-twin``."""
     stop = threading.Event()

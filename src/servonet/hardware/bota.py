@@ -28,6 +28,7 @@ from pathlib import Path
 import bota_driver as bd
 import numpy as np
 
+from servonet.conf import CONF_DIR
 from servonet.devices import Wrench
 from servonet.errors import HardwareError
 from servonet.hardware.config import BotaConfig
@@ -36,17 +37,15 @@ __all__ = ["BotaForceSensor", "resolve_config_file"]
 
 log = logging.getLogger(__name__)
 
-_CONF_DIR = Path(__file__).resolve().parents[3] / "conf"
-
 
 def resolve_config_file(path: str) -> Path:
-    """The driver JSON: absolute as given, else under the repository's ``conf/``, else the cwd."""
+    """The driver JSON: absolute as given, else under :data:`servonet.conf.CONF_DIR`, else the cwd."""
     p = Path(path)
-    for candidate in [p] if p.is_absolute() else [_CONF_DIR / p, Path.cwd() / p]:
+    for candidate in [p] if p.is_absolute() else [CONF_DIR / p, Path.cwd() / p]:
         if candidate.is_file():
             return candidate
     raise HardwareError(
-        f"force_sensor.config_file={path!r}: no such file (looked in {_CONF_DIR} "
+        f"force_sensor.config_file={path!r}: no such file (looked in {CONF_DIR} "
         "and the working directory); point it at the sensor's bota-driver JSON"
     )
 

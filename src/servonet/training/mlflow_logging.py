@@ -17,7 +17,7 @@ from servonet.tracking import default_artifact_location
 
 __all__ = ["flatten_config", "git_commit", "build_logger", "log_artifacts"]
 
-REPO_ROOT = Path(__file__).resolve().parents[3]
+_CODE_DIR = Path(__file__).resolve().parent
 
 
 def flatten_config(cfg: DictConfig | Mapping[str, Any]) -> dict[str, str]:
@@ -37,8 +37,9 @@ def flatten_config(cfg: DictConfig | Mapping[str, Any]) -> dict[str, str]:
     return flat
 
 
-def git_commit(repo: Path = REPO_ROOT) -> str:
-    """HEAD commit of ``repo`` (with ``-dirty`` when the tree has changes), or ``"unknown"`` outside git."""
+def git_commit(repo: Path = _CODE_DIR) -> str:
+    """HEAD commit of the checkout holding ``repo`` (default: this code), with ``-dirty`` when the
+    tree has changes, or ``"unknown"`` outside git (e.g. installed from a wheel)."""
     try:
         head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True, text=True, timeout=10)
         if head.returncode != 0:
