@@ -75,8 +75,8 @@ class ServoConfig:
     control: ControlConfig = MISSING
     events: EventsConfig = MISSING
     policy: PolicyPathsConfig = field(default_factory=PolicyPathsConfig)
-    die: Optional[list[float]] = field(default_factory=lambda: [230.0, 0.0, 0.0])
-    start: Optional[list[float]] = field(default_factory=lambda: [230.0, 0.0, 190.0, 0.0, 90.0, 0.0])
+    die: Optional[list[float]] = field(default_factory=lambda: [255.0, 0.0, 0.0])
+    start: Optional[list[float]] = field(default_factory=lambda: [255.0, 0.0, 190.0, 0.0, 90.0, 0.0])
     out: str = MISSING
     dls: bool = True
     start_timeout_s: float = 60.0

@@ -35,7 +35,7 @@ class DieMoveEvent:
     """
 
     t_s: float = 0.0
-    die: list[float] = field(default_factory=lambda: [230.0, 0.0, 0.0])
+    die: list[float] = field(default_factory=lambda: [255.0, 0.0, 0.0])
 
 
 @dataclass
