@@ -14,7 +14,7 @@ if [ ! -x .venv/bin/python ]; then
 fi
 .venv/bin/python -m pip install -q --upgrade pip >/dev/null
 # torch/torchvision are pinned in pyproject.toml; pip takes them from this machine's disk.
-.venv/bin/python -m pip install -q -e .
+.venv/bin/python -m pip install -q -e '.[hardware]'
 export MUJOCO_GL="${MUJOCO_GL:-egl}" PYOPENGL_PLATFORM="${PYOPENGL_PLATFORM:-egl}"
 B=.venv/bin
 step() { echo; echo "== [$(( $(date +%s) - T0 )) s] $*"; }

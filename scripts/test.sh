@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Creates .venv if missing, installs servonet with dev extras, runs the test suite.
+# Creates .venv if missing, installs servonet with the dev and hardware extras, runs the test suite.
 # Usage: scripts/test.sh [pytest args...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -8,7 +8,7 @@ if [ ! -x .venv/bin/python ]; then
 fi
 .venv/bin/python -m pip install -q --upgrade pip >/dev/null
 # torch/torchvision are pinned in pyproject.toml; pip takes them from this machine's disk.
-.venv/bin/python -m pip install -q -e '.[dev]'
+.venv/bin/python -m pip install -q -e '.[dev,hardware]'
 export MUJOCO_GL="${MUJOCO_GL:-egl}"
 export PYOPENGL_PLATFORM="${PYOPENGL_PLATFORM:-egl}"
 set +e

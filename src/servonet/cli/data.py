@@ -49,7 +49,6 @@ def _app(cfg: DictConfig) -> None:
     from omegaconf import OmegaConf
 
     from servonet.data.check import check_dataset, load_dataset
-    from servonet.data.stats import write_stats
 
     folder = Path(cfg.dir)
     if cfg.cmd == "check":
@@ -62,6 +61,8 @@ def _app(cfg: DictConfig) -> None:
         meta, table = load_dataset(folder)
         print(f"{folder}: OK ({len(table)} frames, kind {meta.get('kind')}, hash {meta.get('content_hash')})")
     elif cfg.cmd == "stats":
+        from servonet.data.stats import write_stats
+
         out_dir = Path(cfg.stats.out_dir or HydraConfig.get().runtime.output_dir)
         try:
             stats = write_stats(folder, out_dir, OmegaConf.to_object(cfg.stats))

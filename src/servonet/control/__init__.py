@@ -6,79 +6,52 @@ Public API::
 
     result = run_episode(rig, {"coarse": coarse, "refine": refine}, cfg, start_pose=[255, 0, 190, 0, 90, 0])
     result.summary["reached"], result.summary["final_error_mm"], result.steps  # per-step table
+
+Names are imported on first use, so ``servonet.control.config`` (read by every CLI's schema
+registration) does not load pandas and the loop.
 """
 
-from servonet.control.admittance import AdmittanceBranch, AdmittanceOutput, clip_norm, gate, wrench_to_base
-from servonet.control.config import (
-    AdmittanceConfig,
-    ControlConfig,
-    GainConfig,
-    GainsConfig,
-    SafetyConfig,
-    SwitchingConfig,
-)
-from servonet.control.episode import STOP_REASONS, EpisodeResult, run_episode, summarize
-from servonet.control.loop import (
-    PolicyPair,
-    Predictor,
-    ServoController,
-    TickResult,
-    as_policy_pair,
-    twist_to_joint_rates,
-)
-from servonet.control.record import plot_episode, write_record
-from servonet.control.safety import (
-    ENDING,
-    SafetyStatus,
-    SafetySupervisor,
-    SafetyVerdict,
-    all_finite,
-    effective_condition_number,
-    joint_limit_violations,
-    singularity_scale,
-    uniform_speed_scale,
-)
-from servonet.control.smoothing import EmaFilter
-from servonet.control.switching import COARSE, REFINE, NetworkSwitch
-from servonet.control.timing import SECTIONS, SectionTimer
+from servonet._lazy import lazy_exports
 
-__all__ = [
-    "AdmittanceBranch",
-    "AdmittanceConfig",
-    "AdmittanceOutput",
-    "COARSE",
-    "ControlConfig",
-    "ENDING",
-    "EmaFilter",
-    "EpisodeResult",
-    "GainConfig",
-    "GainsConfig",
-    "NetworkSwitch",
-    "PolicyPair",
-    "Predictor",
-    "REFINE",
-    "SECTIONS",
-    "STOP_REASONS",
-    "SafetyConfig",
-    "SafetyStatus",
-    "SafetySupervisor",
-    "SafetyVerdict",
-    "SectionTimer",
-    "ServoController",
-    "SwitchingConfig",
-    "TickResult",
-    "all_finite",
-    "as_policy_pair",
-    "clip_norm",
-    "effective_condition_number",
-    "gate",
-    "joint_limit_violations",
-    "plot_episode",
-    "run_episode",
-    "singularity_scale",
-    "summarize",
-    "twist_to_joint_rates",
-    "uniform_speed_scale",
-    "wrench_to_base",
-    "write_record",
-]
+_EXPORTS = {
+    "AdmittanceBranch": "servonet.control.admittance",
+    "AdmittanceOutput": "servonet.control.admittance",
+    "clip_norm": "servonet.control.admittance",
+    "gate": "servonet.control.admittance",
+    "wrench_to_base": "servonet.control.admittance",
+    "AdmittanceConfig": "servonet.control.config",
+    "ControlConfig": "servonet.control.config",
+    "GainConfig": "servonet.control.config",
+    "GainsConfig": "servonet.control.config",
+    "SafetyConfig": "servonet.control.config",
+    "SwitchingConfig": "servonet.control.config",
+    "EpisodeResult": "servonet.control.episode",
+    "run_episode": "servonet.control.episode",
+    "STOP_REASONS": "servonet.control.episode",
+    "summarize": "servonet.control.episode",
+    "as_policy_pair": "servonet.control.loop",
+    "PolicyPair": "servonet.control.loop",
+    "Predictor": "servonet.control.loop",
+    "ServoController": "servonet.control.loop",
+    "TickResult": "servonet.control.loop",
+    "twist_to_joint_rates": "servonet.control.loop",
+    "plot_episode": "servonet.control.record",
+    "write_record": "servonet.control.record",
+    "all_finite": "servonet.control.safety",
+    "effective_condition_number": "servonet.control.safety",
+    "ENDING": "servonet.control.safety",
+    "joint_limit_violations": "servonet.control.safety",
+    "SafetyStatus": "servonet.control.safety",
+    "SafetySupervisor": "servonet.control.safety",
+    "SafetyVerdict": "servonet.control.safety",
+    "singularity_scale": "servonet.control.safety",
+    "uniform_speed_scale": "servonet.control.safety",
+    "EmaFilter": "servonet.control.smoothing",
+    "COARSE": "servonet.control.switching",
+    "NetworkSwitch": "servonet.control.switching",
+    "REFINE": "servonet.control.switching",
+    "SECTIONS": "servonet.control.timing",
+    "SectionTimer": "servonet.control.timing",
+}
+
+__all__, __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

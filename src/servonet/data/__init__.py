@@ -7,41 +7,22 @@ Public API::
     dm = VelocityDataModule(paths=["runs/data/coarse"])  # or VelocityDataModule(cfg.data)
     dm.setup("fit")
     images, labels = next(iter(dm.train_dataloader()))
+
+Names are imported on first use, so ``servonet.data.config`` (read by every CLI's schema
+registration) loads neither OpenCV nor torch.
 """
 
 from servonet._lazy import lazy_exports
-from servonet.data.check import LabelTable, Problem, check_dataset, load_dataset
-from servonet.data.config import AugmentConfig, CollectConfig, DataConfig, GridConfig
-from servonet.data.format import HEADER, LABEL_COLUMNS, content_hash, frame_name, read_meta
-from servonet.data.image import decode_png, encode_png, preprocess_image
 
-# These import torch/lightning, so they load on first use.
-_lazy_names, __getattr__, __dir__ = lazy_exports(
-    __name__,
-    {
+_EXPORTS = {
+    **{name: "servonet.data.check" for name in ("LabelTable", "Problem", "check_dataset", "load_dataset")},
+    **{name: "servonet.data.config" for name in ("AugmentConfig", "CollectConfig", "DataConfig", "GridConfig")},
+    **{name: "servonet.data.format" for name in ("HEADER", "LABEL_COLUMNS", "content_hash", "frame_name", "read_meta")},
+    **{name: "servonet.data.image" for name in ("decode_png", "encode_png", "preprocess_image")},
+    **{
         name: "servonet.data.datamodule"
         for name in ("FrameDataset", "VelocityDataModule", "image_tensor", "split_indices")
     },
-)
+}
 
-__all__ = sorted(
-    [
-        "AugmentConfig",
-        "CollectConfig",
-        "DataConfig",
-        "GridConfig",
-        "HEADER",
-        "LABEL_COLUMNS",
-        "LabelTable",
-        "Problem",
-        "check_dataset",
-        "content_hash",
-        "decode_png",
-        "encode_png",
-        "frame_name",
-        "load_dataset",
-        "preprocess_image",
-        "read_meta",
-        *_lazy_names,
-    ]
-)
+__all__, __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -6,62 +6,46 @@ Public API::
 
     report = evaluate(cfg)  # cfg = composed conf/evaluate.yaml
     report["success_rate"], report["final_error_mm"]["p95"]
+
+Names are imported on first use, so ``servonet.evaluation.config`` (read by every CLI's
+schema registration) does not load the rig, OpenCV or matplotlib.
 """
 
-from servonet.evaluation.config import (
-    BASELINE_KINDS,
-    BaselineConfig,
-    DieMoveConfig,
-    EvaluateConfig,
-    IBVSConfig,
-    RegionConfig,
-    SamplingConfig,
-    ScenarioConfig,
-)
-from servonet.evaluation.events import DieMoveEvent, EventsConfig, PushEvent, ScriptedEvents
-from servonet.evaluation.ibvs import DieFeatures, IBVSPolicy, adaptive_gain, detect_die
-from servonet.evaluation.metrics import aggregate, episode_metrics, error_stats
-from servonet.evaluation.placements import (
-    PLACEMENT_COLUMNS,
-    Placement,
-    draw_placements,
-    read_placements,
-    write_placements,
-)
-from servonet.evaluation.report import build_report, plot_report, report_markdown, write_report
-from servonet.evaluation.runner import control_for, evaluate, scenario_events, scenario_placements
+from servonet._lazy import lazy_exports
 
-__all__ = [
-    "BASELINE_KINDS",
-    "BaselineConfig",
-    "DieFeatures",
-    "DieMoveConfig",
-    "DieMoveEvent",
-    "EvaluateConfig",
-    "EventsConfig",
-    "IBVSConfig",
-    "IBVSPolicy",
-    "PLACEMENT_COLUMNS",
-    "Placement",
-    "PushEvent",
-    "RegionConfig",
-    "SamplingConfig",
-    "ScriptedEvents",
-    "ScenarioConfig",
-    "adaptive_gain",
-    "aggregate",
-    "build_report",
-    "control_for",
-    "detect_die",
-    "draw_placements",
-    "episode_metrics",
-    "error_stats",
-    "evaluate",
-    "plot_report",
-    "read_placements",
-    "report_markdown",
-    "scenario_events",
-    "scenario_placements",
-    "write_placements",
-    "write_report",
-]
+_EXPORTS = {
+    "BASELINE_KINDS": "servonet.evaluation.config",
+    "BaselineConfig": "servonet.evaluation.config",
+    "DieMoveConfig": "servonet.evaluation.config",
+    "EvaluateConfig": "servonet.evaluation.config",
+    "IBVSConfig": "servonet.evaluation.config",
+    "RegionConfig": "servonet.evaluation.config",
+    "SamplingConfig": "servonet.evaluation.config",
+    "ScenarioConfig": "servonet.evaluation.config",
+    "DieMoveEvent": "servonet.evaluation.events",
+    "EventsConfig": "servonet.evaluation.events",
+    "PushEvent": "servonet.evaluation.events",
+    "ScriptedEvents": "servonet.evaluation.events",
+    "adaptive_gain": "servonet.evaluation.ibvs",
+    "detect_die": "servonet.evaluation.ibvs",
+    "DieFeatures": "servonet.evaluation.ibvs",
+    "IBVSPolicy": "servonet.evaluation.ibvs",
+    "aggregate": "servonet.evaluation.metrics",
+    "episode_metrics": "servonet.evaluation.metrics",
+    "error_stats": "servonet.evaluation.metrics",
+    "draw_placements": "servonet.evaluation.placements",
+    "Placement": "servonet.evaluation.placements",
+    "PLACEMENT_COLUMNS": "servonet.evaluation.placements",
+    "read_placements": "servonet.evaluation.placements",
+    "write_placements": "servonet.evaluation.placements",
+    "build_report": "servonet.evaluation.report",
+    "plot_report": "servonet.evaluation.report",
+    "report_markdown": "servonet.evaluation.report",
+    "write_report": "servonet.evaluation.report",
+    "control_for": "servonet.evaluation.runner",
+    "evaluate": "servonet.evaluation.runner",
+    "scenario_events": "servonet.evaluation.runner",
+    "scenario_placements": "servonet.evaluation.runner",
+}
+
+__all__, __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -4,20 +4,22 @@
 - :class:`UsbCamera`: a USB endoscope or stream through OpenCV (``camera=usb``);
 - :class:`BotaForceSensor`: a Bota F/T sensor through bota-driver (``force_sensor=bota``);
 - :class:`OperatorPrompt`: the real rig's target placement (live view PNG + Enter).
+
+Names are imported on first use: the vendor SDKs (mecademicpy, bota-driver; the
+``servonet[hardware]`` extra) load only when an adapter is used, so ``servonet.hardware.config``
+(read by every CLI's schema registration) works without them.
 """
 
-from servonet.hardware.bota import BotaForceSensor
-from servonet.hardware.config import BotaConfig, Meca500Config, UsbCameraConfig
-from servonet.hardware.meca500 import Meca500Robot
-from servonet.hardware.operator import OperatorPrompt
-from servonet.hardware.usb_camera import UsbCamera
+from servonet._lazy import lazy_exports
 
-__all__ = [
-    "Meca500Robot",
-    "UsbCamera",
-    "BotaForceSensor",
-    "OperatorPrompt",
-    "Meca500Config",
-    "UsbCameraConfig",
-    "BotaConfig",
-]
+_EXPORTS = {
+    "BotaForceSensor": "servonet.hardware.bota",
+    "BotaConfig": "servonet.hardware.config",
+    "Meca500Config": "servonet.hardware.config",
+    "UsbCameraConfig": "servonet.hardware.config",
+    "Meca500Robot": "servonet.hardware.meca500",
+    "OperatorPrompt": "servonet.hardware.operator",
+    "UsbCamera": "servonet.hardware.usb_camera",
+}
+
+__all__, __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -25,13 +25,18 @@ import threading
 import time
 from pathlib import Path
 
-import bota_driver as bd
 import numpy as np
 
 from servonet.conf import CONF_DIR
 from servonet.devices import Wrench
 from servonet.errors import HardwareError
 from servonet.hardware.config import BotaConfig
+from servonet.hardware.sdk import missing_sdk
+
+try:
+    import bota_driver as bd
+except ImportError as exc:
+    raise missing_sdk("bota-driver", "force_sensor=bota") from exc
 
 __all__ = ["BotaForceSensor", "resolve_config_file"]
 

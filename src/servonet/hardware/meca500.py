@@ -24,13 +24,18 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
-import mecademicpy.robot as mdr
-import mecademicpy.robot_classes as mdc
 import numpy as np
-from mecademicpy.mx_robot_def import MxRobotStatusCode, robot_status_code_info
 
 from servonet.errors import HardwareError, RobotError
 from servonet.hardware.config import Meca500Config
+from servonet.hardware.sdk import missing_sdk
+
+try:
+    import mecademicpy.robot as mdr
+    import mecademicpy.robot_classes as mdc
+    from mecademicpy.mx_robot_def import MxRobotStatusCode, robot_status_code_info
+except ImportError as exc:
+    raise missing_sdk("mecademicpy", "robot=meca500") from exc
 
 __all__ = ["Meca500Robot"]
 

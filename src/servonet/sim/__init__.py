@@ -9,34 +9,27 @@ Typical use goes through :func:`servonet.rig.open_rig`; directly::
     robot.wait_idle(10)
     world.place_die(255, 0, 0)
     image = SimCamera(SimCameraConfig(), world, clock).read().image
+
+Names are imported on first use, so ``servonet.sim.config`` (read by every CLI's schema
+registration) does not load MuJoCo.
 """
 
-from servonet.sim.camera import SimCamera
-from servonet.sim.clock import SimClock
-from servonet.sim.config import (
-    SimCameraConfig,
-    SimForceSensorConfig,
-    SimRobotConfig,
-    WorldConfig,
-    WrenchSegment,
-)
-from servonet.sim.force import SimForceSensor
-from servonet.sim.model import build_mjcf, endoscope_intrinsics
-from servonet.sim.robot import RobotStatus, SimRobot
-from servonet.sim.world import SimWorld
+from servonet._lazy import lazy_exports
 
-__all__ = [
-    "SimWorld",
-    "SimRobot",
-    "RobotStatus",
-    "SimCamera",
-    "SimClock",
-    "SimForceSensor",
-    "WorldConfig",
-    "SimRobotConfig",
-    "SimCameraConfig",
-    "SimForceSensorConfig",
-    "WrenchSegment",
-    "build_mjcf",
-    "endoscope_intrinsics",
-]
+_EXPORTS = {
+    "SimCamera": "servonet.sim.camera",
+    "SimClock": "servonet.sim.clock",
+    "SimCameraConfig": "servonet.sim.config",
+    "SimForceSensorConfig": "servonet.sim.config",
+    "SimRobotConfig": "servonet.sim.config",
+    "WorldConfig": "servonet.sim.config",
+    "WrenchSegment": "servonet.sim.config",
+    "SimForceSensor": "servonet.sim.force",
+    "build_mjcf": "servonet.sim.model",
+    "endoscope_intrinsics": "servonet.sim.model",
+    "RobotStatus": "servonet.sim.robot",
+    "SimRobot": "servonet.sim.robot",
+    "SimWorld": "servonet.sim.world",
+}
+
+__all__, __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -6,12 +6,21 @@
 - :class:`MjpegServer`: the endoscope frames as an MJPEG HTTP stream;
 - :class:`TwinConfig`: the ``servonet-twin`` schema;
 - :func:`open_twin`: all of it on the simulated rig, in real time (a :class:`Twin`).
+
+Names are imported on first use, so ``servonet.twin.config`` (read by every CLI's schema
+registration) does not load the simulated world.
 """
 
-from servonet.twin.arm import ArmDefaults, TwinArm
-from servonet.twin.config import TwinConfig
-from servonet.twin.mjpeg import MjpegServer
-from servonet.twin.runner import Twin, open_twin
-from servonet.twin.server import TwinServer
+from servonet._lazy import lazy_exports
 
-__all__ = ["open_twin", "Twin", "TwinServer", "TwinArm", "ArmDefaults", "MjpegServer", "TwinConfig"]
+_EXPORTS = {
+    "ArmDefaults": "servonet.twin.arm",
+    "TwinArm": "servonet.twin.arm",
+    "TwinConfig": "servonet.twin.config",
+    "MjpegServer": "servonet.twin.mjpeg",
+    "open_twin": "servonet.twin.runner",
+    "Twin": "servonet.twin.runner",
+    "TwinServer": "servonet.twin.server",
+}
+
+__all__, __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
