@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import tomllib
@@ -33,10 +34,17 @@ def test_pyproject_lists_every_package_and_maps_conf():
 @pytest.mark.slow
 @pytest.mark.timeout(300)
 def test_a_wheel_composes_from_its_own_conf(tmp_path):
-    wheels, site, cwd = tmp_path / "wheels", tmp_path / "site", tmp_path / "cwd"
+    tree, wheels, site, cwd = tmp_path / "tree", tmp_path / "wheels", tmp_path / "site", tmp_path / "cwd"
     cwd.mkdir()
+    # pip builds in the source folder (setuptools' build/): a copy keeps the checkout clean and the
+    # wheel free of files an earlier build left there.
+    tree.mkdir()
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy2(REPO / name, tree / name)
+    for name in ("src", "conf"):
+        shutil.copytree(REPO / name, tree / name, ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
     pip = [sys.executable, "-m", "pip", "--disable-pip-version-check", "-q"]
-    subprocess.run([*pip, "wheel", str(REPO), "--no-deps", "-w", str(wheels)], check=True, timeout=240)
+    subprocess.run([*pip, "wheel", str(tree), "--no-deps", "-w", str(wheels)], check=True, timeout=240)
     (wheel,) = wheels.glob("servonet-*.whl")
     subprocess.run([*pip, "install", "--no-deps", "--target", str(site), str(wheel)], check=True, timeout=120)
     shipped = site / "servonet" / "conf"
