@@ -15,7 +15,7 @@ from omegaconf import DictConfig, OmegaConf
 from servonet.apps.video import VideoRecorder
 from servonet.control.config import ControlConfig
 from servonet.control.episode import EpisodeResult, run_episode
-from servonet.control.loop import PolicyPair
+from servonet.control.policies import PolicyPair
 from servonet.control.record import write_record
 from servonet.errors import PolicyError
 from servonet.evaluation.events import EventsConfig, ScriptedEvents

@@ -17,8 +17,10 @@ import numpy as np
 import pandas as pd
 
 from servonet.control.config import ControlConfig
-from servonet.control.loop import BRANCH_ADMITTANCE, ServoController, as_policy_pair
+from servonet.control.loop import ServoController
+from servonet.control.policies import as_policy_pair
 from servonet.control.safety import SafetyStatus
+from servonet.control.step import BRANCH_ADMITTANCE
 from servonet.control.timing import SectionTimer
 from servonet.errors import ServonetError
 from servonet.kinematics import MECA500, ArmModel

@@ -9,80 +9,33 @@ The admittance branch replaces the network twist while a push is felt.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Mapping, Protocol
+from typing import Any
 
 import numpy as np
 
 from servonet.control.admittance import AdmittanceBranch
 from servonet.control.config import ControlConfig
+from servonet.control.policies import as_policy_pair
 from servonet.control.safety import SafetyStatus, SafetySupervisor, SafetyVerdict, all_finite
 from servonet.control.smoothing import EmaFilter
-from servonet.control.switching import COARSE, REFINE, NetworkSwitch
+from servonet.control.step import BRANCH_ADMITTANCE, BRANCH_ARRIVED, BRANCH_CNN, BRANCH_NONE, StepDecision, step_record
+from servonet.control.switching import REFINE, NetworkSwitch
 from servonet.control.timing import SectionTimer
 from servonet.devices import Frame, Wrench
-from servonet.errors import ConfigError, KinematicsError, PolicyError
+from servonet.errors import KinematicsError, PolicyError
 from servonet.kinematics import (
     MECA500,
     ArmModel,
-    condition_number,
     damped_least_squares_solve,
     forward_kinematics,
     geometric_jacobian,
-    manipulability,
-    matrix_to_pose,
     plain_inverse_solve,
     tcp_velocity,
     unit_consistent_jacobian,
 )
 from servonet.twist import normalize_twist
 
-__all__ = ["Predictor", "PolicyPair", "as_policy_pair", "TickResult", "ServoController", "twist_to_joint_rates"]
-
-BRANCH_CNN = "cnn"
-BRANCH_ADMITTANCE = "admittance"
-BRANCH_ARRIVED = "arrived"
-
-
-class Predictor(Protocol):
-    """Anything that maps a camera frame to a raw 6-vector (a policy, a script, IBVS)."""
-
-    def predict(self, image: np.ndarray) -> np.ndarray:
-        """(H, W, 3) uint8 RGB -> (6,) raw twist direction."""
-        ...
-
-
-@dataclass(frozen=True)
-class PolicyPair:
-    """The coarse network and the optional refine network (None: coarse throughout)."""
-
-    coarse: Predictor
-    refine: Predictor | None = None
-
-    def for_role(self, role: str) -> tuple[str, Predictor]:
-        """``(role actually used, predictor)`` for the role the switch chose."""
-        if role == REFINE and self.refine is not None:
-            return REFINE, self.refine
-        return COARSE, self.coarse
-
-    def all(self) -> list[Predictor]:
-        """The predictors present."""
-        return [p for p in (self.coarse, self.refine) if p is not None]
-
-
-def as_policy_pair(policies: Any) -> PolicyPair:
-    """Accepts a PolicyPair, a mapping ``{"coarse", "refine"}``, an object with
-    ``.coarse``/``.refine`` attributes, or a single predictor (coarse only)."""
-    if isinstance(policies, PolicyPair):
-        return policies
-    if isinstance(policies, Mapping):
-        if "coarse" not in policies:
-            raise ConfigError(f"policies must have a 'coarse' entry, got keys {list(policies)}")
-        return PolicyPair(policies["coarse"], policies.get("refine"))
-    if hasattr(policies, "coarse"):
-        return PolicyPair(policies.coarse, getattr(policies, "refine", None))
-    if hasattr(policies, "predict"):
-        return PolicyPair(policies)
-    raise ConfigError(f"cannot use {type(policies).__name__} as policies: give coarse (and refine) predictors")
+__all__ = ["ServoController", "TickResult", "twist_to_joint_rates"]
 
 
 def twist_to_joint_rates(
@@ -131,21 +84,11 @@ class TickResult:
     record: dict
 
 
-def _vec(prefix: str, values: np.ndarray, names: tuple[str, ...]) -> dict:
-    return {f"{prefix}{n}": float(v) for n, v in zip(names, values)}
-
-
-_J = tuple(f"{i}" for i in range(1, 7))
-_POSE = ("x_mm", "y_mm", "z_mm", "alpha_deg", "beta_deg", "gamma_deg")
-_TWIST = ("vx_mm_s", "vy_mm_s", "vz_mm_s", "wx_deg_s", "wy_deg_s", "wz_deg_s")
-_WRENCH = ("fx_n", "fy_n", "fz_n", "tx_nm", "ty_nm", "tz_nm")
-
-
 class ServoController:
     """The stateful tick: network switch, admittance, hand-back ramp, EMA.
 
     Args:
-        policies: see :func:`as_policy_pair`.
+        policies: see :func:`servonet.control.policies.as_policy_pair`.
         cfg: the control settings.
         arm: the arm model.
     """
@@ -201,15 +144,11 @@ class ServoController:
         cfg = self.cfg
         q = np.asarray(q_deg, dtype=float)
         wrench_vec = wrench.as_vector() if wrench is not None else np.full(6, np.nan)
-        v_pred = np.full(6, np.nan)
-        network = "none"
         if not all_finite(q) or (wrench is not None and not all_finite(wrench_vec)):
             self.ema.reset()
             self.last_twist = np.zeros(6)
             verdict = SafetyVerdict(np.zeros(6), SafetyStatus.NONFINITE, True)
-            return self._finish(
-                verdict, q, None, v_pred, wrench_vec, "none", network, np.zeros(6), np.zeros(6), np.zeros(6)
-            )
+            return self._finish(StepDecision(BRANCH_NONE), verdict, q, None, None, wrench_vec)
         with timer.section("kinematics"):
             tcp = forward_kinematics(q, self.arm)
         z_mm = float(tcp[2, 3])
@@ -217,19 +156,8 @@ class ServoController:
             self.ema.reset()
             self.last_twist = np.zeros(6)
             verdict = SafetyVerdict(np.zeros(6), SafetyStatus.OK, True)
-            return self._finish(
-                verdict,
-                q,
-                tcp,
-                v_pred,
-                wrench_vec,
-                BRANCH_ARRIVED,
-                network,
-                np.zeros(6),
-                np.zeros(6),
-                np.zeros(6),
-                arrived=True,
-            )
+            jac_uc = unit_consistent_jacobian(geometric_jacobian(q, self.arm), cfg.length_scale_mm)
+            return self._finish(StepDecision(BRANCH_ARRIVED), verdict, q, tcp, jac_uc, wrench_vec, arrived=True)
         adm_engaged = False
         if wrench is not None:
             adm = self.admittance.update(wrench_vec, tcp[:3, :3], self.last_twist)
@@ -239,6 +167,8 @@ class ServoController:
             self._handback_from, self._handback_left = self.last_twist.copy(), self._ramp_steps
         self._was_engaged = adm_engaged
         frame_age = None
+        v_pred = np.full(6, np.nan)
+        network = "none"
         if adm_engaged:
             branch, twist = BRANCH_ADMITTANCE, adm.twist
         else:
@@ -273,63 +203,19 @@ class ServoController:
             else:
                 qdot_cmd = self.ema.update(verdict.qdot_deg_s)
             self.last_twist = tcp_velocity(q, qdot_cmd, self.arm)
-        return self._finish(
-            verdict,
-            q,
-            tcp,
-            v_pred,
-            wrench_vec,
-            branch,
-            network,
-            twist,
-            qdot_raw,
-            qdot_cmd,
-            frame_age=frame_age,
-            jac_uc=jac_uc,
-        )
+        decision = StepDecision(branch, network, v_pred, twist, qdot_raw, qdot_cmd, frame_age)
+        return self._finish(decision, verdict, q, tcp, jac_uc, wrench_vec)
 
     def _finish(
         self,
-        verdict,
-        q,
-        tcp,
-        v_pred,
-        wrench_vec,
-        branch,
-        network,
-        twist,
-        qdot_raw,
-        qdot_cmd,
+        decision: StepDecision,
+        verdict: SafetyVerdict,
+        q: np.ndarray,
+        tcp: np.ndarray | None,
+        jac_uc: np.ndarray | None,
+        wrench_vec: np.ndarray,
         arrived: bool = False,
-        frame_age: float | None = None,
-        jac_uc: np.ndarray | None = None,
     ) -> TickResult:
-        pose = matrix_to_pose(tcp) if tcp is not None else np.full(6, np.nan)
-        if tcp is not None:
-            if jac_uc is None:
-                jac_uc = unit_consistent_jacobian(geometric_jacobian(q, self.arm), self.cfg.length_scale_mm)
-            manip, kappa = manipulability(jac_uc), condition_number(jac_uc)
-        else:
-            manip = kappa = float("nan")
-        limits = self.arm.joint_speed_limits_deg_s
-        rec: dict = {"branch": branch, "network": network}
-        rec.update(_vec("q", q, _J))
-        rec.update(_vec("qdot_raw", qdot_raw, _J))
-        rec.update(_vec("qdot_cmd", qdot_cmd, _J))
-        rec.update(_vec("tcp_", pose, _POSE))
-        rec.update(_vec("pred_v", v_pred, _J))
-        rec.update(_vec("twist_", twist, _TWIST))
-        rec.update(_vec("wrench_", wrench_vec, _WRENCH))
-        rec.update(
-            manipulability=manip,
-            kappa=kappa,
-            kappa_eff=verdict.kappa_eff,
-            speed_ratio_cmd=float(np.max(np.abs(qdot_cmd) / limits)),
-            speed_ratio_raw=float(np.max(np.abs(qdot_raw) / limits)) if all_finite(qdot_raw) else float("inf"),
-            speed_scale=verdict.speed_scale,
-            singularity_scale=verdict.singularity_scale,
-            frame_age_s=float("nan") if frame_age is None else frame_age,
-            safety_status=int(verdict.status),
-            safety=verdict.status.names(),
-        )
-        return TickResult(np.asarray(qdot_cmd, float), arrived, verdict.ends_run, verdict.status, rec)
+        rec = step_record(decision, verdict, q, tcp, jac_uc, wrench_vec, self.arm)
+        qdot_cmd = np.asarray(decision.qdot_cmd_deg_s, float)
+        return TickResult(qdot_cmd, arrived, verdict.ends_run, verdict.status, rec)
