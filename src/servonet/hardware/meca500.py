@@ -29,11 +29,12 @@ import numpy as np
 from servonet.errors import HardwareError, RobotError
 from servonet.hardware.config import Meca500Config
 from servonet.hardware.sdk import missing_sdk
+from servonet.meca500_codes import Code
 
 try:
     import mecademicpy.robot as mdr
     import mecademicpy.robot_classes as mdc
-    from mecademicpy.mx_robot_def import MxRobotStatusCode, robot_status_code_info
+    from mecademicpy.mx_robot_def import robot_status_code_info
 except ImportError as exc:
     raise missing_sdk("mecademicpy", "robot=meca500") from exc
 
@@ -43,7 +44,6 @@ log = logging.getLogger(__name__)
 
 _N_JOINTS = 6
 _ERROR_CODE_WAIT_S = 0.5  # how long to wait for the error message that accompanies an error status
-_ALREADY_IN_ERROR = int(MxRobotStatusCode.MX_ST_ALREADY_ERR)  # the reply to a command sent while in error
 
 
 class Meca500Robot:
@@ -86,7 +86,7 @@ class Meca500Robot:
         self._supports_joint_vel_limit = bool(info.supports_joint_vel_limit)
         log.info("connected to %s", info)
         if not cfg.synchronous_reads:  # the cached cart velocity is optional cyclic data: enable it
-            self._call("SetRealTimeMonitoring", lambda r: r.SetRealTimeMonitoring(MxRobotStatusCode.MX_ST_RT_CART_VEL))
+            self._call("SetRealTimeMonitoring", lambda r: r.SetRealTimeMonitoring(Code.RT_CART_VEL))
         atexit.register(self.close)
         if cfg.handle_sigint and threading.current_thread() is threading.main_thread():
             self._prev_sigint = signal.signal(signal.SIGINT, self._on_sigint)
@@ -269,7 +269,7 @@ class Meca500Robot:
         """Callback thread: remembers the error code that put the robot in error
         (the first since the last reset; 1011 "already in error" replies are not causes)."""
         info = robot_status_code_info.get(message.id)
-        if info is not None and info.is_error and int(message.id) != _ALREADY_IN_ERROR:
+        if info is not None and info.is_error and int(message.id) != Code.ALREADY_ERR:
             with self._error_lock:
                 if self._last_error is None:
                     self._last_error = (int(message.id), str(message.data).rstrip("."))

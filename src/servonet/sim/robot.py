@@ -1,22 +1,14 @@
 """SimRobot: a kinematic Meca500 implementing :class:`servonet.devices.Robot`.
 
-No dynamics: the clock calls :meth:`SimRobot.step` every substep and the robot
-integrates its joint state from the active command:
+The command surface of the simulated arm; its state and the integration on the
+simulated clock are :class:`~servonet.sim.integration.ArmIntegrator`'s:
 
 * ``move_pose``: joint interpolation on a synchronized trapezoid within the
   (scaled) Table 3.1 speeds and the configured joint accelerations;
 * ``move_lin``: straight TCP line at SetCartLinVel with a trapezoidal speed
   profile, IK seeded with the previous joints;
-* ``move_joints_vel``: acceleration-limited joint velocities; each joint halts
-  ``joint_limit_margin_deg`` before its range without error; without a new
-  command within SetVelTimeout every joint decelerates to zero.
-
-Queued moves (MovePose, MoveLin, MoveJoints) are analytic in time, so they are
-evaluated lazily: when something reads the arm or renders the world (the robot
-registers a sync hook on the world), and at least every
-``move_lin_ik_period_s`` of motion so the IK seed chain stays continuous and a
-path leaving the workspace is caught. Joint rates of a queued move are a
-backward difference of the motion over one substep at the read time.
+* ``move_joints_vel``: acceleration-limited joint velocities, halted before the
+  joint ranges, stopped by SetVelTimeout.
 
 Errors carry Meca500 codes (``RobotError.code``): 1016 pose out of reach,
 1007 joint over limit. In error the arm holds still and refuses motion until
@@ -28,7 +20,6 @@ Errors carry Meca500 codes (``RobotError.code``): 1016 pose out of reach,
 
 from __future__ import annotations
 
-from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,15 +34,13 @@ from servonet.kinematics import (
     tcp_velocity,
     within_joint_limits,
 )
+from servonet.meca500_codes import Code
 from servonet.sim.clock import SimClock
 from servonet.sim.config import SimRobotConfig
-from servonet.sim.motion import JointMove, LinearMove
+from servonet.sim.integration import MOVE_JOINTS, MOVE_LIN, MOVE_POSE, ArmIntegrator, QueuedMove
 from servonet.sim.world import SimWorld
 
-__all__ = ["SimRobot", "RobotStatus", "ERROR_OUT_OF_REACH", "ERROR_JOINT_LIMIT"]
-
-ERROR_OUT_OF_REACH = 1016
-ERROR_JOINT_LIMIT = 1007
+__all__ = ["RobotStatus", "SimRobot"]
 _IDLE_EPS_DEG_S = 1e-9
 
 
@@ -66,7 +55,7 @@ class RobotStatus:
     idle: bool
 
 
-class SimRobot:
+class SimRobot(ArmIntegrator):
     """Kinematic Meca500 (Meca500 units: deg, mm, deg/s, mm/s).
 
     Args:
@@ -77,28 +66,8 @@ class SimRobot:
     """
 
     def __init__(self, cfg: SimRobotConfig, world: SimWorld, clock: SimClock, arm: ArmModel = MECA500):
-        self.cfg = cfg
-        self.world = world
-        self.clock = clock
-        self.arm = arm
-        self._lock = clock.lock
+        super().__init__(cfg, world, clock, arm)
         self._rng = np.random.default_rng(cfg.seed)
-        self._accel = np.asarray(cfg.joint_accel_deg_s2, float)
-        self._q = np.asarray(cfg.initial_joints_deg, float).copy()
-        self._qdot = np.zeros(6)
-        self._queue: deque = deque()  # pending ("pose"|"lin", target, params)
-        self._active = None  # running JointMove | LinearMove
-        self._active_t0 = 0.0  # its start on the clock, s
-        self._eval_elapsed = 0.0  # motion time at which _q was last evaluated, s
-        self._qdot_at: float | None = None  # clock time the cached queued-move _qdot belongs to
-        self._vel_mode = False
-        self._vel_cmd = np.zeros(6)
-        self._vel_cmd_t = -np.inf
-        self._activated = bool(cfg.start_activated)
-        self._homed = bool(cfg.start_activated)
-        self._paused = False
-        self._error: int | None = None
-        self._error_msg = ""
         self.set_vel_timeout(cfg.vel_timeout_s)
         self.set_joint_vel_limit(cfg.joint_vel_limit_percent)
         self.set_cart_lin_vel(cfg.cart_lin_vel_mm_s)
@@ -159,28 +128,11 @@ class SimRobot:
         if not self._activated or not self._homed:
             raise RobotError("robot is not activated and homed; call activate_and_home()")
 
-    def _set_error(self, code: int, message: str) -> RobotError:
-        self._sync()
-        self._error, self._error_msg = code, message
-        self._queue.clear()
-        self._active = None
-        self._vel_mode = False
-        self._qdot = np.zeros(6)
-        return RobotError(message, code=code)
-
-    def _queue_end_q(self) -> np.ndarray:
-        """Joints at the end of everything queued (seed for the next IK)."""
-        for item in reversed(self._queue):
-            return item[2]
-        if self._active is not None:
-            return self._active_end_q
-        return self._q
-
     def _solve(self, pose: np.ndarray, seed: np.ndarray) -> np.ndarray:
         try:
             return inverse_kinematics(np.asarray(pose, float), seed, self.arm)
         except (UnreachableError, JointLimitError) as exc:
-            raise self._set_error(ERROR_OUT_OF_REACH, f"pose out of reach: {exc}") from exc
+            raise self._set_error(Code.OUT_OF_REACH, f"pose out of reach: {exc}") from exc
 
     def move_pose(self, pose: np.ndarray) -> None:
         """Queues a joint-interpolated move to a TCP pose (mm, deg).
@@ -192,7 +144,7 @@ class SimRobot:
             self._check_can_move()
             self._leave_vel_mode()
             q1 = self._solve(pose, self._queue_end_q())
-            self._queue.append(("pose", np.asarray(pose, float), q1))
+            self._queue.append(QueuedMove(MOVE_POSE, q1, goal_pose=np.asarray(pose, float)))
 
     def move_lin(self, pose: np.ndarray) -> None:
         """Queues a straight-line move at the current SetCartLinVel (mm, deg).
@@ -204,7 +156,7 @@ class SimRobot:
             self._check_can_move()
             self._leave_vel_mode()
             q1 = self._solve(pose, self._queue_end_q())
-            self._queue.append(("lin", np.asarray(pose, float), q1, self._cart_lin_vel))
+            self._queue.append(QueuedMove(MOVE_LIN, q1, np.asarray(pose, float), self._cart_lin_vel))
 
     def move_joints(self, q_deg: np.ndarray) -> None:
         """Queues a joint-interpolated move to given joint angles (MoveJoints), deg (6,).
@@ -219,12 +171,12 @@ class SimRobot:
             self._check_can_move()
             if not within_joint_limits(q1, self.arm):
                 raise self._set_error(
-                    ERROR_JOINT_LIMIT,
+                    Code.JOINT_OVER_LIMIT,
                     f"MoveJoints({np.round(q1, 3).tolist()}) outside the joint ranges "
                     f"{self.arm.joint_limits_deg.tolist()}",
                 )
             self._leave_vel_mode()
-            self._queue.append(("joints", None, q1))
+            self._queue.append(QueuedMove(MOVE_JOINTS, q1))
 
     def move_joints_vel(self, qdot_deg_s: np.ndarray) -> None:
         """Joint velocities, deg/s (6,), each clipped to its (scaled) speed limit.
@@ -245,13 +197,6 @@ class SimRobot:
             self._vel_mode = True
             self._vel_cmd = np.clip(v, -self._speed, self._speed)
             self._vel_cmd_t = self.clock.now()
-
-    def _leave_vel_mode(self) -> None:
-        """A queued move after velocity mode starts from rest (a running velocity move stops)."""
-        if self._vel_mode:
-            self._vel_mode = False
-            self._vel_cmd = np.zeros(6)
-            self._qdot = np.zeros(6)
 
     def stop(self) -> None:
         """Zero velocity now and clears queued motion (stays activated)."""
@@ -353,120 +298,3 @@ class SimRobot:
         """Activation, homing, error, pause and idle flags."""
         with self._lock:
             return RobotStatus(self._activated, self._homed, self._error, self._paused, self.is_idle())
-
-    # ----------------------------------------------------------- integration
-    def _vel_target(self) -> np.ndarray:
-        if self.clock.now() - self._vel_cmd_t > self._vel_timeout_s:
-            return np.zeros(6)
-        return self._vel_cmd
-
-    def step(self, dt_s: float, t_s: float) -> None:
-        """Advances the arm by ``dt_s`` to time ``t_s`` (called by the clock)."""
-        if self._error is not None or not self._activated:
-            self._qdot = np.zeros(6)
-            return
-        if self._paused:
-            self._active_t0 += dt_s  # a paused move resumes where it stopped
-            self._qdot = np.zeros(6)
-            return
-        if self._vel_mode:
-            self._step_velocity(dt_s)
-            self.world.set_joints(self._q)
-        else:
-            self._step_queue(dt_s, t_s)
-
-    def _step_velocity(self, dt_s: float) -> None:
-        lim = self.arm.joint_limits_deg
-        margin = self.cfg.joint_limit_margin_deg
-        hi, lo = lim[:, 1] - margin, lim[:, 0] + margin
-        a = self._accel
-        allow_up = np.sqrt(2.0 * a * np.maximum(hi - self._q, 0.0))
-        allow_down = np.sqrt(2.0 * a * np.maximum(self._q - lo, 0.0))
-        target = np.clip(self._vel_target(), -allow_down, allow_up)
-        qdot = self._qdot + np.clip(target - self._qdot, -a * dt_s, a * dt_s)
-        qdot = np.clip(qdot, -allow_down, allow_up)
-        q = self._q + qdot * dt_s
-        over, under = (qdot > 0) & (q > hi), (qdot < 0) & (q < lo)
-        q = np.where(over, np.maximum(self._q, hi), q)
-        q = np.where(under, np.minimum(self._q, lo), q)
-        qdot = np.where(over | under, 0.0, qdot)
-        self._q, self._qdot = q, qdot
-
-    def _start_next(self, t_start_s: float) -> None:
-        item = self._queue.popleft()
-        if item[0] == "lin":
-            c = self.cfg
-            self._active = LinearMove(
-                self._q, item[1], item[3], c.cart_lin_acc_mm_s2, c.cart_ang_vel_deg_s, c.cart_ang_acc_deg_s2, self.arm
-            )
-        else:  # "pose" | "joints"
-            self._active = JointMove(self._q, item[2], self._speed, self._accel)
-        self._active_end_q = item[2]
-        self._active_t0 = t_start_s
-        self._eval_elapsed = 0.0
-        self._qdot_at = None
-
-    def _evaluate(self, elapsed_s: float) -> None:
-        """Sets ``_q`` to the active move at ``elapsed_s``; a failing IK puts the arm in error."""
-        try:
-            q = self._active.sample(elapsed_s, self._q)
-        except UnreachableError as exc:
-            self._active = None
-            self._set_error(ERROR_OUT_OF_REACH, f"MoveLin path leaves the workspace: {exc}")
-            return
-        except JointLimitError as exc:
-            self._active = None
-            self._set_error(ERROR_JOINT_LIMIT, f"MoveLin path crosses a joint limit: {exc}")
-            return
-        self._q = q
-        self._eval_elapsed = elapsed_s
-        self.world.set_joints(q)
-
-    def _sync(self) -> None:
-        """Brings ``_q`` (and the world) up to the clock while a queued move runs."""
-        with self._lock:
-            motion = self._active
-            if motion is None or self._vel_mode:
-                return
-            elapsed = min(self.clock.now() - self._active_t0, motion.duration_s)
-            if elapsed != self._eval_elapsed:
-                self._evaluate(elapsed)
-
-    def _queued_rates(self) -> np.ndarray:
-        """Joint rates of the active move at the current time, deg/s.
-
-        Central difference of the analytic move over ``rate_difference_s``
-        (one-sided at the ends): second-order exact, so GetRtCartVel's
-        direction does not depend on the clock's substep.
-        """
-        motion = self._active
-        elapsed = min(self.clock.now() - self._active_t0, motion.duration_s)
-        if elapsed <= 0.0 or elapsed >= motion.duration_s:
-            return np.zeros(6)
-        half = 0.5 * self.cfg.rate_difference_s
-        t0, t1 = max(elapsed - half, 0.0), min(elapsed + half, motion.duration_s)
-        try:
-            q0, q1 = motion.sample(t0, self._q), motion.sample(t1, self._q)
-        except (UnreachableError, JointLimitError):
-            return np.zeros(6)
-        return (q1 - q0) / (t1 - t0)
-
-    def _step_queue(self, dt_s: float, t_s: float) -> None:
-        if self._active is None:
-            self._qdot = np.zeros(6)
-            if not self._queue:
-                return
-            self._start_next(t_s - dt_s)
-        motion = self._active
-        elapsed = t_s - self._active_t0
-        if elapsed >= motion.duration_s:
-            self._evaluate(motion.duration_s)
-            if self._active is None:  # error
-                return
-            end_t = self._active_t0 + motion.duration_s
-            self._active = None
-            self._qdot = np.zeros(6)
-            if self._queue:
-                self._start_next(end_t)
-        elif elapsed - self._eval_elapsed >= self.cfg.move_lin_ik_period_s:
-            self._evaluate(elapsed)

@@ -26,8 +26,9 @@ from collections import deque
 from dataclasses import dataclass
 
 from servonet.errors import JointLimitError, RobotError, ServonetError, UnreachableError
+from servonet.meca500_codes import Code
 from servonet.sim import SimRobot
-from servonet.twin.protocol import Code, Reply, csv, floats
+from servonet.twin.protocol import Reply, csv, floats
 
 __all__ = ["TwinArm", "ArmDefaults", "error_code_of"]
 

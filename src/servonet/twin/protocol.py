@@ -1,7 +1,7 @@
-"""Meca500 TCP text protocol: framing, parsing and the status codes the twin uses.
+"""Meca500 TCP text protocol: framing and parsing (the codes are :class:`servonet.meca500_codes.Code`).
 
-Facts from ``shared/meca500-protocol.md``, checked against mecademicpy 3.0.3's
-source (``_robot_base.py``, ``mx_robot_def.py``): plain ASCII, every message ends
+Facts read from mecademicpy 3.0.3's source (``_robot_base.py``,
+``mx_robot_def.py``) and tried against a loopback server: plain ASCII, every message ends
 with ``\\0``; client -> robot ``Command(a,b,...)``, robot -> client ``[code][data]``;
 from firmware 9.2 housekeeping commands come prefixed with ``-`` (silent).
 """
@@ -10,49 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Reply", "Code", "parse_command", "encode", "split_messages", "floats", "csv"]
-
-
-class Code:
-    """Meca500 status codes (``MxRobotStatusCode`` in mecademicpy)."""
-
-    UNKNOWN_CMD = 1001
-    ARG_ERR = 1003
-    NOT_ACTIVATED = 1005
-    NOT_HOMED = 1006
-    JOINT_OVER_LIMIT = 1007
-    ALREADY_ERR = 1011
-    SINGULARITY_ERR = 1012
-    OUT_OF_REACH = 1016
-    ACTIVATED = 2000
-    ALREADY_ACTIVATED = 2001
-    HOME_DONE = 2002
-    HOME_ALREADY = 2003
-    DEACTIVATED = 2004
-    ERROR_RESET = 2005
-    NO_ERROR_RESET = 2006
-    STATUS_ROBOT = 2007
-    GET_JOINTS = 2026
-    GET_POSE = 2027
-    PAUSE_MOTION = 2042
-    RESUME_MOTION = 2043
-    CLEAR_MOTION = 2044
-    FW_VERSION_FULL = 2082
-    ROBOT_SERIAL = 2083
-    SYNC_CMD_QUEUE = 2097
-    MONITORING_INTERVAL = 2116
-    REAL_TIME_MONITORING = 2117
-    RT_TARGET_JOINT_POS = 2200
-    RT_TARGET_CART_POS = 2201
-    RT_JOINT_POS = 2210
-    RT_CART_POS = 2211
-    RT_CART_VEL = 2214
-    RT_CYCLE_END = 2230
-    CONNECTED = 3000
-    USER_ALREADY = 3001
-    ERROR_MOTION = 3005
-    CHECKPOINT_REACHED = 3030
-    CHECKPOINT_DISCARDED = 3040
+__all__ = ["Reply", "parse_command", "encode", "split_messages", "floats", "csv"]
 
 
 @dataclass(frozen=True)

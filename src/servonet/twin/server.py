@@ -28,9 +28,10 @@ import time
 from collections.abc import Iterable
 
 from servonet.errors import ConfigError
+from servonet.meca500_codes import Code
 from servonet.sim import SimRobot
 from servonet.twin.arm import ArmDefaults, TwinArm
-from servonet.twin.protocol import Code, Reply, csv, encode, floats, parse_command, split_messages
+from servonet.twin.protocol import Reply, csv, encode, floats, parse_command, split_messages
 
 __all__ = ["TwinServer", "parse_version"]
 
