@@ -120,7 +120,7 @@ def test_force_noise_statistics():
 
 def _rig_cfg(overrides):
     sim_config.register(ConfigStore.instance())
-    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         return compose(overrides=["+world=sim", "+robot=sim", "+camera=sim", "+force_sensor=sim", *overrides])
 
 

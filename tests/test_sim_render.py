@@ -138,7 +138,7 @@ def test_scene_camera_shows_the_arm(world):
 
 def _render_cfg(overrides):
     sim_config.register(ConfigStore.instance())  # the render app's schemas only (fast)
-    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         return compose(config_name="render", overrides=overrides)
 
 
