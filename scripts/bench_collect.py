@@ -35,7 +35,7 @@ from servonet.data.image import encode_png
 from servonet.kinematics import inverse_kinematics
 from servonet.schemas import register_all
 from servonet.sim import SimWorld
-from servonet.sim.config import WorldConfig
+from servonet.sim.world_config import WorldConfig
 
 GOAL_S = 120.0
 

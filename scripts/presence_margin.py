@@ -25,7 +25,7 @@ from servonet.errors import JointLimitError, UnreachableError
 from servonet.kinematics import inverse_kinematics
 from servonet.schemas import register_all
 from servonet.sim import SimWorld
-from servonet.sim.config import WorldConfig
+from servonet.sim.world_config import WorldConfig
 
 
 def main() -> None:

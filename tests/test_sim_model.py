@@ -9,7 +9,9 @@ import pytest
 from servonet.errors import ConfigError
 from servonet.kinematics import MECA500, forward_kinematics, geometric_jacobian
 from servonet.sim import SimWorld, WorldConfig
-from servonet.sim.model import DIE_FACE_PIPS, build_mjcf, endoscope_intrinsics, m_to_mm
+from servonet.sim.mjcf import m_to_mm
+from servonet.sim.model import build_mjcf, endoscope_intrinsics
+from servonet.sim.parts import DIE_FACE_PIPS
 
 
 @pytest.fixture(scope="module")

@@ -12,7 +12,7 @@ from servonet.errors import ConfigError
 from servonet.kinematics import inverse_kinematics
 from servonet.sim import SimWorld, WorldConfig
 from servonet.sim import config as sim_config
-from servonet.sim.model import ARM_GEOM_GROUP, ENDOSCOPE_CAMERA, SCENE_CAMERA
+from servonet.sim.mjcf import ARM_GEOM_GROUP, ENDOSCOPE_CAMERA, SCENE_CAMERA
 
 BASE = [255.0, 0.0, 190.0, 0.0, 90.0, 0.0]
 

@@ -22,7 +22,7 @@ _EXPORTS = {
     "SimCameraConfig": "servonet.sim.config",
     "SimForceSensorConfig": "servonet.sim.config",
     "SimRobotConfig": "servonet.sim.config",
-    "WorldConfig": "servonet.sim.config",
+    "WorldConfig": "servonet.sim.world_config",
     "WrenchSegment": "servonet.sim.config",
     "SimForceSensor": "servonet.sim.force",
     "build_mjcf": "servonet.sim.model",

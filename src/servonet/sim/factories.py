@@ -17,10 +17,11 @@ from servonet.config_utils import as_schema
 from servonet.factory import RigContext, config_node
 from servonet.sim.camera import SimCamera
 from servonet.sim.clock import SimClock
-from servonet.sim.config import SimCameraConfig, SimForceSensorConfig, SimRobotConfig, WorldConfig
+from servonet.sim.config import SimCameraConfig, SimForceSensorConfig, SimRobotConfig
 from servonet.sim.force import SimForceSensor
 from servonet.sim.robot import SimRobot
 from servonet.sim.world import SimWorld
+from servonet.sim.world_config import WorldConfig
 
 __all__ = ["sim_camera", "sim_force_sensor", "sim_robot", "sim_world"]
 

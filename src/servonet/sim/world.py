@@ -22,8 +22,7 @@ import numpy as np
 
 from servonet.errors import SimError
 from servonet.kinematics import matrix_to_pose
-from servonet.sim.config import WorldConfig
-from servonet.sim.model import (
+from servonet.sim.mjcf import (
     AMBIENT_LIGHT,
     ARM_GEOM_GROUP,
     DIE_BODY,
@@ -32,11 +31,11 @@ from servonet.sim.model import (
     SCENE_CAMERA,
     TABLE_MATERIAL,
     TCP_SITE,
-    build_mjcf,
-    endoscope_intrinsics,
     m_to_mm,
     mm_to_m,
 )
+from servonet.sim.model import build_mjcf, endoscope_intrinsics
+from servonet.sim.world_config import WorldConfig
 
 __all__ = ["SimWorld"]
 

@@ -1,0 +1,186 @@
+"""The parts of the simulated cell as MJCF elements: arm links, die, gripper, table, cameras.
+
+Lengths in the config are mm; every element is written in metres through
+:func:`~servonet.sim.mjcf.mm_to_m`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from servonet.errors import ConfigError
+from servonet.kinematics import MECA500, MECA500_FLANGE, dh_transform, euler_xyz_to_matrix
+from servonet.sim.mjcf import ARM_GEOM_GROUP, PIP_MESH, TABLE_MATERIAL, floats, mat_to_quat, mm_to_m
+from servonet.sim.world_config import WorldConfig
+
+__all__ = [
+    "DIE_FACE_PIPS",
+    "LINK_RADIUS_MM",
+    "PIP_LAYOUT",
+    "die_geoms",
+    "endoscope_orientation",
+    "gripper_geoms",
+    "link_geoms",
+    "look_at_quat",
+    "pip_mesh_asset",
+    "placement",
+    "table_assets",
+]
+
+# Standard die: opposite faces sum to 7, five up. Face normal (die frame) -> pip count.
+DIE_FACE_PIPS: dict[tuple[int, int, int], int] = {
+    (0, 0, 1): 5,
+    (0, 0, -1): 2,
+    (1, 0, 0): 1,
+    (-1, 0, 0): 6,
+    (0, 1, 0): 3,
+    (0, -1, 0): 4,
+}
+
+# Pip positions on a face in units of the pip spacing (u, v).
+PIP_LAYOUT: dict[int, list[tuple[int, int]]] = {
+    1: [(0, 0)],
+    2: [(-1, -1), (1, 1)],
+    3: [(-1, -1), (0, 0), (1, 1)],
+    4: [(-1, -1), (-1, 1), (1, -1), (1, 1)],
+    5: [(-1, -1), (-1, 1), (0, 0), (1, -1), (1, 1)],
+    6: [(-1, -1), (-1, 0), (-1, 1), (1, -1), (1, 0), (1, 1)],
+}
+
+
+def placement(prev_row: np.ndarray | None, offset_deg: float) -> str:
+    """pos/quat attributes of ``Tz(d) Tx(a) Rx(alpha) Rz(offset)`` (metres)."""
+    t = np.eye(4)
+    if prev_row is not None:
+        a_mm, alpha_deg, d_mm, _ = prev_row
+        t = dh_transform(a_mm, np.deg2rad(alpha_deg), d_mm, 0.0)
+    rot = t[:3, :3] @ euler_xyz_to_matrix([0.0, 0.0, offset_deg])
+    return f'pos="{floats(mm_to_m(t[:3, 3]))}" quat="{floats(mat_to_quat(rot))}"'
+
+
+LINK_RADIUS_MM = (42.0, 30.0, 26.0, 20.0, 18.0, 16.0)
+
+
+def link_geoms(row: np.ndarray, radius_mm: float, rgba: str) -> list[str]:
+    """Capsules from the body origin along z by d, then along x by a."""
+    a_mm, _, d_mm, _ = row
+    p0, p1, p2 = np.zeros(3), np.array([0.0, 0.0, d_mm]), np.array([a_mm, 0.0, d_mm])
+    geoms = [f'<geom type="sphere" size="{floats(mm_to_m(radius_mm * 1.05))}" rgba="{rgba}" group="{ARM_GEOM_GROUP}"/>']
+    for start, end in ((p0, p1), (p1, p2)):
+        if np.linalg.norm(end - start) > 1e-9:
+            geoms.append(
+                f'<geom type="capsule" size="{floats(mm_to_m(radius_mm))}" '
+                f'fromto="{floats(mm_to_m(start))} {floats(mm_to_m(end))}" rgba="{rgba}" '
+                f'group="{ARM_GEOM_GROUP}"/>'
+            )
+    return geoms
+
+
+def pip_mesh_asset(cfg: WorldConfig) -> str:
+    """The pip mesh: a regular ``pip_segments``-gon prism, axis z, centred at the origin (m).
+
+    Cheaper to draw than a MuJoCo cylinder (28 slices x 16 stacks). MuJoCo takes the
+    convex hull of the vertices and moves the mesh frame to its inertial frame; a
+    symmetric prism keeps its centre, and the geom frame absorbs the rotation.
+    """
+    d = cfg.die
+    if d.pip_segments < 3:
+        raise ConfigError(f"world.die.pip_segments must be >= 3, got {d.pip_segments}")
+    angle = 2.0 * np.pi * np.arange(d.pip_segments) / d.pip_segments
+    ring = np.column_stack([np.cos(angle), np.sin(angle)]) * d.pip_radius_mm
+    half_h = max(d.pip_proud_mm, 0.05)
+    vertices = np.concatenate([np.column_stack([ring, np.full(d.pip_segments, z)]) for z in (-half_h, half_h)])
+    return f'<mesh name="{PIP_MESH}" vertex="{floats(mm_to_m(vertices))}"/>'
+
+
+def die_geoms(cfg: WorldConfig) -> list[str]:
+    d = cfg.die
+    half = d.size_mm / 2.0
+    geoms = [
+        f'<geom name="die_body" type="box" size="{floats(mm_to_m([half] * 3))}" rgba="{floats(d.rgba)}" material="die"/>'
+    ]
+    for normal, count in DIE_FACE_PIPS.items():
+        n = np.array(normal, dtype=float)
+        # Face axes u, v perpendicular to n.
+        u = np.roll(np.abs(n), 1)
+        v = np.cross(n, u)
+        # Pip axis along n: rotation whose z column is n.
+        rot = np.column_stack([u, v, n])
+        quat = mat_to_quat(rot)
+        for k, (iu, iv) in enumerate(PIP_LAYOUT[count]):
+            centre = n * half + (iu * u + iv * v) * d.pip_spacing_mm
+            geoms.append(
+                f'<geom name="pip{count}_{k}" type="mesh" mesh="{PIP_MESH}" '
+                f'pos="{floats(mm_to_m(centre))}" quat="{floats(quat)}" rgba="{floats(d.pip_rgba)}"/>'
+            )
+    return geoms
+
+
+def gripper_geoms(cfg: WorldConfig) -> list[str]:
+    """Gripper housing, fingers and endoscope probe in the TCP frame (mm -> m)."""
+    g = cfg.gripper
+    rgba, frgba = floats(g.rgba), floats(g.finger_rgba)
+    tool_a, tool_d = MECA500.dh[5, 0], MECA500.dh[5, 2]
+    flange_d = MECA500_FLANGE.dh[5, 2]
+    # TCP frame: the flange face lies at x = -tool_a, z = -(tool_d - flange_d).
+    flange_z = -(tool_d - flange_d)
+    housing_x = (-tool_a - 14.0, -tool_a + 14.0)
+    housing_z = (flange_z, g.finger_gap_mm / 2.0 + g.finger_thickness_mm)
+    centre = [(housing_x[0] + housing_x[1]) / 2, 0.0, (housing_z[0] + housing_z[1]) / 2]
+    half = [(housing_x[1] - housing_x[0]) / 2, 16.0, (housing_z[1] - housing_z[0]) / 2]
+    geoms = [
+        f'<geom name="gripper_housing" type="box" size="{floats(mm_to_m(half))}" '
+        f'pos="{floats(mm_to_m(centre))}" rgba="{rgba}"/>'
+    ]
+    top, bottom = housing_x[1], g.finger_below_tcp_mm
+    for side, sign in (("a", 1.0), ("b", -1.0)):
+        fpos = [(top + bottom) / 2, 0.0, sign * g.finger_gap_mm / 2.0]
+        fhalf = [(bottom - top) / 2, g.finger_width_mm / 2.0, g.finger_thickness_mm / 2.0]
+        geoms.append(
+            f'<geom name="fingertip_{side}" type="box" size="{floats(mm_to_m(fhalf))}" '
+            f'pos="{floats(mm_to_m(fpos))}" rgba="{frgba}"/>'
+        )
+    lens = np.asarray(cfg.endoscope.offset_tool_mm, dtype=float)
+    probe_start = np.array([housing_x[1], lens[1], lens[2]])
+    if lens[0] - 1.0 > probe_start[0]:
+        geoms.append(
+            f'<geom name="endoscope_probe" type="cylinder" size="{floats(mm_to_m(3.5))}" '
+            f'fromto="{floats(mm_to_m(probe_start))} {floats(mm_to_m(lens - [1.0, 0, 0]))}" '
+            f'rgba="0.1 0.1 0.1 1"/>'
+        )
+    return geoms
+
+
+def endoscope_orientation(cfg: WorldConfig) -> np.ndarray:
+    """Camera frame in the TCP frame: looks along +x_tool, image right = +y_tool."""
+    # MuJoCo cameras look along -z_cam, x_cam right, y_cam up.
+    base = np.column_stack([[0.0, 1.0, 0.0], [0.0, 0.0, -1.0], [-1.0, 0.0, 0.0]])
+    return euler_xyz_to_matrix([0.0, -cfg.endoscope.tilt_deg, 0.0]) @ base
+
+
+def look_at_quat(pos_mm, target_mm) -> np.ndarray:
+    """Quaternion of a camera at pos looking at target with world z up."""
+    pos, target = np.asarray(pos_mm, float), np.asarray(target_mm, float)
+    back = pos - target
+    back /= np.linalg.norm(back)
+    right = np.cross([0.0, 0.0, 1.0], back)
+    right /= np.linalg.norm(right)
+    up = np.cross(back, right)
+    return mat_to_quat(np.column_stack([right, up, back]))
+
+
+def table_assets(cfg: WorldConfig) -> str:
+    """Texture + material of the table; ``builtin: none`` gives a plain rgb1 table (faster)."""
+    t = cfg.table
+    if t.builtin == "none":
+        return (
+            f'<material name="{TABLE_MATERIAL}" rgba="{floats([*t.rgb1, 1.0])}" '
+            f'texrepeat="{floats(t.texrepeat)}" reflectance="0"/>'
+        )
+    return (
+        f'<texture name="table" type="2d" builtin="{t.builtin}" rgb1="{floats(t.rgb1)}" '
+        f'rgb2="{floats(t.rgb2)}" width="{t.texture_px}" height="{t.texture_px}" mark="edge" '
+        f'markrgb="0.5 0.5 0.5"/>'
+        f'<material name="{TABLE_MATERIAL}" texture="table" texrepeat="{floats(t.texrepeat)}" '
+        f'texuniform="true" reflectance="0"/>'
+    )
