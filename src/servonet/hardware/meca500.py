@@ -13,6 +13,11 @@ so that this module, not the client, decides what happens after a failure:
   (or ``RobotError`` when the robot is in error) with the original as ``__cause__``.
 
 Units are the Meca500's: deg, deg/s, mm, mm/s; poses ``[x, y, z, alpha, beta, gamma]``.
+
+Longer than 300 lines because it is one adapter: every method of the Robot
+protocol maps to mecademicpy calls, and every exit path (close, atexit, SIGINT)
+must sit with the connection it stops. Which error put the robot in error is
+:mod:`servonet.hardware.error_log`'s.
 """
 
 from __future__ import annotations
@@ -26,8 +31,9 @@ from typing import Any
 
 import numpy as np
 
-from servonet.errors import HardwareError, RobotError
+from servonet.errors import HardwareError
 from servonet.hardware.config import Meca500Config
+from servonet.hardware.error_log import RobotErrorLog
 from servonet.hardware.sdk import missing_sdk
 from servonet.meca500_codes import Code
 
@@ -46,6 +52,11 @@ _N_JOINTS = 6
 _ERROR_CODE_WAIT_S = 0.5  # how long to wait for the error message that accompanies an error status
 
 
+def _is_error_code(code: int) -> bool:
+    info = robot_status_code_info.get(code)
+    return info is not None and bool(info.is_error)
+
+
 class Meca500Robot:
     """A Meca500 arm over TCP (mecademicpy), implementing :class:`servonet.devices.Robot`.
 
@@ -61,13 +72,11 @@ class Meca500Robot:
         self._robot = client if client is not None else mdr.Robot()
         self._lock = threading.RLock()
         self._closed = False
-        self._error_lock = threading.Lock()
-        self._error_seen = threading.Event()
-        self._last_error: tuple[int, str] | None = None
+        self._errors = RobotErrorLog(_is_error_code, _ERROR_CODE_WAIT_S)
         self._prev_sigint: Any = None
         callbacks = mdc.RobotCallbacks()
-        callbacks.on_command_message = self._on_message
-        callbacks.on_monitor_message = self._on_message
+        callbacks.on_command_message = self._errors.on_message
+        callbacks.on_monitor_message = self._errors.on_message
         self._robot.RegisterCallbacks(callbacks, run_callbacks_in_separate_thread=True)
         try:
             self._robot.Connect(
@@ -194,9 +203,7 @@ class Meca500Robot:
         """ResetError, then ResumeMotion (an error pauses the motion)."""
         self._call("ResetError", lambda r: r.ResetError())
         self._call("WaitErrorReset", lambda r: r.WaitErrorReset(timeout=self._cfg.command_timeout_s))
-        with self._error_lock:
-            self._last_error = None
-            self._error_seen.clear()
+        self._errors.clear()
         self._resume()
 
     def stop(self) -> None:
@@ -265,28 +272,12 @@ class Meca500Robot:
         else:
             raise KeyboardInterrupt
 
-    def _on_message(self, message: Any) -> None:
-        """Callback thread: remembers the error code that put the robot in error
-        (the first since the last reset; 1011 "already in error" replies are not causes)."""
-        info = robot_status_code_info.get(message.id)
-        if info is not None and info.is_error and int(message.id) != Code.ALREADY_ERR:
-            with self._error_lock:
-                if self._last_error is None:
-                    self._last_error = (int(message.id), str(message.data).rstrip("."))
-                    self._error_seen.set()
-
     def _check_error(self, what: str) -> None:
         if self._robot.IsConnected() and self.in_error():
             self._raise_robot_error(what)
 
     def _raise_robot_error(self, what: str, cause: BaseException | None = None) -> None:
-        self._error_seen.wait(_ERROR_CODE_WAIT_S)
-        with self._error_lock:
-            code, text = self._last_error if self._last_error else (None, "no error message received")
-        raise RobotError(
-            f"Meca500 is in error during {what}: {text}. Call reset_error() (ResetError) once the cause is removed.",
-            code=code,
-        ) from cause
+        raise self._errors.error(what) from cause
 
     def _call(self, what: str, fn: Callable[[mdr.Robot], Any]) -> Any:
         """Runs one mecademicpy call, translating its exceptions."""

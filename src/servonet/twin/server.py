@@ -25,59 +25,21 @@ import logging
 import socket
 import threading
 import time
-from collections.abc import Iterable
 
 from servonet.errors import ConfigError
 from servonet.meca500_codes import Code
 from servonet.sim import SimRobot
 from servonet.twin.arm import ArmDefaults, TwinArm
-from servonet.twin.protocol import Reply, csv, encode, floats, parse_command, split_messages
+from servonet.twin.protocol import Reply, csv, floats, parse_command, split_messages
+from servonet.twin.session import Session, parse_version
 
-__all__ = ["TwinServer", "parse_version"]
+__all__ = ["TwinServer"]
 
 log = logging.getLogger(__name__)
 
 _RECV_BYTES = 4096
 _SOCKET_TIMEOUT_S = 1.0  # a client that stops reading for this long is dropped (sends hold the world lock)
 _RT_CODES = "2200,2201,2210,2211,2214,2230"
-
-
-def parse_version(text: str) -> tuple[int, int, int]:
-    """``"9.3.0"`` -> ``(9, 3, 0)``; ConfigError for anything else."""
-    try:
-        major, minor, patch = (int(p) for p in text.strip().split(".")[:3])
-    except ValueError as e:
-        raise ConfigError(f"twin firmware_version={text!r}: expected X.Y.Z, e.g. 9.3.0 or 8.4.4") from e
-    return major, minor, patch
-
-
-class _Session:
-    """One accepted socket: thread-safe sends, closes once."""
-
-    def __init__(self, sock: socket.socket, kind: str):
-        self.sock = sock
-        self.kind = kind
-        self.rt_enabled = kind == "monitor"
-        self.alive = True
-        self._send_lock = threading.Lock()
-
-    def send(self, replies: Iterable[Reply]) -> None:
-        data = b"".join(encode(r) for r in replies)
-        if not data or not self.alive:
-            return
-        with self._send_lock:
-            try:
-                self.sock.sendall(data)
-            except OSError:
-                self.close()
-
-    def close(self) -> None:
-        self.alive = False
-        try:
-            self.sock.shutdown(socket.SHUT_RDWR)
-        except OSError:
-            pass
-        self.sock.close()
 
 
 class TwinServer:
@@ -126,8 +88,8 @@ class TwinServer:
         self._t0 = time.monotonic()
         self._last_t_us = 0
         self._stop = threading.Event()
-        self._control: _Session | None = None
-        self._monitors: list[_Session] = []
+        self._control: Session | None = None
+        self._monitors: list[Session] = []
         self._threads: list[threading.Thread] = []
         self._listeners: list[socket.socket] = []
         self.host = host
@@ -202,7 +164,7 @@ class TwinServer:
                 return
             sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
             sock.settimeout(_SOCKET_TIMEOUT_S)
-            session = _Session(sock, kind)
+            session = Session(sock, kind)
             if kind == "control":
                 if self._control is not None and self._control.alive:
                     session.send([Reply(Code.USER_ALREADY, "Another user is already connected, closing connection.")])
@@ -216,7 +178,7 @@ class TwinServer:
                 self._monitors.append(session)
                 self._spawn(self._drain_loop, session)
 
-    def _drain_loop(self, session: _Session) -> None:
+    def _drain_loop(self, session: Session) -> None:
         """Monitoring sockets carry no commands: read until the client leaves."""
         while session.alive:
             try:
@@ -230,7 +192,7 @@ class TwinServer:
         if session in self._monitors:
             self._monitors.remove(session)
 
-    def _control_loop(self, session: _Session) -> None:
+    def _control_loop(self, session: Session) -> None:
         remainder = ""
         while session.alive and not self._stop.is_set():
             try:
@@ -264,7 +226,7 @@ class TwinServer:
         self._last_t_us = t
         return t
 
-    def _handle(self, session: _Session, name: str, args: list[str]) -> list[Reply]:
+    def _handle(self, session: Session, name: str, args: list[str]) -> list[Reply]:
         v = self._version_text
         if name == "GetRobotSerial":
             return [Reply(Code.ROBOT_SERIAL, self._serial)]
