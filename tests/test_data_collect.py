@@ -7,7 +7,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +14,7 @@ import pytest
 from omegaconf import OmegaConf
 
 from conftest import TINY_COARSE_OVERRIDES, collect_tiny, compose_app, file_digests
+from polling import wait_until
 from servonet.data.check import check_dataset, load_dataset
 from servonet.data.collect import STAGING_DIR, collect
 from servonet.data.format import FRAME_NAME_RE, FRAMES_DIR, HEADER, LABELS_FILE, content_hash, frame_name, read_meta
@@ -116,10 +116,9 @@ def _start_collection(cfg, tmp_path) -> subprocess.Popen:
 
 def _wait_mid_trajectory(child: subprocess.Popen, out: Path) -> None:
     """Returns once trajectory 0 is committed and a later one has > 2 kB of rows in its stage."""
-    deadline = time.monotonic() + 120
-    while True:
+
+    def mid_trajectory() -> bool:
         assert child.poll() is None, "collection finished before it could be interrupted"
-        assert time.monotonic() < deadline, "collection made no progress"
         try:
             done = json.loads((out / "progress.json").read_text())["trajectories_done"]
         except (OSError, ValueError):
@@ -129,9 +128,9 @@ def _wait_mid_trajectory(child: subprocess.Popen, out: Path) -> None:
             if (out / STAGING_DIR).exists()
             else 0
         )
-        if done >= 1 and staged > 2000:
-            return
-        time.sleep(0.01)
+        return done >= 1 and staged > 2000
+
+    wait_until(mid_trajectory, 120.0, "trajectory 0 committed and a later one staging rows", period_s=0.01)
 
 
 def _assert_same_as(out: Path, reference: Path) -> None:
@@ -162,10 +161,7 @@ def test_kill_9_mid_collection_then_resume(tiny_coarse_dataset, tmp_path):
         child.wait()
     assert child.returncode == -signal.SIGKILL
     assert len(workers) >= 2  # the recorders (and multiprocessing's resource tracker)
-    deadline = time.monotonic() + 10
-    while any(_alive(p) for p in workers) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert not any(_alive(p) for p in workers), "recording processes outlived the killed collection"
+    wait_until(lambda: not any(_alive(p) for p in workers), 10.0, "the recording processes to end with the collection")
     assert any("collection incomplete" in p.message for p in check_dataset(out, decode=False))
     (out / FRAMES_DIR / f".{frame_name(999)}.tmp").write_bytes(b"half a png")  # a crash inside a PNG write
     collect(cfg)  # same configuration: resumes, redoing the interrupted trajectories
@@ -214,6 +210,7 @@ def test_a_failing_trajectory_is_reported_and_the_folder_resumes(tiny_coarse_dat
     _assert_same_as(out, tiny_coarse_dataset)
 
 
+@pytest.mark.slow  # starts collection worker processes
 def test_a_worker_that_cannot_open_its_rig_is_reported_before_anything_is_written(tmp_path):
     out = tmp_path / "never"
     with pytest.raises(
@@ -283,6 +280,7 @@ def test_foreign_folders_are_refused_untouched(tiny_coarse_dataset, tmp_path):
     assert [p.name for p in other.iterdir()] == ["notes.txt"]
 
 
+@pytest.mark.slow  # a real (1-cell) collection
 def test_blank_trajectories_yaw_jitter_and_world_randomization(tmp_path):
     out = collect_tiny(
         tmp_path / "blank",

@@ -5,12 +5,12 @@ the dummy streams noise (std ~0.1 N) around a fixed offset of about [1, 2, 3] N 
 from __future__ import annotations
 
 import json
-import time
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
+from polling import wait_until
 from servonet.errors import HardwareError
 from servonet.hardware import BotaConfig, BotaForceSensor
 from servonet.hardware.bota import resolve_config_file
@@ -20,31 +20,37 @@ pytestmark = pytest.mark.timeout(60)
 DUMMY_OFFSET = np.array([1.0, 2.0, 3.0, 0.1, 0.2, 0.3])  # what the dummy's software tare reports
 
 
-def _mean_wrench(sensor: BotaForceSensor, n: int = 40) -> tuple[np.ndarray, list[float]]:
-    values, times = [], []
-    for _ in range(n):
+def _mean_wrench(sensor: BotaForceSensor, n: int = 40) -> np.ndarray:
+    """Mean of ``n`` successive frames, each newer than the last (fresh frames, not one cached reading)."""
+    values, last_t_s = [], -np.inf
+
+    def newer():
         w = sensor.read()
+        return w if w.t_s > last_t_s else None
+
+    for _ in range(n):
+        w = wait_until(newer, 1.0, "a Bota frame newer than the last")
         values.append(w.as_vector())
-        times.append(w.t_s)
-        time.sleep(0.012)  # > poll_period_s (5 ms): every read sees a newer frame
-    return np.mean(values, axis=0), times
+        last_t_s = w.t_s
+    return np.mean(values, axis=0)
 
 
+@pytest.mark.slow  # bota-driver's software tare takes ~1.5 s
 def test_untared_then_tared_dummy():
     with BotaForceSensor(BotaConfig(tare_on_start=False)) as sensor:
-        raw, times = _mean_wrench(sensor)
+        raw = _mean_wrench(sensor)
         np.testing.assert_allclose(raw, DUMMY_OFFSET, atol=0.08)
-        assert np.all(np.diff(times) > 0)  # fresh frames, not one cached reading
         sensor.tare()
-        tared, _ = _mean_wrench(sensor)
+        tared = _mean_wrench(sensor)
         np.testing.assert_allclose(tared, 0.0, atol=0.08)
     sensor.close()  # idempotent
 
 
+@pytest.mark.slow  # bota-driver's software tare takes ~1.5 s
 def test_tare_at_start_and_frame_status_checked():
     sensor = BotaForceSensor(BotaConfig())  # tare_on_start: true
     try:
-        tared, _ = _mean_wrench(sensor, 30)
+        tared = _mean_wrench(sensor, 30)
         np.testing.assert_allclose(tared, 0.0, atol=0.1)
         # fault injection: a frame flagged over range must not read as a force
         flagged = SimpleNamespace(

@@ -4,13 +4,13 @@ protocol twin, its MJPEG endoscope and the Bota dummy interface."""
 from __future__ import annotations
 
 import builtins
-import time
 
 import imageio.v3 as iio
 import numpy as np
 import pytest
 
 from conftest import compose_app
+from polling import wait_until
 from servonet.devices import WallClock
 from servonet.hardware import BotaForceSensor, Meca500Robot, UsbCamera
 from servonet.rig import open_rig
@@ -51,8 +51,7 @@ def test_hardware_rig_against_the_twin(start_twin, tmp_path, monkeypatch, confir
             assert "x=230.0 mm, y=5.0 mm" in asked[0] and str(saved[0]) in asked[0]
         np.testing.assert_allclose(rig.force_sensor.read().force_n, 0.0, atol=0.5)  # tared at start
         rig.robot.move_joints_vel(np.array([20.0, 0, 0, 0, 0, 0]))
-        time.sleep(0.2)
-        assert twin.rig.robot.joint_vel_deg_s()[0] == pytest.approx(20.0)
-    time.sleep(0.1)  # leaving the rig stops the arm long before the 1 s velocity timeout
-    assert not np.any(twin.rig.robot.joint_vel_deg_s())
-    assert not twin.server.control_connected
+        wait_until(lambda: twin.rig.robot.joint_vel_deg_s()[0] == pytest.approx(20.0), 0.9, "J1 at 20 deg/s")
+    # leaving the rig stops the arm long before the 1 s velocity timeout
+    wait_until(lambda: not np.any(twin.rig.robot.joint_vel_deg_s()), 0.5, "the arm stopped by the rig's exit")
+    wait_until(lambda: not twin.server.control_connected, 1.0, "the control connection closed")

@@ -10,6 +10,7 @@ import cv2
 import numpy as np
 import pytest
 
+from polling import wait_until
 from servonet.errors import HardwareError
 from servonet.hardware import UsbCamera, UsbCameraConfig
 from servonet.twin import MjpegServer
@@ -44,16 +45,38 @@ def test_video_file_newest_frame_rgb_and_size(video_file):
         assert first.image.shape == (480, 640, 3) and first.image.dtype == np.uint8  # resized to config
         assert cam.size_hw == (480, 640)
         assert float(first.image[..., 0].mean()) < 3.0  # red stays empty: BGR -> RGB happened
-        time.sleep(0.5)
-        later = cam.read()
+        t_first = time.monotonic()
+        later = wait_until(lambda: _newer(cam, first.index + 14), 5.0, "15 frames after the first")
         t_read = time.monotonic()
-        # the file plays at 30 fps: ~15 frames later, and the one handed out is the newest
-        assert 8 <= later.index - first.index <= 22
-        assert t_read - later.t_s < 0.2  # a few frame periods at most, on a loaded machine
+        # the file plays at 30 fps (16-44 fps accepted on a loaded machine), not as fast as it decodes
+        assert 15 / 44 <= t_read - t_first <= 15 / 16
+        assert t_read - later.t_s < 0.2  # the one handed out is the newest: a few frame periods at most
         assert _code(later.image) == later.index % N_FRAMES  # content matches the counter
-        time.sleep(0.8)  # past the end of the 1 s file: it loops
-        looped = cam.read()
-        assert looped.index >= N_FRAMES and _code(looped.image) == looped.index % N_FRAMES
+        looped = wait_until(lambda: _newer(cam, N_FRAMES), 5.0, "a frame past the end of the 1 s file")
+        assert _code(looped.image) == looped.index % N_FRAMES  # it loops
+
+
+def _newer(cam: UsbCamera, index: int):
+    """The newest frame if its index is at least ``index``, else None."""
+    frame = cam.read()
+    return frame if frame.index >= index else None
+
+
+def _fresh(cam: UsbCamera):
+    """The newest frame, or None while the adapter refuses it as too old."""
+    try:
+        return cam.read()
+    except HardwareError:
+        return None
+
+
+def _refusal(cam: UsbCamera) -> HardwareError | None:
+    """The error ``read`` raises, or None while it still hands out a frame."""
+    try:
+        cam.read()
+    except HardwareError as e:
+        return e
+    return None
 
 
 def test_bad_source_is_a_hardware_error(tmp_path):
@@ -87,23 +110,17 @@ def test_mjpeg_stream_newest_frame_and_reconnect():
     pub = Publisher(server)
     cam = UsbCamera(UsbCameraConfig(source=server.url, max_frame_age_s=0.5, reconnect_delay_s=0.2))
     try:
-        time.sleep(0.5)
-        frame = cam.read()
+        frame = cam.read()  # waits for the first frame
         assert (pub.n - 1 - _code(frame.image)) % 32 <= 2  # within 2 frames of the newest published
         port = server.port
         pub.close()
         server.close()  # the stream drops
-        time.sleep(0.8)
-        with pytest.raises(HardwareError, match="old"):
-            cam.read()
+        refused = wait_until(lambda: _refusal(cam), 5.0, "read() to refuse the last frame as too old")
+        assert "s old (> camera.max_frame_age_s=0.5); the stream is down" in str(refused)
         server = MjpegServer("127.0.0.1", port)
         pub = Publisher(server, start=7)
-        deadline = time.monotonic() + 10
-        while cam.reconnects == 0 and time.monotonic() < deadline:
-            time.sleep(0.05)
-        assert cam.reconnects >= 1
-        time.sleep(0.3)
-        frame = cam.read()
+        wait_until(lambda: cam.reconnects >= 1, 10.0, "the adapter to reconnect")
+        frame = wait_until(lambda: _fresh(cam), 5.0, "a frame of the new stream")
         assert time.monotonic() - frame.t_s < 0.2
         assert (pub.n - 1 - _code(frame.image)) % 32 <= 2
     finally:
@@ -115,8 +132,7 @@ def test_mjpeg_stream_newest_frame_and_reconnect():
 def test_twin_endoscope_stream_reaches_the_usb_adapter(start_twin):
     twin = start_twin("mjpeg_port=0")
     with UsbCamera(UsbCameraConfig(source=twin.stream_url)) as cam:
-        time.sleep(0.3)
-        frame = cam.read()
+        frame = cam.read()  # waits for the first frame
         served = cv2.cvtColor(
             cv2.imdecode(np.frombuffer(twin.mjpeg.latest_jpeg(), np.uint8), cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB
         )

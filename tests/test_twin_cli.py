@@ -14,6 +14,8 @@ import mecademicpy.robot as mdr
 import numpy as np
 import pytest
 
+from polling import holds_for, wait_until
+
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(120)]
 
 J1_SPEED = 20.0  # deg/s
@@ -47,12 +49,12 @@ def test_servonet_twin_acceptance(tmp_path, free_port):
         t0 = time.monotonic()
         while time.monotonic() - t0 < 1.0:
             robot.MoveJointsVel(J1_SPEED, 0, 0, 0, 0, 0)
-            time.sleep(0.05)
+            time.sleep(0.05)  # the client's command period: the stimulus, not a wait for a condition
         moving = robot.GetRtCartVel(timeout=2)
-        time.sleep(0.5)  # >> 0.1 s timeout + 20/600 s deceleration
+        # stops by itself: 0.1 s timeout + 20/600 s deceleration, well within 0.5 s
+        wait_until(lambda: np.allclose(robot.GetRtCartVel(timeout=2), 0.0, atol=1e-9), 0.5, "the arm to stop by itself")
         q1 = robot.GetRtJointPos(timeout=2)
-        time.sleep(0.3)
-        q2 = robot.GetRtJointPos(timeout=2)
+        holds_for(lambda: np.allclose(robot.GetRtJointPos(timeout=2), q1, atol=1e-9), 0.3, "the arm stays stopped")
         still = robot.GetRtCartVel(timeout=2)
         robot.Disconnect()
     finally:
@@ -61,6 +63,5 @@ def test_servonet_twin_acceptance(tmp_path, free_port):
     assert np.linalg.norm(moving[:3]) > 1.0  # it was moving while commanded
     assert q1[0] - q0[0] == pytest.approx(J1_SPEED * 1.1, abs=J1_SPEED * 0.15)  # ~1 s + timeout + decel
     np.testing.assert_allclose(q1[1:], q0[1:], atol=1e-9)
-    np.testing.assert_allclose(q2, q1, atol=1e-9)  # stopped once the commands stopped
     np.testing.assert_allclose(still, 0.0, atol=1e-9)
     assert proc.returncode == 0, out

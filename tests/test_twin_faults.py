@@ -14,6 +14,7 @@ import time
 import numpy as np
 import pytest
 
+from polling import holds_for, wait_until
 from servonet.errors import HardwareError
 from servonet.hardware import Meca500Config, Meca500Robot
 
@@ -42,11 +43,13 @@ SERVO_CLIENT = textwrap.dedent("""
 def _time_to_still(robot, timeout_s: float, since: float | None = None) -> float:
     """Seconds from ``since`` (default: now, monotonic) until every joint rate is zero."""
     t0 = time.monotonic() if since is None else since
-    while time.monotonic() - t0 < timeout_s:
-        if not np.any(robot.joint_vel_deg_s()):
-            return time.monotonic() - t0
-        time.sleep(0.002)
-    raise AssertionError(f"arm still moving {timeout_s} s after the fault")
+    still_at = wait_until(
+        lambda: time.monotonic() if not np.any(robot.joint_vel_deg_s()) else None,
+        timeout_s - (time.monotonic() - t0),
+        "the arm to stand still after the fault",
+        period_s=0.002,
+    )
+    return still_at - t0
 
 
 def test_servo_client_killed_mid_motion_leaves_arm_stopped(start_twin):
@@ -59,8 +62,7 @@ def test_servo_client_killed_mid_motion_leaves_arm_stopped(start_twin):
     try:
         line = proc.stdout.readline()  # bounded by the test timeout
         assert line.strip() == "streaming"
-        time.sleep(0.2)
-        assert twin.rig.robot.joint_vel_deg_s()[0] == pytest.approx(J1_SPEED)
+        wait_until(lambda: twin.rig.robot.joint_vel_deg_s()[0] == pytest.approx(J1_SPEED), 2.0, "J1 at speed")
         os.kill(proc.pid, signal.SIGKILL)
         stop_s = _time_to_still(twin.rig.robot, 2.0)
     finally:
@@ -68,8 +70,7 @@ def test_servo_client_killed_mid_motion_leaves_arm_stopped(start_twin):
         proc.wait(timeout=10)
     assert stop_s <= VEL_TIMEOUT_S + J1_SPEED / J1_ACCEL + SLACK_S
     q = twin.rig.robot.joints_deg()
-    time.sleep(0.3)
-    np.testing.assert_allclose(twin.rig.robot.joints_deg(), q, atol=1e-12)  # and it stays still
+    holds_for(lambda: np.allclose(twin.rig.robot.joints_deg(), q, atol=1e-12), 0.3, "the arm stays still")
     assert not twin.server.control_connected
 
 
@@ -80,7 +81,7 @@ def test_dropped_connection_raises_and_arm_stops(start_twin):
         robot.activate_and_home()
         for _ in range(6):
             robot.move_joints_vel(np.array([J1_SPEED, 0, 0, 0, 0, 0]))
-            time.sleep(0.05)
+            time.sleep(0.05)  # a 20 Hz servo loop's period: the stimulus, not a wait for a condition
         t0 = time.monotonic()
         twin.server.drop_connections()  # the cable is pulled
         with pytest.raises(HardwareError) as info:

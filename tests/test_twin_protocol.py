@@ -11,6 +11,7 @@ import mecademicpy.robot as mdr
 import numpy as np
 import pytest
 
+from polling import holds_for, wait_until
 from servonet.kinematics import MECA500, forward_kinematics, matrix_to_pose, tcp_velocity
 
 pytestmark = pytest.mark.timeout(60)
@@ -41,13 +42,32 @@ def _activate(robot) -> None:
 
 
 def _wait_still(twin, timeout_s: float) -> float:
-    """Polls the simulated joint rates until all are zero; returns when (monotonic s)."""
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if not np.any(twin.rig.robot.joint_vel_deg_s()):
-            return time.monotonic()
-        time.sleep(0.002)
-    raise AssertionError(f"arm still moving after {timeout_s} s")
+    """Polls the simulated joint rates (every 2 ms) until all are zero; returns when (monotonic s)."""
+    return wait_until(
+        lambda: time.monotonic() if not np.any(twin.rig.robot.joint_vel_deg_s()) else None,
+        timeout_s,
+        "the arm to stand still",
+        period_s=0.002,
+    )
+
+
+def _moving(twin) -> bool:
+    return bool(np.any(twin.rig.robot.joint_vel_deg_s()))
+
+
+def _cruising(twin, span_s: float = 0.02):
+    """A condition: the joint rates are non-zero and unchanged over ``span_s`` of simulated time
+    (acceleration over), returned then."""
+    last: list = []
+
+    def check():
+        t, qdot = twin.rig.clock.now(), twin.rig.robot.joint_vel_deg_s()
+        if not last or not np.array_equal(qdot, last[1]):
+            last[:] = [t, qdot]
+            return None
+        return qdot if np.any(qdot) and t - last[0] >= span_s else None
+
+    return check
 
 
 @pytest.mark.parametrize("firmware", ["8.4.4", "9.3.0", "10.2.1"])
@@ -64,10 +84,8 @@ def test_connect_activate_home_each_firmware(start_twin, connect, monkeypatch, f
     assert str(info.version).startswith(firmware)
     assert info.serial == "M500-TWIN-0001"
     expected_monitors = 1 if firmware.startswith("8.") else 0
-    deadline = time.monotonic() + 2.0  # the client opens its monitoring socket asynchronously
-    while twin.server.monitoring_clients != expected_monitors and time.monotonic() < deadline:
-        time.sleep(0.02)
-    assert twin.server.monitoring_clients == expected_monitors
+    # the client opens its monitoring socket asynchronously
+    wait_until(lambda: twin.server.monitoring_clients == expected_monitors, 2.0, "the monitoring connection")
     _activate(robot)
     status = robot.GetStatusRobot(synchronous_update=True, timeout=2)
     assert status.activation_state and status.homing_state and not status.error_status
@@ -98,7 +116,7 @@ def test_velocity_timeout_stops_the_arm(start_twin, connect, timeout_s):
     while time.monotonic() - t_start < 0.5:
         robot.MoveJointsVel(speed, 0, 0, 0, 0, 0)
         t_last = time.monotonic()
-        time.sleep(0.02)
+        time.sleep(0.02)  # the client's command period: the stimulus, not a wait for a condition
     t_stop = _wait_still(twin, 3.0)
     coast_s = t_stop - t_last
     # decelerates only after the timeout, and then within the joint's deceleration
@@ -116,10 +134,11 @@ def test_joint_vel_limit_scales_speed_and_cart_vel_matches_kinematics(start_twin
     robot.SetJointVelLimit(50)
     robot.SetVelTimeout(0.5)
     robot.MoveJointsVel(0, 0, 0, 0, 0, 500)  # J6 nominal 500 deg/s -> 250 at 50 %
-    time.sleep(0.3)
-    np.testing.assert_allclose(twin.rig.robot.joint_vel_deg_s()[5], 250.0, rtol=1e-6)
-    robot.MoveJointsVel(20, -10, 10, 0, 15, 0)
-    time.sleep(0.2)
+    cruise = wait_until(_cruising(twin), 0.45, "J6 done accelerating")  # within the 0.5 s velocity timeout
+    np.testing.assert_allclose(cruise[5], 250.0, rtol=1e-6)
+    qdot = np.array([20, -10, 10, 0, 15, 0.0])
+    robot.MoveJointsVel(*qdot)
+    np.testing.assert_allclose(wait_until(_cruising(twin), 0.45, "the arm done accelerating"), qdot, rtol=1e-6)
     q, v = robot.GetRtJointPos(timeout=2), robot.GetRtCartVel(timeout=2)
     np.testing.assert_allclose(v, tcp_velocity(np.array(q), np.array([20, -10, 10, 0, 15, 0.0]), MECA500), atol=0.5)
     robot.MoveJointsVel(0, 0, 0, 0, 0, 0)
@@ -216,28 +235,28 @@ def test_pause_resume_and_clear_motion(start_twin, connect):
     _activate(robot)
     target = np.array([210.0, 60.0, 120.0, 0.0, 90.0, 0.0])
     robot.MovePose(*target)
-    time.sleep(0.15)
+    wait_until(lambda: _moving(twin), 2.0, "the MovePose to start")
     robot.PauseMotion()
     robot.WaitMotionPaused(timeout=2)
     _wait_still(twin, 1.0)
     held = np.array(robot.GetRtCartPos(timeout=2))
-    time.sleep(0.2)
-    np.testing.assert_allclose(robot.GetRtCartPos(timeout=2), held, atol=1e-9)
+    holds_for(lambda: np.allclose(robot.GetRtCartPos(timeout=2), held, atol=1e-9), 0.2, "the paused arm stays put")
     assert np.linalg.norm(held[:3] - target[:3]) > 5.0
     robot.ResumeMotion()
     robot.WaitMotionResumed(timeout=2)
     robot.WaitIdle(timeout=10)
     np.testing.assert_allclose(robot.GetRtCartPos(timeout=2), target, atol=1e-3)
     robot.MovePose(230.0, 0.0, 190.0, 0.0, 90.0, 0.0)
-    time.sleep(0.15)
+    wait_until(lambda: _moving(twin), 2.0, "the MovePose to start")
     robot.ClearMotion()
     robot.WaitMotionCleared(timeout=2)
     _wait_still(twin, 1.0)
     cleared_at = np.array(robot.GetRtCartPos(timeout=2))
     robot.ResumeMotion()
     robot.WaitMotionResumed(timeout=2)
-    time.sleep(0.2)
-    np.testing.assert_allclose(robot.GetRtCartPos(timeout=2), cleared_at, atol=1e-9)  # queue dropped
+    holds_for(  # the queue was dropped: nothing left to resume
+        lambda: np.allclose(robot.GetRtCartPos(timeout=2), cleared_at, atol=1e-9), 0.2, "the cleared arm stays put"
+    )
 
 
 def test_set_cart_lin_vel_sets_the_moveLin_speed(start_twin, connect):
@@ -248,8 +267,12 @@ def test_set_cart_lin_vel_sets_the_moveLin_speed(start_twin, connect):
     robot.WaitIdle(timeout=10)
     robot.SetCartLinVel(20.0)
     robot.MoveLin(230.0, 15.0, 190.0, 0.0, 90.0, 0.0)  # 30 mm: 1.5 s at 20 mm/s
-    time.sleep(0.75)
-    v = np.array(robot.GetRtCartVel(timeout=2))
+
+    def cruising():
+        v = np.array(robot.GetRtCartVel(timeout=2))
+        return v if abs(v[1] - 20.0) < 0.5 else None
+
+    v = wait_until(cruising, 1.0, "the MoveLin at its cruise speed")  # well before the line's end
     np.testing.assert_allclose(v[:3], [0.0, 20.0, 0.0], atol=0.5)
     robot.WaitIdle(timeout=10)
     np.testing.assert_allclose(robot.GetRtCartPos(timeout=2)[:3], [230.0, 15.0, 190.0], atol=1e-3)
