@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import os
 import signal
 import time
@@ -10,10 +11,11 @@ import mecademicpy.robot_classes as mdc
 import numpy as np
 import pytest
 
+from polling import wait_until
 from servonet.devices import Robot
 from servonet.errors import HardwareError, RobotError
 from servonet.hardware import Meca500Config, Meca500Robot
-from servonet.kinematics import MECA500, forward_kinematics, matrix_to_pose, tcp_velocity
+from servonet.kinematics import MECA500, forward_kinematics, pose_to_matrix, tcp_velocity
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -53,10 +55,14 @@ def test_activation_applies_settings_and_reads_match_the_arm(adapter):
     np.testing.assert_allclose(robot.pose(), [230.0, 30.0, 170.0, 0.0, 90.0, 0.0], atol=1e-3)
     qdot = np.array([10.0, -5.0, 5.0, 0.0, 8.0, 0.0])
     robot.move_joints_vel(qdot)
-    time.sleep(0.1)
+    wait_until(lambda: np.allclose(sim.joint_vel_deg_s(), qdot), 5.0, "the arm at qdot")
     q = robot.joints_deg()
     np.testing.assert_allclose(q, sim.joints_deg(), atol=0.5)
-    np.testing.assert_allclose(robot.pose(), matrix_to_pose(forward_kinematics(q, MECA500)), atol=0.5)
+    # the two reads are a round trip apart while the arm moves; near beta = 90 deg the Euler angles amplify
+    # that gap by 1/cos(beta) (~200x), so the orientation is compared as a rotation matrix (0.01 ~ 0.6 deg)
+    read, fk = pose_to_matrix(robot.pose()), forward_kinematics(q, MECA500)
+    np.testing.assert_allclose(read[:3, 3], fk[:3, 3], atol=0.5)
+    np.testing.assert_allclose(read[:3, :3], fk[:3, :3], atol=0.01)
     np.testing.assert_allclose(robot.cart_vel(), tcp_velocity(q, qdot, MECA500), atol=0.5)
     robot.stop()
     assert _speed(twin) == 0.0
@@ -96,13 +102,11 @@ def test_close_and_context_exit_halt_the_arm_at_once(adapter):
     robot = make(vel_timeout_s=1.0)  # without close() the arm would coast for 1 s
     robot.activate_and_home()
     robot.move_joints_vel(np.array([30.0, 0, 0, 0, 0, 0]))
-    time.sleep(0.2)
-    assert _speed(twin) == pytest.approx(30.0)
+    wait_until(lambda: _speed(twin) == pytest.approx(30.0), 5.0, "J1 at 30 deg/s")
     t0 = time.monotonic()
     robot.close()
     assert time.monotonic() - t0 < 1.0
-    time.sleep(0.1)
-    assert _speed(twin) == 0.0 and twin.server.arm.paused
+    wait_until(lambda: _speed(twin) == 0.0 and twin.server.arm.paused, 0.5, "the arm halted and paused")
     robot.close()  # idempotent
     with pytest.raises(HardwareError):
         robot.joints_deg()
@@ -111,25 +115,67 @@ def test_close_and_context_exit_halt_the_arm_at_once(adapter):
         with make(vel_timeout_s=1.0) as robot2:
             robot2.activate_and_home()  # resumes the motion paused by the first close
             robot2.move_joints_vel(np.array([-30.0, 0, 0, 0, 0, 0]))
-            time.sleep(0.2)
+            wait_until(lambda: _speed(twin) == pytest.approx(30.0), 5.0, "J1 at -30 deg/s")
             1 / 0
-    time.sleep(0.1)
-    assert _speed(twin) == 0.0 and twin.server.arm.paused
+    wait_until(lambda: _speed(twin) == 0.0 and twin.server.arm.paused, 0.5, "the arm halted and paused")
 
 
-def test_sigint_halts_before_the_interrupt_propagates(adapter):
+class _Interrupted(Exception):
+    """Raised by the Python handler the adapter chains to."""
+
+
+def _python_handler(signum, frame):
+    raise _Interrupted(signum)
+
+
+@pytest.fixture
+def sigint_before(request):
+    """Installs ``request.param`` as the SIGINT handler for one test; puts the original back after."""
+    original = signal.getsignal(signal.SIGINT)
+    signal.signal(signal.SIGINT, request.param)
+    yield request.param
+    signal.signal(signal.SIGINT, original)
+
+
+@pytest.mark.parametrize(
+    ("sigint_before", "raised"),
+    [
+        (signal.default_int_handler, KeyboardInterrupt),  # an interactive shell
+        (signal.SIG_IGN, KeyboardInterrupt),  # a background job or a CI runner: still interrupts, after the halt
+        (signal.SIG_DFL, KeyboardInterrupt),
+        (_python_handler, _Interrupted),  # the application's own handler runs after the halt
+    ],
+    indirect=["sigint_before"],
+    ids=["default_int_handler", "SIG_IGN", "SIG_DFL", "python_function"],
+)
+def test_sigint_halts_before_the_interrupt_propagates(adapter, sigint_before, raised):
     twin, make = adapter
     robot = make(vel_timeout_s=1.0, handle_sigint=True)
+    assert signal.getsignal(signal.SIGINT) == robot._on_sigint
     robot.activate_and_home()
     robot.move_joints_vel(np.array([0, 0, 0, 0, 0, 100.0]))
-    time.sleep(0.2)
-    with pytest.raises(KeyboardInterrupt):
+    wait_until(lambda: _speed(twin) == pytest.approx(100.0), 5.0, "J6 at 100 deg/s")
+    with pytest.raises(raised):
         os.kill(os.getpid(), signal.SIGINT)
-        time.sleep(2.0)  # interrupted long before
-    time.sleep(0.1)
-    assert _speed(twin) == 0.0 and twin.server.arm.paused
+        wait_until(lambda: False, 5.0, "the SIGINT handler to interrupt this wait")
+    # the halt was sent before the interrupt propagated; the twin applies it on its next cycle
+    wait_until(lambda: _speed(twin) == 0.0 and twin.server.arm.paused, 1.0, "the arm halted and paused")
     robot.close()
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is sigint_before
+
+
+def test_a_sigint_handler_from_outside_python_is_left_in_place(adapter, monkeypatch, caplog):
+    """``getsignal`` gives None for a handler installed by C code, which ``signal.signal`` cannot put back."""
+    twin, make = adapter
+    found = signal.getsignal(signal.SIGINT)
+    real_getsignal = signal.getsignal
+    with monkeypatch.context() as patch, caplog.at_level(logging.WARNING, "servonet.hardware.meca500"):
+        patch.setattr(signal, "getsignal", lambda s: None if s == signal.SIGINT else real_getsignal(s))
+        robot = make(handle_sigint=True)
+    assert real_getsignal(signal.SIGINT) is found  # not replaced
+    assert "installed outside Python" in caplog.text
+    robot.close()
+    assert real_getsignal(signal.SIGINT) is found
 
 
 def test_bad_inputs_and_timeouts_are_hardware_errors(adapter, start_twin):
@@ -154,7 +200,8 @@ def test_cached_reads_follow_the_cyclic_stream(adapter):
     robot.activate_and_home()
     qdot = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 60.0])
     robot.move_joints_vel(qdot)
-    time.sleep(0.3)  # past the 0.1 s acceleration, within the velocity timeout
+    # the cached stream shows J6 at speed (a few cycles after the arm is), within the 0.5 s velocity timeout
+    wait_until(lambda: robot.cart_vel()[3] == pytest.approx(60.0, abs=0.1), 0.4, "the cyclic wx at 60 deg/s")
     q = robot.joints_deg()
     assert abs(q[5] - twin.rig.robot.joints_deg()[5]) < 60.0 * 0.05  # at most a few cycles old
     np.testing.assert_allclose(robot.cart_vel(), tcp_velocity(q, qdot, MECA500), atol=0.5)

@@ -7,6 +7,11 @@ so that this module, not the client, decides what happens after a failure:
 - every exit path (``close``, leaving the ``with`` block, ``atexit``) sends zero
   joint velocity and ``PauseMotion``, then disconnects; a SIGINT handler sends the
   same two commands at once before the interrupt propagates. All idempotent.
+- ``close`` puts back exactly the SIGINT handler it found (Python's default, a function,
+  ``SIG_DFL``, ``SIG_IGN``). After the halt, SIGINT goes on to a previous Python function,
+  else raises ``KeyboardInterrupt``, even where SIGINT was ignored (a background job): a
+  paused arm under a program that carries on would be a silent stall. A handler installed
+  outside Python (``getsignal`` gives ``None``) cannot be put back: it is left in place.
 - the robot's error state becomes :class:`servonet.errors.RobotError` with the
   Meca500 code the robot sent (1016 out of reach, 1007 joint over limit, ...);
 - every mecademicpy exception is wrapped in :class:`~servonet.errors.HardwareError`
@@ -59,7 +64,8 @@ class Meca500Robot:
         self._error_lock = threading.Lock()
         self._error_seen = threading.Event()
         self._last_error: tuple[int, str] | None = None
-        self._prev_sigint: Any = None
+        self._prev_sigint: Callable[[int, Any], Any] | int | None = None  # a handler as signal.getsignal gives it
+        self._sigint_installed = False
         callbacks = mdc.RobotCallbacks()
         callbacks.on_command_message = self._on_message
         callbacks.on_monitor_message = self._on_message
@@ -84,7 +90,7 @@ class Meca500Robot:
             self._call("SetRealTimeMonitoring", lambda r: r.SetRealTimeMonitoring(MxRobotStatusCode.MX_ST_RT_CART_VEL))
         atexit.register(self.close)
         if cfg.handle_sigint and threading.current_thread() is threading.main_thread():
-            self._prev_sigint = signal.signal(signal.SIGINT, self._on_sigint)
+            self._install_sigint_handler()
 
     # ------------------------------------------------------------------ context
     def __enter__(self) -> Meca500Robot:
@@ -224,9 +230,8 @@ class Meca500Robot:
             log.error("while closing the Meca500 connection: %s", e)
         finally:
             atexit.unregister(self.close)
-            if self._prev_sigint is not None and threading.current_thread() is threading.main_thread():
-                signal.signal(signal.SIGINT, self._prev_sigint)
-                self._prev_sigint = None
+            if self._sigint_installed and threading.current_thread() is threading.main_thread():
+                self._restore_sigint_handler()
             self._robot.UnregisterCallbacks()
 
     # ---------------------------------------------------------------- helpers
@@ -248,6 +253,27 @@ class Meca500Robot:
             self._robot.MoveJointsVel(*([0.0] * _N_JOINTS))
         finally:
             self._robot.PauseMotion()
+
+    def _install_sigint_handler(self) -> None:
+        """Replaces the SIGINT handler, remembering the one found (main thread only)."""
+        prev = signal.getsignal(signal.SIGINT)
+        if prev is None:
+            log.warning(
+                "SIGINT has a handler installed outside Python, which Python cannot reinstall: leaving it in place, "
+                "so Ctrl-C will not halt the Meca500 first (robot.handle_sigint=false silences this)"
+            )
+            return
+        signal.signal(signal.SIGINT, self._on_sigint)
+        self._prev_sigint, self._sigint_installed = prev, True
+
+    def _restore_sigint_handler(self) -> None:
+        """Puts back the SIGINT handler found at connection, unless another one replaced ours since."""
+        self._sigint_installed = False
+        if signal.getsignal(signal.SIGINT) != self._on_sigint:
+            log.warning("SIGINT handler replaced while the Meca500 was connected: leaving the new one in place")
+            return
+        if self._prev_sigint is not None:  # never None once installed
+            signal.signal(signal.SIGINT, self._prev_sigint)
 
     def _on_sigint(self, signum: int, frame: Any) -> None:
         try:
