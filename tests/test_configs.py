@@ -6,12 +6,14 @@ covered without touching this file.
 
 from __future__ import annotations
 
+import functools
 import shutil
 from pathlib import Path
 
 import pytest
 import yaml
 from hydra import compose, initialize_config_dir
+from hydra.core.config_store import ConfigStore
 from hydra.core.global_hydra import GlobalHydra
 from hydra.errors import HydraException
 from omegaconf import OmegaConf
@@ -37,15 +39,24 @@ def _group_options() -> dict[str, list[str]]:
     }
 
 
-def _groups_used_by(root: str) -> list[str]:
-    defaults = yaml.safe_load((CONF / f"{root}.yaml").read_text()).get("defaults", [])
-    groups = []
-    for entry in defaults:
+def _defaults(root: str) -> list:
+    return yaml.safe_load((CONF / f"{root}.yaml").read_text()).get("defaults", [])
+
+
+def _group_defaults(root: str) -> dict[str, str | list[str] | None]:
+    """``{group: the option the root's defaults list selects}`` for the groups of conf/ it uses."""
+    chosen = {}
+    for entry in _defaults(root):
         if isinstance(entry, dict):
-            key = next(iter(entry)).replace("override ", "").replace("optional ", "").strip("/")
-            if key in _group_options():
-                groups.append(key)
-    return groups
+            ((key, option),) = entry.items()
+            group = key.replace("override ", "").replace("optional ", "").strip("/")
+            if group in _group_options():
+                chosen[group] = option
+    return chosen
+
+
+def _groups_used_by(root: str) -> list[str]:
+    return list(_group_defaults(root))
 
 
 MATRIX = [
@@ -56,11 +67,25 @@ MATRIX = [
 ]
 
 
-def _compose(conf_dir: Path, root: str, overrides: list[str]):
+def _compose(conf_dir: Path, root: str, overrides: list[str], with_hydra: bool = False):
     register_all()
     GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=str(conf_dir), version_base="1.3"):
-        return compose(config_name=root, overrides=overrides)
+        return compose(config_name=root, overrides=overrides, return_hydra_config=with_hydra)
+
+
+def _choices_and_body(cfg) -> tuple[dict, dict]:
+    """Hydra's record of the group options chosen (hydra's own groups left out), and the app's config."""
+    body = OmegaConf.to_container(cfg, resolve=False)
+    hydra = body.pop("hydra")
+    choices = {g: o for g, o in hydra["runtime"]["choices"].items() if g != "hydra" and not g.startswith("hydra/")}
+    return choices, body
+
+
+@functools.cache
+def _plain(root: str) -> tuple[dict, dict]:
+    """``_choices_and_body`` of the root composed without overrides, once per root (callers must not mutate it)."""
+    return _choices_and_body(_compose(CONF, root, [], with_hydra=True))
 
 
 def test_the_matrix_is_not_empty():
@@ -70,18 +95,25 @@ def test_the_matrix_is_not_empty():
 
 @pytest.mark.parametrize("root", _root_configs())
 def test_every_root_config_composes(root):
-    cfg = _compose(CONF, root, [])
-    assert OmegaConf.to_container(cfg, resolve=False)
+    choices, body = _plain(root)
+    # typed by its schema (the defaults list's first entry): exactly the schema's keys, none dropped or added
+    schema = _defaults(root)[0]
+    assert schema == f"{root}_schema"
+    assert set(body) == set(ConfigStore.instance().load(f"{schema}.yaml").node)
+    # every single-option group default is the option hydra chose (list-valued defaults are not recorded)
+    single = {g: o for g, o in _group_defaults(root).items() if not isinstance(o, list) and g != "hydra"}
+    assert {g: choices[g] for g in single} == single
 
 
 @pytest.mark.parametrize(("root", "group", "option"), MATRIX)
 def test_every_group_option_composes(root, group, option):
-    cfg = _compose(CONF, root, [f"{group}={option}"])
-    plain = _compose(CONF, root, [])
-    # The option lands somewhere: selecting it changes the config or is the default.
-    defaults = yaml.safe_load((CONF / f"{root}.yaml").read_text())["defaults"]
-    chosen = [next(iter(e.values())) for e in defaults if isinstance(e, dict) and group in next(iter(e))]
-    assert cfg != plain or option in str(chosen)
+    choices, body = _choices_and_body(_compose(CONF, root, [f"{group}={option}"], with_hydra=True))
+    _, plain = _plain(root)
+    assert choices[group] == option
+    # the option lands: the config changes unless the option is what the defaults list selects already
+    default = _group_defaults(root)[group]
+    is_default = option == default or default == [option]
+    assert (body == plain) is is_default
 
 
 @pytest.mark.parametrize("root", _root_configs())
@@ -114,6 +146,5 @@ PRESETS = sorted(p.stem for p in (CONF / "demo").glob("*.yaml"))
 def test_every_demo_preset_composes_onto_its_app(preset):
     root = preset.split("_")[0]  # collect_coarse -> collect, train_refine -> train, servo, evaluate
     assert root in _root_configs(), f"conf/demo/{preset}.yaml names no app"
-    plain = _compose(CONF, root, [])
-    cfg = _compose(CONF, root, [f"+demo={preset}"])
-    assert cfg != plain
+    _, body = _choices_and_body(_compose(CONF, root, [f"+demo={preset}"], with_hydra=True))
+    assert body != _plain(root)[1]

@@ -1,7 +1,11 @@
 """servonet-servo / servonet-export configs compose, agree with the schemas, and reject typos."""
 
+import re
+
 import pytest
+from hydra.errors import ConfigCompositionException
 from omegaconf import OmegaConf
+from omegaconf.errors import ConfigAttributeError
 
 from conftest import compose_app
 from servonet.control import ControlConfig
@@ -30,20 +34,24 @@ def test_dls_key_drives_control_dls():
 
 
 @pytest.mark.parametrize(
-    "app, bad",
+    ("app", "bad", "schema"),
     [
-        ("servo", "control.safety.kappa_hardstop=1"),
-        ("servo", "control.admittance.dampingg=[1]"),
-        ("servo", "events.pushes.0.force=1"),
-        ("export", "parity.frame=3"),
+        ("servo", "control.safety.kappa_hardstop=1", "SafetyConfig"),
+        ("servo", "control.admittance.dampingg=[1]", "AdmittanceConfig"),
+        ("servo", "events.pushes.0.force=1", "PushEvent"),
+        ("export", "parity.frame=3", "ParityConfig"),
     ],
 )
-def test_typos_fail_at_composition(app, bad):
+def test_typos_fail_at_composition(app, bad, schema):
     base = ["policy.coarse=x"] if app == "servo" else ["checkpoint=a", "out=b"]
     if "events.pushes" in bad:
         base.append("events=push")
-    with pytest.raises(Exception, match="override|Key|not in"):
+    path, _ = bad.split("=")
+    with pytest.raises(ConfigCompositionException, match=f"^Could not override '{re.escape(path)}'") as failed:
         compose_app(app, [*base, bad])
+    # the typed schema is what refused the key
+    assert isinstance(failed.value.__cause__, ConfigAttributeError)
+    assert str(failed.value.__cause__).startswith(f"Key '{path.split('.')[-1]}' not in '{schema}'")
 
 
 def test_servo_refuses_a_policy_in_the_wrong_slot(tiny_policies, tmp_path):

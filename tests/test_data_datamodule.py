@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+from omegaconf.errors import ConfigKeyError
 
 import servonet.data.image as image_ops
 from servonet.data import VelocityDataModule, load_dataset
@@ -119,7 +120,7 @@ def test_config_and_dataset_errors_fail_fast(tiny_coarse_dataset, tmp_path):
         VelocityDataModule(paths=[str(tiny_coarse_dataset)], image_hw=[240, 240], cache_dir=str(tmp_path)).setup("fit")
     with pytest.raises(ConfigError, match="split"):
         VelocityDataModule(paths=[str(tiny_coarse_dataset)], split="shuffle", cache_dir=str(tmp_path)).meta
-    with pytest.raises(Exception, match="not in 'DataConfig'"):
+    with pytest.raises(ConfigKeyError, match="^Key 'batchsize' not in 'DataConfig'"):
         VelocityDataModule(paths=[str(tiny_coarse_dataset)], batchsize=3)
     bad = tmp_path / "bad"
     bad.mkdir()

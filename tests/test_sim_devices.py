@@ -7,7 +7,10 @@ import numpy as np
 import pytest
 from hydra import compose, initialize_config_dir
 from hydra.core.config_store import ConfigStore
+from hydra.errors import ConfigCompositionException
+from omegaconf.errors import ConfigAttributeError
 
+from polling import wait_until
 from servonet.cli import CONF_DIR
 from servonet.devices import Camera, Clock, ForceSensor
 from servonet.errors import ConfigError
@@ -59,7 +62,7 @@ def test_realtime_sleep_waits_wall_time_and_background_runs_at_wall_rate():
     bg.start_background()
     try:
         t0, w0 = bg.now(), time.monotonic()
-        time.sleep(0.2)
+        time.sleep(0.2)  # the wall-clock window the simulated time is measured against, not a wait
         sim_dt, wall_dt = bg.now() - t0, time.monotonic() - w0
     finally:
         bg.stop_background()
@@ -161,8 +164,10 @@ def test_open_rig_stops_on_exception_and_rejects_unknown_kinds():
 
 
 def test_mistyped_key_fails_at_composition():
-    with pytest.raises(Exception, match="bogus"):
+    with pytest.raises(ConfigCompositionException, match="^Could not override 'robot.bogus'") as failed:
         _rig_cfg(["robot.bogus=1"])
+    assert isinstance(failed.value.__cause__, ConfigAttributeError)
+    assert str(failed.value.__cause__).startswith("Key 'bogus' not in 'SimRobotConfig'")
 
 
 def test_background_clock_drives_robot_and_camera_from_other_threads():
@@ -175,9 +180,8 @@ def test_background_clock_drives_robot_and_camera_from_other_threads():
         frames = []
         reader = threading.Thread(target=lambda: frames.extend(rig.camera.read() for _ in range(5)))
         reader.start()
-        time.sleep(0.3)
-        reader.join()
-        time.sleep(0.05)
+        reader.join(timeout=10.0)
+        wait_until(lambda: rig.clock.now() >= 0.35, 5.0, "0.35 s of simulated time")
         sim_s, wall_s = rig.clock.now(), time.monotonic() - wall0
         q1 = rig.robot.joints_deg()[0]
         rig.clock.stop_background()

@@ -6,6 +6,8 @@ import numpy as np
 import pytest
 from hydra import compose, initialize_config_dir
 from hydra.core.config_store import ConfigStore
+from hydra.errors import ConfigCompositionException
+from omegaconf.errors import ConfigAttributeError
 
 from servonet.cli import CONF_DIR
 from servonet.errors import ConfigError
@@ -158,8 +160,10 @@ def test_render_cli_errors(tmp_path):
 
     with pytest.raises(ConfigError, match="cannot be rendered"):
         render(_render_cfg([f"out={tmp_path}/x.png", "pose=[600,0,190,0,90,0]", "die=null"]))
-    with pytest.raises(Exception, match="bogus"):
+    with pytest.raises(ConfigCompositionException, match="^Could not override 'world.bogus'") as failed:
         _render_cfg(["world.bogus=1"])
+    assert isinstance(failed.value.__cause__, ConfigAttributeError)
+    assert str(failed.value.__cause__).startswith("Key 'bogus' not in 'WorldConfig'")
 
 
 def test_untextured_table_option_keeps_the_die_visible():
