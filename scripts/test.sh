@@ -1,18 +1,36 @@
 #!/usr/bin/env bash
 # Creates .venv if missing, installs servonet with dev extras, runs the test suite.
-# Usage: scripts/test.sh [pytest args...]
+# Usage: scripts/test.sh [--fast] [pytest args...]
+#   (no flag)  the full suite, as CI runs it (.ci/run)
+#   --fast     the edit-test lane: -m "not slow" (no sim collections, training, MLflow store or twin)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+fast=0
+if [ "${1:-}" = "--fast" ]; then
+  fast=1
+  shift
+fi
 if [ ! -x .venv/bin/python ]; then
   python3.11 -m venv .venv 2>/dev/null || python3 -m venv .venv
 fi
-.venv/bin/python -m pip install -q --upgrade pip >/dev/null
-# torch/torchvision are pinned in pyproject.toml; pip takes them from this machine's disk.
-.venv/bin/python -m pip install -q -e '.[dev]'
+# (Re)installs in CI and whenever pyproject.toml changed since the last install here
+# (pip's resolve alone takes ~20 s, a third of the fast lane's budget).
+stamp=.venv/.servonet-pyproject.sha256
+want="$(sha256sum pyproject.toml | cut -d' ' -f1)"
+if [ "${CI:-}" = "true" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
+  .venv/bin/python -m pip install -q --upgrade pip >/dev/null
+  # torch/torchvision are pinned in pyproject.toml; pip takes them from this machine's disk.
+  .venv/bin/python -m pip install -q -e '.[dev]'
+  echo "$want" >"$stamp"
+fi
 export MUJOCO_GL="${MUJOCO_GL:-egl}"
 export PYOPENGL_PLATFORM="${PYOPENGL_PLATFORM:-egl}"
+lane=()
+if [ "$fast" -eq 1 ]; then
+  lane=(-m "not slow")
+fi
 set +e
-.venv/bin/python -m pytest "$@"
+.venv/bin/python -m pytest "${lane[@]}" "$@"
 rc=$?
 set -e
 if [ "$rc" -eq 5 ]; then

@@ -2,6 +2,11 @@
 
 Datasets (issue 3): ``tiny_coarse_dataset`` and ``tiny_refine_dataset`` are
 real sim collections (2 x 2 cells, fast MoveLin), made once per session.
+
+Test lanes: a test that uses one of ``HEAVY_FIXTURES`` (real collections, a trained
+or exported CNN, an MLflow store, the protocol twin moving in real time) is marked
+``slow`` here, at collection; tests that are slow for another reason carry
+``@pytest.mark.slow`` themselves. ``scripts/test.sh --fast`` runs ``-m "not slow"``.
 """
 
 from __future__ import annotations
@@ -33,6 +38,28 @@ TINY_REFINE_OVERRIDES = [
     "progress=false",
     "fsync=false",
 ]
+
+
+# Session fixtures that cost seconds (collections, training, export, MLflow store) or that run
+# in real time (the twin): every test using one, directly or through another fixture, is slow.
+HEAVY_FIXTURES = frozenset(
+    {
+        "tiny_coarse_dataset",
+        "tiny_refine_dataset",
+        "tiny_train_dataset",
+        "tiny_checkpoint",
+        "tiny_policies",
+        "deploy_mlflow_uri",
+        "start_twin",
+    }
+)
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Marks ``slow`` every test whose fixture closure holds a heavy fixture."""
+    for item in items:
+        if HEAVY_FIXTURES.intersection(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.slow)
 
 
 def compose_app(config_name: str, overrides: list[str]):

@@ -54,6 +54,7 @@ def test_scenario_control_overrides_are_typed():
         control_for(cfg, nodls)
 
 
+@pytest.mark.slow  # closed-loop episodes and an MLflow store
 def test_evaluate_ibvs_scenarios_report_and_mlflow(tmp_path):
     out = tmp_path / "eval"
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
