@@ -37,6 +37,7 @@ import numpy as np
 import torch
 from omegaconf import OmegaConf
 
+from servonet.conf import CONF_DIR
 from servonet.control import ControlConfig, SectionTimer, ServoController
 from servonet.deploy import Policy, export_onnx, load_network, policy_metadata
 from servonet.deploy.policy import ONNX_FILE, POLICY_FILE
@@ -45,20 +46,18 @@ from servonet.kinematics import inverse_kinematics
 from servonet.models import VelocityCNN
 from servonet.twist import normalize_twist
 
-ROOT = Path(__file__).resolve().parents[1]
-
 
 def sim_frames(n: int) -> list[np.ndarray]:
     """Endoscope frames of the die from heights 190 -> 20 mm and a few xy offsets."""
     from servonet.sim import SimWorld, WorldConfig
 
     world = SimWorld(WorldConfig())
-    world.place_die(230.0, 0.0, 0.0)
+    world.place_die(255.0, 0.0, 0.0)
     rng = np.random.default_rng(0)
     q = np.zeros(6)
     frames = []
     for z in np.linspace(190.0, 20.0, n):
-        pose = np.array([230.0 + rng.uniform(-10, 10), rng.uniform(-30, 30), z, 0.0, 90.0, 0.0])
+        pose = np.array([255.0 + rng.uniform(-10, 10), rng.uniform(-30, 30), z, 0.0, 90.0, 0.0])
         q = inverse_kinematics(pose, q)
         world.set_joints(q)
         frames.append(world.render_endoscope())
@@ -73,7 +72,7 @@ def network(role: str, ckpt: str | None, input_hw: tuple[int, int]) -> VelocityC
             raise SystemExit(f"{ckpt}: input_hw {hp['input_hw']}, the benchmark runs {list(input_hw)} (--input-hw)")
         return net
     torch.manual_seed(0)
-    arch = OmegaConf.to_container(OmegaConf.load(ROOT / "conf" / "model" / f"{role}.yaml"))
+    arch = OmegaConf.to_container(OmegaConf.load(CONF_DIR / "model" / f"{role}.yaml"))
     arch.pop("defaults", None)
     return VelocityCNN(**arch, input_hw=input_hw).eval()
 
@@ -179,7 +178,7 @@ def main() -> None:
     cfg = ControlConfig(ort_threads=args.threads)
     frames = sim_frames(48)
     calib, held_out = frames[::2], frames[1::2]  # 24 calibration frames, 24 interleaved held-out frames
-    q = inverse_kinematics(np.array([230.0, 0.0, 120.0, 0.0, 90.0, 0.0]), np.zeros(6))
+    q = inverse_kinematics(np.array([255.0, 0.0, 120.0, 0.0, 90.0, 0.0]), np.zeros(6))
     results: dict = {
         "threads": args.threads,
         "iters": args.iters,

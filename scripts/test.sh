@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Creates .venv if missing, installs servonet with dev extras, runs the test suite.
+# Creates .venv if missing, installs servonet with the dev and hardware extras, runs the test suite.
 # Usage: scripts/test.sh [--fast] [pytest args...]
 #   (no flag)  the full suite, as CI runs it (.ci/run)
 #   --fast     the edit-test lane: -m "not slow" (no sim collections, training, MLflow store or twin)
@@ -20,7 +20,7 @@ want="$(sha256sum pyproject.toml | cut -d' ' -f1)"
 if [ "${CI:-}" = "true" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
   .venv/bin/python -m pip install -q --upgrade pip >/dev/null
   # torch/torchvision are pinned in pyproject.toml; pip takes them from this machine's disk.
-  .venv/bin/python -m pip install -q -e '.[dev]'
+  .venv/bin/python -m pip install -q -e '.[dev,hardware]'
   echo "$want" >"$stamp"
 fi
 export MUJOCO_GL="${MUJOCO_GL:-egl}"

@@ -1,6 +1,6 @@
 """``servonet-render``: the endoscope (and/or scene) view of a TCP pose and a die.
 
-servonet-render pose=[230,0,190,0,90,0] die=[230,0,0] out=view.png
+servonet-render pose=[255,0,190,0,90,0] die=[255,0,0] out=view.png
 servonet-render die=null view=both out=runs/look.png   # also writes runs/look_scene.png
 """
 
@@ -14,10 +14,10 @@ import imageio.v3 as iio
 import numpy as np
 from omegaconf import DictConfig
 
-from servonet.cli import CONF_DIR
+from servonet.conf import CONFIG_PATH
+from servonet.config_utils import as_schema
 from servonet.errors import ConfigError, JointLimitError, UnreachableError
 from servonet.kinematics import inverse_kinematics
-from servonet.rig import as_schema
 from servonet.schemas import register_all
 
 __all__ = ["main", "render"]
@@ -69,7 +69,7 @@ def render(cfg: DictConfig) -> list[Path]:
     return written
 
 
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="render")
+@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="render")
 def _hydra_main(cfg: DictConfig) -> None:
     render(cfg)
 

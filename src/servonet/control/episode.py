@@ -17,8 +17,10 @@ import numpy as np
 import pandas as pd
 
 from servonet.control.config import ControlConfig
-from servonet.control.loop import BRANCH_ADMITTANCE, ServoController, as_policy_pair
+from servonet.control.loop import ServoController
+from servonet.control.policies import as_policy_pair
 from servonet.control.safety import SafetyStatus
+from servonet.control.step import BRANCH_ADMITTANCE
 from servonet.control.timing import SectionTimer
 from servonet.errors import ServonetError
 from servonet.kinematics import MECA500, ArmModel
@@ -145,7 +147,7 @@ def run_episode(
         on_tick: hook(s) ``(t_s, rig, record)`` after each command (scripted
             events); a hook may add keys to ``record``.
         recorder: object with ``add(frame, rig, record)`` called each tick with
-            the frame the tick used (e.g. :class:`servonet.control.record.VideoRecorder`);
+            the frame the tick used (``servonet-servo`` passes its video recorder);
             the caller closes it.
         max_steps: overrides ``cfg.max_steps``.
         max_duration_s: overrides ``cfg.max_duration_s`` (rig clock, s).

@@ -18,7 +18,7 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
-from servonet.control.config import PushEvent
+from servonet.evaluation.events import EventsConfig, PushEvent
 
 __all__ = [
     "RegionConfig",
@@ -47,7 +47,7 @@ class RegionConfig:
         y_mm: ``[lo, hi]`` along base y, mm.
     """
 
-    x_mm: list[float] = field(default_factory=lambda: [215.0, 245.0])
+    x_mm: list[float] = field(default_factory=lambda: [235.0, 275.0])
     y_mm: list[float] = field(default_factory=lambda: [-60.0, 60.0])
 
 
@@ -61,13 +61,13 @@ class SamplingConfig:
 
     Attributes:
         region: absolute table region of the die (default: the coarse grid's
-            cell centres, 4 x 13 cells of 10 mm around (230, 0)).
+            cells, 4 x 13 cells of 10 mm around (255, 0): x in [235, 275]).
         relative: die offset window from the start pose's xy, mm.
         die_yaw_deg: ``[lo, hi]`` uniform die yaw, deg.
     """
 
     region: RegionConfig = field(default_factory=RegionConfig)
-    relative: RegionConfig = field(default_factory=lambda: RegionConfig(x_mm=[-15.0, 15.0], y_mm=[-60.0, 60.0]))
+    relative: RegionConfig = field(default_factory=lambda: RegionConfig(x_mm=[-20.0, 20.0], y_mm=[-60.0, 60.0]))
     die_yaw_deg: list[float] = field(default_factory=lambda: [0.0, 0.0])
 
 
@@ -97,7 +97,7 @@ class ScenarioConfig:
             position when a ``placements`` file gives it.
         die: false = blank table (no die; the arm must not wander).
         die_moves: displacements of the die during the approach.
-        pushes: operator pushes (the control stage's :class:`~servonet.control.config.PushEvent`;
+        pushes: operator pushes (:class:`~servonet.evaluation.events.PushEvent`;
             need ``force_sensor=sim``, the default).
         control: overrides merged into the control config (e.g. ``{dls: false}``).
         episodes: episodes of this scenario (null: the root ``episodes``).
@@ -105,7 +105,7 @@ class ScenarioConfig:
     """
 
     description: str = ""
-    start_poses: list[list[float]] = field(default_factory=lambda: [[230.0, 0.0, 190.0, 0.0, 90.0, 0.0]])
+    start_poses: list[list[float]] = field(default_factory=lambda: [[255.0, 0.0, 190.0, 0.0, 90.0, 0.0]])
     die: bool = True
     die_moves: list[DieMoveConfig] = field(default_factory=list)
     pushes: list[PushEvent] = field(default_factory=list)
@@ -254,5 +254,6 @@ class EvaluateConfig:
 
 
 def register(cs: ConfigStore) -> None:
-    """Stores the evaluation schema in Hydra's ConfigStore."""
+    """Stores ``evaluate_schema`` and ``events/schema`` in Hydra's ConfigStore."""
     cs.store(name="evaluate_schema", node=EvaluateConfig)
+    cs.store(group="events", name="schema", node=EventsConfig)
