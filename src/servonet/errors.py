@@ -21,7 +21,50 @@ class UnreachableError(KinematicsError):
 
 
 class JointLimitError(KinematicsError):
-    """Every solution for the requested pose violates a joint range."""
+    """Every solution for the requested pose violates a joint range.
+
+    Attributes:
+        joint: 1-based joint number (J1..J6) that the closest solution breaks, or None.
+        value_deg: that joint's angle in the closest solution, deg.
+        range_deg: that joint's ``(min, max)`` range, deg.
+        q_deg: the closest solution (all six joints, deg), or None.
+    """
+
+    def __init__(
+        self,
+        message: str,
+        joint: int | None = None,
+        value_deg: float | None = None,
+        range_deg: tuple[float, float] | None = None,
+        q_deg: list[float] | None = None,
+    ):
+        super().__init__(message)
+        self.joint, self.value_deg, self.range_deg, self.q_deg = joint, value_deg, range_deg, q_deg
+
+
+class ReachabilityError(KinematicsError):
+    """A target (pose, approach line, grid cell, placement) lies outside the usable workspace.
+
+    Raised by :mod:`servonet.workspace` before anything moves. The message names
+    the point, and where a joint is at fault its number, value and range.
+
+    Attributes:
+        point: what was checked, e.g. ``"arrival [225.0, 0.0, 17.0]"``.
+        joint: 1-based joint number at fault, or None (out of reach, below the floor, singular).
+        value_deg: that joint's angle, deg (None without a joint).
+        range_deg: that joint's ``(min, max)`` range, deg (None without a joint).
+    """
+
+    def __init__(
+        self,
+        message: str,
+        point: str = "",
+        joint: int | None = None,
+        value_deg: float | None = None,
+        range_deg: tuple[float, float] | None = None,
+    ):
+        super().__init__(message)
+        self.point, self.joint, self.value_deg, self.range_deg = point, joint, value_deg, range_deg
 
 
 class SimError(ServonetError):

@@ -123,7 +123,8 @@ def inverse_kinematics(
 
     Raises:
         UnreachableError: the pose is outside the arm's reach.
-        JointLimitError: it is reachable only outside the joint ranges.
+        JointLimitError: it is reachable only outside the joint ranges; names the
+            joint (``.joint``, 1-based), its value and its range in the closest solution.
     """
     target = pose_to_matrix(pose)
     seed = np.asarray(q_seed_deg, dtype=float)
@@ -153,6 +154,45 @@ def inverse_kinematics(
         rot_err = np.linalg.norm(reached[:3, :3] - target[:3, :3])
         if pos_err_mm <= tol_mm and rot_err <= _IK_ROT_TOL:
             return q
-    raise JointLimitError(
-        f"pose {np.round(pose, 3).tolist()} is reachable only outside the joint ranges {arm.joint_limits_deg.tolist()}"
+    raise _joint_limit_error(pose, np.array(raw), seed, arm, target, tol_mm)
+
+
+def _joint_limit_error(
+    pose: np.ndarray, raw_deg: np.ndarray, seed_deg: np.ndarray, arm: ArmModel, target: np.ndarray, tol_mm: float
+) -> JointLimitError:
+    """The error for a pose every solution of which breaks a range, naming the closest solution's worst joint.
+
+    Each branch's joints are turned (k * 360 deg) to their smallest range violation
+    (nearest the seed among equals); the branch whose largest violation is smallest
+    is the closest one (nearest the seed among equals).
+    """
+    lo, hi = arm.joint_limits_deg[:, 0], arm.joint_limits_deg[:, 1]
+    turns = raw_deg[..., None] + 360.0 * (np.round((seed_deg[:, None] - raw_deg[..., None]) / 360.0) + _TURNS)
+    violation = np.maximum(np.maximum(lo[:, None] - turns, turns - hi[:, None]), 0.0)
+    dist = np.where(violation == violation.min(axis=-1, keepdims=True), np.abs(turns - seed_deg[:, None]), np.inf)
+    pick = np.argmin(dist, axis=-1)[..., None]
+    q_all = np.take_along_axis(turns, pick, axis=-1)[..., 0]
+    v_all = np.take_along_axis(violation, pick, axis=-1)[..., 0]
+    reached = [forward_kinematics(q, arm) for q in q_all]
+    reaches = [
+        np.linalg.norm(t[:3, 3] - target[:3, 3]) <= tol_mm and np.linalg.norm(t[:3, :3] - target[:3, :3]) <= _IK_ROT_TOL
+        for t in reached
+    ]
+    shown = np.round(np.asarray(pose, dtype=float), 3).tolist()
+    if not any(reaches):
+        return JointLimitError(
+            f"pose {shown} is reachable only outside the joint ranges {arm.joint_limits_deg.tolist()}"
+        )
+    worst = np.where(reaches, v_all.max(axis=1), np.inf)
+    near = np.where(worst == worst.min(), np.sum((q_all - seed_deg) ** 2, axis=1), np.inf)
+    q = q_all[int(np.argmin(near))]
+    j = int(np.argmax(np.maximum(np.maximum(lo - q, q - hi), 0.0)))
+    rng = (float(lo[j]), float(hi[j]))
+    return JointLimitError(
+        f"pose {shown} is reachable only outside the joint ranges: its closest solution needs "
+        f"J{j + 1} = {q[j]:.1f} deg, outside its range [{rng[0]:g}, {rng[1]:g}] deg",
+        joint=j + 1,
+        value_deg=float(q[j]),
+        range_deg=rng,
+        q_deg=[float(v) for v in q],
     )
