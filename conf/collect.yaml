@@ -10,6 +10,7 @@ defaults:
   - camera: sim
   - force_sensor: none
   - world: sim
+  - workspace: default  # checked before anything moves (servonet.workspace)
   - hydra: default
   - _self_
 

@@ -9,8 +9,10 @@ defaults:
   - force_sensor: sim    # reads zero unless a scenario schedules a push
   - world: sim
   - control: default
+  - sampling: default   # the die region and windows (conf/sampling; servonet-workspace draws it)
   - scenario: [nominal]
   - baseline: [two_network]
+  - workspace: default  # checked before anything moves (servonet.workspace)
   - hydra: default
   - _self_
 
@@ -20,16 +22,7 @@ policy:
 episodes: 50          # per scenario and baseline
 seed: 0
 placements: null
-sampling:
-  region:             # the die region: the coarse grid's cells (4 x 13 cells, 10 mm, around (255, 0))
-    x_mm: [235.0, 275.0]
-    y_mm: [-60.0, 60.0]
-  relative:           # die offset from the start pose's xy the coarse data covered
-    x_mm: [-20.0, 20.0]
-    y_mm: [-60.0, 60.0]
-  die_yaw_deg: [0.0, 0.0]
-success:
-  threshold_mm: 1.0
+success:             # a die episode succeeds when it reached the die (control.success_threshold_mm)
   blank_max_travel_mm: 5.0
 max_duration_s: 60.0
 move_timeout_s: 60.0

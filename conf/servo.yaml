@@ -11,6 +11,7 @@ defaults:
   - world: sim
   - control: default
   - events: none
+  - workspace: default  # checked before anything moves (servonet.workspace)
   - hydra: default
   - _self_
 

@@ -7,6 +7,7 @@ defaults:
   - world: sim
   - robot: sim
   - camera: sim
+  - workspace: default  # checked before anything moves (servonet.workspace)
   - hydra: default
   - _self_
 
@@ -20,4 +21,6 @@ mjpeg_port: 8081             # endoscope MJPEG stream (null: none, 0: free port)
 mjpeg_fps: 30.0
 jpeg_quality: 90
 die: [255.0, 0.0, 0.0]       # [x_mm, y_mm, yaw_deg] or null
+arrival_z_mm: 17.0           # the clients' z_a: the die must be reachable at this height
+arrival_orientation_deg: [0.0, 90.0, 0.0]
 duration_s: null             # null: serve until Ctrl-C / SIGTERM

@@ -8,12 +8,15 @@ from servonet.control import (
     SafetyConfig,
     SafetyStatus,
     SafetySupervisor,
+    ServoController,
     effective_condition_number,
     joint_limit_violations,
     singularity_scale,
     uniform_speed_scale,
 )
+from servonet.control import twist_to_joint_rates
 from servonet.kinematics import MECA500, geometric_jacobian, inverse_kinematics, unit_consistent_jacobian
+from servonet.workspace import TablePlaneConfig, WorkspaceConfig
 
 BASE_POSE = np.array([255.0, 0.0, 190.0, 0.0, 90.0, 0.0])
 Q_BASE = inverse_kinematics(BASE_POSE, np.zeros(6))
@@ -21,8 +24,9 @@ LIMITS = MECA500.joint_speed_limits_deg_s
 
 
 def supervisor(**overrides) -> SafetySupervisor:
-    cfg = ControlConfig()
-    return SafetySupervisor(SafetyConfig(**overrides), cfg.dt_s, cfg.arrival_z_mm, cfg.length_scale_mm, cfg.damping)
+    """The supervisor as the controller builds it (floor from z_a, its margin and the default table plane)."""
+    cfg = ControlConfig(safety=SafetyConfig(**overrides))
+    return ServoController({"coarse": None}, cfg).safety
 
 
 def test_uniform_speed_scale_keeps_direction_and_hits_the_tightest_limit():
@@ -150,6 +154,21 @@ def test_z_floor_now_and_one_tick_ahead():
     assert sv.check(q, down, 15.0, 0.0).status == SafetyStatus.Z_FLOOR
     up, _ = twist_to_joint_rates(q, np.array([0, 0, 40.0, 0, 0, 0]), ControlConfig())
     assert not sv.check(q, up, 15.0, 0.0).status & SafetyStatus.Z_FLOOR
+
+
+def test_z_floor_never_below_the_table_plane_whatever_z_a_says():
+    # control.arrival_z_mm=-50 used to put the floor at -53 mm: the TCP went to z = -42.5 with no event.
+    # Now the floor is the higher of z_a - 3 and the table plane (0) + clearance (5).
+    low = ServoController({"coarse": None}, ControlConfig(arrival_z_mm=-50.0)).safety
+    assert low.z_floor_mm == pytest.approx(5.0)
+    q = inverse_kinematics(np.array([255.0, 0.0, 6.0, 0.0, 90.0, 0.0]), Q_BASE)
+    assert low.check(q, np.zeros(6), 4.9, 0.0).status == SafetyStatus.Z_FLOOR
+    down, _ = twist_to_joint_rates(q, np.array([0, 0, -40.0, 0, 0, 0]), ControlConfig())  # 2 mm per tick
+    assert low.check(q, down, 6.0, 0.0).status == SafetyStatus.Z_FLOOR
+    # a table 20 mm up (workspace.table.z_mm) raises the floor above the default z_a - 3 = 14
+    high_table = WorkspaceConfig(table=TablePlaneConfig(z_mm=20.0, clearance_mm=5.0))
+    assert ServoController({"coarse": None}, ControlConfig(), workspace=high_table).safety.z_floor_mm == 25.0
+    assert supervisor().z_floor_mm == pytest.approx(14.0)  # default: z_a 17 - 3 is above the table floor 5
 
 
 def test_status_names():

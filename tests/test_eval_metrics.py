@@ -17,7 +17,8 @@ from servonet.evaluation.report import write_report
 
 
 def _line_episode(end_xy, die_xy, n=11, reached=True, tcp=None):
-    """Straight descent from (255, 0, 190) to (end_xy, 17) in n ticks of 0.05 s, summarized by control."""
+    """Straight descent from (255, 0, 190) to (end_xy, 17) in n ticks of 0.05 s, summarized by control
+    (stopped at z_a when ``reached``, success radius 1 mm)."""
     if tcp is None:
         start = np.array([255.0, 0.0, 190.0])
         end = np.array([*end_xy, 17.0])
@@ -46,45 +47,46 @@ def _line_episode(end_xy, die_xy, n=11, reached=True, tcp=None):
             "network": ["coarse"] * (n - 3) + ["refine"] * 3,
         }
     )
-    summary = summarize(
-        steps, "reached" if reached else "time_limit", None if die_xy is None else np.asarray(die_xy, float), 10.0
-    )
+    target = None if die_xy is None else np.asarray(die_xy, float)
+    summary = summarize(steps, "arrived" if reached else "time_limit", target, 10.0, success_threshold_mm=1.0)
     return EpisodeResult(steps, summary)
 
 
 def test_episode_metrics_numbers():
-    m = episode_metrics(_line_episode((258.0, 4.0), (255.0, 0.0)), 1.0, 5.0)
+    m = episode_metrics(_line_episode((258.0, 4.0), (255.0, 0.0)), 5.0)
     assert m["final_error_mm"] == pytest.approx(5.0)
     assert (m["final_dx_mm"], m["final_dy_mm"]) == pytest.approx((3.0, 4.0))
     assert m["handover_error_mm"] == pytest.approx(0.9 * 5.0)  # first tick at z <= 40: 9 of 10 steps down
-    assert m["success"] is False and m["reached"] is True
+    # stopped at z_a 5 mm from the die: not reached (the success rule), its own stop reason
+    assert m["success"] is False and m["reached"] is False and m["stop_reason"] == "arrived_off_target"
     assert m["path_length_mm"] == pytest.approx(np.sqrt(3**2 + 4**2 + 173**2))
     assert m["max_travel_mm"] == pytest.approx(m["path_length_mm"])
-    assert m["time_to_target_s"] == pytest.approx(0.5)
+    assert np.isnan(m["time_to_target_s"])
     assert m["max_joint_speed_ratio"] == pytest.approx(0.5)
     assert m["min_manipulability"] == pytest.approx(0.1)
     assert m["max_kappa"] == pytest.approx(9.0) and m["refine_steps"] == 3
     assert m["safety_events"] == 4
     assert m["safety_codes"] == "JOINT_LIMIT:2;SINGULARITY_DECEL:1;SPEED_SCALED:1"
-    ok = episode_metrics(_line_episode((255.6, 0.8), (255.0, 0.0)), 1.0, 5.0)
-    assert ok["final_error_mm"] == pytest.approx(1.0) and ok["success"] is True
-    late = episode_metrics(_line_episode((255.6, 0.8), (255.0, 0.0), reached=False), 1.0, 5.0)
+    ok = episode_metrics(_line_episode((255.6, 0.8), (255.0, 0.0)), 5.0)
+    assert ok["final_error_mm"] == pytest.approx(1.0) and ok["success"] is True and ok["stop_reason"] == "reached"
+    assert ok["time_to_target_s"] == pytest.approx(0.5)
+    late = episode_metrics(_line_episode((255.6, 0.8), (255.0, 0.0), reached=False), 5.0)
     assert late["success"] is False and np.isnan(late["time_to_target_s"])
 
 
 def test_blank_episode_success_is_about_travel():
     tcp = np.array([[255, 0, 190], [256, 0, 190], [257, 1, 190], [258, 0, 190]] + [[255, 0, 186]] * 7, dtype=float)
     still = _line_episode(None, None, tcp=tcp, reached=False)
-    m = episode_metrics(still, 1.0, 5.0)
+    m = episode_metrics(still, 5.0)
     assert np.isnan(m["final_error_mm"]) and m["success"] is True and m["max_travel_mm"] == pytest.approx(4.0)
-    assert episode_metrics(still, 1.0, 3.9)["success"] is False
+    assert episode_metrics(still, 3.9)["success"] is False
 
 
 def test_aggregate_quantiles_and_rates():
     errs = np.arange(1, 21, dtype=float) / 10.0  # 0.1 .. 2.0 mm
     rows = pd.DataFrame(
-        [episode_metrics(_line_episode((255.0 + e, 0.0), (255.0, 0.0)), 1.0, 5.0) for e in errs]
-        + [episode_metrics(_line_episode((255.0, 0.0), None), 1.0, 5.0)]
+        [episode_metrics(_line_episode((255.0 + e, 0.0), (255.0, 0.0)), 5.0) for e in errs]
+        + [episode_metrics(_line_episode((255.0, 0.0), None), 5.0)]
     )
     agg = aggregate(rows)
     assert agg["episodes"] == 21
@@ -145,7 +147,7 @@ def test_write_report_files(tmp_path):
     for b, off in (("two-network", 0.3), ("coarse-only", 4.0)):
         for s in ("nominal", "start_y"):
             for k in range(4):
-                m = episode_metrics(_line_episode((255.0 + off * (k + 1) / 4, 0.0), (255.0, 0.0)), 1.0, 5.0)
+                m = episode_metrics(_line_episode((255.0 + off * (k + 1) / 4, 0.0), (255.0, 0.0)), 5.0)
                 rows.append({"baseline": b, "scenario": s, "die_x": 255.0, "die_y": 0.0, **m})
     report = write_report(pd.DataFrame(rows), tmp_path, 1.0, {"command": "servonet-evaluate x"})
     on_disk = json.loads((tmp_path / "report.json").read_text())

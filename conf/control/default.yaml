@@ -6,6 +6,7 @@ defaults:
 
 dt_s: 0.05               # loop period on the rig's clock
 arrival_z_mm: 17.0       # z_a: zero velocity and done at TCP z <= z_a
+success_threshold_mm: 1.0 # reached = stopped at z_a with the TCP-die xy error <= this (servo and evaluation)
 eta_linear: 0.01         # renormalize thresholds on the network output (eta_1, eta_2)
 eta_angular: 0.1
 presence_threshold: 0.25 # ||raw linear output|| below this -> zero twist: no target, no motion (ch. 7, blank frames)

@@ -42,5 +42,8 @@ def register_all() -> ConfigStore:
     control_config.register(cs)
     deploy_config.register(cs)
     apps_config.register(cs)
+    from servonet.workspace import config as workspace_config
+
+    workspace_config.register(cs)
     _registered = True
     return cs

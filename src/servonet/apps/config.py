@@ -16,6 +16,7 @@ from omegaconf import MISSING
 
 from servonet.control.config import ControlConfig
 from servonet.evaluation.config import EventsConfig
+from servonet.workspace.config import WorkspaceConfig
 
 __all__ = ["PolicyPathsConfig", "ServoConfig", "ServoRecordConfig", "register"]
 
@@ -58,6 +59,8 @@ class ServoConfig:
     Attributes:
         robot, camera, force_sensor, world: device groups (sim or hardware options).
         control: the loop (``conf/control``).
+        workspace: what the start, the die placement and the approach are checked against
+            before anything moves, and the table plane of the safety floor (``conf/workspace``).
         events: scripted events (``conf/events``).
         policy: coarse and optional refine policies.
         die: die placement ``[x_mm, y_mm, yaw_deg]`` (null: leave the scene as is).
@@ -73,6 +76,7 @@ class ServoConfig:
     force_sensor: Any = MISSING
     world: Any = None
     control: ControlConfig = MISSING
+    workspace: WorkspaceConfig = MISSING
     events: EventsConfig = MISSING
     policy: PolicyPathsConfig = field(default_factory=PolicyPathsConfig)
     die: Optional[list[float]] = field(default_factory=lambda: [255.0, 0.0, 0.0])

@@ -17,10 +17,36 @@ from servonet.control.config import ControlConfig
 from servonet.control.episode import EpisodeResult, run_episode
 from servonet.control.loop import PolicyPair
 from servonet.control.record import write_record
+from servonet.control.targets import episode_targets
 from servonet.errors import PolicyError
 from servonet.evaluation.events import EventsConfig, ScriptedEvents
+from servonet.workspace import WorkspaceConfig, check_targets
 
-__all__ = ["servo", "log_to_mlflow"]
+__all__ = ["EXIT_NOT_REACHED", "exit_code", "log_to_mlflow", "outcome_line", "servo"]
+
+EXIT_NOT_REACHED = 3
+"""``servonet-servo``'s exit code when the run ended without reaching the die (any stop but
+``reached`` and ``arrived_unverified``)."""
+
+
+def exit_code(summary: dict) -> int:
+    """0 when the run reached the die (or stopped at z_a on hardware, unverified), else :data:`EXIT_NOT_REACHED`."""
+    return 0 if summary.get("stop_reason") in ("reached", "arrived_unverified") else EXIT_NOT_REACHED
+
+
+def outcome_line(summary: dict) -> str:
+    """What the stop reason means, in words."""
+    s = summary
+    reason, thr = s["stop_reason"], s.get("success_threshold_mm")
+    err = s.get("final_error_mm")
+    if reason == "reached":
+        return f"reached the die: xy error {err:.2f} mm <= {thr:g} mm at z_a"
+    if reason == "arrived_off_target":
+        far = "no die on the table" if err is None else f"{err:.2f} mm from the die"
+        return f"stopped at z_a {far} (success needs <= {thr:g} mm): not reached"
+    if reason == "arrived_unverified":
+        return "stopped at z_a; xy error unknown (no world measures the die on hardware): check it by eye"
+    return "did not reach z_a: not reached"
 
 
 def _policy_info(policy) -> dict:
@@ -64,6 +90,8 @@ def servo(cfg: DictConfig) -> EpisodeResult:
 
     Raises:
         PolicyError: a policy cannot be loaded or does not fit the camera (before the arm moves).
+        ReachabilityError: the start pose, the arrival over the die (or a scripted die move) or the
+            line between is outside the workspace, or z_a is below the table floor (before the arm moves).
     """
     from servonet.deploy.policy import Policy
     from servonet.rig import open_rig
@@ -73,6 +101,9 @@ def servo(cfg: DictConfig) -> EpisodeResult:
     OmegaConf.save(cfg, out / "config.yaml", resolve=True)
     control: ControlConfig = OmegaConf.to_object(cfg.control)
     events_cfg: EventsConfig = OmegaConf.to_object(cfg.events)
+    workspace: WorkspaceConfig = OmegaConf.to_object(cfg.workspace)
+    dies = ([] if cfg.die is None else [cfg.die[:2]]) + [m.die[:2] for m in events_cfg.die_moves]
+    check_targets(episode_targets("", cfg.start, dies, control, workspace), workspace)
     threads = control.ort_threads
     coarse = Policy.load(cfg.policy.coarse, threads=threads)
     refine = Policy.load(cfg.policy.refine, threads=threads) if cfg.policy.refine else None
@@ -104,6 +135,7 @@ def servo(cfg: DictConfig) -> EpisodeResult:
                 on_tick=events,
                 recorder=recorder,
                 start_timeout_s=cfg.start_timeout_s,
+                workspace=workspace,
             )
         finally:
             if recorder is not None:
@@ -121,6 +153,6 @@ def servo(cfg: DictConfig) -> EpisodeResult:
     print(
         f"{s['stop_reason']}: reached={s['reached']} final xy error {err}, {s['steps']} steps, "
         f"{s['duration_s']:.2f} s, max |qdot|/limit {s['max_joint_speed_ratio']:.3f}, "
-        f"safety {s['safety_events'] or 'none'}; record in {out}"
+        f"safety {s['safety_events'] or 'none'}; record in {out}\n  {outcome_line(s)}"
     )
     return result

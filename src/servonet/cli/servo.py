@@ -7,6 +7,7 @@ Examples::
     servonet-servo policy.coarse=... events=push force_sensor=sim
 """
 
+import sys
 from pathlib import Path
 
 import hydra
@@ -21,10 +22,12 @@ register_all()
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="servo")
 def main(cfg: DictConfig) -> None:
-    """Runs the episode, writes the record into ``cfg.out`` and prints the summary."""
-    from servonet.apps.servo import servo
+    """Runs the episode, writes the record into ``cfg.out``, prints the summary; exits 3 unless it reached the die."""
+    from servonet.apps.servo import exit_code, servo
 
-    servo(cfg)
+    code = exit_code(servo(cfg).summary)
+    if code:
+        sys.exit(code)
 
 
 if __name__ == "__main__":

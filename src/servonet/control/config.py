@@ -132,7 +132,12 @@ class ControlConfig:
 
     Attributes:
         dt_s: loop period on the rig's clock, s.
-        arrival_z_mm: z_a; zero velocity and done once TCP z <= z_a, mm.
+        arrival_z_mm: z_a; zero velocity and done once TCP z <= z_a, mm. Never
+            below the workspace's table plane plus clearance (refused before motion).
+        success_threshold_mm: the success rule, the one home of its threshold
+            (``servonet-servo`` and evaluation): an episode that stops at z_a has
+            ``reached`` the die when the TCP-die xy distance is at most this, mm;
+            farther, it stops ``arrived_off_target``.
         eta_linear: renormalize threshold on the network's linear part.
         eta_angular: renormalize threshold on the network's angular part.
         presence_threshold: "no target, no motion" gate (thesis ch. 7): when the
@@ -158,6 +163,7 @@ class ControlConfig:
 
     dt_s: float = 0.05
     arrival_z_mm: float = 17.0
+    success_threshold_mm: float = 1.0
     eta_linear: float = 0.01
     eta_angular: float = 0.1
     presence_threshold: float = 0.25

@@ -20,13 +20,29 @@ from servonet.control.config import ControlConfig
 from servonet.control.loop import BRANCH_ADMITTANCE, ServoController, as_policy_pair
 from servonet.control.safety import SafetyStatus
 from servonet.control.timing import SectionTimer
+from servonet.control.targets import episode_targets
 from servonet.errors import ServonetError
-from servonet.kinematics import MECA500, ArmModel
+from servonet.kinematics import MECA500, ArmModel, forward_kinematics, matrix_to_pose
+from servonet.workspace import WorkspaceConfig, check_targets
 
-__all__ = ["EpisodeResult", "run_episode", "summarize", "STOP_REASONS"]
+__all__ = ["ARRIVED", "STOP_REASONS", "EpisodeResult", "arrival_outcome", "run_episode", "summarize"]
 
-STOP_REASONS = ("reached", "safety", "command_failed", "max_steps", "time_limit")
-"""Why an episode ended (``summary["stop_reason"]``)."""
+STOP_REASONS = (
+    "reached",
+    "arrived_off_target",
+    "arrived_unverified",
+    "safety",
+    "command_failed",
+    "max_steps",
+    "time_limit",
+)
+"""Why an episode ended (``summary["stop_reason"]``). Stopping at z_a is ``reached`` only
+under the success rule (TCP-die xy error <= ``ControlConfig.success_threshold_mm``);
+farther from the die (or over no die) it is ``arrived_off_target``; without a world to
+measure the die (hardware) it is ``arrived_unverified``: the error is unknown."""
+
+ARRIVED = "arrived"
+"""The stop reason :func:`run_episode` hands :func:`summarize` when the loop stopped at z_a."""
 
 OnTick = Callable[[float, Any, dict], None]
 """``on_tick(t_s, rig, record)``: called after each tick's command (events, recorders)."""
@@ -55,18 +71,46 @@ def _target_xy(rig: Any) -> np.ndarray | None:
     return None if world is None else world.die_xy_mm()
 
 
-def summarize(steps: pd.DataFrame, stop_reason: str, target_xy: np.ndarray | None, t0_s: float) -> dict:
+def arrival_outcome(error_mm: float | None, measured: bool, success_threshold_mm: float) -> str:
+    """The stop reason of an episode that stopped at z_a (the success rule).
+
+    Args:
+        error_mm: final TCP-die xy distance, mm (None: no die in the world).
+        measured: whether a world measures the die (False on hardware).
+        success_threshold_mm: the success radius, mm.
+    """
+    if not measured:
+        return "arrived_unverified"
+    if error_mm is None or not error_mm <= success_threshold_mm:
+        return "arrived_off_target"
+    return "reached"
+
+
+def summarize(
+    steps: pd.DataFrame,
+    stop_reason: str,
+    target_xy: np.ndarray | None,
+    t0_s: float,
+    *,
+    success_threshold_mm: float,
+    measured: bool = True,
+) -> dict:
     """Summary of a per-step table.
 
     Args:
         steps: the per-step table of :func:`run_episode`.
-        stop_reason: one of :data:`STOP_REASONS`.
+        stop_reason: one of :data:`STOP_REASONS`, or :data:`ARRIVED` (the loop
+            stopped at z_a), which the success rule turns into ``reached``,
+            ``arrived_off_target`` or ``arrived_unverified``.
         target_xy: die centre (x, y) mm at the end (sim), or None.
         t0_s: rig time of the first tick, s.
+        success_threshold_mm: the success radius (``ControlConfig.success_threshold_mm``), mm.
+        measured: whether a world measures the die (False on hardware: the error is unknown).
 
     Returns:
-        JSON-able dict: ``reached``, ``stop_reason``, ``final_error_mm`` (TCP-die
-        xy, None without a world), ``final_tcp_pose``, ``steps``,
+        JSON-able dict: ``reached`` (True only under the success rule, None when
+        unverified), ``stop_reason``, ``final_error_mm`` (TCP-die
+        xy, None without a world), ``success_threshold_mm``, ``final_tcp_pose``, ``steps``,
         ``duration_s``, ``time_to_target_s`` (None unless reached),
         ``max_joint_speed_ratio`` (commanded |qdot|/limit), ``max_raw_joint_speed_ratio``
         (before safety), ``min_manipulability``, ``max_kappa``, ``path_length_mm``,
@@ -75,11 +119,14 @@ def summarize(steps: pd.DataFrame, stop_reason: str, target_xy: np.ndarray | Non
     if steps.empty:
         return {"reached": False, "stop_reason": stop_reason, "steps": 0}
     xyz = steps[["tcp_x_mm", "tcp_y_mm", "tcp_z_mm"]].to_numpy()
+    error_mm = None if target_xy is None else float(np.linalg.norm(xyz[-1, :2] - target_xy))
+    if stop_reason == ARRIVED:
+        stop_reason = arrival_outcome(error_mm, measured, success_threshold_mm)
     last = steps.iloc[-1]
     final_pose = [
         float(last[c]) for c in ("tcp_x_mm", "tcp_y_mm", "tcp_z_mm", "tcp_alpha_deg", "tcp_beta_deg", "tcp_gamma_deg")
     ]
-    reached = stop_reason == "reached"
+    reached = None if stop_reason == "arrived_unverified" else stop_reason == "reached"
     duration = float(last["t_s"] - t0_s)
     events = {}
     for flag in SafetyStatus:
@@ -91,7 +138,8 @@ def summarize(steps: pd.DataFrame, stop_reason: str, target_xy: np.ndarray | Non
     return {
         "reached": reached,
         "stop_reason": stop_reason,
-        "final_error_mm": None if target_xy is None else float(np.linalg.norm(xyz[-1, :2] - target_xy)),
+        "final_error_mm": error_mm,
+        "success_threshold_mm": float(success_threshold_mm),
         "target_xy_mm": None if target_xy is None else [float(v) for v in target_xy],
         "final_tcp_pose": final_pose,
         "steps": int(len(steps)),
@@ -130,6 +178,7 @@ def run_episode(
     max_duration_s: float | None = None,
     start_timeout_s: float = 60.0,
     arm: ArmModel = MECA500,
+    workspace: WorkspaceConfig | None = None,
 ) -> EpisodeResult:
     """Servos from ``start_pose`` until the TCP reaches z_a (or a limit/safety stop).
 
@@ -151,12 +200,17 @@ def run_episode(
         max_duration_s: overrides ``cfg.max_duration_s`` (rig clock, s).
         start_timeout_s: how long the move to the start pose may take, s.
         arm: the arm model.
+        workspace: table plane, margins and singularity threshold the start, the
+            arrival over the die and the line between are checked against before
+            anything moves (default ``WorkspaceConfig()``); also the safety floor.
 
     Returns:
         The per-step table, the summary and the timing report.
 
     Raises:
         PolicyError: a policy does not match the camera (before the arm moves).
+        ReachabilityError: the start, the arrival or the line between is outside
+            the workspace, or z_a is below the table floor (before the arm moves).
     """
     pair = as_policy_pair(policies)
     hooks = [] if on_tick is None else (list(on_tick) if isinstance(on_tick, (list, tuple)) else [on_tick])
@@ -164,6 +218,12 @@ def run_episode(
     max_duration_s = cfg.max_duration_s if max_duration_s is None else max_duration_s
     robot, camera, sensor, clock = rig.robot, rig.camera, rig.force_sensor, rig.clock
     _check_policies(pair, camera)
+    ws = WorkspaceConfig() if workspace is None else workspace
+    q_now = robot.joints_deg()
+    target = die[:2] if die is not None else _target_xy(rig)
+    current = matrix_to_pose(forward_kinematics(q_now, arm))
+    targets = episode_targets("", start_pose, [] if target is None else [target], cfg, ws, current_pose=current)
+    check_targets(targets, ws, arm, seed_deg=q_now)
     if die is not None:
         rig.place_target(*die)
     if start_pose is not None:
@@ -172,7 +232,7 @@ def run_episode(
     robot.set_vel_timeout(cfg.vel_timeout_periods * cfg.dt_s)
     if sensor is not None:
         sensor.tare()
-    controller = ServoController(pair, cfg, arm)
+    controller = ServoController(pair, cfg, arm, ws)
     timer = SectionTimer(cfg.dt_s)
     rows: list[dict] = []
     stop_reason = "max_steps"
@@ -214,7 +274,7 @@ def run_episode(
                 stop_reason = "command_failed"
                 break
             if out.arrived:
-                stop_reason = "reached"
+                stop_reason = ARRIVED
                 break
             if out.ends_run:
                 stop_reason = "safety"
@@ -237,7 +297,14 @@ def run_episode(
         except ServonetError:
             robot.stop()
     steps = pd.DataFrame(rows)
-    summary = summarize(steps, stop_reason, _target_xy(rig), t0)
+    summary = summarize(
+        steps,
+        stop_reason,
+        _target_xy(rig),
+        t0,
+        success_threshold_mm=cfg.success_threshold_mm,
+        measured=getattr(rig, "world", None) is not None,
+    )
     timing = timer.report() | {"late_ticks": late_ticks}
     summary["timing"] = {s: timing[s] for s in ("inference", "total")} | {"overruns": timing["overruns"]}
     return EpisodeResult(steps, summary, timing)

@@ -35,6 +35,7 @@ from servonet.kinematics import (
     unit_consistent_jacobian,
 )
 from servonet.twist import normalize_twist
+from servonet.workspace import WorkspaceConfig, episode_floor
 
 __all__ = ["Predictor", "PolicyPair", "as_policy_pair", "TickResult", "ServoController", "twist_to_joint_rates"]
 
@@ -148,17 +149,26 @@ class ServoController:
         policies: see :func:`as_policy_pair`.
         cfg: the control settings.
         arm: the arm model.
+        workspace: the table plane and clearance of the safety floor (default: ``WorkspaceConfig()``).
     """
 
-    def __init__(self, policies: Any, cfg: ControlConfig, arm: ArmModel = MECA500):
+    def __init__(
+        self, policies: Any, cfg: ControlConfig, arm: ArmModel = MECA500, workspace: WorkspaceConfig | None = None
+    ):
         self.policies = as_policy_pair(policies)
         self.cfg = cfg
         self.arm = arm
         self.switch = NetworkSwitch(cfg.switching)
         self.admittance = AdmittanceBranch(cfg.admittance, cfg.dt_s)
         self.ema = EmaFilter(cfg.ema_alpha)
+        ws = WorkspaceConfig() if workspace is None else workspace
         self.safety = SafetySupervisor(
-            cfg.safety, cfg.dt_s, cfg.arrival_z_mm, cfg.length_scale_mm, cfg.damping if cfg.dls else 0.0, arm
+            cfg.safety,
+            cfg.dt_s,
+            z_floor_mm=episode_floor(cfg.arrival_z_mm, cfg.safety.z_floor_margin_mm, ws).z_mm,
+            length_scale_mm=cfg.length_scale_mm,
+            damping=cfg.damping if cfg.dls else 0.0,
+            arm=arm,
         )
         self._ramp_steps = max(1, int(round(cfg.admittance.handback_ramp_s / cfg.dt_s)))
         self.reset()

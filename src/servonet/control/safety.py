@@ -54,7 +54,8 @@ class SafetyStatus(enum.IntFlag):
     STALE_FRAME = 32
     """The newest camera frame is older than the allowed age: zero command."""
     Z_FLOOR = 64
-    """The TCP is (or would next tick be) below z_a minus the margin: zero command."""
+    """The TCP is (or would next tick be) below the floor (the higher of z_a minus the margin and the
+    table plane plus its clearance): zero command."""
     COMMAND_FAILED = 128
     """The robot refused a velocity command: stop and end the run."""
 
@@ -170,7 +171,9 @@ class SafetySupervisor:
     Args:
         cfg: thresholds.
         dt_s: loop period, s (stale-frame age, one-tick-ahead predictions).
-        arrival_z_mm: z_a, mm (the floor is z_a minus the margin).
+        z_floor_mm: the TCP's lowest z, mm: :func:`servonet.workspace.episode_floor`,
+            the higher of z_a minus ``cfg.z_floor_margin_mm`` and the table plane plus
+            its clearance (so no arrival height sends the TCP into the table).
         length_scale_mm: L of the unit-consistent Jacobian, mm.
         damping: lambda of the inverse in use (0 for the plain inverse).
         arm: the arm model (joint ranges and Table 3.1 speeds).
@@ -180,14 +183,15 @@ class SafetySupervisor:
         self,
         cfg: SafetyConfig,
         dt_s: float,
-        arrival_z_mm: float,
+        *,
+        z_floor_mm: float,
         length_scale_mm: float,
         damping: float,
         arm: ArmModel = MECA500,
     ):
         self.cfg = cfg
         self.dt_s = dt_s
-        self.z_floor_mm = arrival_z_mm - cfg.z_floor_margin_mm
+        self.z_floor_mm = float(z_floor_mm)
         self.length_scale_mm = length_scale_mm
         self.damping = damping
         self.arm = arm

@@ -45,11 +45,12 @@ from servonet.data.format import (
     read_meta,
     write_json_atomic,
 )
-from servonet.data.grid import Trajectory, arrival_pose, make_plan
+from servonet.data.grid import Trajectory, arrival_pose, grid_targets, make_plan
 from servonet.data.image import PNG_FILTERS
 from servonet.data.recorders import open_recorder, resolve_workers
 from servonet.data.writer import commit_stage
 from servonet.errors import ConfigError, DatasetError
+from servonet.workspace import WorkspaceConfig, check_arrival_height, check_targets, table_floor
 
 __all__ = ["collect", "collection_config", "config_differences"]
 
@@ -65,6 +66,7 @@ _OPERATIONAL_KEYS = (
     "png_filter",
     "workers",
     "move_timeout_s",
+    "workspace",  # what the plan is checked against; it does not change what is collected
 )
 STAGING_DIR = ".staging"
 
@@ -205,8 +207,13 @@ def collect(cfg: DictConfig) -> Path:
 
     Raises:
         DatasetError: ``out`` holds something else (nothing touched), or collection failed.
+        ReachabilityError: a cell's hover or arrival pose, the base pose or a MoveLin between
+            them is outside the workspace (nothing touched, nothing moved).
     """
     grid: GridConfig = as_schema(cfg.grid, GridConfig)
+    workspace: WorkspaceConfig = as_schema(cfg.workspace, WorkspaceConfig)
+    check_arrival_height(grid.z_arrival_mm, workspace, key="grid.z_arrival_mm")
+    log.info("%s", check_targets(grid_targets(grid, table_floor(workspace)), workspace).describe())
     if cfg.png_filter not in PNG_FILTERS:
         raise ConfigError(f"png_filter={cfg.png_filter!r}: choose one of {sorted(PNG_FILTERS)}")
     out = Path(cfg.out)

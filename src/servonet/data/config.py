@@ -74,6 +74,8 @@ class CollectConfig:
         grid: the scan.
         robot, camera, force_sensor, world: rig nodes (owned and typed by the
             sim/hardware groups), handed to :func:`servonet.rig.open_rig`.
+        workspace: what every cell, the base pose and each MoveLin are checked
+            against before anything moves (typed by the ``workspace`` group).
         out: dataset folder to create or resume.
         seed: seed of every random choice (yaw jitter, blanks, world randomization).
         die_yaw_deg: nominal die yaw at every cell, deg.
@@ -99,6 +101,7 @@ class CollectConfig:
     camera: Any = MISSING
     force_sensor: Any = None
     world: Any = None
+    workspace: Any = MISSING
     out: str = MISSING
     seed: int = 0
     die_yaw_deg: float = 0.0

@@ -16,6 +16,10 @@ the die is placed there (under the gripper, as the operator does).
 
 Blank trajectories (ch. 7, die absent, zero label) follow the grid's, over
 cells drawn with the plan's seed.
+
+:func:`grid_targets` lists every pose a collection sends the arm to (each
+cell's hover pose, the base pose, the MoveLin from the base pose to each
+arrival) for :func:`servonet.workspace.check_targets`, before anything moves.
 """
 
 from __future__ import annotations
@@ -26,8 +30,9 @@ import numpy as np
 
 from servonet.data.config import GridConfig
 from servonet.errors import ConfigError
+from servonet.workspace import Floor, Target
 
-__all__ = ["Trajectory", "cell_center_mm", "arrival_pose", "make_plan"]
+__all__ = ["Trajectory", "arrival_pose", "cell_center_mm", "cell_targets", "grid_targets", "make_plan"]
 
 
 @dataclass(frozen=True)
@@ -68,6 +73,24 @@ def arrival_pose(grid: GridConfig, row: int, col: int) -> np.ndarray:
     x, y = cell_center_mm(grid, row, col)
     base = np.asarray(grid.base_pose, dtype=float)
     return np.array([x, y, grid.z_arrival_mm, *base[3:]], dtype=float)
+
+
+def cell_targets(grid: GridConfig, row: int, col: int, floor: Floor | None) -> list[Target]:
+    """What one trajectory sends the arm to: the cell's hover pose (MovePose), the base pose (MovePose)
+    and the arrival reached along the MoveLin from the base pose, all above ``floor``."""
+    label = f"{grid.kind} grid cell ({row}, {col})"
+    arrival = tuple(arrival_pose(grid, row, col))
+    base = tuple(float(v) for v in grid.base_pose)
+    return [
+        Target(f"{label} hover", arrival, floor=floor),
+        Target(f"{grid.kind} grid base pose", base, floor=floor),
+        Target(f"{label} arrival", arrival, approach_from=base, floor=floor),
+    ]
+
+
+def grid_targets(grid: GridConfig, floor: Floor | None) -> list[Target]:
+    """:func:`cell_targets` of every cell (blank trajectories reuse the cells)."""
+    return [t for c in range(grid.cols) for r in range(grid.rows) for t in cell_targets(grid, r, c, floor)]
 
 
 def make_plan(

@@ -180,15 +180,17 @@ class PolicyPathsConfig:
 
 @dataclass
 class SuccessConfig:
-    """What counts as a success.
+    """What counts as a success besides the episode's own rule.
+
+    A die episode succeeds when it ``reached`` the die: stopped at z_a within
+    ``control.success_threshold_mm`` (the one home of that threshold, shared
+    with ``servonet-servo``).
 
     Attributes:
-        threshold_mm: final TCP–die xy distance at z_a, mm.
         blank_max_travel_mm: blank table: largest TCP displacement from the
             start allowed, mm.
     """
 
-    threshold_mm: float = 1.0
     blank_max_travel_mm: float = 5.0
 
 
@@ -221,8 +223,9 @@ class EvaluateConfig:
         seed: seed of the drawn placements and of each episode's events.
         placements: CSV file of placements (``die_x, die_y, die_yaw, start_x,
             start_y, start_z``, optional ``seed``); null = draw by ``seed``.
-        sampling: how placements are drawn.
-        success: success criteria.
+        sampling: how placements are drawn (group ``sampling``, shared with
+            ``servonet-workspace``, which draws its region).
+        success: success criteria besides ``control.success_threshold_mm``.
         max_duration_s: default episode time limit on the rig's clock, s.
         move_timeout_s: limit of each reset move (MovePose to the start), s.
         out: output folder (report.json, report.md, plots, episodes.csv).
@@ -231,6 +234,8 @@ class EvaluateConfig:
         robot, camera, force_sensor, world: rig nodes for
             :func:`servonet.rig.open_rig` (typed by their own groups).
         control: servo-loop settings (typed by the control group).
+        workspace: what every placement, start pose and die move is checked against
+            before the first episode moves the arm (typed by the workspace group).
     """
 
     policy: PolicyPathsConfig = field(default_factory=PolicyPathsConfig)
@@ -239,7 +244,7 @@ class EvaluateConfig:
     episodes: int = 50
     seed: int = 0
     placements: str | None = None
-    sampling: SamplingConfig = field(default_factory=SamplingConfig)
+    sampling: SamplingConfig = MISSING
     success: SuccessConfig = field(default_factory=SuccessConfig)
     max_duration_s: float = 60.0
     move_timeout_s: float = 60.0
@@ -251,9 +256,11 @@ class EvaluateConfig:
     force_sensor: Any = None
     world: Any = None
     control: Any = MISSING
+    workspace: Any = MISSING
 
 
 def register(cs: ConfigStore) -> None:
-    """Stores ``evaluate_schema`` and ``events/schema`` in Hydra's ConfigStore."""
+    """Stores ``evaluate_schema``, ``sampling/default_schema`` and ``events/schema`` in Hydra's ConfigStore."""
     cs.store(name="evaluate_schema", node=EvaluateConfig)
+    cs.store(group="sampling", name="default_schema", node=SamplingConfig)
     cs.store(group="events", name="schema", node=EventsConfig)

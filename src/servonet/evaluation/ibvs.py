@@ -29,7 +29,7 @@ import numpy as np
 from servonet.errors import PolicyError
 from servonet.evaluation.config import IBVSConfig
 
-__all__ = ["DieFeatures", "detect_die", "adaptive_gain", "IBVSPolicy"]
+__all__ = ["DieFeatures", "IBVSPolicy", "adaptive_gain", "detect_die", "teach_poses"]
 
 
 @dataclass(frozen=True)
@@ -78,6 +78,17 @@ def adaptive_gain(error_norm: float, cfg: IBVSConfig) -> float:
     if span <= 0:
         return cfg.gain_zero
     return span * float(np.exp(-cfg.gain_slope * error_norm / span)) + cfg.gain_inf
+
+
+def teach_poses(goal_pose: np.ndarray, step_mm: float) -> list[np.ndarray]:
+    """The poses :meth:`IBVSPolicy.teach` moves to (MoveLin from the goal): the goal plus ``step_mm``
+    along base x, y and z, mm and deg."""
+    out = []
+    for axis in range(3):
+        pose = np.asarray(goal_pose, dtype=float).copy()
+        pose[axis] += step_mm
+        out.append(pose)
+    return out
 
 
 class IBVSPolicy:
@@ -181,14 +192,11 @@ class IBVSPolicy:
         rig.place_target(float(goal_pose[0]), float(goal_pose[1]), 0.0)
         goal = view_at(goal_pose, "goal")
         d = cfg.teach_step_mm
+        step_x, step_y, up = teach_poses(goal_pose, d)
         cols = []
-        for axis in (0, 1):
-            step = goal_pose.copy()
-            step[axis] += d
+        for axis, step in ((0, step_x), (1, step_y)):
             f = view_at(step, f"+{'xy'[axis]}")
             cols.append([(f.u_px - goal.u_px) / d, (f.v_px - goal.v_px) / d])
-        up = goal_pose.copy()
-        up[2] += d
         f_up = view_at(up, "+z")
         ratio = np.sqrt(goal.area_px / f_up.area_px)
         if ratio <= 1.0:

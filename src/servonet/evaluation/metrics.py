@@ -27,18 +27,18 @@ def _num(v: object) -> float:
 
 
 def episode_metrics(
-    result: EpisodeResult, success_threshold_mm: float, blank_max_travel_mm: float, handover_z_mm: float = 40.0
+    result: EpisodeResult, blank_max_travel_mm: float, handover_z_mm: float = 40.0
 ) -> dict[str, float | int | bool | str]:
     """Flat metrics of one episode.
 
-    A die episode succeeds when the loop stopped at z_a (``reached``) with the
-    final TCP–die xy distance at most ``success_threshold_mm``; a blank-table
-    episode (no die at the end) succeeds when the TCP never got farther than
-    ``blank_max_travel_mm`` from its start.
+    A die episode succeeds when it ``reached`` the die: the episode's own
+    success rule (stopped at z_a with the final TCP–die xy distance at most
+    ``ControlConfig.success_threshold_mm``, :func:`servonet.control.episode.summarize`);
+    a blank-table episode (no die at the end) succeeds when the TCP never got
+    farther than ``blank_max_travel_mm`` from its start.
 
     Args:
         result: the episode (``summary`` and ``steps`` of ``run_episode``).
-        success_threshold_mm: success radius, mm.
         blank_max_travel_mm: blank table: largest TCP travel, mm.
         handover_z_mm: height h of the coarse -> refine hand-over, mm.
 
@@ -61,14 +61,14 @@ def episode_metrics(
     final = tcp[-1]
     travel = float(np.nanmax(np.linalg.norm(tcp - tcp[0], axis=1))) if not steps.empty else _NAN
     target = s.get("target_xy_mm")
-    reached = bool(s.get("reached", False))
+    reached = s.get("stop_reason") == "reached"
     if target is None:
         dx = dy = err = _NAN
         success = bool(travel <= blank_max_travel_mm)
     else:
         dx, dy = (final[:2] - np.asarray(target, dtype=float)).tolist()
         err = _num(s.get("final_error_mm"))
-        success = bool(reached and err <= success_threshold_mm)
+        success = reached
     below = np.flatnonzero(tcp[:, 2] <= handover_z_mm)
     handover = (
         _NAN if target is None or below.size == 0 else float(np.hypot(*(tcp[below[0], :2] - np.asarray(target, float))))

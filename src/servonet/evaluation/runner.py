@@ -25,16 +25,18 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from servonet.config_utils import as_schema
 from servonet.control import ControlConfig, EpisodeResult, run_episode
+from servonet.control.targets import episode_floor_of, episode_targets
 from servonet.errors import ConfigError
 from servonet.evaluation.config import BASELINE_KINDS, BaselineConfig, ScenarioConfig
 from servonet.evaluation.events import DieMoveEvent, EventsConfig, ScriptedEvents
-from servonet.evaluation.ibvs import IBVSPolicy
+from servonet.evaluation.ibvs import IBVSPolicy, teach_poses
 from servonet.evaluation.metrics import episode_metrics
 from servonet.evaluation.placements import Placement, draw_placements, read_placements, write_placements
 from servonet.evaluation.report import write_report
 from servonet.rig import open_rig
+from servonet.workspace import Preflight, Target, WorkspaceConfig, check_targets
 
-__all__ = ["evaluate", "scenario_placements", "scenario_events", "control_for"]
+__all__ = ["check_plan", "control_for", "evaluate", "scenario_events", "scenario_placements"]
 
 
 def scenario_placements(cfg: DictConfig, name: str, scenario: ScenarioConfig) -> list[Placement]:
@@ -107,9 +109,51 @@ def _predictors(
         return {"coarse": policies.get("coarse"), "refine": policies.get("refine")}
     if baseline.kind == "coarse_only":
         return {"coarse": policies.get("coarse")}
+    return IBVSPolicy.teach(rig, baseline.ibvs, _ibvs_goal(cfg, control), settle_s=control.dt_s)
+
+
+def _ibvs_goal(cfg: DictConfig, control: ControlConfig) -> np.ndarray:
+    """(6,) where the IBVS peer is taught: the sampling region's centre at z_a, orientation [0, 90, 0]."""
     region = cfg.sampling.region
-    goal = [float(np.mean(region.x_mm)), float(np.mean(region.y_mm)), control.arrival_z_mm, 0.0, 90.0, 0.0]
-    return IBVSPolicy.teach(rig, baseline.ibvs, np.array(goal), settle_s=control.dt_s)
+    return np.array([float(np.mean(region.x_mm)), float(np.mean(region.y_mm)), control.arrival_z_mm, 0.0, 90.0, 0.0])
+
+
+def check_plan(
+    cfg: DictConfig,
+    scenarios: Mapping[str, ScenarioConfig],
+    plan: Mapping[str, list[Placement]],
+    baselines: list[tuple[str, BaselineConfig]],
+) -> Preflight:
+    """Checks every placement of every scenario before the first episode moves the arm.
+
+    Each placement's start pose, the arrival over its die and over every scripted
+    die move, the lines from the start to them, and the IBVS teach poses (when an
+    IBVS baseline runs) go through :func:`servonet.workspace.check_targets`.
+
+    Raises:
+        ReachabilityError: naming the placements file and row (or the scenario and
+            placement), the point, the joint and its range.
+    """
+    workspace = as_schema(cfg.workspace, WorkspaceConfig)
+    targets: list[Target] = []
+    for sname, scenario in scenarios.items():
+        control = control_for(cfg, scenario)
+        for i, pl in enumerate(plan[sname]):
+            prefix = f"placements file {cfg.placements} row {i + 2}: " if cfg.placements else f"{sname} placement {i}: "
+            dies = []
+            if scenario.die:
+                moves = scenario_events(scenario, pl, cfg.sampling.region).die_moves
+                dies = [(pl.die_x_mm, pl.die_y_mm)] + [m.die[:2] for m in moves]
+            targets += episode_targets(prefix, pl.start_pose, dies, control, workspace)
+        if any(b.kind == "ibvs" for _, b in baselines):
+            goal, floor = _ibvs_goal(cfg, control), episode_floor_of(control, workspace)
+            step = max(b.ibvs.teach_step_mm for _, b in baselines if b.kind == "ibvs")
+            targets.append(Target("IBVS teach goal", tuple(goal), floor=floor))
+            targets += [
+                Target("IBVS teach pose", tuple(p), approach_from=tuple(goal), floor=floor)
+                for p in teach_poses(goal, step)
+            ]
+    return check_targets(targets, workspace)
 
 
 def _baselines(cfg: DictConfig) -> list[tuple[str, BaselineConfig]]:
@@ -158,6 +202,8 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
     plan = {n: scenario_placements(cfg, n, s) for n, s in scenarios.items()}
     for n, pls in plan.items():
         write_placements(out / f"placements_{n}.csv", pls)
+    workspace = as_schema(cfg.workspace, WorkspaceConfig)
+    check_plan(cfg, scenarios, plan, baselines)
     policies = _Policies(cfg.policy, int(cfg.control.ort_threads))
     rows: list[dict] = []
     total = sum(len(p[: b.episodes]) for p in plan.values() for _, b in baselines)
@@ -183,12 +229,10 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
                             on_tick=ScriptedEvents(events, control.admittance.sensor_to_ee),
                             max_duration_s=max_duration,
                             start_timeout_s=cfg.move_timeout_s,
+                            workspace=workspace,
                         )
                         m = episode_metrics(
-                            result,
-                            cfg.success.threshold_mm,
-                            cfg.success.blank_max_travel_mm,
-                            control.switching.refine_below_mm,
+                            result, cfg.success.blank_max_travel_mm, control.switching.refine_below_mm
                         )
                         rows.append({"baseline": label, "scenario": sname, "episode": i, **pl.as_row(), **m})
                         ok += int(m["success"])
@@ -196,13 +240,13 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
     frame = pd.DataFrame(rows)
     extra = {
         "command": command,
-        "success_threshold_mm": float(cfg.success.threshold_mm),
+        "success_threshold_mm": float(cfg.control.success_threshold_mm),
         "policies": {k: (str(v) if v else None) for k, v in cfg.policy.items()},
         "scenarios": {n: s.description for n, s in scenarios.items()},
         "placements": cfg.placements or [f"placements_{n}.csv" for n in scenarios],
         "seed": int(cfg.seed),
     }
-    report = write_report(frame, out, float(cfg.success.threshold_mm), extra)
+    report = write_report(frame, out, float(cfg.control.success_threshold_mm), extra)
     if cfg.mlflow.enabled:
         _log_mlflow(cfg, report, out)
     return report
@@ -245,7 +289,7 @@ def _log_mlflow(cfg: DictConfig, report: Mapping[str, Any], out: Path) -> None:
                 "scenarios": ",".join(cfg.scenarios),
                 "policy.coarse": cfg.policy.coarse,
                 "policy.refine": cfg.policy.refine,
-                "success.threshold_mm": cfg.success.threshold_mm,
+                "control.success_threshold_mm": cfg.control.success_threshold_mm,
                 "control.gains.coarse.linear_mm_s": cfg.control.gains.coarse.linear_mm_s,
                 "control.gains.refine.linear_mm_s": cfg.control.gains.refine.linear_mm_s,
                 "control.dls": cfg.control.dls,

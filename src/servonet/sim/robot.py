@@ -18,6 +18,10 @@ registers a sync hook on the world), and at least every
 path leaving the workspace is caught. Joint rates of a queued move are a
 backward difference of the motion over one substep at the read time.
 
+Joint ranges are the arm model's (the Meca500's own, ``servonet.kinematics.MECA500``);
+:meth:`SimRobot.set_joint_limits` may only narrow them, as ``SetJointLimits``
+on the real controller, and the initial joints must lie inside them.
+
 Errors carry Meca500 codes (``RobotError.code``): 1016 pose out of reach,
 1007 joint over limit. In error the arm holds still and refuses motion until
 :meth:`reset_error`. Extra state for the protocol twin: :meth:`status`,
@@ -29,11 +33,11 @@ Errors carry Meca500 codes (``RobotError.code``): 1016 pose out of reach,
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from servonet.errors import JointLimitError, RobotError, UnreachableError
+from servonet.errors import ConfigError, JointLimitError, RobotError, UnreachableError
 from servonet.kinematics import (
     MECA500,
     ArmModel,
@@ -73,14 +77,25 @@ class SimRobot:
         cfg: ``conf/robot/sim.yaml``.
         world: the world whose joints it drives.
         clock: the simulated clock; the robot attaches itself to it.
-        arm: arm model (limits and DH).
+        arm: arm model (DH and the Meca500's own ranges; :meth:`set_joint_limits` may narrow them).
+
+    Raises:
+        ConfigError: an initial joint angle lies outside its range.
     """
 
     def __init__(self, cfg: SimRobotConfig, world: SimWorld, clock: SimClock, arm: ArmModel = MECA500):
         self.cfg = cfg
         self.world = world
         self.clock = clock
+        self.model_arm = arm
         self.arm = arm
+        q0 = np.asarray(cfg.initial_joints_deg, float)
+        lim = arm.joint_limits_deg
+        for j in np.flatnonzero((q0 < lim[:, 0]) | (q0 > lim[:, 1])):
+            raise ConfigError(
+                f"robot.initial_joints_deg[{j}]={q0[j]:g} (J{j + 1}) is outside its range "
+                f"[{lim[j, 0]:g}, {lim[j, 1]:g}] deg; start the arm inside the Meca500's ranges"
+            )
         self._lock = clock.lock
         self._rng = np.random.default_rng(cfg.seed)
         self._accel = np.asarray(cfg.joint_accel_deg_s2, float)
@@ -141,6 +156,40 @@ class SimRobot:
         if not 0.001 <= float(speed_mm_s) <= 1000.0:
             raise RobotError(f"SetCartLinVel({speed_mm_s}) outside 0.001-1000 mm/s")
         self._cart_lin_vel = float(speed_mm_s)
+
+    def set_joint_limits(self, limits_deg: np.ndarray) -> None:
+        """User joint ranges (SetJointLimits): (6, 2) ``[min, max]`` deg, each inside the model's own range.
+
+        Raises:
+            RobotError: a range is wider than the arm's own (the controller only narrows) or empty.
+        """
+        lim = self.check_joint_limits(limits_deg)
+        with self._lock:
+            self.arm = replace(self.model_arm, joint_limits_deg=lim)
+
+    def check_joint_limits(self, limits_deg: np.ndarray) -> np.ndarray:
+        """The ranges as a (6, 2) array, deg, if :meth:`set_joint_limits` would accept them.
+
+        Raises:
+            RobotError: a range is wider than the arm's own or empty.
+        """
+        lim = np.array(limits_deg, dtype=float)
+        own = self.model_arm.joint_limits_deg
+        if lim.shape != (6, 2) or not np.all(np.isfinite(lim)):
+            raise RobotError(f"joint limits must be 6 finite [min, max] pairs in deg, got {limits_deg!r}")
+        for j in range(6):
+            lo, hi = lim[j]
+            if not own[j, 0] <= lo < hi <= own[j, 1]:
+                raise RobotError(
+                    f"joint limits of J{j + 1} [{lo:g}, {hi:g}] deg must be a non-empty range inside its own "
+                    f"[{own[j, 0]:g}, {own[j, 1]:g}] deg: SetJointLimits can only narrow the ranges"
+                )
+        return lim
+
+    @property
+    def joint_limits_deg(self) -> np.ndarray:
+        """Ranges in force, deg (6, 2): the model's own, or narrower after :meth:`set_joint_limits`."""
+        return self.arm.joint_limits_deg.copy()
 
     @property
     def joint_speed_limits_deg_s(self) -> np.ndarray:

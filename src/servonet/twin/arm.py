@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 from servonet.errors import JointLimitError, RobotError, ServonetError, UnreachableError
 from servonet.sim import SimRobot
+from servonet.twin import limits
 from servonet.twin.protocol import Code, Reply, csv, floats
 
 __all__ = ["TwinArm", "ArmDefaults", "error_code_of"]
@@ -100,6 +101,7 @@ class TwinArm:
         self._current: _Item | None = None
         self._events: list[Reply] = []
         self._last_status: str | None = None
+        self._limits = limits.JointLimits(robot)
 
     # -------------------------------------------------------------- status
     def status(self) -> Reply:
@@ -182,6 +184,8 @@ class TwinArm:
             self._queue.append(_Item(name, vals))
             self.advance()
             return []
+        if name in limits.COMMANDS:
+            return self._limits.command(name, args, self.activated)
         if name in _MOVES or name in _QUEUED_SETTINGS:
             return self._enqueue(name, args)
         return [Reply(Code.UNKNOWN_CMD, f"Unknown command: {name}.")]

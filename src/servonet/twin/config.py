@@ -27,11 +27,16 @@ class TwinConfig:
         mjpeg_port: port of the MJPEG endoscope stream (null: no stream, 0: a free port).
         mjpeg_fps: rate at which endoscope frames are rendered and served, Hz.
         jpeg_quality: JPEG quality of the stream, 1-100.
-        die: die placement ``[x_mm, y_mm, yaw_deg]`` at start, or null for none.
+        die: die placement ``[x_mm, y_mm, yaw_deg]`` at start, or null for none; its arrival
+            pose (xy at ``arrival_z_mm``, ``arrival_orientation_deg``) is checked against the
+            workspace before the twin serves.
+        arrival_z_mm: z_a of the clients' servo loop, mm: the height at which the die must be reachable.
+        arrival_orientation_deg: ``[alpha, beta, gamma]`` of the clients' arrival pose, deg.
         duration_s: stop after this many wall seconds (null: until SIGINT/SIGTERM).
         world: the simulated world (group ``world``).
         robot: the simulated arm behind the protocol (group ``robot``, ``sim``).
         camera: the simulated endoscope (group ``camera``, ``sim``).
+        workspace: what the die placement is checked against (group ``workspace``).
     """
 
     host: str = "127.0.0.1"
@@ -44,10 +49,13 @@ class TwinConfig:
     mjpeg_fps: float = 30.0
     jpeg_quality: int = 90
     die: Optional[list[float]] = field(default_factory=lambda: [255.0, 0.0, 0.0])
+    arrival_z_mm: float = 17.0
+    arrival_orientation_deg: list[float] = field(default_factory=lambda: [0.0, 90.0, 0.0])
     duration_s: Optional[float] = None
     world: Any = MISSING
     robot: Any = MISSING
     camera: Any = MISSING
+    workspace: Any = MISSING
 
 
 def register(cs: ConfigStore) -> None:

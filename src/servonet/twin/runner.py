@@ -20,10 +20,13 @@ from collections.abc import Iterator
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
 
+from servonet.config_utils import as_schema
 from servonet.errors import ConfigError
+from servonet.sim import SimRobotConfig
 from servonet.rig import Rig, open_rig
 from servonet.twin.mjpeg import MjpegServer
 from servonet.twin.server import TwinServer
+from servonet.workspace import Target, WorkspaceConfig, check_arrival_height, check_targets, table_floor
 
 __all__ = ["Twin", "open_twin"]
 
@@ -65,17 +68,20 @@ def open_twin(cfg) -> Iterator[Twin]:
 
     Raises:
         ConfigError: a non-simulated robot/camera, a busy port, a bad firmware version.
+        ReachabilityError: the die's arrival pose is outside the workspace (before anything opens).
     """
     if cfg.robot.kind != "sim" or cfg.camera.kind != "sim":
         raise ConfigError(
             f"servonet-twin serves the simulated arm: robot.kind={cfg.robot.kind!r} and "
             f"camera.kind={cfg.camera.kind!r} must both be 'sim'"
         )
+    if cfg.die is not None:
+        if len(cfg.die) != 3:
+            raise ConfigError(f"die must be [x_mm, y_mm, yaw_deg] or null, got {list(cfg.die)}")
+        _check_die(cfg)
     with ExitStack() as stack:
         rig = stack.enter_context(open_rig(cfg))
         if cfg.die is not None:
-            if len(cfg.die) != 3:
-                raise ConfigError(f"die must be [x_mm, y_mm, yaw_deg] or null, got {list(cfg.die)}")
             rig.place_target(*[float(v) for v in cfg.die])
         server = TwinServer(
             rig.robot,
@@ -114,6 +120,15 @@ def open_twin(cfg) -> Iterator[Twin]:
             f", endoscope {mjpeg.url}" if mjpeg else "",
         )
         yield Twin(rig=rig, server=server, mjpeg=mjpeg)
+
+
+def _check_die(cfg) -> None:
+    """The die's arrival pose must be usable from where the arm starts (workspace margins, floor)."""
+    workspace = as_schema(cfg.workspace, WorkspaceConfig)
+    check_arrival_height(cfg.arrival_z_mm, workspace, key="arrival_z_mm")
+    pose = (float(cfg.die[0]), float(cfg.die[1]), float(cfg.arrival_z_mm), *map(float, cfg.arrival_orientation_deg))
+    seed = as_schema(cfg.robot, SimRobotConfig).initial_joints_deg
+    check_targets([Target("twin die arrival", pose, floor=table_floor(workspace))], workspace, seed_deg=seed)
 
 
 def _run_clock(clock, stop: threading.Event) -> None:

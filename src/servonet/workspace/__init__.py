@@ -23,7 +23,7 @@ from servonet.workspace.config import (
     WorkspaceConfig,
 )
 from servonet.workspace.floor import Floor, check_arrival_height, episode_floor, table_floor
-from servonet.workspace.preflight import Preflight, Target, approach_targets, check_targets
+from servonet.workspace.preflight import Preflight, Target, approach_targets, check_targets, evaluate_targets
 from servonet.workspace.reach import PoseReach, fmt_point, joint_margins_deg, pose_reach
 from servonet.workspace.rectangle import Rectangle, largest_rectangle
 from servonet.workspace.region import ReachMap, axis_samples, reach_map
@@ -48,6 +48,7 @@ __all__ = [
     "check_arrival_height",
     "check_targets",
     "episode_floor",
+    "evaluate_targets",
     "fmt_point",
     "joint_margins_deg",
     "largest_rectangle",

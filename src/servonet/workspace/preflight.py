@@ -28,7 +28,7 @@ from servonet.workspace.config import WorkspaceConfig
 from servonet.workspace.floor import Floor
 from servonet.workspace.reach import PoseReach, fmt_point, pose_reach
 
-__all__ = ["Preflight", "Target", "approach_targets", "check_targets"]
+__all__ = ["Preflight", "Target", "approach_targets", "check_targets", "evaluate_targets"]
 
 log = logging.getLogger("servonet.workspace")
 
@@ -91,13 +91,54 @@ def _key(pose, floor: Floor | None) -> tuple:
     return (tuple(np.round(np.asarray(pose, dtype=float), 6)), None if floor is None else floor.z_mm)
 
 
+def evaluate_targets(
+    targets: Sequence[Target],
+    cfg: WorkspaceConfig,
+    arm: ArmModel = MECA500,
+    seed_deg: np.ndarray | None = None,
+) -> tuple[Preflight, list[ReachabilityError]]:
+    """Checks every target without raising: the report and one error per unusable target (in order).
+
+    Args: as :func:`check_targets`.
+    """
+    seed = np.asarray(cfg.seed_joints_deg if seed_deg is None else seed_deg, dtype=float)
+    poses: dict[tuple, PoseReach] = {}
+    lines: dict[tuple, ApproachReach] = {}
+    errors: list[ReachabilityError] = []
+    report = Preflight(checked=len(targets))
+    for t in targets:
+        pose_seed = seed
+        if t.approach_from is not None:
+            key = (_key(t.approach_from, None), _key(t.pose, None))
+            if key not in lines:
+                lines[key] = approach_reach(np.array(t.approach_from), np.array(t.pose), cfg, arm, seed)
+                report.warnings += [
+                    f"{t.label}: the approach {fmt_point(t.approach_from)} -> {fmt_point(t.pose)} {c.describe()}"
+                    for c in lines[key].crossings
+                ]
+            line = lines[key]
+            if not line.ok:
+                errors.append(line.error(t.label))
+                continue
+            pose_seed = line.q_deg[-1]
+        key = (*_key(t.pose, t.floor), tuple(np.round(pose_seed, 6)))
+        if key not in poses:
+            poses[key] = pose_reach(np.array(t.pose), cfg, arm, pose_seed, t.floor)
+        r = poses[key]
+        if not r.ok:
+            errors.append(r.error(t.label))
+        elif report.worst is None or r.margin_deg < report.worst.margin_deg:
+            report.worst, report.worst_label = r, t.label
+    return report, errors
+
+
 def check_targets(
     targets: Sequence[Target],
     cfg: WorkspaceConfig,
     arm: ArmModel = MECA500,
     seed_deg: np.ndarray | None = None,
 ) -> Preflight:
-    """Checks every target; refuses if any is unusable.
+    """Checks every target; refuses if any is unusable. Logs singularity crossings as warnings.
 
     Args:
         targets: what the arm will be sent to.
@@ -112,35 +153,8 @@ def check_targets(
         ReachabilityError: the first unusable target, naming its point, joint,
             value and range, and how many targets were refused.
     """
-    seed = np.asarray(cfg.seed_joints_deg if seed_deg is None else seed_deg, dtype=float)
-    poses: dict[tuple, PoseReach] = {}
-    lines: dict[tuple, ApproachReach] = {}
-    errors: list[ReachabilityError] = []
-    report = Preflight(checked=len(targets))
-    for t in targets:
-        pose_seed = seed
-        if t.approach_from is not None:
-            key = (_key(t.approach_from, None), _key(t.pose, None))
-            if key not in lines:
-                lines[key] = approach_reach(np.array(t.approach_from), np.array(t.pose), cfg, arm, seed)
-                for c in lines[key].crossings:
-                    report.warnings.append(
-                        f"{t.label}: the approach {fmt_point(t.approach_from)} -> {fmt_point(t.pose)} {c.describe()}"
-                    )
-            line = lines[key]
-            if not line.ok:
-                errors.append(line.error(t.label))
-                continue
-            pose_seed = line.q_deg[-1]
-        key = _key(t.pose, t.floor) + (tuple(np.round(pose_seed, 6)),)
-        if key not in poses:
-            poses[key] = pose_reach(np.array(t.pose), cfg, arm, pose_seed, t.floor)
-        r = poses[key]
-        if not r.ok:
-            errors.append(r.error(t.label))
-        elif report.worst is None or r.margin_deg < report.worst.margin_deg:
-            report.worst, report.worst_label = r, t.label
-    for w in dict.fromkeys(report.warnings):
+    report, errors = evaluate_targets(targets, cfg, arm, seed_deg)
+    for w in report.warnings:
         log.warning("%s", w)
     if errors:
         first = errors[0]
@@ -151,10 +165,6 @@ def check_targets(
             else ""
         )
         raise ReachabilityError(
-            f"{first}{more}; nothing was moved",
-            first.point,
-            first.joint,
-            first.value_deg,
-            first.range_deg,
+            f"{first}{more}; nothing was moved", first.point, first.joint, first.value_deg, first.range_deg
         )
     return report
