@@ -27,7 +27,9 @@ def test_episode_reaches_z_a_switching_networks(policies):
         world_error = rig.world.tcp_die_error_mm()
         q_end = rig.robot.joints_deg()
     s, df = res.summary, res.steps
-    assert s["reached"] and s["stop_reason"] == "reached"
+    # stopped at z_a; reached only under the success rule (the tiny nets head mostly straight down)
+    assert s["stop_reason"] == ("reached" if s["final_error_mm"] <= 1.0 else "arrived_off_target")
+    assert s["reached"] == (s["stop_reason"] == "reached") and s["success_threshold_mm"] == 1.0
     assert df["tcp_z_mm"].iloc[-1] <= 17.0 and df["tcp_z_mm"].iloc[-2] > 17.0
     # TCP-die xy error from the table agrees with the world's own measure (arm at rest at the end)
     assert s["final_error_mm"] == pytest.approx(world_error, abs=0.05)
@@ -162,7 +164,8 @@ def test_servo_app_with_push_writes_the_record(tiny_policies, tmp_path, deploy_m
     ):
         assert (out / name).is_file() and (out / name).stat().st_size > 0, name
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["reached"] and summary["mlflow_run_id"]
+    assert summary["stop_reason"] in ("reached", "arrived_off_target") and summary["mlflow_run_id"]
+    assert summary["reached"] == (summary["final_error_mm"] <= 1.0)
     assert summary["policies"]["refine"]["source"] == str(tiny_policies.refine)
     df = pd.read_parquet(out / "steps.parquet")
     assert len(df) == summary["steps"] and set(df["branch"]) >= {"cnn", "admittance", "arrived"}

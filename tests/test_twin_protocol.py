@@ -253,3 +253,34 @@ def test_set_cart_lin_vel_sets_the_moveLin_speed(start_twin, connect):
     np.testing.assert_allclose(v[:3], [0.0, 20.0, 0.0], atol=0.5)
     robot.WaitIdle(timeout=10)
     np.testing.assert_allclose(robot.GetRtCartPos(timeout=2)[:3], [255.0, 15.0, 190.0], atol=1e-3)
+
+
+def test_set_joint_limits_only_narrows_and_takes_effect_when_enabled(start_twin):
+    twin = start_twin()
+    robot = twin.rig.robot
+    c = RawClient(twin.server.port)
+    try:
+        c.read_until(lambda g: g[-1][0] == 3000)
+        c.send("GetJointLimits(5)")
+        assert c.read_until(lambda g: g[-1][0] == 2090)[-1] == (2090, "5,-115.000000,115.000000")
+        c.send("SetJointLimits(5,-125,125)")  # wider than the Meca500's own J5: refused, nothing changes
+        assert "only narrow" in c.read_until(lambda g: g[-1][0] == 1003)[-1][1]
+        c.send("SetJointLimits(5,-100,100)", "GetJointLimits(5)", "GetJointLimits(-5)")
+        got = c.read_until(lambda g: sum(m[0] == 2090 for m in g) == 2)
+        assert [m for m in got if m[0] == 2090] == [
+            (2090, "5,-115.000000,115.000000"),
+            (2090, "5,-100.000000,100.000000"),
+        ]
+        np.testing.assert_array_equal(robot.joint_limits_deg[4], [-115.0, 115.0])  # not enabled yet
+        c.send("SetJointLimitsCfg(1)")
+        c.read_until(lambda g: g[-1][0] == 2093)
+        np.testing.assert_array_equal(robot.joint_limits_deg[4], [-100.0, 100.0])
+        np.testing.assert_array_equal(robot.model_arm.joint_limits_deg, MECA500.joint_limits_deg)
+        c.send("ActivateRobot", "Home", "SetJointLimits(5,-110,110)")
+        assert c.read_until(lambda g: g[-1][0] == 1026)  # only while deactivated
+        c.send("MoveJoints(0,0,0,0,105,0)")  # inside the Meca500's range, outside the user's
+        got = c.read_until(lambda g: g[-1][0] == 2007 and _status(g[-1][1])[3] == 1)
+        assert any(m[0] == 1007 for m in got)
+        assert abs(robot.joints_deg()[4]) <= 100.0
+    finally:
+        c.close()

@@ -45,8 +45,9 @@ def test_hardware_path_against_twin_matches_in_process_sim(tiny_policies, start_
         ).summary
     twin_error_mm = twin.rig.world.tcp_die_error_mm()  # measured in the twin's own world
 
-    assert sim["reached"] and hw["reached"]
-    assert hw["final_error_mm"] is None  # hardware knows no die position
+    assert sim["stop_reason"] in ("reached", "arrived_off_target")
+    # hardware knows no die position: it stopped at z_a, but whether it reached the die is unknown
+    assert hw["final_error_mm"] is None and hw["stop_reason"] == "arrived_unverified" and hw["reached"] is None
     assert twin_error_mm == pytest.approx(sim["final_error_mm"], abs=1.5)
     assert "STALE_FRAME" not in hw["safety_events"]  # the MJPEG stream kept up with the loop
     print(

@@ -4,12 +4,19 @@ The line is sampled every ``approach_step_mm`` (endpoints included) and solved
 as the controller does: IK seeded with the previous sample's joints, so the
 branch the arm is in is followed. Every sample must keep the joint margin; a
 jump of the solution between samples (a branch change the arm cannot make on
-a line) fails the line too, unless it happens at a singularity.
+a line) fails the line too.
 
 Singularity crossings are reported, not refused: on the descent from
 [255, 0, 300] the wrist passes J5 = 0 near z = 252.5 on purpose (the thesis's
 §6.3.3 scenario), the servo loop's damped inverse passes it and the safety
 supervisor slows or stops motion toward it when the plain inverse is used.
+Where the line passes a singular zone (condition number above
+``singularity.max_condition_number``), the wrist may leave it in either
+branch: inside the zone any branch keeping the margin will do, and after it
+the line must be continuous in the branch its arrival needs (followed back
+from the arrival). Passing beside J5 = 0 swings J4 by nearly 180 deg in the
+branch the line came in with; that branch would run J4 into its +-170 deg
+range, the other one is where the arm arrives.
 Start, hover and arrival poses themselves must be away from singularities
 (:func:`servonet.workspace.reach.pose_reach`).
 """
@@ -17,7 +24,7 @@ Start, hover and arrival poses themselves must be away from singularities
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -99,24 +106,6 @@ def line_samples(start: np.ndarray, arrival: np.ndarray, step_mm: float) -> np.n
     return a + t * (b - a)
 
 
-def _crossings(samples: list[PoseReach], max_kappa: float) -> list[Crossing]:
-    out: list[Crossing] = []
-    run: list[PoseReach] = []
-    for prev, cur in zip([None, *samples[:-1]], samples):
-        flips = prev is not None and np.sign(prev.q_deg[4]) != np.sign(cur.q_deg[4])
-        if cur.kappa > max_kappa or flips:
-            run.append(cur)
-            continue
-        if run:
-            best = max(run, key=lambda s: s.kappa)
-            out.append(Crossing(best.pose, best.kappa, float(best.q_deg[4])))
-            run = []
-    if run:
-        best = max(run, key=lambda s: s.kappa)
-        out.append(Crossing(best.pose, best.kappa, float(best.q_deg[4])))
-    return out
-
-
 def approach_reach(
     start: np.ndarray,
     arrival: np.ndarray,
@@ -138,27 +127,72 @@ def approach_reach(
     """
     seed = np.asarray(cfg.seed_joints_deg if seed_deg is None else seed_deg, dtype=float)
     max_kappa = cfg.singularity.max_condition_number
+    samples = line_samples(start, arrival, cfg.approach_step_mm)
+    before, fail, msg = _follow(samples, seed, cfg, arm, stop_when_singular=True)
+    if fail is not None:
+        return _result(start, arrival, before, [], fail, msg)
+    if before[-1].kappa <= max_kappa:
+        return _result(start, arrival, before, [], None, "")
+    # A singular zone: the wrist may pass it in either branch; any branch keeping the margin will do inside it.
+    i0 = len(before) - 1
+    zone = [before.pop()]
+    narrowed = replace(arm, joint_limits_deg=arm.joint_limits_deg + np.array([[1.0, -1.0]]) * cfg.joint_margin_deg)
+    unmargined = replace(cfg, joint_margin_deg=0.0)
+    for pose in samples[i0 + 1 :]:
+        r = pose_reach(pose, unmargined, narrowed, zone[-1].q_deg, check_singularity=False)
+        if not r.ok:
+            real = pose_reach(pose, cfg, arm, zone[-1].q_deg, check_singularity=False)
+            return _result(start, arrival, before + zone, [], real, real.message or r.message)
+        if r.kappa <= max_kappa:
+            break
+        zone.append(r)
+    # After it, the arm is in the branch its arrival needs: follow the line back from the arrival to the zone.
+    tail = samples[i0 + len(zone) :][::-1]
+    after, fail, msg = _follow(tail, seed, cfg, arm, stop_when_singular=False)
+    return _result(start, arrival, before + zone + after[::-1], [zone], fail, msg)
+
+
+def _follow(
+    poses: np.ndarray, seed: np.ndarray, cfg: WorkspaceConfig, arm: ArmModel, stop_when_singular: bool
+) -> tuple[list[PoseReach], PoseReach | None, str]:
+    """IK along ``poses`` seeded with the previous sample; stops at the first unusable sample or branch change
+    (or after the first singular sample). Returns ``(usable samples, failing sample or None, why)``."""
     done: list[PoseReach] = []
-    for pose in line_samples(start, arrival, cfg.approach_step_mm):
+    for pose in poses:
         r = pose_reach(pose, cfg, arm, seed, check_singularity=False)
         if not r.ok:
-            return _result(start, arrival, done, max_kappa, r, r.message)
+            return done, r, r.message
         jump = np.abs(r.q_deg - seed)
-        singular = done and (r.kappa > max_kappa or done[-1].kappa > max_kappa)
-        if done and jump.max() > _JUMP_DEG and not singular:
+        if done and jump.max() > _JUMP_DEG:
             j = int(np.argmax(jump))
-            msg = (
+            why = (
                 f"needs a branch change: J{j + 1} jumps {jump[j]:.1f} deg (from {seed[j]:.1f} to {r.q_deg[j]:.1f}) "
                 f"between samples {cfg.approach_step_mm:g} mm apart; the branch the line started in leaves the ranges"
             )
-            return _result(start, arrival, done, max_kappa, r, msg)
+            lo, hi = arm.joint_limits_deg[j]
+            jumped = replace(
+                r,
+                ok=False,
+                kind="branch_change",
+                message=why,
+                joint=j + 1,
+                value_deg=float(r.q_deg[j]),
+                range_deg=(float(lo), float(hi)),
+            )
+            return done, jumped, why
         done.append(r)
         seed = r.q_deg
-    return _result(start, arrival, done, max_kappa, None, "")
+        if stop_when_singular and r.kappa > cfg.singularity.max_condition_number:
+            break
+    return done, None, ""
 
 
-def _result(start, arrival, done: list[PoseReach], max_kappa: float, failed: PoseReach | None, msg: str):
+def _result(start, arrival, done: list[PoseReach], zones: list[list[PoseReach]], failed: PoseReach | None, msg: str):
     worst = min(done, key=lambda s: s.margin_deg) if done else None
+    crossings = []
+    for zone in zones:
+        best = max(zone, key=lambda s: s.kappa)
+        crossings.append(Crossing(best.pose, best.kappa, float(best.q_deg[4])))
     return ApproachReach(
         np.asarray(start, dtype=float),
         np.asarray(arrival, dtype=float),
@@ -166,6 +200,6 @@ def _result(start, arrival, done: list[PoseReach], max_kappa: float, failed: Pos
         failed,
         msg,
         worst,
-        _crossings(done, max_kappa),
+        crossings,
         np.array([s.q_deg for s in done]) if done else None,
     )

@@ -107,7 +107,13 @@ def evaluate_targets(
     errors: list[ReachabilityError] = []
     report = Preflight(checked=len(targets))
     for t in targets:
-        pose_seed = seed
+        key = _key(t.pose, t.floor)
+        if key not in poses:
+            poses[key] = pose_reach(np.array(t.pose), cfg, arm, seed, t.floor)
+        r = poses[key]
+        if not r.ok:
+            errors.append(r.error(t.label))
+            continue
         if t.approach_from is not None:
             key = (_key(t.approach_from, None), _key(t.pose, None))
             if key not in lines:
@@ -116,18 +122,10 @@ def evaluate_targets(
                     f"{t.label}: the approach {fmt_point(t.approach_from)} -> {fmt_point(t.pose)} {c.describe()}"
                     for c in lines[key].crossings
                 ]
-            line = lines[key]
-            if not line.ok:
-                errors.append(line.error(t.label))
+            if not lines[key].ok:
+                errors.append(lines[key].error(t.label))
                 continue
-            pose_seed = line.q_deg[-1]
-        key = (*_key(t.pose, t.floor), tuple(np.round(pose_seed, 6)))
-        if key not in poses:
-            poses[key] = pose_reach(np.array(t.pose), cfg, arm, pose_seed, t.floor)
-        r = poses[key]
-        if not r.ok:
-            errors.append(r.error(t.label))
-        elif report.worst is None or r.margin_deg < report.worst.margin_deg:
+        if report.worst is None or r.margin_deg < report.worst.margin_deg:
             report.worst, report.worst_label = r, t.label
     return report, errors
 

@@ -55,7 +55,8 @@ class PoseReach:
     Attributes:
         pose: (6,) the pose checked, mm and deg.
         ok: usable.
-        kind: ``ok`` | ``out_of_reach`` | ``joint_range`` | ``joint_margin`` | ``singular`` | ``floor``.
+        kind: ``ok`` | ``out_of_reach`` | ``joint_range`` | ``joint_margin`` | ``singular`` | ``floor``
+            (``branch_change`` on an approach line).
         message: why not (names the joint, value and range), "" when ok.
         q_deg: (6,) the IK solution (the closest one for ``joint_range``), or None.
         joint: 1-based joint at fault (or the one nearest its range end when ok), or None.
