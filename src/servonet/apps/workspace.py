@@ -95,7 +95,8 @@ def workspace_report(cfg: DictConfig) -> dict:
     check_arrival_height(grid.z_arrival_mm, ws, key="grid.z_arrival_mm")
     floor = table_floor(ws)
     base = np.asarray(grid.base_pose, dtype=float)
-    xs, ys = axis_samples(*mcfg.x_mm, mcfg.step_mm), axis_samples(*mcfg.y_mm, mcfg.step_mm)
+    xs = axis_samples(mcfg.x_mm[0], mcfg.x_mm[1], mcfg.step_mm)
+    ys = axis_samples(mcfg.y_mm[0], mcfg.y_mm[1], mcfg.step_mm)
     m = reach_map(xs, ys, grid.z_arrival_mm, base[3:], ws, start_pose=base, approach=mcfg.approach, floor=floor)
     rect = m.largest_rectangle()
     cells = _cells(grid, ws, floor)
@@ -115,7 +116,7 @@ def workspace_report(cfg: DictConfig) -> dict:
         out / "reachable_region.png",
         [CellMark(c["x_mm"], c["y_mm"], grid.step_mm, c["ok"]) for c in cells],
         f"{grid.kind} grid cells",
-        (tuple(sampling.region.x_mm), tuple(sampling.region.y_mm)),
+        ((sampling.region.x_mm[0], sampling.region.x_mm[1]), (sampling.region.y_mm[0], sampling.region.y_mm[1])),
         rect,
         title,
     )

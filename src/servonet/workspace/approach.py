@@ -139,9 +139,9 @@ def approach_reach(
     narrowed = replace(arm, joint_limits_deg=arm.joint_limits_deg + np.array([[1.0, -1.0]]) * cfg.joint_margin_deg)
     unmargined = replace(cfg, joint_margin_deg=0.0)
     for pose in samples[i0 + 1 :]:
-        r = pose_reach(pose, unmargined, narrowed, zone[-1].q_deg, check_singularity=False)
+        r = pose_reach(pose, unmargined, narrowed, zone[-1].q, check_singularity=False)
         if not r.ok:
-            real = pose_reach(pose, cfg, arm, zone[-1].q_deg, check_singularity=False)
+            real = pose_reach(pose, cfg, arm, zone[-1].q, check_singularity=False)
             return _result(start, arrival, before + zone, [], real, real.message or r.message)
         if r.kappa <= max_kappa:
             break
@@ -162,11 +162,11 @@ def _follow(
         r = pose_reach(pose, cfg, arm, seed, check_singularity=False)
         if not r.ok:
             return done, r, r.message
-        jump = np.abs(r.q_deg - seed)
+        jump = np.abs(r.q - seed)
         if done and jump.max() > _JUMP_DEG:
             j = int(np.argmax(jump))
             why = (
-                f"needs a branch change: J{j + 1} jumps {jump[j]:.1f} deg (from {seed[j]:.1f} to {r.q_deg[j]:.1f}) "
+                f"needs a branch change: J{j + 1} jumps {jump[j]:.1f} deg (from {seed[j]:.1f} to {r.q[j]:.1f}) "
                 f"between samples {cfg.approach_step_mm:g} mm apart; the branch the line started in leaves the ranges"
             )
             lo, hi = arm.joint_limits_deg[j]
@@ -176,12 +176,12 @@ def _follow(
                 kind="branch_change",
                 message=why,
                 joint=j + 1,
-                value_deg=float(r.q_deg[j]),
+                value_deg=float(r.q[j]),
                 range_deg=(float(lo), float(hi)),
             )
             return done, jumped, why
         done.append(r)
-        seed = r.q_deg
+        seed = r.q
         if stop_when_singular and r.kappa > cfg.singularity.max_condition_number:
             break
     return done, None, ""
@@ -192,7 +192,7 @@ def _result(start, arrival, done: list[PoseReach], zones: list[list[PoseReach]],
     crossings = []
     for zone in zones:
         best = max(zone, key=lambda s: s.kappa)
-        crossings.append(Crossing(best.pose, best.kappa, float(best.q_deg[4])))
+        crossings.append(Crossing(best.pose, best.kappa, float(best.q[4])))
     return ApproachReach(
         np.asarray(start, dtype=float),
         np.asarray(arrival, dtype=float),
@@ -201,5 +201,5 @@ def _result(start, arrival, done: list[PoseReach], zones: list[list[PoseReach]],
         msg,
         worst,
         crossings,
-        np.array([s.q_deg for s in done]) if done else None,
+        np.array([s.q for s in done]) if done else None,
     )

@@ -71,7 +71,7 @@ class Preflight:
         if self.worst is None:
             return f"{self.checked} targets checked"
         w = self.worst
-        lo, hi = w.range_deg
+        lo, hi = w.range_deg or (float("nan"), float("nan"))
         return (
             f"{self.checked} targets inside the ranges; smallest margin {w.margin_deg:.1f} deg: "
             f"J{w.joint} = {w.value_deg:.1f} deg of [{lo:g}, {hi:g}] at {self.worst_label} {fmt_point(w.pose)}"

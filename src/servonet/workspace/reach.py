@@ -77,6 +77,17 @@ class PoseReach:
     margin_deg: float = float("nan")
     kappa: float = float("nan")
 
+    @property
+    def q(self) -> np.ndarray:
+        """(6,) the IK solution, deg (for verdicts that have one).
+
+        Raises:
+            ReachabilityError: the verdict has no solution (out of reach, below the floor).
+        """
+        if self.q_deg is None:
+            raise self.error("pose")
+        return self.q_deg
+
     def error(self, label: str) -> ReachabilityError:
         """The refusal as an error whose message starts with ``label`` and the point."""
         return ReachabilityError(
@@ -119,7 +130,7 @@ def pose_reach(
     except UnreachableError:
         return PoseReach(p, False, "out_of_reach", "is out of the arm's reach (the wrist centre is beyond the arm)")
     except JointLimitError as exc:
-        if exc.joint is None:
+        if exc.joint is None or exc.range_deg is None:
             return PoseReach(p, False, "joint_range", "is reachable only outside the joint ranges")
         j = exc.joint - 1
         q = np.asarray(exc.q_deg, dtype=float)
@@ -137,7 +148,7 @@ def pose_reach(
         )
     margins = joint_margins_deg(q, arm)
     j = int(np.argmin(margins))
-    where = {"q_deg": q, "joint": j + 1, "value_deg": float(q[j]), "range_deg": (float(lim[j, 0]), float(lim[j, 1]))}
+    rng_j = (float(lim[j, 0]), float(lim[j, 1]))
     jac = unit_consistent_jacobian(geometric_jacobian(q, arm), cfg.singularity.length_scale_mm)
     kappa = condition_number(jac)
     if margins[j] < cfg.joint_margin_deg:
@@ -146,10 +157,13 @@ def pose_reach(
             False,
             "joint_margin",
             f"needs J{j + 1} = {q[j]:.1f} deg, within {cfg.joint_margin_deg:g} deg of its range "
-            f"{_fmt_range(*where['range_deg'])} (workspace.joint_margin_deg)",
-            margin_deg=float(margins[j]),
-            kappa=kappa,
-            **where,
+            f"{_fmt_range(*rng_j)} (workspace.joint_margin_deg)",
+            q,
+            j + 1,
+            float(q[j]),
+            rng_j,
+            float(margins[j]),
+            kappa,
         )
     if check_singularity and not kappa <= cfg.singularity.max_condition_number:
         wrist = f" (J5 = {q[4]:.1f} deg; the wrist is singular at J5 = 0)" if abs(q[4]) < _WRIST_NOTE_DEG else ""
@@ -166,4 +180,4 @@ def pose_reach(
             float(margins[j]),
             kappa,
         )
-    return PoseReach(p, True, margin_deg=float(margins[j]), kappa=kappa, **where)
+    return PoseReach(p, True, "ok", "", q, j + 1, float(q[j]), rng_j, float(margins[j]), kappa)

@@ -65,9 +65,9 @@ def _verdict(
     if start is None:
         return pose_reach(pose, cfg, arm, seed, floor)
     line = approach_reach(start, pose, cfg, arm, seed)
-    if not line.ok:
+    if line.failed is not None:
         return line.failed
-    return pose_reach(pose, cfg, arm, line.q_deg[-1], floor)
+    return pose_reach(pose, cfg, arm, seed, floor)
 
 
 def reach_map(
