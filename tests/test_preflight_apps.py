@@ -10,6 +10,7 @@ import pytest
 from omegaconf import OmegaConf
 
 from conftest import compose_app
+from servonet.conf import CONF_DIR
 from servonet.control import ControlConfig, GainConfig, GainsConfig, run_episode
 from servonet.data.grid import grid_targets
 from servonet.errors import ReachabilityError
@@ -18,7 +19,6 @@ from servonet.rig import Rig, open_rig
 from servonet.sim import SimRobot
 from servonet.workspace import check_targets, table_floor
 
-CONF = Path(__file__).resolve().parents[1] / "conf"
 SIM = {"robot": {"kind": "sim"}, "camera": {"kind": "sim"}, "world": {}, "force_sensor": {"kind": "none"}}
 
 
@@ -40,7 +40,7 @@ def motions(monkeypatch):
 # ------------------------------------------------------------------ grids
 GRIDS = [["grid=coarse"], ["grid=refine"]] + [
     [f"grid={'refine' if 'refine' in p.stem else 'coarse'}", f"+demo={p.stem}"]
-    for p in sorted((CONF / "demo").glob("collect_*.yaml"))
+    for p in sorted((Path(CONF_DIR) / "demo").glob("collect_*.yaml"))
 ]
 
 

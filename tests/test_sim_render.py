@@ -7,12 +7,12 @@ import pytest
 from hydra import compose, initialize_config_dir
 from hydra.core.config_store import ConfigStore
 
-from servonet.cli import CONF_DIR
+from servonet.conf import CONF_DIR
 from servonet.errors import ConfigError
 from servonet.kinematics import inverse_kinematics
 from servonet.sim import SimWorld, WorldConfig
 from servonet.sim import config as sim_config
-from servonet.sim.model import ARM_GEOM_GROUP, ENDOSCOPE_CAMERA, SCENE_CAMERA
+from servonet.sim.mjcf import ARM_GEOM_GROUP, ENDOSCOPE_CAMERA, SCENE_CAMERA
 
 BASE = [255.0, 0.0, 190.0, 0.0, 90.0, 0.0]
 
@@ -138,7 +138,7 @@ def test_scene_camera_shows_the_arm(world):
 
 def _render_cfg(overrides):
     sim_config.register(ConfigStore.instance())  # the render app's schemas only (fast)
-    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         return compose(config_name="render", overrides=overrides)
 
 

@@ -19,12 +19,12 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
+from servonet.conf import CONFIG_PATH
 from servonet.errors import ServonetError
 from servonet.schemas import register_all
 
 __all__ = ["main", "translate_argv"]
 
-CONF_DIR = str(Path(__file__).resolve().parents[3] / "conf")
 COMMANDS = ("check", "stats")
 _PLAIN = re.compile(r"^[A-Za-z0-9_./~+-]+$")
 
@@ -44,12 +44,11 @@ def translate_argv(argv: list[str]) -> list[str]:
     return list(argv)
 
 
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="data_tools")
+@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="data_tools")
 def _app(cfg: DictConfig) -> None:
     from omegaconf import OmegaConf
 
     from servonet.data.check import check_dataset, load_dataset
-    from servonet.data.stats import write_stats
 
     folder = Path(cfg.dir)
     if cfg.cmd == "check":
@@ -62,6 +61,8 @@ def _app(cfg: DictConfig) -> None:
         meta, table = load_dataset(folder)
         print(f"{folder}: OK ({len(table)} frames, kind {meta.get('kind')}, hash {meta.get('content_hash')})")
     elif cfg.cmd == "stats":
+        from servonet.data.stats import write_stats
+
         out_dir = Path(cfg.stats.out_dir or HydraConfig.get().runtime.output_dir)
         try:
             stats = write_stats(folder, out_dir, OmegaConf.to_object(cfg.stats))

@@ -8,19 +8,17 @@ Examples::
 """
 
 import sys
-from pathlib import Path
 
 import hydra
 from omegaconf import DictConfig
 
+from servonet.conf import CONFIG_PATH
 from servonet.schemas import register_all
-
-CONF_DIR = str(Path(__file__).resolve().parents[3] / "conf")
 
 register_all()
 
 
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="servo")
+@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="servo")
 def main(cfg: DictConfig) -> None:
     """Runs the episode, writes the record into ``cfg.out``, prints the summary; exits 3 unless it reached the die."""
     from servonet.apps.servo import exit_code, servo

@@ -14,22 +14,21 @@ from __future__ import annotations
 
 import logging
 import sys
-from pathlib import Path
 
 import hydra
 from omegaconf import DictConfig
 
+from servonet.conf import CONFIG_PATH
 from servonet.errors import ServonetError
 from servonet.schemas import register_all
 
 __all__ = ["EXIT_DOES_NOT_FIT", "main"]
 
-CONF_DIR = str(Path(__file__).resolve().parents[3] / "conf")
 EXIT_DOES_NOT_FIT = 4
 log = logging.getLogger("servonet-workspace")
 
 
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="workspace")
+@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="workspace")
 def _app(cfg: DictConfig) -> None:
     from servonet.apps.workspace import workspace_report
 

@@ -13,7 +13,8 @@ from __future__ import annotations
 
 from servonet.errors import RobotError
 from servonet.sim import SimRobot
-from servonet.twin.protocol import Code, Reply, csv, floats
+from servonet.meca500_codes import Code
+from servonet.twin.protocol import Reply, csv, floats
 
 __all__ = ["COMMANDS", "JointLimits"]
 
