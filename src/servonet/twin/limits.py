@@ -12,8 +12,8 @@ which refuses anything wider than its own), so the twin can only narrow them.
 from __future__ import annotations
 
 from servonet.errors import RobotError
-from servonet.sim import SimRobot
 from servonet.meca500_codes import Code
+from servonet.sim import SimRobot
 from servonet.twin.protocol import Reply, csv, floats
 
 __all__ = ["COMMANDS", "JointLimits"]
