@@ -7,6 +7,8 @@ Examples::
     servonet-servo policy.coarse=... events=push force_sensor=sim
 """
 
+import sys
+
 import hydra
 from omegaconf import DictConfig
 
@@ -18,10 +20,12 @@ register_all()
 
 @hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="servo")
 def main(cfg: DictConfig) -> None:
-    """Runs the episode, writes the record into ``cfg.out`` and prints the summary."""
-    from servonet.apps.servo import servo
+    """Runs the episode, writes the record into ``cfg.out``, prints the summary; exits 3 unless it reached the die."""
+    from servonet.apps.servo import exit_code, servo
 
-    servo(cfg)
+    code = exit_code(servo(cfg).summary)
+    if code:
+        sys.exit(code)
 
 
 if __name__ == "__main__":
