@@ -5,7 +5,7 @@
 #   servonet-workspace map.approach=true                 # also check the line from the base pose per sample
 # Arrival height, orientation and approach start are the grid's (grid.z_arrival_mm, grid.base_pose).
 defaults:
-  - workspace_app_schema
+  - workspace_schema
   - grid: coarse
   - sampling: default
   - workspace: default

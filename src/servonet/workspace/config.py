@@ -7,7 +7,7 @@ Registered by :func:`register` (called from :func:`servonet.schemas.register_all
   clearance (the one source of the TCP's lowest height, also used by the safety
   supervisor's floor), the joint margin, the singularity threshold and the
   approach sampling step;
-* ``workspace_app_schema`` — root of ``conf/workspace.yaml`` (:class:`WorkspaceAppConfig`).
+* ``workspace_schema`` — root of ``conf/workspace.yaml`` (:class:`WorkspaceAppConfig`).
 
 Ranges are validated in ``__post_init__`` (a :class:`~servonet.errors.ConfigError`
 naming the field, the value and the interval).
@@ -156,6 +156,6 @@ class WorkspaceAppConfig:
 
 
 def register(cs: ConfigStore) -> None:
-    """Stores ``workspace/default_schema`` and ``workspace_app_schema``."""
+    """Stores ``workspace/default_schema`` and ``workspace_schema``."""
     cs.store(group="workspace", name="default_schema", node=WorkspaceConfig)
-    cs.store(name="workspace_app_schema", node=WorkspaceAppConfig)
+    cs.store(name="workspace_schema", node=WorkspaceAppConfig)
