@@ -10,10 +10,11 @@ defaults:
   - camera: sim
   - force_sensor: none
   - world: sim
+  - paths: default
   - hydra: default
   - _self_
 
-out: runs/data/${grid.kind}
+out: ${paths.data_dir}/${grid.kind}
 seed: 0
 die_yaw_deg: 0.0          # nominal die yaw at every cell, deg
 die_yaw_jitter_deg: 0.0   # uniform jitter half-width, deg (ch. 7)

@@ -3,6 +3,7 @@
 #   servonet-data stats DIR      (= servonet-data cmd=stats dir=DIR)
 defaults:
   - data_tools_schema
+  - paths: default
   - hydra: default
   - _self_
 

@@ -11,6 +11,7 @@ defaults:
   - control: default
   - scenario: [nominal]
   - baseline: [two_network]
+  - paths: default
   - hydra: default
   - _self_
 
@@ -33,10 +34,10 @@ success:
   blank_max_travel_mm: 5.0
 max_duration_s: 60.0
 move_timeout_s: 60.0
-out: runs/evaluate/${now:%Y-%m-%d_%H-%M-%S}
+out: ${paths.root_dir}/evaluate/${now:%Y-%m-%d_%H-%M-%S}
 progress: true
 mlflow:
   enabled: true
-  tracking_uri: sqlite:///runs/mlflow.db
+  tracking_uri: ${paths.mlflow_uri}
   experiment: servonet-evaluate
   run_name: ""

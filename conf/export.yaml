@@ -3,6 +3,7 @@
 #   servonet-export checkpoint=... out=... role=refine parity.dataset=runs/data/refine register=true
 defaults:
   - export_schema
+  - paths: default
   - hydra: default
   - _self_
 
@@ -19,5 +20,5 @@ parity:
   tolerance: 1.0e-4
 registry:
   alias: champion
-  tracking_uri: sqlite:///runs/mlflow.db
+  tracking_uri: ${paths.mlflow_uri}
   experiment: servonet-export

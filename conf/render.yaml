@@ -4,6 +4,7 @@
 defaults:
   - render_schema
   - world: sim
+  - paths: default
   - hydra: default
   - _self_
 

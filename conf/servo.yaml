@@ -11,6 +11,7 @@ defaults:
   - world: sim
   - control: default
   - events: none
+  - paths: default
   - hydra: default
   - _self_
 
@@ -19,7 +20,7 @@ policy:
   refine: null
 die: [255.0, 0.0, 0.0]                  # [x_mm, y_mm, yaw_deg]; null: leave the scene as it is
 start: [255.0, 0.0, 190.0, 0.0, 90.0, 0.0]   # MovePose here first; null: start where the arm is
-out: runs/servo/${now:%Y-%m-%d_%H-%M-%S}
+out: ${paths.root_dir}/servo/${now:%Y-%m-%d_%H-%M-%S}
 dls: true
 start_timeout_s: 60.0
 control:
@@ -30,5 +31,5 @@ record:
   video_every: 1
   plots: true
   mlflow: true
-  tracking_uri: sqlite:///runs/mlflow.db
+  tracking_uri: ${paths.mlflow_uri}
   experiment: servonet-servo

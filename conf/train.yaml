@@ -14,6 +14,7 @@ defaults:
   - logger: mlflow
   - callbacks: default
   - hparams_search: null
+  - paths: default
   - hydra: default
 
 seed: 0

@@ -7,6 +7,7 @@ defaults:
   - world: sim
   - robot: sim
   - camera: sim
+  - paths: default
   - hydra: default
   - _self_
 

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # Serves the MLflow UI for servonet's runs on 127.0.0.1 (no remote access).
 # Usage: scripts/mlflow_ui.sh [PORT] [TRACKING_URI]
-#   defaults: port 5000, sqlite:///runs/mlflow.db (servonet-train's default logger.tracking_uri)
+#   defaults: port 5000, paths.mlflow_uri of conf/paths/default.yaml (where every app logs)
 # Artifacts are read from where each experiment stored them (runs/mlartifacts by default).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 port="${1:-5000}"
-uri="${2:-sqlite:///runs/mlflow.db}"
-mkdir -p runs
+uri="${2:-$(.venv/bin/python -c "from servonet.paths import default_paths; print(default_paths().mlflow_uri)")}"
+.venv/bin/python -c "import sys; from servonet.tracking import default_artifact_location as d; d(sys.argv[1])" "$uri"  # the sqlite folder
 exec .venv/bin/mlflow ui --host 127.0.0.1 --port "$port" --backend-store-uri "$uri"

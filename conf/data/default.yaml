@@ -3,14 +3,14 @@ defaults:
   - schema
   - _self_
 
-paths: [runs/data/coarse] # dataset folders (one or more; coarse and refine are separate datasets)
+paths: ['${paths.data_dir}/coarse'] # dataset folders (one or more; coarse and refine are separate datasets)
 image_hw: [240, 320]      # network input H, W px (aspect of the 480x640 frames kept)
 split: cell               # cell: whole trajectories held out | frame: seeded shuffle (thesis)
 val_fraction: 0.2
 seed: 0
 batch_size: 10
 num_workers: 0
-cache_dir: runs/cache     # decoded uint8 caches <content-hash>_<H>x<W>.npy
+cache_dir: ${paths.cache_dir}    # decoded uint8 caches <content-hash>_<H>x<W>.npy
 cache_workers: 2          # PNG decoding threads while building a cache
 augment:                  # train split only (ch. 7)
   enabled: false

@@ -17,4 +17,4 @@ cart_lin_vel_mm_s: 150.0       # SetCartLinVel after every activation
 synchronous_reads: true        # GetRt* ask the robot (one round trip) instead of the cached cycle
 handle_sigint: true            # Ctrl-C: zero velocity + PauseMotion before the interrupt propagates
 confirm_target_placement: true # place_target waits for Enter on stdin (false: log only)
-target_snapshot_dir: runs/operator   # place_target saves the live view here (PNG)
+target_snapshot_dir: ${paths.root_dir}/operator  # place_target saves the live view here (PNG)

@@ -18,6 +18,9 @@ def register_all() -> ConfigStore:
     cs = ConfigStore.instance()
     if _registered:
         return cs
+    from servonet import paths
+
+    paths.register(cs)
     from servonet.sim import config as sim_config
 
     sim_config.register(cs)

@@ -1,19 +1,25 @@
-"""Where MLflow keeps things: the one place that creates servonet's experiments.
+"""MLflow for the apps that are not Lightning's: where experiments live and how a run is logged.
 
-With the default ``sqlite:///runs/mlflow.db`` tracking URI, MLflow would put
-artifacts under ``./mlruns`` of whatever folder a command ran in; every
-experiment servonet creates puts them next to the database instead
-(``runs/mlartifacts``), so nothing needs a server and nothing lands in the tree.
+With a ``sqlite:///`` tracking URI (``paths.mlflow_uri``, ``conf/paths/default.yaml``)
+MLflow would put artifacts under ``./mlruns`` of whatever folder a command ran
+in; every experiment servonet creates puts them next to the database instead
+(``runs/mlartifacts`` by default), so nothing needs a server and nothing lands
+in the tree. ``servonet-servo`` and ``servonet-evaluate`` log their one run each
+through :func:`log_run`; training logs through Lightning's ``MLFlowLogger``
+(:mod:`servonet.training.mlflow_logging`), into the same store.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
-__all__ = ["DEFAULT_TRACKING_URI", "default_artifact_location", "experiment_id"]
+__all__ = ["default_artifact_location", "experiment_id", "log_run"]
 
-DEFAULT_TRACKING_URI = "sqlite:///runs/mlflow.db"
 _SQLITE_PREFIX = "sqlite:///"
+_MAX_PARAM_CHARS = 500  # MLflow's limit on a param value
+_BATCH = 100  # MLflow's limit on params per log_batch call
 
 
 def default_artifact_location(tracking_uri: str) -> str | None:
@@ -43,3 +49,47 @@ def experiment_id(client, name: str, tracking_uri: str) -> str:
     if exp is not None:
         return exp.experiment_id
     return client.create_experiment(name, default_artifact_location(tracking_uri))
+
+
+def log_run(
+    tracking_uri: str,
+    experiment: str,
+    *,
+    params: Mapping[str, Any],
+    metrics: Mapping[str, float],
+    artifacts_dir: str | Path | None = None,
+    tags: Mapping[str, str] | None = None,
+    run_name: str | None = None,
+) -> str:
+    """Logs one finished run: params, metrics (step 0), tags and a folder of artifacts.
+
+    Args:
+        tracking_uri: MLflow tracking URI.
+        experiment: experiment name (created next to a sqlite store if missing).
+        params: name -> value (as text, cut to MLflow's 500 characters).
+        metrics: name -> number (names with spaces get ``_``).
+        artifacts_dir: folder uploaded as the run's artifacts, or None.
+        tags: run tags.
+        run_name: MLflow run name (None: MLflow picks one).
+
+    Returns:
+        The run id.
+    """
+    import mlflow
+    from mlflow.entities import Metric, Param, RunTag
+
+    client = mlflow.MlflowClient(tracking_uri)
+    run = client.create_run(experiment_id(client, experiment, tracking_uri), run_name=run_name or None)
+    run_id = run.info.run_id
+    texts = [Param(str(k), str(v)[:_MAX_PARAM_CHARS]) for k, v in params.items()]
+    for i in range(0, len(texts), _BATCH):
+        client.log_batch(run_id, params=texts[i : i + _BATCH])
+    numbers = [Metric(str(k).replace(" ", "_"), float(v), 0, 0) for k, v in metrics.items()]
+    for i in range(0, len(numbers), _BATCH):
+        client.log_batch(run_id, metrics=numbers[i : i + _BATCH])
+    if tags:
+        client.log_batch(run_id, tags=[RunTag(str(k), str(v)) for k, v in tags.items()])
+    if artifacts_dir is not None:
+        client.log_artifacts(run_id, str(artifacts_dir))
+    client.set_terminated(run_id, "FINISHED")
+    return run_id

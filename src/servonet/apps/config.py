@@ -16,6 +16,7 @@ from omegaconf import MISSING
 
 from servonet.control.config import ControlConfig
 from servonet.evaluation.config import EventsConfig
+from servonet.paths import PathsConfig
 
 __all__ = ["PolicyPathsConfig", "ServoConfig", "ServoRecordConfig", "register"]
 
@@ -38,7 +39,7 @@ class ServoRecordConfig:
         video_every: keep one tick in this many in the videos.
         plots: PNG plots.
         mlflow: log the run (params, summary metrics, the record folder).
-        tracking_uri: MLflow tracking URI.
+        tracking_uri: MLflow tracking URI (``${paths.mlflow_uri}``).
         experiment: MLflow experiment name.
     """
 
@@ -47,7 +48,7 @@ class ServoRecordConfig:
     video_every: int = 1
     plots: bool = True
     mlflow: bool = True
-    tracking_uri: str = "sqlite:///runs/mlflow.db"
+    tracking_uri: str = MISSING
     experiment: str = "servonet-servo"
 
 
@@ -66,6 +67,7 @@ class ServoConfig:
         dls: damped least squares (false: plain inverse, §6.3.3); sets ``control.dls``.
         start_timeout_s: time allowed for the move to the start pose, s.
         record: recording options.
+        paths: where servonet writes (``conf/paths``).
     """
 
     robot: Any = MISSING
@@ -81,6 +83,7 @@ class ServoConfig:
     dls: bool = True
     start_timeout_s: float = 60.0
     record: ServoRecordConfig = field(default_factory=ServoRecordConfig)
+    paths: PathsConfig = MISSING
 
 
 def register(cs: ConfigStore) -> None:

@@ -35,25 +35,18 @@ def _policy_info(policy) -> dict:
 
 def log_to_mlflow(cfg: DictConfig, result: EpisodeResult, out: Path) -> str:
     """Logs params (flattened config), numeric summary metrics and the record folder; returns the run id."""
-    import mlflow
+    from servonet.config_utils import flatten_config
+    from servonet.tracking import log_run
 
-    from servonet.tracking import experiment_id
-    from servonet.training.mlflow_logging import flatten_config
-
-    uri = cfg.record.tracking_uri
-    client = mlflow.MlflowClient(uri)
-    exp_id = experiment_id(client, cfg.record.experiment, uri)
-    run = client.create_run(exp_id, tags={"servonet.kind": "servo", "stop_reason": result.summary["stop_reason"]})
-    rid = run.info.run_id
-    params = {k: v[:500] for k, v in flatten_config(cfg).items()}
-    items = list(params.items())
-    for i in range(0, len(items), 100):
-        client.log_batch(rid, params=[mlflow.entities.Param(k, v) for k, v in items[i : i + 100]])
     metrics = {k: float(v) for k, v in result.summary.items() if isinstance(v, (int, float)) and v is not None}
-    client.log_batch(rid, metrics=[mlflow.entities.Metric(k, v, 0, 0) for k, v in metrics.items()])
-    client.log_artifacts(rid, str(out))
-    client.set_terminated(rid, "FINISHED")
-    return rid
+    return log_run(
+        cfg.record.tracking_uri,
+        cfg.record.experiment,
+        params=flatten_config(cfg),
+        metrics=metrics,
+        artifacts_dir=out,
+        tags={"servonet.kind": "servo", "stop_reason": result.summary["stop_reason"]},
+    )
 
 
 def servo(cfg: DictConfig) -> EpisodeResult:

@@ -18,6 +18,8 @@ from typing import Any, Optional
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from servonet.paths import PathsConfig
+
 __all__ = [
     "GridConfig",
     "CollectConfig",
@@ -92,6 +94,7 @@ class CollectConfig:
             simulated rig, 1 on hardware). More than 1 needs a simulated rig.
         move_timeout_s: limit for each MovePose/MoveLin to finish, s.
         progress: show the rich progress bar.
+        paths: where servonet writes (``conf/paths``).
     """
 
     grid: GridConfig = MISSING
@@ -112,6 +115,7 @@ class CollectConfig:
     workers: Optional[int] = None
     move_timeout_s: float = 120.0
     progress: bool = True
+    paths: PathsConfig = MISSING
 
 
 @dataclass
@@ -190,12 +194,14 @@ class DataToolsConfig:
         dir: dataset folder.
         decode: ``check`` decodes every PNG and verifies its CRC (false: headers only).
         stats: ``stats`` outputs.
+        paths: where servonet writes (``conf/paths``).
     """
 
     cmd: str = MISSING
     dir: str = MISSING
     decode: bool = True
     stats: StatsConfig = field(default_factory=StatsConfig)
+    paths: PathsConfig = MISSING
 
 
 def register(cs: ConfigStore) -> None:

@@ -8,6 +8,8 @@ from typing import Optional
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from servonet.paths import PathsConfig
+
 __all__ = ["ParityConfig", "RegistryConfig", "ExportConfig", "register"]
 
 
@@ -33,12 +35,12 @@ class RegistryConfig:
 
     Attributes:
         alias: alias set on the new version (``models:/servonet-<role>@<alias>``).
-        tracking_uri: MLflow tracking URI.
+        tracking_uri: MLflow tracking URI (``${paths.mlflow_uri}``).
         experiment: experiment of the export run when the training run id is unknown.
     """
 
     alias: str = "champion"
-    tracking_uri: str = "sqlite:///runs/mlflow.db"
+    tracking_uri: str = MISSING
     experiment: str = "servonet-export"
 
 
@@ -57,6 +59,7 @@ class ExportConfig:
             ``servonet-<role>`` with ``registry.alias``.
         parity: the parity check.
         registry: MLflow registry settings.
+        paths: where servonet writes (``conf/paths``).
     """
 
     checkpoint: str = MISSING
@@ -68,6 +71,7 @@ class ExportConfig:
     register: bool = False
     parity: ParityConfig = field(default_factory=ParityConfig)
     registry: RegistryConfig = field(default_factory=RegistryConfig)
+    paths: PathsConfig = MISSING
 
 
 def register(cs: ConfigStore) -> None:

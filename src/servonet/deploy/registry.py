@@ -13,7 +13,8 @@ import tempfile
 from pathlib import Path
 
 from servonet.errors import PolicyError
-from servonet.tracking import DEFAULT_TRACKING_URI, experiment_id
+from servonet.paths import default_paths
+from servonet.tracking import experiment_id
 
 __all__ = ["registered_name", "register_policy", "download_policy"]
 
@@ -28,7 +29,7 @@ def registered_name(role: str) -> str:
 def _client(tracking_uri: str | None):
     import mlflow
 
-    uri = tracking_uri or os.environ.get("MLFLOW_TRACKING_URI", DEFAULT_TRACKING_URI)
+    uri = tracking_uri or os.environ.get("MLFLOW_TRACKING_URI") or default_paths().mlflow_uri
     mlflow.set_tracking_uri(uri)
     return mlflow, mlflow.MlflowClient(uri), uri
 
@@ -42,7 +43,7 @@ def register_policy(
         folder: exported policy folder.
         role: ``coarse`` | ``refine``.
         alias: alias to point at the new version (e.g. ``champion``).
-        tracking_uri: MLflow tracking URI (``sqlite:///runs/mlflow.db``).
+        tracking_uri: MLflow tracking URI (``paths.mlflow_uri``).
         experiment: experiment for a new run when ``run_id`` is None or unknown.
         run_id: training run to attach the artifacts to.
 
@@ -85,7 +86,7 @@ def download_policy(uri: str, cache_dir: str | Path | None = None, tracking_uri:
     Args:
         uri: ``models:/name@alias`` or ``models:/name/version``.
         cache_dir: destination (default: a new temp folder).
-        tracking_uri: MLflow tracking URI (default: ``$MLFLOW_TRACKING_URI`` or the sqlite file).
+        tracking_uri: MLflow tracking URI (default: ``$MLFLOW_TRACKING_URI``, else ``paths.mlflow_uri``).
 
     Raises:
         PolicyError: the name, alias or version is not in the registry.

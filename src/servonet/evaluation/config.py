@@ -19,6 +19,7 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from servonet.evaluation.events import EventsConfig, PushEvent
+from servonet.paths import PathsConfig
 
 __all__ = [
     "RegionConfig",
@@ -198,13 +199,13 @@ class MlflowConfig:
 
     Attributes:
         enabled: log an MLflow run.
-        tracking_uri: MLflow tracking URI.
+        tracking_uri: MLflow tracking URI (``${paths.mlflow_uri}``).
         experiment: experiment name.
         run_name: run name (empty: MLflow picks one).
     """
 
     enabled: bool = True
-    tracking_uri: str = "sqlite:///runs/mlflow.db"
+    tracking_uri: str = MISSING
     experiment: str = "servonet-evaluate"
     run_name: str = ""
 
@@ -231,6 +232,7 @@ class EvaluateConfig:
         robot, camera, force_sensor, world: rig nodes for
             :func:`servonet.rig.open_rig` (typed by their own groups).
         control: servo-loop settings (typed by the control group).
+        paths: where servonet writes (``conf/paths``).
     """
 
     policy: PolicyPathsConfig = field(default_factory=PolicyPathsConfig)
@@ -251,6 +253,7 @@ class EvaluateConfig:
     force_sensor: Any = None
     world: Any = None
     control: Any = MISSING
+    paths: PathsConfig = MISSING
 
 
 def register(cs: ConfigStore) -> None:

@@ -23,7 +23,7 @@ import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from servonet.config_utils import as_schema
+from servonet.config_utils import as_schema, flatten
 from servonet.control import ControlConfig, EpisodeResult, run_episode
 from servonet.errors import ConfigError
 from servonet.evaluation.config import BASELINE_KINDS, BaselineConfig, ScenarioConfig
@@ -33,6 +33,7 @@ from servonet.evaluation.metrics import episode_metrics
 from servonet.evaluation.placements import Placement, draw_placements, read_placements, write_placements
 from servonet.evaluation.report import write_report
 from servonet.rig import open_rig
+from servonet.tracking import log_run
 
 __all__ = ["evaluate", "scenario_placements", "scenario_events", "control_for"]
 
@@ -208,51 +209,45 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
     return report
 
 
+_AGGREGATES = ("success_rate", "reached_rate", "max_joint_speed_ratio", "min_manipulability", "safety_events")
+_ERROR_STATS = ("final_error_mm", "handover_error_mm")
+
+
+def _numbers(agg: Mapping[str, Any]) -> dict[str, Any]:
+    """The metrics of one aggregate (``final_error_mm_p95``, ...); None where not defined."""
+    row = {k: agg.get(k) for k in _AGGREGATES}
+    return row | {f"{name}_{stat}": v for name in _ERROR_STATS for stat, v in agg[name].items()}
+
+
 def _flat_metrics(report: Mapping[str, Any]) -> dict[str, float]:
-    out: dict[str, float] = {}
-
-    def put(prefix: str, agg: Mapping[str, Any]) -> None:
-        for k in ("success_rate", "reached_rate", "max_joint_speed_ratio", "min_manipulability", "safety_events"):
-            if agg.get(k) is not None:
-                out[f"{prefix}{k}"] = float(agg[k])
-        for name in ("final_error_mm", "handover_error_mm"):
-            for k, v in agg[name].items():
-                if v is not None:
-                    out[f"{prefix}{name}_{k}"] = float(v)
-
-    put("", report)
-    for b, agg in report["by_baseline"].items():
-        put(f"{b}/", agg)
+    """The report's numbers as MLflow metrics: overall, ``<baseline>/...``, ``<baseline>/<scenario>/...``."""
+    nested = _numbers(report) | {b: _numbers(agg) for b, agg in report["by_baseline"].items()}
     for g in report["groups"]:
-        put(f"{g['baseline']}/{g['scenario']}/", g)
-    return out
+        nested[g["baseline"]][g["scenario"]] = _numbers(g)
+    return {k: float(v) for k, v in flatten(nested, sep="/").items() if v is not None}
 
 
 def _log_mlflow(cfg: DictConfig, report: Mapping[str, Any], out: Path) -> None:
-    import mlflow
-
-    from servonet.tracking import experiment_id
-
-    mlflow.set_tracking_uri(cfg.mlflow.tracking_uri)
-    exp = experiment_id(mlflow.MlflowClient(cfg.mlflow.tracking_uri), cfg.mlflow.experiment, cfg.mlflow.tracking_uri)
-    with mlflow.start_run(experiment_id=exp, run_name=cfg.mlflow.run_name or None) as run:
-        mlflow.log_params(
-            {
-                "episodes": cfg.episodes,
-                "seed": cfg.seed,
-                "placements": cfg.placements or "drawn",
-                "baselines": ",".join(cfg.baselines),
-                "scenarios": ",".join(cfg.scenarios),
-                "policy.coarse": cfg.policy.coarse,
-                "policy.refine": cfg.policy.refine,
-                "success.threshold_mm": cfg.success.threshold_mm,
-                "control.gains.coarse.linear_mm_s": cfg.control.gains.coarse.linear_mm_s,
-                "control.gains.refine.linear_mm_s": cfg.control.gains.refine.linear_mm_s,
-                "control.dls": cfg.control.dls,
-            }
-        )
-        mlflow.log_metrics({k.replace(" ", "_"): v for k, v in _flat_metrics(report).items()})
-        mlflow.log_artifacts(str(out))
-        mlflow.set_tag("kind", "evaluate")
-        report_run = run.info.run_id
-    (out / "mlflow_run_id.txt").write_text(report_run + "\n")
+    params = {
+        "episodes": cfg.episodes,
+        "seed": cfg.seed,
+        "placements": cfg.placements or "drawn",
+        "baselines": ",".join(cfg.baselines),
+        "scenarios": ",".join(cfg.scenarios),
+        "policy.coarse": cfg.policy.coarse,
+        "policy.refine": cfg.policy.refine,
+        "success.threshold_mm": cfg.success.threshold_mm,
+        "control.gains.coarse.linear_mm_s": cfg.control.gains.coarse.linear_mm_s,
+        "control.gains.refine.linear_mm_s": cfg.control.gains.refine.linear_mm_s,
+        "control.dls": cfg.control.dls,
+    }
+    run_id = log_run(
+        cfg.mlflow.tracking_uri,
+        cfg.mlflow.experiment,
+        params=params,
+        metrics=_flat_metrics(report),
+        artifacts_dir=out,
+        tags={"servonet.kind": "evaluate"},
+        run_name=cfg.mlflow.run_name or None,
+    )
+    (out / "mlflow_run_id.txt").write_text(run_id + "\n")

@@ -14,6 +14,7 @@ from typing import Any, Optional
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from servonet.paths import PathsConfig
 from servonet.sim.world_config import WorldConfig
 
 __all__ = [
@@ -141,6 +142,7 @@ class RenderConfig:
         out: output PNG path; the scene view of ``view=both`` gets ``_scene`` appended.
         view: ``endoscope`` | ``scene`` | ``both``.
         joints_seed_deg: IK seed, deg.
+        paths: where servonet writes (``conf/paths``).
     """
 
     world: Any = MISSING
@@ -149,6 +151,7 @@ class RenderConfig:
     out: str = "view.png"
     view: str = "endoscope"
     joints_seed_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    paths: PathsConfig = MISSING
 
 
 def register(cs: ConfigStore) -> None:

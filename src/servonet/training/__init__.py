@@ -12,7 +12,6 @@ _EXPORTS = {
     "TrainConfig": "servonet.training.config",
     "EpochHistory": "servonet.training.history",
     "build_logger": "servonet.training.mlflow_logging",
-    "flatten_config": "servonet.training.mlflow_logging",
     "git_commit": "servonet.training.mlflow_logging",
     "plot_learning_curves": "servonet.training.plots",
     "plot_predictions": "servonet.training.plots",

@@ -16,6 +16,7 @@ from omegaconf import MISSING
 
 from servonet.data.config import DataConfig
 from servonet.models.config import ModelConfig
+from servonet.paths import PathsConfig
 
 __all__ = ["OptimConfig", "PlotConfig", "TrainConfig", "register"]
 
@@ -72,6 +73,7 @@ class TrainConfig:
             Hydra job's output folder (``runs/hydra/...``).
         tags: MLflow run tags (sweeps set e.g. ``sweep: capacity``).
         plots: artefact plot settings.
+        paths: where servonet writes (``conf/paths``).
     """
 
     data: DataConfig = MISSING
@@ -86,6 +88,7 @@ class TrainConfig:
     out_dir: Optional[str] = None
     tags: dict[str, str] = field(default_factory=dict)
     plots: PlotConfig = field(default_factory=PlotConfig)
+    paths: PathsConfig = MISSING
 
 
 def register(cs: ConfigStore) -> None:

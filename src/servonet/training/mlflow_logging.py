@@ -11,30 +11,14 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from hydra.utils import instantiate
 from lightning.pytorch.loggers import MLFlowLogger
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
+from servonet.config_utils import flatten_config
 from servonet.tracking import default_artifact_location
 
-__all__ = ["flatten_config", "git_commit", "build_logger", "log_artifacts"]
+__all__ = ["build_logger", "git_commit", "log_artifacts"]
 
 _CODE_DIR = Path(__file__).resolve().parent
-
-
-def flatten_config(cfg: DictConfig | Mapping[str, Any]) -> dict[str, str]:
-    """Resolved config as ``{"model.dense_units": "500", ...}`` (lists kept whole, ``hydra`` left out)."""
-    container = OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else dict(cfg)
-    container.pop("hydra", None)
-    flat: dict[str, str] = {}
-
-    def walk(prefix: str, node: Any) -> None:
-        if isinstance(node, Mapping) and node:
-            for key, value in node.items():
-                walk(f"{prefix}.{key}" if prefix else str(key), value)
-        else:
-            flat[prefix] = str(node)
-
-    walk("", container)
-    return flat
 
 
 def git_commit(repo: Path = _CODE_DIR) -> str:

@@ -8,6 +8,8 @@ from typing import Any, Optional
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from servonet.paths import PathsConfig
+
 __all__ = ["TwinConfig", "register"]
 
 
@@ -32,6 +34,7 @@ class TwinConfig:
         world: the simulated world (group ``world``).
         robot: the simulated arm behind the protocol (group ``robot``, ``sim``).
         camera: the simulated endoscope (group ``camera``, ``sim``).
+        paths: where servonet writes (``conf/paths``).
     """
 
     host: str = "127.0.0.1"
@@ -48,6 +51,7 @@ class TwinConfig:
     world: Any = MISSING
     robot: Any = MISSING
     camera: Any = MISSING
+    paths: PathsConfig = MISSING
 
 
 def register(cs: ConfigStore) -> None:

@@ -1,0 +1,65 @@
+"""The ``paths`` group is the one source of where servonet writes: one override moves every app."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+from hydra.errors import ConfigCompositionException
+from omegaconf import OmegaConf
+
+from conftest import compose_app
+from servonet.conf import CONF_DIR
+from servonet.paths import default_paths
+from servonet.schemas import register_all
+
+ROOTS = sorted(p.stem for p in CONF_DIR.glob("*.yaml"))
+URI_KEYS = {"train": "logger.tracking_uri", "servo": "record.tracking_uri", "evaluate": "mlflow.tracking_uri"}
+URI_KEYS["export"] = "registry.tracking_uri"
+
+
+def _overrides(root: str) -> list[str]:
+    return {
+        "servo": ["policy.coarse=x"],
+        "export": ["checkpoint=a", "out=b"],
+        "data_tools": ["cmd=check", "dir=d"],
+    }.get(root, [])
+
+
+def test_every_root_takes_the_paths_group():
+    assert ROOTS == ["collect", "data_tools", "evaluate", "export", "render", "servo", "train", "twin"]
+    for root in ROOTS:
+        assert compose_app(root, _overrides(root)).paths.root_dir == "runs"
+
+
+@pytest.mark.parametrize("root", sorted(URI_KEYS))
+def test_one_root_dir_override_moves_the_mlflow_store(root, tmp_path):
+    cfg = compose_app(root, [*_overrides(root), f"paths.root_dir={tmp_path}"])
+    assert OmegaConf.select(cfg, URI_KEYS[root]) == f"sqlite:///{tmp_path}/mlflow.db"
+    default = compose_app(root, _overrides(root))
+    assert OmegaConf.select(default, URI_KEYS[root]) == "sqlite:///runs/mlflow.db" == default_paths().mlflow_uri
+
+
+def test_run_data_and_cache_folders_follow_the_root(tmp_path):
+    collect = compose_app("collect", [f"paths.root_dir={tmp_path}"])
+    assert collect.out == f"{tmp_path}/data/coarse"
+    train = compose_app("train", [f"paths.root_dir={tmp_path}"])
+    assert list(train.data.paths) == [f"{tmp_path}/data/coarse"] and train.data.cache_dir == f"{tmp_path}/cache"
+    assert compose_app("servo", ["policy.coarse=x", f"paths.root_dir={tmp_path}"]).out.startswith(f"{tmp_path}/servo/")
+    register_all()
+    with initialize_config_dir(str(CONF_DIR), version_base="1.3"):
+        hydra_node = compose("render", [f"paths.root_dir={tmp_path}"], return_hydra_config=True).hydra
+    assert hydra_node.run.dir.startswith(f"{tmp_path}/hydra/")
+
+
+def test_the_mlflow_uri_is_written_once():
+    in_conf = [p.relative_to(CONF_DIR) for p in CONF_DIR.rglob("*.yaml") if "mlflow.db" in p.read_text()]
+    assert in_conf == [Path("paths/default.yaml")]
+    src = Path(default_paths.__code__.co_filename).parent
+    assert [p for p in src.rglob("*.py") if "sqlite:///runs" in p.read_text()] == []
+
+
+def test_a_mistyped_paths_key_fails_at_composition():
+    with pytest.raises(ConfigCompositionException, match="root_dirr"):
+        compose_app("train", ["paths.root_dirr=/x"])
