@@ -11,6 +11,7 @@ defaults:
   - force_sensor: none
   - world: sim
   - paths: default
+  - workspace: default  # checked before anything moves (servonet.workspace)
   - hydra: default
   - _self_
 

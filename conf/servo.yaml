@@ -12,6 +12,7 @@ defaults:
   - control: default
   - events: none
   - paths: default
+  - workspace: default  # checked before anything moves (servonet.workspace)
   - hydra: default
   - _self_
 

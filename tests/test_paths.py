@@ -28,7 +28,7 @@ def _overrides(root: str) -> list[str]:
 
 
 def test_every_root_takes_the_paths_group():
-    assert ROOTS == ["collect", "data_tools", "evaluate", "export", "render", "servo", "train", "twin"]
+    assert ROOTS == ["collect", "data_tools", "evaluate", "export", "render", "servo", "train", "twin", "workspace"]
     for root in ROOTS:
         assert compose_app(root, _overrides(root)).paths.root_dir == "runs"
 
