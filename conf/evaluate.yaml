@@ -12,6 +12,7 @@ defaults:
   - sampling: default   # the die region and windows (conf/sampling; servonet-workspace draws it)
   - scenario: [nominal]
   - baseline: [two_network]
+  - paths: default
   - workspace: default  # checked before anything moves (servonet.workspace)
   - hydra: default
   - _self_
@@ -26,10 +27,10 @@ success:             # a die episode succeeds when it reached the die (control.s
   blank_max_travel_mm: 5.0
 max_duration_s: 60.0
 move_timeout_s: 60.0
-out: runs/evaluate/${now:%Y-%m-%d_%H-%M-%S}
+out: ${paths.root_dir}/evaluate/${now:%Y-%m-%d_%H-%M-%S}
 progress: true
 mlflow:
   enabled: true
-  tracking_uri: sqlite:///runs/mlflow.db
+  tracking_uri: ${paths.mlflow_uri}
   experiment: servonet-evaluate
   run_name: ""

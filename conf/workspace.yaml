@@ -9,6 +9,7 @@ defaults:
   - grid: coarse
   - sampling: default
   - workspace: default
+  - paths: default
   - hydra: default
   - _self_
 
@@ -17,4 +18,4 @@ map:
   y_mm: [-160.0, 160.0]
   step_mm: 2.5             # sample pitch: the rectangle's edges are known to one step
   approach: false          # true: also check the straight line from grid.base_pose to every sample (slower)
-out: runs/workspace/${now:%Y-%m-%d_%H-%M-%S}
+out: ${paths.root_dir}/workspace/${now:%Y-%m-%d_%H-%M-%S}

@@ -33,7 +33,7 @@ def episode_metrics(
 
     A die episode succeeds when it ``reached`` the die: the episode's own
     success rule (stopped at z_a with the final TCP–die xy distance at most
-    ``ControlConfig.success_threshold_mm``, :func:`servonet.control.episode.summarize`);
+    ``ControlConfig.success_threshold_mm``, :func:`servonet.control.summary.summarize`);
     a blank-table episode (no die at the end) succeeds when the TCP never got
     farther than ``blank_max_travel_mm`` from its start.
 

@@ -20,6 +20,11 @@ Errors carry Meca500 codes (``RobotError.code``): 1016 pose out of reach,
 :meth:`pause_motion`, :meth:`resume_motion`, :meth:`clear_motion`,
 :meth:`deactivate`, :meth:`reset_error`, :meth:`target_joints_deg`,
 :meth:`move_joints`.
+
+Longer than 300 lines because it is the whole Meca500 command surface the
+protocol twin drives (settings and joint ranges, queued and velocity motion,
+pause/resume/clear, errors, reads, status); the arm's state and its integration
+on the clock are already :mod:`servonet.sim.integration`'s.
 """
 
 from __future__ import annotations

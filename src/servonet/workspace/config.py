@@ -23,6 +23,7 @@ from omegaconf import MISSING
 
 from servonet.errors import ConfigError
 from servonet.kinematics import MECA500
+from servonet.paths import PathsConfig
 from servonet.validation import check_length, check_range
 
 __all__ = [
@@ -146,6 +147,7 @@ class WorkspaceAppConfig:
             is drawn and checked.
         map: the table grid that is mapped.
         out: output folder (``reachable_region.png``, ``workspace.json``).
+        paths: where servonet writes (``conf/paths``).
     """
 
     workspace: WorkspaceConfig = MISSING
@@ -153,6 +155,7 @@ class WorkspaceAppConfig:
     sampling: Any = MISSING
     map: ReachMapConfig = field(default_factory=ReachMapConfig)
     out: str = MISSING
+    paths: PathsConfig = MISSING
 
 
 def register(cs: ConfigStore) -> None:
