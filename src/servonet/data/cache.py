@@ -44,9 +44,8 @@ def _valid(path: Path, shape: tuple[int, ...]) -> bool:
     return arr.shape == shape and arr.dtype == np.uint8
 
 
-def _build(folder: Path, table: LabelTable, path: Path, shape: tuple[int, ...], workers: int) -> None:
-    frames = Path(folder) / FRAMES_DIR
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.npy")
+def _fill(tmp: Path, frames: Path, table: LabelTable, shape: tuple[int, ...], workers: int) -> None:
+    """Decodes every frame into a new ``.npy`` memmap at ``tmp``, flushed and closed on return."""
     out = np.lib.format.open_memmap(tmp, mode="w+", dtype=np.uint8, shape=shape)
 
     def fill(i: int) -> None:
@@ -57,11 +56,15 @@ def _build(folder: Path, table: LabelTable, path: Path, shape: tuple[int, ...], 
             raise DatasetError(f"{where}: CRC-32 differs from labels.csv png_crc32; the PNG changed after collection")
         out[i] = image_ops.preprocess_image(image_ops.decode_png(data, where), shape[1:3])
 
+    with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
+        list(pool.map(fill, range(shape[0])))
+    out.flush()
+
+
+def _build(folder: Path, table: LabelTable, path: Path, shape: tuple[int, ...], workers: int) -> None:
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.npy")
     try:
-        with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
-            list(pool.map(fill, range(shape[0])))
-        out.flush()
-        del out
+        _fill(tmp, Path(folder) / FRAMES_DIR, table, shape, workers)
         os.replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)

@@ -241,7 +241,7 @@ def _check(folder: Path, decode: bool, workers: int) -> tuple[dict | None, Label
     if table is not None:
         jobs = [
             (frames, n, int(line), int(crc), hw, decode)
-            for n, line, crc in zip(table.names, table.lines, table.ints["png_crc32"])
+            for n, line, crc in zip(table.names, table.lines, table.ints["png_crc32"], strict=True)
             if FRAME_NAME_RE.match(n)
         ]
         with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:

@@ -169,7 +169,7 @@ def _meta(cfg: DictConfig, grid: GridConfig, rig_description: dict, plan: list[T
     return {
         "format_version": FORMAT_VERSION,
         "software_version": servonet.__version__,
-        "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "created_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "kind": grid.kind,
         "image_hw": rig_description["image_hw"],
         "camera": rig_description["camera"],

@@ -13,7 +13,7 @@ Registered by :func:`register` (called from :func:`servonet.schemas.register_all
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
@@ -109,7 +109,7 @@ class CollectConfig:
     png_filter: str = "none"
     writer_queue: int = 64
     fsync: bool = True
-    workers: Optional[int] = None
+    workers: int | None = None
     move_timeout_s: float = 120.0
     progress: bool = True
 

@@ -64,10 +64,10 @@ def split_indices(groups: np.ndarray, mode: str, val_fraction: float, seed: int)
     n = len(groups)
     if mode == "frame":
         perm = rng.permutation(n)
-        n_val = int(round(val_fraction * n))
+        n_val = round(val_fraction * n)
         return np.sort(perm[n_val:]), np.sort(perm[:n_val])
     keys = np.unique(groups)
-    n_val = int(round(val_fraction * len(keys)))
+    n_val = round(val_fraction * len(keys))
     if val_fraction > 0 and len(keys) >= 2:
         n_val = min(max(n_val, 1), len(keys) - 1)
     val_keys = rng.permutation(keys)[:n_val]
@@ -178,14 +178,14 @@ class VelocityDataModule(pl.LightningDataModule):
             "dataset_hash": self.dataset_hash,
             "image_hw": list(self.image_hw),
             "source_image_hw": [list(m["image_hw"]) for m in metas],
-            "n_frames": int(len(self.labels)),
-            "n_trajectories": int(len(np.unique(groups))),
+            "n_frames": len(self.labels),
+            "n_trajectories": len(np.unique(groups)),
             "split": {
                 "mode": self.cfg.split,
                 "val_fraction": self.cfg.val_fraction,
                 "seed": self.cfg.seed,
-                "n_train": int(len(self.train_indices)),
-                "n_val": int(len(self.val_indices)),
+                "n_train": len(self.train_indices),
+                "n_val": len(self.val_indices),
             },
             "datasets": metas,
         }
@@ -204,7 +204,7 @@ class VelocityDataModule(pl.LightningDataModule):
         if self._cache_paths is None:
             self._cache_paths = [
                 open_cache(f, t, h, self.image_hw, Path(self.cfg.cache_dir), self.cfg.cache_workers)
-                for f, t, h in zip(self._folders, self._tables, self._hashes)
+                for f, t, h in zip(self._folders, self._tables, self._hashes, strict=True)
             ]
         augment = self.cfg.augment if self.cfg.augment.enabled else None
         self.train_set = FrameDataset(self._cache_paths, self.labels, self.train_indices, augment)

@@ -95,7 +95,7 @@ def make_plan(
         raise ConfigError(f"blank_fraction={blank_fraction}: must be in [0, 1]")
     rng = np.random.default_rng(seed)
     cells = [(r, c) for c in range(grid.cols) for r in range(grid.rows)]
-    n_blank = int(round(blank_fraction * len(cells)))
+    n_blank = round(blank_fraction * len(cells))
     blank_cells = [cells[i] for i in rng.choice(len(cells), size=n_blank, replace=n_blank > len(cells))]
     plan = []
     for k, ((r, c), blank) in enumerate([(rc, False) for rc in cells] + [(rc, True) for rc in blank_cells]):

@@ -12,8 +12,8 @@ robot plugs in unchanged.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 from omegaconf import DictConfig
@@ -102,7 +102,7 @@ def record_trajectory(
                 blank=int(traj.blank),
             )
             for names, vec in ((POSE_COLUMNS, pose), (TWIST_COLUMNS, twist), (JOINT_COLUMNS, q)):
-                values.update(zip(names, vec))
+                values.update(zip(names, vec, strict=True))
             writer.put(frame.image, values)
             on_frame()
         n = writer.close()

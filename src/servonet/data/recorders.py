@@ -20,10 +20,10 @@ import multiprocessing as mp
 import os
 import queue
 import signal
+from collections.abc import Callable, Iterator
 from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterator
 
 from omegaconf import DictConfig, OmegaConf
 
@@ -161,7 +161,7 @@ def _worker_main(container: dict, tasks, results, frames, parent_pid: int, rende
                 n, randomization = record_trajectory(rig, cfg, grid, current, Path(stage), tick)
                 results.put(("done", current.trajectory, n, randomization))
                 current = None
-    except BaseException as exc:  # reported to the coordinator, which stops the pool
+    except BaseException as exc:  # noqa: BLE001 - reported to the coordinator, which stops the pool
         where = "opening the rig" if current is None else f"trajectory {current.trajectory}"
         results.put(("error", name, where, f"{type(exc).__name__}: {exc}"))
 

@@ -1,5 +1,7 @@
-"""Dataset summaries (``servonet-data stats``): counts per cell, label distributions,
-and a contact sheet of sample frames. Reads the dataset; writes only to ``out_dir``.
+"""Dataset summaries (``servonet-data stats``).
+
+Counts per cell, label distributions, and a contact sheet of sample frames.
+Reads the dataset; writes only to ``out_dir``.
 """
 
 from __future__ import annotations
@@ -11,13 +13,13 @@ import cv2
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from servonet.data.check import LabelTable, load_dataset  # noqa: E402
-from servonet.data.config import StatsConfig  # noqa: E402
-from servonet.data.format import FRAMES_DIR, LABEL_COLUMNS  # noqa: E402
-from servonet.data.image import decode_png  # noqa: E402
+from servonet.data.check import LabelTable, load_dataset
+from servonet.data.config import StatsConfig
+from servonet.data.format import FRAMES_DIR, LABEL_COLUMNS
+from servonet.data.image import decode_png
 
 __all__ = ["dataset_stats", "write_stats"]
 
@@ -32,10 +34,10 @@ def dataset_stats(meta: dict, table: LabelTable) -> dict:
     """
     rows, cols, traj = table.ints["cell_row"], table.ints["cell_col"], table.ints["trajectory"]
     cells = []
-    for r, c in sorted(set(zip(rows.tolist(), cols.tolist()))):
+    for r, c in sorted(set(zip(rows.tolist(), cols.tolist(), strict=True))):
         sel = (rows == r) & (cols == c)
         cells.append(
-            {"cell_row": r, "cell_col": c, "trajectories": int(len(np.unique(traj[sel]))), "frames": int(sel.sum())}
+            {"cell_row": r, "cell_col": c, "trajectories": len(np.unique(traj[sel])), "frames": int(sel.sum())}
         )
     lab = table.labels.astype(float)
     labels = {
@@ -51,7 +53,7 @@ def dataset_stats(meta: dict, table: LabelTable) -> dict:
     return {
         "kind": meta.get("kind"),
         "n_frames": len(table),
-        "n_trajectories": int(len(np.unique(traj))),
+        "n_trajectories": len(np.unique(traj)),
         "n_blank_frames": int(table.ints["blank"].sum()),
         "cells": cells,
         "labels": labels,
@@ -87,8 +89,11 @@ def _contact_sheet(folder: Path, table: LabelTable, cfg: StatsConfig) -> np.ndar
 
 
 def write_stats(folder: Path, out_dir: Path, cfg: StatsConfig) -> dict:
-    """Validates ``folder`` (headers only), writes ``stats.json``, ``labels_hist.png``,
-    ``cells.png`` and ``contact_sheet.png`` into ``out_dir``; returns the stats dict."""
+    """Writes the summaries of the dataset ``folder`` into ``out_dir``; returns the stats dict.
+
+    Validates ``folder`` (headers only), then writes ``stats.json``, ``labels_hist.png``,
+    ``cells.png`` and ``contact_sheet.png``.
+    """
     folder, out_dir = Path(folder), Path(out_dir)
     meta, table = load_dataset(folder)
     stats = dataset_stats(meta, table)

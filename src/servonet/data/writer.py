@@ -21,8 +21,8 @@ import os
 import queue
 import threading
 import zlib
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Mapping
 
 import numpy as np
 
@@ -64,7 +64,8 @@ class StageWriter:
         self.stage.mkdir(parents=True, exist_ok=False)
         self._compression = compression
         self._filter = png_filter
-        self._fh = open(self.stage / STAGE_ROWS_FILE, "w", newline="", encoding="utf-8")
+        # open for the writer's lifetime, closed by close()
+        self._fh = open(self.stage / STAGE_ROWS_FILE, "w", newline="", encoding="utf-8")  # noqa: SIM115
         self._csv = csv.writer(self._fh, lineterminator="\n")
         self._count = 0
         self._queue: queue.Queue = queue.Queue(maxsize=queue_size)
@@ -73,8 +74,12 @@ class StageWriter:
         self._thread.start()
 
     def put(self, image_rgb: np.ndarray, values: Mapping[str, float]) -> None:
-        """Queues the next frame (RGB uint8 HxWx3) and its row values (HEADER columns
-        except ``image_filename`` and ``png_crc32``). Raises the writer's error, if any."""
+        """Queues the next frame and its row values; raises the writer's error, if any.
+
+        Args:
+            image_rgb: the frame, RGB uint8 (H, W, 3).
+            values: the row's HEADER columns except ``image_filename`` and ``png_crc32``.
+        """
         self._raise()
         self._queue.put((self._count, image_rgb, dict(values)))
         self._count += 1
@@ -96,7 +101,7 @@ class StageWriter:
         self._raise()
         return self._count
 
-    def __enter__(self) -> "StageWriter":
+    def __enter__(self) -> StageWriter:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -115,7 +120,7 @@ class StageWriter:
             if self._error is None:
                 try:
                     self._write(*item)
-                except BaseException as exc:  # reported to the caller by put/close
+                except BaseException as exc:  # noqa: BLE001 - reported to the caller by put/close
                     self._error = exc
 
     def _write(self, index: int, image_rgb: np.ndarray, values: dict) -> None:
