@@ -9,7 +9,7 @@ start, what to record).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
@@ -25,7 +25,7 @@ class PolicyPathsConfig:
     """Exported policy folders or ``models:/servonet-<role>@<alias>`` URIs (refine optional)."""
 
     coarse: str = MISSING
-    refine: Optional[str] = None
+    refine: str | None = None
 
 
 @dataclass
@@ -75,8 +75,8 @@ class ServoConfig:
     control: ControlConfig = MISSING
     events: EventsConfig = MISSING
     policy: PolicyPathsConfig = field(default_factory=PolicyPathsConfig)
-    die: Optional[list[float]] = field(default_factory=lambda: [255.0, 0.0, 0.0])
-    start: Optional[list[float]] = field(default_factory=lambda: [255.0, 0.0, 190.0, 0.0, 90.0, 0.0])
+    die: list[float] | None = field(default_factory=lambda: [255.0, 0.0, 0.0])
+    start: list[float] | None = field(default_factory=lambda: [255.0, 0.0, 190.0, 0.0, 90.0, 0.0])
     out: str = MISSING
     dls: bool = True
     start_timeout_s: float = 60.0

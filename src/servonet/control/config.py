@@ -8,7 +8,6 @@ lives here, with its unit. The defaults are the thesis's (§4.3-4.5, ch. 5,
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Optional
 
 from hydra.core.config_store import ConfigStore
 
@@ -117,7 +116,7 @@ class AdmittanceConfig:
     torque_eps_nm: float = 0.5
     velocity_deadband: float = 1e-4
     switch_force_n: float = 1.0
-    switch_torque_nm: Optional[float] = None
+    switch_torque_nm: float | None = None
     max_linear_mm_s: float = 30.0
     max_angular_deg_s: float = 15.0
     sensor_to_ee: list[list[float]] = field(

@@ -10,8 +10,9 @@ stop (``COMMAND_FAILED``).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -96,7 +97,7 @@ def summarize(steps: pd.DataFrame, stop_reason: str, target_xy: np.ndarray | Non
         "final_error_mm": None if target_xy is None else float(np.linalg.norm(xyz[-1, :2] - target_xy)),
         "target_xy_mm": None if target_xy is None else [float(v) for v in target_xy],
         "final_tcp_pose": final_pose,
-        "steps": int(len(steps)),
+        "steps": len(steps),
         "duration_s": duration,
         "time_to_target_s": duration if reached else None,
         "max_joint_speed_ratio": float(steps["speed_ratio_cmd"].max()),

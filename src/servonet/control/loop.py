@@ -103,7 +103,7 @@ class ServoController:
         self.safety = SafetySupervisor(
             cfg.safety, cfg.dt_s, cfg.arrival_z_mm, cfg.length_scale_mm, cfg.damping if cfg.dls else 0.0, arm
         )
-        self._ramp_steps = max(1, int(round(cfg.admittance.handback_ramp_s / cfg.dt_s)))
+        self._ramp_steps = max(1, round(cfg.admittance.handback_ramp_s / cfg.dt_s))
         self.reset()
 
     def reset(self) -> None:

@@ -45,8 +45,11 @@ class PolicyPair:
 
 
 def as_policy_pair(policies: Any) -> PolicyPair:
-    """Accepts a PolicyPair, a mapping ``{"coarse", "refine"}``, an object with
-    ``.coarse``/``.refine`` attributes, or a single predictor (coarse only)."""
+    """The policies as a :class:`PolicyPair`.
+
+    Accepts a PolicyPair, a mapping ``{"coarse", "refine"}``, an object with
+    ``.coarse``/``.refine`` attributes, or a single predictor (coarse only).
+    """
     if isinstance(policies, PolicyPair):
         return policies
     if isinstance(policies, Mapping):

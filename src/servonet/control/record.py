@@ -73,7 +73,7 @@ def plot_episode(result: EpisodeResult, plots_dir: str | Path, arm: ArmModel = M
     plt.close(fig)
 
     fig, axes = plt.subplots(3, 1, figsize=(10, 4.8), sharex=True)
-    for ax, col in zip(axes[:2], ("branch", "network")):
+    for ax, col in zip(axes[:2], ("branch", "network"), strict=True):
         cats = sorted(df[col].unique())
         ax.step(t, [cats.index(v) for v in df[col]], where="post")
         ax.set_yticks(range(len(cats)), cats)

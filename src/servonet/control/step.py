@@ -55,7 +55,7 @@ class StepDecision:
 
 
 def _vec(prefix: str, values: np.ndarray, names: tuple[str, ...]) -> dict:
-    return {f"{prefix}{n}": float(v) for n, v in zip(names, values)}
+    return {f"{prefix}{n}": float(v) for n, v in zip(names, values, strict=True)}
 
 
 def step_record(

@@ -54,10 +54,7 @@ def episode_metrics(
     """
     s = result.summary
     steps = result.steps
-    if steps.empty:
-        tcp = np.full((1, 3), np.nan)
-    else:
-        tcp = steps[["tcp_x_mm", "tcp_y_mm", "tcp_z_mm"]].to_numpy(dtype=float)
+    tcp = np.full((1, 3), np.nan) if steps.empty else steps[["tcp_x_mm", "tcp_y_mm", "tcp_z_mm"]].to_numpy(dtype=float)
     final = tcp[-1]
     travel = float(np.nanmax(np.linalg.norm(tcp - tcp[0], axis=1))) if not steps.empty else _NAN
     target = s.get("target_xy_mm")
@@ -132,7 +129,7 @@ def aggregate(rows: pd.DataFrame) -> dict[str, object]:
         _finite(rows[c]) for c in ("time_to_target_s", "path_length_mm", "max_joint_speed_ratio", "min_manipulability")
     )
     return {
-        "episodes": int(len(rows)),
+        "episodes": len(rows),
         "success_rate": float(rows["success"].astype(float).mean()),
         "reached_rate": float(rows["reached"].astype(float).mean()),
         "final_error_mm": error_stats(rows["final_error_mm"]),

@@ -18,11 +18,11 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
 
-from servonet.evaluation.metrics import aggregate  # noqa: E402
+from servonet.evaluation.metrics import aggregate
 
 __all__ = ["build_report", "write_report", "report_markdown", "plot_report"]
 
