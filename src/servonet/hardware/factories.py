@@ -26,8 +26,10 @@ __all__ = ["bota_force_sensor", "meca500_robot", "usb_camera"]
 
 
 def meca500_robot(node: Any, ctx: RigContext) -> Meca500Robot:
-    """Connects, activates and homes the Meca500 (like the sim arm, the rig hands out a
-    robot ready to move, its velocity timeout set); target placement becomes an operator prompt."""
+    """Connects, activates and homes the Meca500; target placement becomes an operator prompt.
+
+    Like the sim arm, the rig hands out a robot ready to move, its velocity timeout set.
+    """
     from servonet.hardware.meca500 import Meca500Robot
     from servonet.hardware.operator import OperatorPrompt
 

@@ -106,9 +106,11 @@ class Meca500Robot:
 
     # ---------------------------------------------------------------- protocol
     def activate_and_home(self) -> None:
-        """Activates and homes (no-op when already homed), then applies the
-        velocity timeout, joint speed limit and linear speed of the config:
-        the robot restores its defaults at every activation."""
+        """Activates and homes (no-op when already homed), then applies the config's settings.
+
+        The velocity timeout, joint speed limit and linear speed are sent again each
+        time: the robot restores its defaults at every activation.
+        """
         status = self._call(
             "GetStatusRobot", lambda r: r.GetStatusRobot(synchronous_update=True, timeout=self._cfg.command_timeout_s)
         )
@@ -167,8 +169,12 @@ class Meca500Robot:
         self._move("MoveJointsVel", qdot_deg_s, "qdot_deg_s")
 
     def wait_idle(self, timeout_s: float) -> None:
-        """WaitIdle: blocks until the queue is done; HardwareError on timeout,
-        RobotError when the robot falls into error meanwhile."""
+        """WaitIdle: blocks until the queue is done.
+
+        Raises:
+            HardwareError: not idle within ``timeout_s``.
+            RobotError: the robot fell into error meanwhile.
+        """
         self._check_error("wait_idle")
         self._call("WaitIdle", lambda r: r.WaitIdle(timeout=timeout_s))
         self._check_error("wait_idle")
@@ -206,10 +212,13 @@ class Meca500Robot:
         self._resume()
 
     def stop(self) -> None:
-        """Zero velocity, ClearMotion (decelerates, empties the queue), ResumeMotion, each
-        confirmed by the robot: on return the arm is stopping and accepts new commands. Without a connection there is
-        nothing to send (the controller pauses the motion itself when the link drops):
-        logs and returns, so a rig closing after a lost link keeps the original error."""
+        """Zero velocity, ClearMotion (decelerates, empties the queue), ResumeMotion.
+
+        Each is confirmed by the robot: on return the arm is stopping and accepts new commands.
+        Without a connection there is nothing to send (the controller pauses the motion itself
+        when the link drops): logs and returns, so a rig closing after a lost link keeps the
+        original error.
+        """
         if self._closed or not self._robot.IsConnected():
             log.warning(
                 "stop(): no connection to the Meca500 at %s; the controller paused the motion when the link dropped",
@@ -292,8 +301,10 @@ class Meca500Robot:
             raise KeyboardInterrupt
 
     def _on_message(self, message: Any) -> None:
-        """Callback thread: remembers the error code that put the robot in error
-        (the first since the last reset; 1011 "already in error" replies are not causes)."""
+        """Callback thread: remembers the error code that put the robot in error.
+
+        The first since the last reset; 1011 "already in error" replies are not causes.
+        """
         info = robot_status_code_info.get(message.id)
         if info is not None and info.is_error and int(message.id) != Code.ALREADY_ERR:
             with self._error_lock:

@@ -1,5 +1,7 @@
-"""Forward kinematics: DH link transforms, the frames of the chain, the TCP pose,
-the geometric Jacobian (thesis eq. 4.9) and the TCP velocity.
+"""Forward kinematics of a DH chain.
+
+DH link transforms, the frames of the chain, the TCP pose, the geometric
+Jacobian (thesis eq. 4.9) and the TCP velocity.
 
 Joint angles in deg are turned into DH angles in rad by
 :func:`~servonet.kinematics.arm.theta_rad` only; lengths stay in mm. The
@@ -19,16 +21,20 @@ __all__ = ["chain_frames", "dh_transform", "forward_kinematics", "geometric_jaco
 def dh_transform(a_mm, alpha_rad, d_mm, theta_rad) -> np.ndarray:
     """Homogeneous transform of one DH link (thesis eq. 2.10), or of many at once.
 
+    The four link parameters are scalars or arrays broadcasting to one shape ``S``.
+
     Args:
-        a_mm, alpha_rad, d_mm, theta_rad: link parameters (mm, rad); scalars or
-            arrays broadcasting to one shape ``S``.
+        a_mm: link length a, mm.
+        alpha_rad: link twist alpha, rad.
+        d_mm: link offset d, mm.
+        theta_rad: joint angle theta (DH offset included), rad.
 
     Returns:
         (*S, 4, 4) transform(s) from frame i to frame i-1, translation in mm.
     """
     ct, st = np.cos(theta_rad), np.sin(theta_rad)
     ca, sa = np.cos(alpha_rad), np.sin(alpha_rad)
-    t = np.zeros(np.broadcast(a_mm, alpha_rad, d_mm, theta_rad).shape + (4, 4))
+    t = np.zeros((*np.broadcast(a_mm, alpha_rad, d_mm, theta_rad).shape, 4, 4))
     t[..., 0, 0], t[..., 0, 1], t[..., 0, 2], t[..., 0, 3] = ct, -st * ca, st * sa, a_mm * ct
     t[..., 1, 0], t[..., 1, 1], t[..., 1, 2], t[..., 1, 3] = st, ct * ca, -ct * sa, a_mm * st
     t[..., 2, 1], t[..., 2, 2], t[..., 2, 3] = sa, ca, d_mm
@@ -62,7 +68,7 @@ def chain_frames(theta_rad: np.ndarray, arm: ArmModel) -> np.ndarray:
     n = theta_rad.shape[-1]
     dh = arm.dh[:n]
     links = dh_transform(dh[:, 0], np.deg2rad(dh[:, 1]), dh[:, 2], theta_rad)
-    frames = np.empty(links.shape[:-3] + (n + 1, 4, 4))
+    frames = np.empty((*links.shape[:-3], n + 1, 4, 4))
     frames[..., 0, :, :] = np.eye(4)
     for i in range(n):
         frames[..., i + 1, :, :] = frames[..., i, :, :] @ links[..., i, :, :]
@@ -109,6 +115,7 @@ def tcp_velocity(q_deg: np.ndarray, qdot_deg_s: np.ndarray, arm: ArmModel = MECA
     Args:
         q_deg: (6,) joint angles, deg.
         qdot_deg_s: (6,) joint rates, deg/s.
+        arm: the arm model.
 
     Returns:
         (6,) ``[v_x, v_y, v_z (mm/s), w_x, w_y, w_z (deg/s)]`` in the base frame.

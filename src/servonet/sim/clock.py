@@ -14,7 +14,8 @@ import heapq
 import itertools
 import threading
 import time
-from typing import Callable, Protocol
+from collections.abc import Callable
+from typing import Protocol
 
 from servonet.errors import SimError
 
@@ -24,7 +25,8 @@ __all__ = ["SimClock", "Stepper"]
 class Stepper(Protocol):
     """Something the clock integrates: ``step(dt_s, t_s)`` advances it to ``t_s``."""
 
-    def step(self, dt_s: float, t_s: float) -> None: ...
+    def step(self, dt_s: float, t_s: float) -> None:
+        """Advances by ``dt_s`` to the time ``t_s``, s."""
 
 
 class SimClock:

@@ -1,6 +1,7 @@
 """Typed config schemas of the simulated robot, camera and force sensor, and their registration.
 
-The world's schema is :class:`servonet.sim.world_config.WorldConfig`. Each group option has its own schema, stored under ``<group>/sim_schema`` (and
+The world's schema is :class:`servonet.sim.world_config.WorldConfig`. Each group option has
+its own schema, stored under ``<group>/sim_schema`` (and
 ``force_sensor/none_schema``); the YAML option starts with
 ``defaults: [sim_schema, _self_]``, so a mistyped key fails at composition.
 Units are in the field names (mm, deg, s, N, N*m).
@@ -9,7 +10,7 @@ Units are in the field names (mm, deg, s, N, N*m).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
@@ -145,7 +146,7 @@ class RenderConfig:
 
     world: Any = MISSING
     pose: list[float] = field(default_factory=lambda: [255.0, 0.0, 190.0, 0.0, 90.0, 0.0])
-    die: Optional[list[float]] = field(default_factory=lambda: [255.0, 0.0, 0.0])
+    die: list[float] | None = field(default_factory=lambda: [255.0, 0.0, 0.0])
     out: str = "view.png"
     view: str = "endoscope"
     joints_seed_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0])

@@ -94,6 +94,7 @@ class JointMove:
 
     @property
     def duration_s(self) -> float:
+        """Length of the move, s (0 when there is nothing to move)."""
         return 0.0 if self.profile is None else self.profile.duration_s
 
     def sample(self, t_s: float, q_prev_deg: np.ndarray) -> np.ndarray:
@@ -157,6 +158,7 @@ class LinearMove:
 
     @property
     def duration_s(self) -> float:
+        """Length of the move, s (0 when there is nothing to move)."""
         return 0.0 if self.profile is None else self.profile.duration_s
 
     def target_matrix(self, t_s: float) -> np.ndarray:

@@ -94,11 +94,11 @@ def pip_mesh_asset(cfg: WorldConfig) -> str:
 
 
 def die_geoms(cfg: WorldConfig) -> list[str]:
+    """MJCF ``<geom>`` elements of the die: its body and a pip mesh per pip on each face."""
     d = cfg.die
     half = d.size_mm / 2.0
-    geoms = [
-        f'<geom name="die_body" type="box" size="{floats(mm_to_m([half] * 3))}" rgba="{floats(d.rgba)}" material="die"/>'
-    ]
+    body_size_m = floats(mm_to_m([half] * 3))
+    geoms = [f'<geom name="die_body" type="box" size="{body_size_m}" rgba="{floats(d.rgba)}" material="die"/>']
     for normal, count in DIE_FACE_PIPS.items():
         n = np.array(normal, dtype=float)
         # Face axes u, v perpendicular to n.

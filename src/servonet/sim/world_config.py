@@ -1,5 +1,6 @@
-"""Typed config schema of the simulated world (``conf/world/sim.yaml``): camera mount and optics,
-LEDs, scene camera, table, lighting, die, gripper and randomization.
+"""Typed config schema of the simulated world (``conf/world/sim.yaml``).
+
+Camera mount and optics, LEDs, scene camera, table, lighting, die, gripper and randomization.
 
 Stored as ``world/sim_schema`` by :func:`servonet.sim.config.register`. Units
 are in the field names (mm, deg, s, px).

@@ -46,7 +46,7 @@ class MjpegServer:
         outer = self
 
         class Handler(BaseHTTPRequestHandler):
-            def do_GET(self) -> None:  # noqa: N802 - http.server's name
+            def do_GET(self) -> None:
                 outer._stream(self)
 
             def log_message(self, fmt: str, *args: object) -> None:

@@ -1,8 +1,8 @@
-"""Meca500 TCP text protocol: framing and parsing (the codes are :class:`servonet.meca500_codes.Code`).
+r"""Meca500 TCP text protocol: framing and parsing (the codes are :class:`servonet.meca500_codes.Code`).
 
 Facts read from mecademicpy 3.0.3's source (``_robot_base.py``,
 ``mx_robot_def.py``) and tried against a loopback server: plain ASCII, every message ends
-with ``\\0``; client -> robot ``Command(a,b,...)``, robot -> client ``[code][data]``;
+with ``\0``; client -> robot ``Command(a,b,...)``, robot -> client ``[code][data]``;
 from firmware 9.2 housekeeping commands come prefixed with ``-`` (silent).
 """
 
@@ -22,12 +22,12 @@ class Reply:
 
 
 def encode(reply: Reply) -> bytes:
-    """``[code][data]\\0`` in ASCII."""
+    r"""``[code][data]\0`` in ASCII."""
     return f"[{reply.code}][{reply.data}]\0".encode("ascii")
 
 
 def split_messages(buffer: str) -> tuple[list[str], str]:
-    """Splits received text at ``\\0``: (complete messages, remainder)."""
+    r"""Splits received text at ``\0``: (complete messages, remainder)."""
     parts = buffer.split("\0")
     return parts[:-1], parts[-1]
 
