@@ -31,14 +31,14 @@ def lazy_exports(
     """
     names = sorted(exports)
 
-    def __getattr__(name: str) -> Any:
+    def __getattr__(name: str) -> Any:  # noqa: N807 - PEP 562's module __getattr__, installed by the package
         if name not in exports:
             raise AttributeError(f"module {package!r} has no attribute {name!r}")
         value = getattr(import_module(exports[name]), name)
         setattr(sys.modules[package], name, value)
         return value
 
-    def __dir__() -> list[str]:
+    def __dir__() -> list[str]:  # noqa: N807 - PEP 562's module __dir__, installed by the package
         return sorted(set(names) | set(vars(sys.modules[package])))
 
     return names, __getattr__, __dir__

@@ -57,8 +57,10 @@ def check_range(
     Args:
         owner: the schema instance.
         name: its field.
-        lo, hi: bounds (None: unbounded on that side).
-        lo_open, hi_open: exclude the bound itself.
+        lo: lower bound (None: unbounded below).
+        hi: upper bound (None: unbounded above).
+        lo_open: exclude ``lo`` itself.
+        hi_open: exclude ``hi`` itself.
         allow_none: None is accepted (an optional setting left unset).
 
     Raises:

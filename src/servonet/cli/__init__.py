@@ -1,5 +1,7 @@
-"""Command-line apps (Hydra): ``servonet-render``, ``-collect``, ``-data``, ``-train``,
-``-export``, ``-servo``, ``-evaluate``, ``-twin``; each module has a ``main()``.
+"""Command-line apps (Hydra), one module with a ``main()`` each.
+
+``servonet-render``, ``-collect``, ``-data``, ``-train``, ``-export``, ``-servo``,
+``-evaluate``, ``-twin``.
 
 Every app composes from :data:`servonet.conf.CONFIG_PATH`.
 """

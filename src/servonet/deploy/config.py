@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Optional
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
@@ -22,7 +21,7 @@ class ParityConfig:
         tolerance: largest accepted max-abs difference of the raw outputs.
     """
 
-    dataset: Optional[str] = None
+    dataset: str | None = None
     frames: int = 16
     tolerance: float = 1e-4
 
@@ -61,8 +60,8 @@ class ExportConfig:
 
     checkpoint: str = MISSING
     out: str = MISSING
-    role: Optional[str] = None
-    run_id: Optional[str] = None
+    role: str | None = None
+    run_id: str | None = None
     opset: int = 18
     threads: int = 1
     register: bool = False

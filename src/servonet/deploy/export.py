@@ -184,7 +184,7 @@ def policy_metadata(
         "training": training,
         "servonet_version": servonet.__version__,
         "torch_version": torch.__version__,
-        "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "created_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
     }
 
 
@@ -249,7 +249,7 @@ def export_policy(
         export_torchscript(net, example, out / TORCHSCRIPT_FILE)
     except ExportError:
         raise
-    except Exception as exc:  # noqa: BLE001 - exporter/checker errors of many types
+    except Exception as exc:
         raise ExportError(f"exporting {checkpoint} to {out} failed: {exc}") from exc
     (out / POLICY_FILE).write_text(json.dumps(meta, indent=2))
     policy = Policy.load(out, threads=threads)

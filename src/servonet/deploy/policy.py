@@ -60,7 +60,7 @@ class Policy:
         self._scale = np.float32(meta["scale"])
 
     @classmethod
-    def load(cls, path_or_uri: str | Path, threads: int = 1, cache_dir: str | Path | None = None) -> "Policy":
+    def load(cls, path_or_uri: str | Path, threads: int = 1, cache_dir: str | Path | None = None) -> Policy:
         """Opens an exported folder or ``models:/servonet-<role>@<alias>``.
 
         Args:

@@ -49,7 +49,7 @@ def register_policy(
     Returns:
         ``{"name", "version", "alias", "uri", "run_id"}``.
     """
-    mlflow, client, uri = _client(tracking_uri)
+    _, client, uri = _client(tracking_uri)
     run = None
     if run_id:
         try:

@@ -9,7 +9,7 @@ composition.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
@@ -81,9 +81,9 @@ class TrainConfig:
     logger: Any = None
     callbacks: dict[str, Any] = field(default_factory=dict)
     seed: int = MISSING
-    torch_threads: Optional[int] = None
-    ckpt_path: Optional[str] = None
-    out_dir: Optional[str] = None
+    torch_threads: int | None = None
+    ckpt_path: str | None = None
+    out_dir: str | None = None
     tags: dict[str, str] = field(default_factory=dict)
     plots: PlotConfig = field(default_factory=PlotConfig)
 

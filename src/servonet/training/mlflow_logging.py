@@ -38,8 +38,11 @@ def flatten_config(cfg: DictConfig | Mapping[str, Any]) -> dict[str, str]:
 
 
 def git_commit(repo: Path = _CODE_DIR) -> str:
-    """HEAD commit of the checkout holding ``repo`` (default: this code), with ``-dirty`` when the
-    tree has changes, or ``"unknown"`` outside git (e.g. installed from a wheel)."""
+    """HEAD commit of the checkout holding ``repo`` (default: this code).
+
+    With ``-dirty`` when the tree has changes, or ``"unknown"`` outside git (e.g. installed
+    from a wheel).
+    """
     try:
         head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True, text=True, timeout=10)
         if head.returncode != 0:

@@ -8,11 +8,11 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.ticker import MaxNLocator  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.ticker import MaxNLocator
 
-from servonet.models.cnn import OUTPUT_DIM  # noqa: E402
+from servonet.models.cnn import OUTPUT_DIM
 
 __all__ = ["plot_learning_curves", "plot_predictions"]
 
@@ -35,7 +35,7 @@ def plot_learning_curves(rows: Sequence[dict[str, float]], path: Path, dpi: int)
             key = f"{stage}_mae_v{k + 1}"
             pts = [(r["epoch"], r[key]) for r in rows if key in r]
             if pts:
-                epochs, values = zip(*pts)
+                epochs, values = zip(*pts, strict=True)
                 ax.plot(epochs, values, style, color=colors[k], label=f"v{k + 1} {stage}")
     ax.set_xlabel("epoch")
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
