@@ -91,6 +91,7 @@ def timed_collection(out: Path, overrides: list[str]) -> dict[str, float]:
 
 
 def main() -> None:
+    """Parses the command line, runs the measurement and prints (writes) its results."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument(

@@ -45,7 +45,7 @@ class PngItems:
 def _rate(items, order: np.ndarray) -> float:
     start = time.perf_counter()
     for i in order:
-        image, label = items[int(i)]
+        _ = items[int(i)]  # the access (decode, augment) is what is timed
     return len(order) / (time.perf_counter() - start)
 
 
@@ -57,6 +57,7 @@ def _tiny_dataset(out: Path) -> Path:
 
 
 def main() -> None:
+    """Parses the command line, runs the measurement and prints (writes) its results."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--dataset", type=Path, help="dataset folder (default: collect a tiny one)")
     parser.add_argument("--image-hw", type=int, nargs=2, default=[240, 320])

@@ -66,6 +66,7 @@ def sim_frames(n: int) -> list[np.ndarray]:
 
 
 def network(role: str, ckpt: str | None, input_hw: tuple[int, int]) -> VelocityCNN:
+    """The network of ``role``: loaded from ``ckpt``, else freshly initialised at ``input_hw``."""
     if ckpt:
         net, hp = load_network(ckpt)
         if tuple(hp["input_hw"]) != input_hw:
@@ -78,6 +79,7 @@ def network(role: str, ckpt: str | None, input_hw: tuple[int, int]) -> VelocityC
 
 
 def export_folder(net: VelocityCNN, role: str, folder: Path, input_hw: tuple[int, int]) -> None:
+    """Writes ``net`` as an ONNX policy folder (model.onnx + policy.json) into ``folder``."""
     folder.mkdir(parents=True, exist_ok=True)
     export_onnx(net, torch.zeros(2, 3, *input_hw), folder / ONNX_FILE, 18)
     model = {"conv_filters": [m.out_channels for m in net.features if isinstance(m, torch.nn.Conv2d)]}
@@ -92,6 +94,7 @@ class TorchEager:
         self.net, self.preprocess = net, preprocess
 
     def predict(self, image: np.ndarray) -> np.ndarray:
+        """(6,) velocity for one RGB uint8 frame."""
         with torch.inference_mode():
             return self.net(torch.from_numpy(self.preprocess(image)))[0].numpy().astype(np.float64)
 
@@ -103,10 +106,12 @@ class FrameReader:
         self._it = iter([{name: b} for b in batches])
 
     def get_next(self):
+        """The next ``{input name: batch}``, None when done (onnxruntime's CalibrationDataReader)."""
         return next(self._it, None)
 
 
 def quantized(folder: Path, kind: str, calib: list[np.ndarray], preprocess) -> Path:
+    """A copy of the policy ``folder`` with its ONNX model quantized (``kind``: int8-dynamic or int8-static)."""
     from onnxruntime.quantization import QuantFormat, QuantType, quantize_dynamic, quantize_static
     from onnxruntime.quantization.shape_inference import quant_pre_process
 
@@ -153,6 +158,7 @@ def accuracy(candidate: Policy, reference: Policy, frames: list[np.ndarray], cfg
 
 
 def main() -> None:
+    """Parses the command line, runs the measurement and prints (writes) its results."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--iters", type=int, default=60, help="timed control steps per backend")
     ap.add_argument("--warmup", type=int, default=5)
@@ -231,7 +237,7 @@ def main() -> None:
                 "inference_p99_ms": float(np.percentile(inf, 99)),
             }
         base = rows["torch"]
-        for name, r in rows.items():
+        for r in rows.values():
             r["speedup_p50_vs_torch"] = base["step_p50_ms"] / r["step_p50_ms"]
             r["speedup_p99_vs_torch"] = base["step_p99_ms"] / r["step_p99_ms"]
         results["roles"][role] = {
@@ -259,7 +265,8 @@ def main() -> None:
                     f"error {c['error']}"
                     if "error" in c
                     else f"max |diff| {c['max_abs']:.4f}, max linear-direction angle {c['max_angle_deg']:.2f} deg -> "
-                    f"{'ACCEPTED' if c['accepted'] else 'REJECTED'} (tolerance {args.tol_angle_deg} deg, {args.tol_abs})"
+                    f"{'ACCEPTED' if c['accepted'] else 'REJECTED'} "
+                    f"(tolerance {args.tol_angle_deg} deg, {args.tol_abs})"
                 )
             )
     if "refine" in results["roles"]:

@@ -38,10 +38,11 @@ from servonet.schemas import register_all
 
 
 def _median_rate(batch_sizes: list[int], seconds: list[float]) -> float:
-    return statistics.median(b / s for b, s in zip(batch_sizes, seconds))
+    return statistics.median(b / s for b, s in zip(batch_sizes, seconds, strict=True))
 
 
 def main() -> None:
+    """Parses the command line, runs the measurement and prints (writes) its results."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("overrides", nargs="*", help="servonet-train overrides, e.g. data.paths=[DIR]")
     parser.add_argument("--steps", type=int, default=10, help="timed batches per measurement")

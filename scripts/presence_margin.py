@@ -14,6 +14,7 @@ minimum (the default 0.25 was chosen from the demo's coarse net this way).
 from __future__ import annotations
 
 import argparse
+import contextlib
 
 import numpy as np
 from hydra import compose, initialize_config_dir
@@ -29,6 +30,7 @@ from servonet.sim.world_config import WorldConfig
 
 
 def main() -> None:
+    """Parses the command line, runs the measurement and prints (writes) its results."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("policy", help="exported policy folder (or models:/ URI)")
     parser.add_argument("--heights-mm", type=float, nargs="+", default=[310.0, 250.0, 190.0, 100.0])
@@ -54,10 +56,8 @@ def main() -> None:
                 world.place_die(x, y)
                 die.append(np.linalg.norm(policy.predict(world.render_endoscope())[:3]))
                 world.remove_die()  # the table where the die was, from above it when the arm reaches
-                try:
+                with contextlib.suppress(UnreachableError, JointLimitError):
                     world.set_joints(inverse_kinematics(np.array([x, y, z, *base[3:]]), np.zeros(6)))
-                except (UnreachableError, JointLimitError):
-                    pass
                 blank.append(np.linalg.norm(policy.predict(world.render_endoscope())[:3]))
             d, b = np.percentile(die, [0, 5, 50]), np.percentile(blank, [50, 95, 100])
             print(
