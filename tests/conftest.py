@@ -99,8 +99,10 @@ def tiny_refine_dataset(tmp_path_factory) -> Path:
 
 @pytest.fixture
 def start_twin():
-    """``start_twin(*overrides) -> servonet.twin.Twin``: an in-process protocol twin on free
-    loopback ports (``port=0``, no MJPEG unless ``mjpeg_port=0`` is passed); closed at teardown."""
+    """``start_twin(*overrides) -> servonet.twin.Twin``: an in-process protocol twin.
+
+    On free loopback ports (``port=0``, no MJPEG unless ``mjpeg_port=0`` is passed); closed at teardown.
+    """
     from contextlib import ExitStack
 
     from servonet.twin import open_twin
@@ -119,9 +121,11 @@ TINY_POLICY_HW = [48, 64]
 
 
 def make_tiny_checkpoint(path: Path, down_bias: float, seed: int) -> Path:
-    """A VelocityRegressor-format checkpoint of a tiny CNN whose output is a small
-    image-dependent term plus a constant bias ``[0, 0, -down_bias, 0, 0, 0]``
-    (so a servo run with it descends whatever it sees), next to a metrics.json."""
+    """A VelocityRegressor-format checkpoint of a tiny CNN, next to a metrics.json.
+
+    Its output is a small image-dependent term plus a constant bias ``[0, 0, -down_bias, 0, 0, 0]``
+    (so a servo run with it descends whatever it sees).
+    """
     import json
 
     import torch

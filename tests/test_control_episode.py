@@ -147,7 +147,7 @@ def test_servo_app_with_push_writes_the_record(tiny_policies, tmp_path, deploy_m
             f"record.tracking_uri={deploy_mlflow_uri}",
         ],
     )
-    res = servo(cfg)
+    servo(cfg)
     for name in (
         "steps.csv",
         "steps.parquet",

@@ -34,7 +34,7 @@ def test_batches_match_pngs_and_labels(tiny_coarse_dataset, tmp_path):
     images, labels = next(iter(dm.val_dataloader()))
     assert images.shape == (10, 3, 240, 320) and images.dtype == torch.float32
     assert labels.shape == (10, 6) and labels.dtype == torch.float32
-    assert 0.0 <= float(images.min()) and float(images.max()) <= 1.0 and float(images.std()) > 0.01
+    assert float(images.min()) >= 0.0 and float(images.max()) <= 1.0 and float(images.std()) > 0.01
     _, table = load_dataset(tiny_coarse_dataset)
     g = int(dm.val_indices[0])  # val loader is in order, unshuffled
     np.testing.assert_array_equal(labels[0].numpy(), table.labels[g])
@@ -111,7 +111,7 @@ def test_augmentation_only_on_train_split(tiny_refine_dataset, tmp_path):
     xp, yp = plain.train_set[0]
     assert torch.equal(ya, yp)
     assert float((xa - xp).abs().mean()) > 0.005
-    assert 0.0 <= float(xa.min()) and float(xa.max()) <= 1.0
+    assert float(xa.min()) >= 0.0 and float(xa.max()) <= 1.0
     assert torch.equal(aug.val_set[0][0], plain.val_set[0][0])
 
 
@@ -119,11 +119,11 @@ def test_config_and_dataset_errors_fail_fast(tiny_coarse_dataset, tmp_path):
     with pytest.raises(ConfigError, match="aspect"):
         VelocityDataModule(paths=[str(tiny_coarse_dataset)], image_hw=[240, 240], cache_dir=str(tmp_path)).setup("fit")
     with pytest.raises(ConfigError, match="split"):
-        VelocityDataModule(paths=[str(tiny_coarse_dataset)], split="shuffle", cache_dir=str(tmp_path)).meta
-    with pytest.raises(ConfigKeyError, match="^Key 'batchsize' not in 'DataConfig'"):
+        _ = VelocityDataModule(paths=[str(tiny_coarse_dataset)], split="shuffle", cache_dir=str(tmp_path)).meta
+    with pytest.raises(ConfigKeyError, match=r"^Key 'batchsize' not in 'DataConfig'"):
         VelocityDataModule(paths=[str(tiny_coarse_dataset)], batchsize=3)
     bad = tmp_path / "bad"
     bad.mkdir()
     (bad / LABELS_FILE).write_text("")
-    with pytest.raises(DatasetError, match="labels.csv"):
+    with pytest.raises(DatasetError, match=r"labels\.csv"):
         VelocityDataModule(paths=[str(bad)], cache_dir=str(tmp_path)).setup("fit")

@@ -35,7 +35,7 @@ def test_export_writes_checked_onnx_torchscript_and_metadata(tiny_policies):
 def test_parity_recomputed_independently_on_dataset_frames(tiny_policies, tiny_coarse_dataset):
     folder = tiny_policies.refine
     policy = Policy.load(folder)
-    net, hp = load_network(tiny_policies.checkpoints["refine"])
+    net, _hp = load_network(tiny_policies.checkpoints["refine"])
     ts = torch.jit.load(str(folder / "model.ts"))
     for img in dataset_frames(tiny_coarse_dataset, 4):
         # second implementation of the preprocessing contract: area resize, /255, NCHW

@@ -1,6 +1,8 @@
-"""The Bota adapter against bota-driver's own ``Bota_Dummy`` interface (no sensor needed):
-the dummy streams noise (std ~0.1 N) around a fixed offset of about [1, 2, 3] N and
-[0.1, 0.2, 0.3] N*m, which taring must remove."""
+"""The Bota adapter against bota-driver's own ``Bota_Dummy`` interface (no sensor needed).
+
+The dummy streams noise (std ~0.1 N) around a fixed offset of about [1, 2, 3] N and
+[0.1, 0.2, 0.3] N*m, which taring must remove.
+"""
 
 from __future__ import annotations
 

@@ -75,7 +75,7 @@ def test_activation_applies_settings_and_reads_match_the_arm(adapter):
 
 
 def test_error_states_surface_with_meca500_codes(adapter):
-    twin, make = adapter
+    _twin, make = adapter
     robot = make()
     robot.activate_and_home()
     robot.move_pose(np.array([900.0, 0.0, 190.0, 0.0, 90.0, 0.0]))
@@ -111,21 +111,20 @@ def test_close_and_context_exit_halt_the_arm_at_once(adapter):
     with pytest.raises(HardwareError):
         robot.joints_deg()
 
-    with pytest.raises(ZeroDivisionError):
-        with make(vel_timeout_s=1.0) as robot2:
-            robot2.activate_and_home()  # resumes the motion paused by the first close
-            robot2.move_joints_vel(np.array([-30.0, 0, 0, 0, 0, 0]))
-            wait_until(lambda: _speed(twin) == pytest.approx(30.0), 5.0, "J1 at -30 deg/s")
-            1 / 0
+    with pytest.raises(RuntimeError, match=r"^inside the with block$"), make(vel_timeout_s=1.0) as robot2:
+        robot2.activate_and_home()  # resumes the motion paused by the first close
+        robot2.move_joints_vel(np.array([-30.0, 0, 0, 0, 0, 0]))
+        wait_until(lambda: _speed(twin) == pytest.approx(30.0), 5.0, "J1 at -30 deg/s")
+        raise RuntimeError("inside the with block")
     wait_until(lambda: _speed(twin) == 0.0 and twin.server.arm.paused, 0.5, "the arm halted and paused")
 
 
-class _Interrupted(Exception):
+class _InterruptedError(Exception):
     """Raised by the Python handler the adapter chains to."""
 
 
 def _python_handler(signum, frame):
-    raise _Interrupted(signum)
+    raise _InterruptedError(signum)
 
 
 @pytest.fixture
@@ -143,7 +142,7 @@ def sigint_before(request):
         (signal.default_int_handler, KeyboardInterrupt),  # an interactive shell
         (signal.SIG_IGN, KeyboardInterrupt),  # a background job or a CI runner: still interrupts, after the halt
         (signal.SIG_DFL, KeyboardInterrupt),
-        (_python_handler, _Interrupted),  # the application's own handler runs after the halt
+        (_python_handler, _InterruptedError),  # the application's own handler runs after the halt
     ],
     indirect=["sigint_before"],
     ids=["default_int_handler", "SIG_IGN", "SIG_DFL", "python_function"],
@@ -166,7 +165,7 @@ def test_sigint_halts_before_the_interrupt_propagates(adapter, sigint_before, ra
 
 def test_a_sigint_handler_from_outside_python_is_left_in_place(adapter, monkeypatch, caplog):
     """``getsignal`` gives None for a handler installed by C code, which ``signal.signal`` cannot put back."""
-    twin, make = adapter
+    _twin, make = adapter
     found = signal.getsignal(signal.SIGINT)
     real_getsignal = signal.getsignal
     with monkeypatch.context() as patch, caplog.at_level(logging.WARNING, "servonet.hardware.meca500"):

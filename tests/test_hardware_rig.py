@@ -1,5 +1,7 @@
-"""The rig's hardware branches (robot=meca500, camera=usb, force_sensor=bota) against the
-protocol twin, its MJPEG endoscope and the Bota dummy interface."""
+"""The rig's hardware branches (robot=meca500, camera=usb, force_sensor=bota).
+
+Against the protocol twin, its MJPEG endoscope and the Bota dummy interface.
+"""
 
 from __future__ import annotations
 

@@ -1,5 +1,8 @@
-"""The OpenCV camera adapter: a video file written here, a synthetic MJPEG stream that
-drops and comes back, and the protocol twin's endoscope stream."""
+"""The OpenCV camera adapter.
+
+Against a video file written here, a synthetic MJPEG stream that drops and comes back,
+and the protocol twin's endoscope stream.
+"""
 
 from __future__ import annotations
 
@@ -23,7 +26,7 @@ STEP = 8  # grey-level step between frames: frame k has blue = STEP * k
 
 def _code(rgb: np.ndarray) -> int:
     """Frame number encoded in the blue channel (RGB index 2)."""
-    return int(round(float(rgb[..., 2].mean()) / STEP))
+    return round(float(rgb[..., 2].mean()) / STEP)
 
 
 @pytest.fixture(scope="module")

@@ -148,23 +148,26 @@ def test_open_rig_from_composed_config_and_closing_stops_the_robot():
 
 def test_open_rig_stops_on_exception_and_rejects_unknown_kinds():
     cfg = {"robot": {"kind": "sim"}, "camera": {"kind": "sim"}, "world": {}}
-    with pytest.raises(RuntimeError):
-        with open_rig(cfg) as rig:
-            rig.robot.set_vel_timeout(1.0)
-            rig.robot.move_joints_vel([10.0, 0, 0, 0, 0, 0])
-            robot = rig.robot
-            raise RuntimeError("boom")
+    with pytest.raises(RuntimeError), open_rig(cfg) as rig:
+        rig.robot.set_vel_timeout(1.0)
+        rig.robot.move_joints_vel([10.0, 0, 0, 0, 0, 0])
+        robot = rig.robot
+        raise RuntimeError("boom")
     assert robot.is_idle()
-    with pytest.raises(ConfigError, match="robot.kind"):
-        with open_rig({"robot": {"kind": "ur5"}, "camera": {"kind": "sim"}}):
-            pass
-    with pytest.raises(ConfigError, match="bogus"):
-        with open_rig({"robot": {"kind": "sim", "bogus": 1}, "camera": {"kind": "sim"}}):
-            pass
+    with (
+        pytest.raises(ConfigError, match=r"robot\.kind"),
+        open_rig({"robot": {"kind": "ur5"}, "camera": {"kind": "sim"}}),
+    ):
+        pass
+    with (
+        pytest.raises(ConfigError, match="bogus"),
+        open_rig({"robot": {"kind": "sim", "bogus": 1}, "camera": {"kind": "sim"}}),
+    ):
+        pass
 
 
 def test_mistyped_key_fails_at_composition():
-    with pytest.raises(ConfigCompositionException, match="^Could not override 'robot.bogus'") as failed:
+    with pytest.raises(ConfigCompositionException, match=r"^Could not override 'robot\.bogus'") as failed:
         _rig_cfg(["robot.bogus=1"])
     assert isinstance(failed.value.__cause__, ConfigAttributeError)
     assert str(failed.value.__cause__).startswith("Key 'bogus' not in 'SimRobotConfig'")

@@ -70,7 +70,7 @@ def test_arrival_close_up_is_centred_between_fingertips(world, x_mm, y_mm):
     x, y, w, h = blob["bbox"]
     face = image[y : y + h, x : x + w]
     pips = (face.max(axis=2) < 80).astype(np.uint8)
-    n, _, stats, _ = cv2.connectedComponentsWithStats(pips)
+    _n, _, stats, _ = cv2.connectedComponentsWithStats(pips)
     assert sum(stats[1:, cv2.CC_STAT_AREA] > 200) == 5
     # Fingertips (blue) at the top and bottom edges, not over the face.
     blue = image[..., 2].astype(int) - image[..., 0] > 40
@@ -160,7 +160,7 @@ def test_render_cli_errors(tmp_path):
 
     with pytest.raises(ConfigError, match="cannot be rendered"):
         render(_render_cfg([f"out={tmp_path}/x.png", "pose=[600,0,190,0,90,0]", "die=null"]))
-    with pytest.raises(ConfigCompositionException, match="^Could not override 'world.bogus'") as failed:
+    with pytest.raises(ConfigCompositionException, match=r"^Could not override 'world\.bogus'") as failed:
         _render_cfg(["world.bogus=1"])
     assert isinstance(failed.value.__cause__, ConfigAttributeError)
     assert str(failed.value.__cause__).startswith("Key 'bogus' not in 'WorldConfig'")

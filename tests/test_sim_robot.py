@@ -269,13 +269,13 @@ def test_pause_resume_continues_where_it_stopped(make):
 
 
 def test_move_joints_and_joint_limit_error_1007(make):
-    robot, clock = make()
+    robot, _clock = make()
     goal = np.array([10.0, -20.0, 30.0, 40.0, -50.0, 400.0])
     robot.move_joints(goal)
     robot.wait_idle(10)
     np.testing.assert_allclose(robot.joints_deg(), goal, atol=1e-9)
     with pytest.raises(RobotError) as info:
-        robot.move_joints([0.0, 0.0, 0.0, 0.0, 0.0, 0.0] + np.array([200.0, 0, 0, 0, 0, 0]))
+        robot.move_joints(np.array([200.0, 0, 0, 0, 0, 0]))
     assert info.value.code == 1007 and robot.status().error_code == 1007
 
 
@@ -296,7 +296,7 @@ def test_velocity_mode_after_queued_move_starts_from_its_rates(make):
 
 
 def test_move_lin_with_ik_every_substep(make):
-    robot, clock = make(move_lin_ik_period_s=0.0)
+    robot, _clock = make(move_lin_ik_period_s=0.0)
     robot.move_pose(BASE)
     robot.wait_idle(10)
     robot.set_cart_lin_vel(50.0)

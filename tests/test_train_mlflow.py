@@ -50,7 +50,7 @@ def test_run_is_tracked_with_params_metrics_and_artifacts(tiny_checkpoint, tmp_p
     assert params["dataset_hash"] == dm.dataset_hash == run.data.tags["dataset_hash"]
     assert "git_commit" in params
     metrics = run.data.metrics
-    assert set(COMPONENT_METRICS + ["val_loss", "val_mae", "train_loss", "val_lin_angle_deg"]) <= set(metrics)
+    assert set([*COMPONENT_METRICS, "val_loss", "val_mae", "train_loss", "val_lin_angle_deg"]) <= set(metrics)
     assert metrics["best_val_loss"] == pytest.approx(tiny_checkpoint.val_loss, rel=1e-4)
     history = client.get_metric_history(run.info.run_id, "val_mae_v1")
     assert len(history) == tiny_checkpoint.cfg.trainer.max_epochs  # one point per epoch: a learning curve

@@ -1,5 +1,8 @@
-"""Acceptance check of issue 7: ``servonet-twin port=PORT`` in its own process, the unmodified
-mecademicpy client moves J1 with MoveJointsVel for 1 s, and the arm stops once commands stop."""
+"""Acceptance check of issue 7: ``servonet-twin port=PORT`` in its own process.
+
+The unmodified mecademicpy client moves J1 with MoveJointsVel for 1 s, and the arm
+stops once commands stop.
+"""
 
 from __future__ import annotations
 

@@ -1,6 +1,9 @@
-"""Faults over real sockets: a servo-like client killed with kill -9 mid-motion, a dropped
-connection under the hardware adapter. The arm must end up still within the velocity
-timeout plus the deceleration."""
+"""Faults over real sockets.
+
+A servo-like client killed with kill -9 mid-motion, a dropped connection under the
+hardware adapter. The arm must end up still within the velocity
+timeout plus the deceleration.
+"""
 
 from __future__ import annotations
 

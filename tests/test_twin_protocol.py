@@ -1,5 +1,8 @@
-"""The protocol twin over real loopback sockets, driven by the unmodified mecademicpy client
-(and a raw socket where the exact message order is the point)."""
+"""The protocol twin over real loopback sockets.
+
+Driven by the unmodified mecademicpy client (and a raw socket where the exact message
+order is the point).
+"""
 
 from __future__ import annotations
 
@@ -56,8 +59,10 @@ def _moving(twin) -> bool:
 
 
 def _cruising(twin, span_s: float = 0.02):
-    """A condition: the joint rates are non-zero and unchanged over ``span_s`` of simulated time
-    (acceleration over), returned then."""
+    """A condition for wait_until: the joint rates, once non-zero and unchanged over ``span_s``.
+
+    ``span_s`` is simulated time: unchanged rates over it mean the acceleration is over.
+    """
     last: list = []
 
     def check():
@@ -259,7 +264,7 @@ def test_pause_resume_and_clear_motion(start_twin, connect):
     )
 
 
-def test_set_cart_lin_vel_sets_the_moveLin_speed(start_twin, connect):
+def test_set_cart_lin_vel_sets_the_movelin_speed(start_twin, connect):
     twin = start_twin()
     robot = connect(twin)
     _activate(robot)

@@ -1,6 +1,8 @@
-"""Issue 7's full path in-process: the servo loop on the hardware rig (Meca500 adapter over
-TCP + USB adapter on the MJPEG stream) against the protocol twin, compared with the same
-episode on the in-process sim rig."""
+"""Issue 7's full path in-process, compared with the same episode on the in-process sim rig.
+
+The servo loop on the hardware rig (Meca500 adapter over TCP + USB adapter on the MJPEG
+stream) against the protocol twin.
+"""
 
 from __future__ import annotations
 
