@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Creates .venv if missing, installs servonet with the dev and hardware extras, runs the test suite.
+# Creates .venv if missing, installs servonet with the dev and hardware extras, runs the gates
+# (ruff check, ruff format --check), then the test suite; any failure fails the script (and CI).
 # Usage: scripts/test.sh [--fast] [pytest args...]
 #   (no flag)  the full suite, as CI runs it (.ci/run)
 #   --fast     the edit-test lane: -m "not slow" (no sim collections, training, MLflow store or twin)
@@ -23,6 +24,11 @@ if [ "${CI:-}" = "true" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
   .venv/bin/python -m pip install -q -e '.[dev,hardware]'
   echo "$want" >"$stamp"
 fi
+echo "== ruff check" >&2
+.venv/bin/ruff check .
+echo "== ruff format --check" >&2
+.venv/bin/ruff format --check .
+echo "== pytest" >&2
 export MUJOCO_GL="${MUJOCO_GL:-egl}"
 export PYOPENGL_PLATFORM="${PYOPENGL_PLATFORM:-egl}"
 lane=()

@@ -52,6 +52,7 @@ def test_a_wheel_composes_from_its_own_conf(tmp_path):
         p.relative_to(CONF_DIR) for p in CONF_DIR.rglob("*.yaml")
     )
     assert (shipped / "force_sensor" / "bota_dummy.json").is_file()
+    assert (site / "servonet" / "py.typed").is_file()  # PEP 561 marker
     # A value only the wheel's copy has proves where the app composed from.
     train_yaml = shipped / "train.yaml"
     train_yaml.write_text(train_yaml.read_text().replace("seed: 0\n", "seed: 4242\n"))
