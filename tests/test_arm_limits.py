@@ -32,7 +32,7 @@ def test_sim_robot_and_supervisor_carry_the_models_ranges_and_narrowing_is_all_t
     with open_rig(SIM) as rig:
         robot = rig.robot
         np.testing.assert_array_equal(robot.joint_limits_deg, TABLE_3_1)
-        with pytest.raises(RobotError, match="J5 .* only narrow"):
+        with pytest.raises(RobotError, match=r"J5 .* only narrow"):
             robot.set_joint_limits(np.array(TABLE_3_1, float) * np.array([[1, 1]] * 4 + [[125 / 115] * 2] + [[1, 1]]))
         narrow = np.array(TABLE_3_1, float)
         narrow[4] = [-90.0, 90.0]

@@ -12,9 +12,9 @@ from servonet.control import (
     effective_condition_number,
     joint_limit_violations,
     singularity_scale,
+    twist_to_joint_rates,
     uniform_speed_scale,
 )
-from servonet.control import twist_to_joint_rates
 from servonet.kinematics import MECA500, geometric_jacobian, inverse_kinematics, unit_consistent_jacobian
 from servonet.workspace import TablePlaneConfig, WorkspaceConfig
 

@@ -17,8 +17,10 @@ from servonet.evaluation.report import write_report
 
 
 def _line_episode(end_xy, die_xy, n=11, reached=True, tcp=None):
-    """Straight descent from (255, 0, 190) to (end_xy, 17) in n ticks of 0.05 s, summarized by control
-    (stopped at z_a when ``reached``, success radius 1 mm)."""
+    """Straight descent from (255, 0, 190) to (end_xy, 17) in n ticks of 0.05 s, summarized by control.
+
+    Stopped at z_a when ``reached``; success radius 1 mm.
+    """
     if tcp is None:
         start = np.array([255.0, 0.0, 190.0])
         end = np.array([*end_xy, 17.0])

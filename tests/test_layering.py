@@ -63,7 +63,7 @@ def _imported(tree: ast.Module, name: str, is_package: bool) -> set[str]:
 
 
 def import_graph() -> dict[str, set[str]]:
-    """servonet module -> the servonet modules it imports."""
+    """Servonet module -> the servonet modules it imports."""
     modules = _modules()
     graph = {}
     for name, path in modules.items():

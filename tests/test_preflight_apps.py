@@ -1,5 +1,8 @@
-"""Every app checks its targets before the first motion: refusals name the point, joint and range,
-and the arm never moved (no MovePose, MoveLin or velocity command reached the simulated robot)."""
+"""Every app checks its targets before the first motion.
+
+Refusals name the point, joint and range, and the arm never moved (no MovePose, MoveLin or
+velocity command reached the simulated robot).
+"""
 
 from __future__ import annotations
 

@@ -108,7 +108,7 @@ def test_approach_follows_the_branch_and_reports_the_q5_crossing(caplog):
     # the IK along the line is continuous (no joint moves more than a few deg per 5 mm)
     assert np.abs(np.diff(line.q_deg, axis=0)).max() < 10.0
     assert line.q_deg[0][4] > 25.0 and line.q_deg[-1][4] < -100.0  # q5 changes sign on the way down
-    for q, pose in zip(line.q_deg, line_samples(start, arrival, CFG.approach_step_mm)):
+    for q, pose in zip(line.q_deg, line_samples(start, arrival, CFG.approach_step_mm), strict=True):
         np.testing.assert_allclose(forward_kinematics(q)[:3, 3], pose[:3], atol=1e-6)
     with caplog.at_level(logging.WARNING, logger="servonet.workspace"):
         report = check_targets(approach_targets("z300", start, arrival, table_floor(CFG)), CFG)

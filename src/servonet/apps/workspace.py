@@ -193,8 +193,10 @@ def report_lines(r: dict) -> list[str]:
         ),
         (
             f"{g['kind']} grid {g['rows']} x {g['cols']} cells of {g['step_mm']:g} mm around "
-            f"({g['center_mm'][0]:g}, {g['center_mm'][1]:g}), cells x in [{g['cells_x_mm'][0]:g}, {g['cells_x_mm'][1]:g}], "
-            f"y in [{g['cells_y_mm'][0]:g}, {g['cells_y_mm'][1]:g}] mm: {g['reachable_cells']} of {g['rows'] * g['cols']} "
+            f"({g['center_mm'][0]:g}, {g['center_mm'][1]:g}), "
+            f"cells x in [{g['cells_x_mm'][0]:g}, {g['cells_x_mm'][1]:g}], "
+            f"y in [{g['cells_y_mm'][0]:g}, {g['cells_y_mm'][1]:g}] mm: "
+            f"{g['reachable_cells']} of {g['rows'] * g['cols']} "
             f"cells reachable (hover, base pose, MoveLin); fits: {_yes(not g['unreachable'])}; "
             f"inside the rectangle: {_yes(g['inside_rectangle'])}"
         ),

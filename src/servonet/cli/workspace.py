@@ -1,5 +1,6 @@
-"""``servonet-workspace``: the reachable arrival region, a grid's cells and the evaluation region (Hydra app
-over ``conf/workspace.yaml``).
+"""``servonet-workspace``: the reachable arrival region, a grid's cells and the evaluation region.
+
+A Hydra app over ``conf/workspace.yaml``::
 
     servonet-workspace
     servonet-workspace grid=refine

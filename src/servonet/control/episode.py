@@ -22,8 +22,8 @@ from servonet.control.loop import ServoController
 from servonet.control.policies import as_policy_pair
 from servonet.control.safety import SafetyStatus
 from servonet.control.step import BRANCH_ADMITTANCE
-from servonet.control.timing import SectionTimer
 from servonet.control.targets import episode_targets
+from servonet.control.timing import SectionTimer
 from servonet.errors import ServonetError
 from servonet.kinematics import MECA500, ArmModel, forward_kinematics, matrix_to_pose
 from servonet.workspace import WorkspaceConfig, check_targets

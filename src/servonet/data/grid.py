@@ -76,8 +76,11 @@ def arrival_pose(grid: GridConfig, row: int, col: int) -> np.ndarray:
 
 
 def cell_targets(grid: GridConfig, row: int, col: int, floor: Floor | None) -> list[Target]:
-    """What one trajectory sends the arm to: the cell's hover pose (MovePose), the base pose (MovePose)
-    and the arrival reached along the MoveLin from the base pose, all above ``floor``."""
+    """What one trajectory sends the arm to, all above ``floor``.
+
+    The cell's hover pose (MovePose), the base pose (MovePose) and the arrival reached along the
+    MoveLin from the base pose.
+    """
     label = f"{grid.kind} grid cell ({row}, {col})"
     arrival = tuple(arrival_pose(grid, row, col))
     base = tuple(float(v) for v in grid.base_pose)

@@ -81,8 +81,10 @@ def adaptive_gain(error_norm: float, cfg: IBVSConfig) -> float:
 
 
 def teach_poses(goal_pose: np.ndarray, step_mm: float) -> list[np.ndarray]:
-    """The poses :meth:`IBVSPolicy.teach` moves to (MoveLin from the goal): the goal plus ``step_mm``
-    along base x, y and z, mm and deg."""
+    """The poses :meth:`IBVSPolicy.teach` moves to (MoveLin from the goal), mm and deg.
+
+    The goal plus ``step_mm`` along base x, y and z.
+    """
     out = []
     for axis in range(3):
         pose = np.asarray(goal_pose, dtype=float).copy()

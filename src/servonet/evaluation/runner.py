@@ -231,9 +231,7 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
                             start_timeout_s=cfg.move_timeout_s,
                             workspace=workspace,
                         )
-                        m = episode_metrics(
-                            result, cfg.success.blank_max_travel_mm, control.switching.refine_below_mm
-                        )
+                        m = episode_metrics(result, cfg.success.blank_max_travel_mm, control.switching.refine_below_mm)
                         rows.append({"baseline": label, "scenario": sname, "episode": i, **pl.as_row(), **m})
                         ok += int(m["success"])
                         progress.update(task, advance=1, ok=ok)

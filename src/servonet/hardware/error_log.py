@@ -34,7 +34,7 @@ class RobotErrorLog:
         self._first: tuple[int, str] | None = None
 
     def on_message(self, message: Any) -> None:
-        """mecademicpy callback (its thread): remembers the message if it is the first cause."""
+        """Mecademicpy callback (its thread): remembers the message if it is the first cause."""
         code = int(message.id)
         if self._is_error(code) and code != Code.ALREADY_ERR:
             with self._lock:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
@@ -45,13 +45,13 @@ class TwinConfig:
     firmware_version: str = "9.3.0"
     serial: str = "M500-TWIN-0001"
     monitoring_interval_s: float = 0.015
-    mjpeg_port: Optional[int] = 8081
+    mjpeg_port: int | None = 8081
     mjpeg_fps: float = 30.0
     jpeg_quality: int = 90
-    die: Optional[list[float]] = field(default_factory=lambda: [255.0, 0.0, 0.0])
+    die: list[float] | None = field(default_factory=lambda: [255.0, 0.0, 0.0])
     arrival_z_mm: float = 17.0
     arrival_orientation_deg: list[float] = field(default_factory=lambda: [0.0, 90.0, 0.0])
-    duration_s: Optional[float] = None
+    duration_s: float | None = None
     world: Any = MISSING
     robot: Any = MISSING
     camera: Any = MISSING

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 
 from servonet.config_utils import as_schema
 from servonet.errors import ConfigError
-from servonet.sim import SimRobotConfig
 from servonet.rig import Rig, open_rig
+from servonet.sim import SimRobotConfig
 from servonet.twin.mjpeg import MjpegServer
 from servonet.twin.server import TwinServer
 from servonet.workspace import Target, WorkspaceConfig, check_arrival_height, check_targets, table_floor

@@ -21,6 +21,7 @@ robot); when it disconnects, the motion pauses.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import socket
 import threading
@@ -122,10 +123,8 @@ class TwinServer:
         """Closes every socket and joins the threads; safe to call twice."""
         self._stop.set()
         for sock in self._listeners:
-            try:
+            with contextlib.suppress(OSError):
                 sock.shutdown(socket.SHUT_RDWR)
-            except OSError:
-                pass
             sock.close()
         for session in [self._control, *self._monitors]:
             if session is not None:

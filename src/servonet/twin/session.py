@@ -6,6 +6,7 @@ the cyclic stream) and closes once; a send that fails closes it.
 
 from __future__ import annotations
 
+import contextlib
 import socket
 import threading
 from collections.abc import Iterable
@@ -49,8 +50,6 @@ class Session:
     def close(self) -> None:
         """Shuts the socket down; safe to call twice."""
         self.alive = False
-        try:
+        with contextlib.suppress(OSError):
             self.sock.shutdown(socket.SHUT_RDWR)
-        except OSError:
-            pass
         self.sock.close()

@@ -98,8 +98,10 @@ class ApproachReach:
 
 
 def line_samples(start: np.ndarray, arrival: np.ndarray, step_mm: float) -> np.ndarray:
-    """(n, 6) poses on the straight line, endpoints included, at most ``step_mm`` apart (position and orientation
-    interpolated linearly; the working orientation is constant)."""
+    """(n, 6) poses on the straight line, endpoints included, at most ``step_mm`` apart.
+
+    Position and orientation are interpolated linearly (the working orientation is constant).
+    """
     a, b = np.asarray(start, dtype=float), np.asarray(arrival, dtype=float)
     n = max(1, math.ceil(np.linalg.norm(b[:3] - a[:3]) / step_mm))
     t = np.linspace(0.0, 1.0, n + 1)[:, None]
@@ -116,7 +118,8 @@ def approach_reach(
     """Checks the straight line from ``start`` to ``arrival`` (both ``[x, y, z, a, b, g]``, mm and deg).
 
     Args:
-        start, arrival: endpoint poses.
+        start: the line's first pose.
+        arrival: the line's last pose.
         cfg: margin, step, singularity threshold.
         arm: the arm model.
         seed_deg: (6,) IK seed of the start, deg (default ``cfg.seed_joints_deg``).
@@ -155,8 +158,11 @@ def approach_reach(
 def _follow(
     poses: np.ndarray, seed: np.ndarray, cfg: WorkspaceConfig, arm: ArmModel, stop_when_singular: bool
 ) -> tuple[list[PoseReach], PoseReach | None, str]:
-    """IK along ``poses`` seeded with the previous sample; stops at the first unusable sample or branch change
-    (or after the first singular sample). Returns ``(usable samples, failing sample or None, why)``."""
+    """IK along ``poses``, each sample seeded with the previous one.
+
+    Stops at the first unusable sample or branch change (or after the first singular sample).
+    Returns ``(usable samples, failing sample or None, why)``.
+    """
     done: list[PoseReach] = []
     for pose in poses:
         r = pose_reach(pose, cfg, arm, seed, check_singularity=False)

@@ -99,10 +99,11 @@ class WorkspaceConfig:
         check_range(self, "joint_margin_deg", 0.0, 20.0)
         check_range(self, "approach_step_mm", 0.0, 50.0, lo_open=True)
         check_length(self, "seed_joints_deg", 6)
-        for j, (q, (lo, hi)) in enumerate(zip(self.seed_joints_deg, MECA500.joint_limits_deg)):
+        for j, (q, (lo, hi)) in enumerate(zip(self.seed_joints_deg, MECA500.joint_limits_deg, strict=True)):
             if not lo <= float(q) <= hi:
                 raise ConfigError(
-                    f"WorkspaceConfig.seed_joints_deg[{j}]={q!r} (J{j + 1}) is out of range: must be in [{lo:g}, {hi:g}]"
+                    f"WorkspaceConfig.seed_joints_deg[{j}]={q!r} (J{j + 1}) is out of range: "
+                    f"must be in [{lo:g}, {hi:g}]"
                 )
 
 

@@ -84,7 +84,8 @@ def reach_map(
     """Checks the arrival pose ``[x, y, z, *orientation]`` at every sample.
 
     Args:
-        xs_mm, ys_mm: sample coordinates, mm.
+        xs_mm: sample x coordinates, mm.
+        ys_mm: sample y coordinates, mm.
         z_mm: arrival height, mm.
         orientation_deg: (3,) ``[alpha, beta, gamma]``, deg.
         cfg: margins, singularity threshold, approach step.
