@@ -105,7 +105,7 @@ FORCE_SENSOR_FACTORIES: dict[str, Factory] = {
 }
 
 
-def _build(factories: dict, cfg: Any, key: str, ctx: RigContext, default: str | None = None):
+def _build(factories: dict, cfg: Any, key: str, ctx: RigContext, default: str | None = None) -> Any:
     kind = _kind(cfg, key, default)
     if kind not in factories:
         raise ConfigError(f"{key}.kind={kind!r} is not one of {sorted(factories)}")

@@ -182,4 +182,5 @@ class BotaForceSensor:
         with self._cond:
             self._tare_ok = bool(ok)
             self._tare_request = None
-        request.set()
+        if request is not None:  # set by tare() before the reader thread gets here
+            request.set()

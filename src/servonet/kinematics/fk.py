@@ -12,13 +12,14 @@ in the base frame.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from servonet.kinematics.arm import MECA500, ArmModel, theta_rad
 
 __all__ = ["chain_frames", "dh_transform", "forward_kinematics", "geometric_jacobian", "link_frames", "tcp_velocity"]
 
 
-def dh_transform(a_mm, alpha_rad, d_mm, theta_rad) -> np.ndarray:
+def dh_transform(a_mm: ArrayLike, alpha_rad: ArrayLike, d_mm: ArrayLike, theta_rad: ArrayLike) -> np.ndarray:
     """Homogeneous transform of one DH link (thesis eq. 2.10), or of many at once.
 
     The four link parameters are scalars or arrays broadcasting to one shape ``S``.

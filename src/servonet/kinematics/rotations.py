@@ -7,6 +7,7 @@ mobile XYZ Euler angles, ``R = Rx(alpha) Ry(beta) Rz(gamma)``.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from servonet.errors import KinematicsError
 
@@ -28,7 +29,7 @@ def _rot_z(a: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def euler_xyz_to_matrix(euler_deg: np.ndarray) -> np.ndarray:
+def euler_xyz_to_matrix(euler_deg: ArrayLike) -> np.ndarray:
     """Mecademic mobile XYZ Euler angles to a rotation matrix.
 
     Args:
@@ -68,7 +69,7 @@ def matrix_to_euler_xyz(rot: np.ndarray) -> np.ndarray:
     return np.rad2deg(np.array([alpha, beta, gamma]))
 
 
-def pose_to_matrix(pose: np.ndarray) -> np.ndarray:
+def pose_to_matrix(pose: ArrayLike) -> np.ndarray:
     """``[x, y, z, alpha, beta, gamma]`` (mm, deg) to a (4, 4) transform (mm)."""
     p = np.asarray(pose, dtype=float)
     if p.shape != (6,) or not np.all(np.isfinite(p)):

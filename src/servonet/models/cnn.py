@@ -95,7 +95,8 @@ class VelocityCNN(nn.Module):
                     nn.init.xavier_uniform_(m.weight)
                 else:
                     nn.init.kaiming_normal_(m.weight, nonlinearity="relu")
-                nn.init.zeros_(m.bias)
+                if m.bias is not None:
+                    nn.init.zeros_(m.bias)
 
     def forward(self, images: torch.Tensor) -> torch.Tensor:
         """Maps (B, 3, H, W) images in [0, 1] to (B, 6) velocity directions."""

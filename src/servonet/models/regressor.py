@@ -8,6 +8,7 @@ from typing import Any
 import lightning as L
 import torch
 import torch.nn.functional as F
+from lightning.pytorch.utilities.types import OptimizerLRSchedulerConfig
 from omegaconf import DictConfig, ListConfig, OmegaConf
 from torchmetrics import MeanMetric
 
@@ -96,7 +97,7 @@ class VelocityRegressor(L.LightningModule):
         images, labels = batch
         return self(images), labels
 
-    def configure_optimizers(self) -> dict[str, Any]:
+    def configure_optimizers(self) -> OptimizerLRSchedulerConfig:
         """Adam (thesis: lr 1e-3) and ReduceLROnPlateau on ``val_loss``."""
         optim = self.hparams["optim"]
         optimizer = torch.optim.Adam(self.parameters(), lr=float(optim["lr"]))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from servonet.devices import Wrench
@@ -37,7 +39,8 @@ class SimForceSensor:
         self.clock = clock
         self._rng = np.random.default_rng(cfg.seed)
         self._segments: list[WrenchSegment] = []
-        for i, seg in enumerate(cfg.segments):
+        segments: list[Any] = list(cfg.segments)  # DictConfig nodes when cfg comes from Hydra
+        for i, seg in enumerate(segments):
             self.add_segment(
                 WrenchSegment(**dict(seg)) if not isinstance(seg, WrenchSegment) else seg,
                 where=f"force_sensor.segments[{i}]",

@@ -157,6 +157,7 @@ class ArmIntegrator:
     def _start_next(self, t_start_s: float) -> None:
         item = self._queue.popleft()
         if item.kind == MOVE_LIN:
+            assert item.goal_pose is not None and item.lin_speed_mm_s is not None  # set by every MOVE_LIN
             c = self.cfg
             self._active = LinearMove(
                 self._q,
@@ -176,6 +177,8 @@ class ArmIntegrator:
 
     def _evaluate(self, elapsed_s: float) -> None:
         """Sets ``_q`` to the active move at ``elapsed_s``; a failing IK puts the arm in error."""
+        if self._active is None:
+            return
         try:
             q = self._active.sample(elapsed_s, self._q)
         except UnreachableError as exc:
@@ -208,6 +211,8 @@ class ArmIntegrator:
         direction does not depend on the clock's substep.
         """
         motion = self._active
+        if motion is None:
+            return np.zeros(6)
         elapsed = min(self.clock.now() - self._active_t0, motion.duration_s)
         if elapsed <= 0.0 or elapsed >= motion.duration_s:
             return np.zeros(6)
@@ -226,6 +231,8 @@ class ArmIntegrator:
                 return
             self._start_next(t_s - dt_s)
         motion = self._active
+        if motion is None:  # _start_next always sets one
+            return
         elapsed = t_s - self._active_t0
         if elapsed >= motion.duration_s:
             self._evaluate(motion.duration_s)

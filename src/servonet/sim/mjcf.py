@@ -7,6 +7,7 @@ where lengths change unit; every other module calls them.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = [
     "AMBIENT_LIGHT",
@@ -53,7 +54,7 @@ def m_to_mm(value_m):
     return np.asarray(value_m, dtype=float) / _M_PER_MM
 
 
-def floats(values) -> str:
+def floats(values: ArrayLike) -> str:
     """Numbers as an MJCF attribute value (space-separated, 9 significant digits)."""
     return " ".join(f"{float(v):.9g}" for v in np.ravel(values))
 

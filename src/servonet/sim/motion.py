@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from servonet.kinematics import (
     MECA500,
@@ -143,7 +144,14 @@ class LinearMove:
     """
 
     def __init__(
-        self, q0_deg, pose1, lin_vel_mm_s, lin_acc_mm_s2, ang_vel_deg_s, ang_acc_deg_s2, arm: ArmModel = MECA500
+        self,
+        q0_deg: ArrayLike,
+        pose1: ArrayLike,
+        lin_vel_mm_s: float,
+        lin_acc_mm_s2: float,
+        ang_vel_deg_s: float,
+        ang_acc_deg_s2: float,
+        arm: ArmModel = MECA500,
     ):
         self.arm = arm
         self.t0 = forward_kinematics(np.asarray(q0_deg, float), arm)

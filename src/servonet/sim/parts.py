@@ -7,6 +7,7 @@ Lengths in the config are mm; every element is written in metres through
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from servonet.errors import ConfigError
 from servonet.kinematics import MECA500, MECA500_FLANGE, dh_transform, euler_xyz_to_matrix
@@ -158,7 +159,7 @@ def endoscope_orientation(cfg: WorldConfig) -> np.ndarray:
     return euler_xyz_to_matrix([0.0, -cfg.endoscope.tilt_deg, 0.0]) @ base
 
 
-def look_at_quat(pos_mm, target_mm) -> np.ndarray:
+def look_at_quat(pos_mm: ArrayLike, target_mm: ArrayLike) -> np.ndarray:
     """Quaternion of a camera at pos looking at target with world z up."""
     pos, target = np.asarray(pos_mm, float), np.asarray(target_mm, float)
     back = pos - target

@@ -15,6 +15,7 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import threading
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 
 import mujoco
@@ -96,7 +97,7 @@ class SimWorld:
         self.set_joints(np.zeros(6))
 
     # ----------------------------------------------------------------- state
-    def add_sync_hook(self, fn) -> None:
+    def add_sync_hook(self, fn: Callable[[], None]) -> None:
         """Registers ``fn()`` to run before the world is read or rendered.
 
         The simulated robot evaluates its queued motion lazily; its hook brings
@@ -104,7 +105,7 @@ class SimWorld:
         """
         self._sync_hooks.append(fn)
 
-    def remove_sync_hook(self, fn) -> None:
+    def remove_sync_hook(self, fn: Callable[[], None]) -> None:
         """Unregisters a sync hook (no-op when absent)."""
         if fn in self._sync_hooks:
             self._sync_hooks.remove(fn)
@@ -253,10 +254,10 @@ class SimWorld:
             The drawn values (for meta.json).
         """
         r = self.cfg.randomize
-        gain = rng.uniform(*r.light_intensity)
+        gain = rng.uniform(r.light_intensity[0], r.light_intensity[1])
         colour = 1.0 + rng.uniform(-r.light_color_jitter, r.light_color_jitter, 3)
         table = 1.0 + rng.uniform(-r.table_tint_jitter, r.table_tint_jitter, 3)
-        rep = rng.uniform(*r.table_texrepeat_scale)
+        rep = rng.uniform(r.table_texrepeat_scale[0], r.table_texrepeat_scale[1])
         die = 1.0 + rng.uniform(-r.die_tint_jitter, r.die_tint_jitter, 3)
         n = self._nominal
         with self.lock:

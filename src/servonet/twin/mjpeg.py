@@ -109,6 +109,8 @@ class MjpegServer:
                 if self._closed:
                     break
                 jpeg, seen = self._jpeg, self._seq
+            if jpeg is None:  # nothing published yet
+                continue
             part = (
                 (f"--{_BOUNDARY}\r\nContent-Type: image/jpeg\r\nContent-Length: {len(jpeg)}\r\n\r\n").encode("ascii")
                 + jpeg

@@ -8,6 +8,7 @@ from firmware 9.2 housekeeping commands come prefixed with ``-`` (silent).
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 __all__ = ["Reply", "parse_command", "encode", "split_messages", "floats", "csv"]
@@ -53,6 +54,6 @@ def floats(args: list[str], n: int | tuple[int, ...]) -> list[float] | None:
         return None
 
 
-def csv(values: object) -> str:
+def csv(values: Iterable[float]) -> str:
     """Comma-separated numbers with 6 decimals (the robot's own precision)."""
-    return ",".join(f"{float(v):.6f}" for v in values)  # type: ignore[union-attr]
+    return ",".join(f"{float(v):.6f}" for v in values)

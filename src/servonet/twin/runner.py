@@ -20,10 +20,12 @@ from collections.abc import Iterator
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
 
+from omegaconf import DictConfig
+
 from servonet.config_utils import as_schema
 from servonet.errors import ConfigError
 from servonet.rig import Rig, open_rig
-from servonet.sim import SimRobotConfig
+from servonet.sim import SimClock, SimRobotConfig
 from servonet.twin.mjpeg import MjpegServer
 from servonet.twin.server import TwinServer
 from servonet.workspace import Target, WorkspaceConfig, check_arrival_height, check_targets, table_floor
@@ -61,7 +63,7 @@ class Twin:
 
 
 @contextmanager
-def open_twin(cfg) -> Iterator[Twin]:
+def open_twin(cfg: DictConfig) -> Iterator[Twin]:
     """Starts the twin from a ``twin`` config (see :class:`~servonet.twin.TwinConfig`).
 
     ``port: 0`` / ``mjpeg_port: 0`` pick free ports (read them from the Twin).
@@ -122,7 +124,7 @@ def open_twin(cfg) -> Iterator[Twin]:
         yield Twin(rig=rig, server=server, mjpeg=mjpeg)
 
 
-def _check_die(cfg) -> None:
+def _check_die(cfg: DictConfig) -> None:
     """The die's arrival pose must be usable from where the arm starts (workspace margins, floor)."""
     workspace = as_schema(cfg.workspace, WorkspaceConfig)
     check_arrival_height(cfg.arrival_z_mm, workspace, key="arrival_z_mm")
@@ -131,7 +133,7 @@ def _check_die(cfg) -> None:
     check_targets([Target("twin die arrival", pose, floor=table_floor(workspace))], workspace, seed_deg=seed)
 
 
-def _run_clock(clock, stop: threading.Event) -> None:
+def _run_clock(clock: SimClock, stop: threading.Event) -> None:
     """Advances the simulated clock by the elapsed wall time, in its substeps.
 
     Unlike ``SimClock.start_background`` it never catches up more than

@@ -26,6 +26,7 @@ import logging
 import socket
 import threading
 import time
+from collections.abc import Callable
 
 from servonet.errors import ConfigError
 from servonet.meca500_codes import Code
@@ -149,7 +150,7 @@ class TwinServer:
             if session is not None:
                 session.close()
 
-    def _spawn(self, target, *args) -> None:
+    def _spawn(self, target: Callable[..., object], *args: object) -> None:
         t = threading.Thread(target=target, args=args, name=f"twin-{target.__name__}", daemon=True)
         self._threads.append(t)
         t.start()
