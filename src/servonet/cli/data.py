@@ -14,6 +14,7 @@ from __future__ import annotations
 import re
 import sys
 from pathlib import Path
+from typing import cast
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
@@ -61,11 +62,14 @@ def _app(cfg: DictConfig) -> None:
         meta, table = load_dataset(folder)
         print(f"{folder}: OK ({len(table)} frames, kind {meta.get('kind')}, hash {meta.get('content_hash')})")
     elif cfg.cmd == "stats":
+        from omegaconf import OmegaConf
+
+        from servonet.data.config import StatsConfig
         from servonet.data.stats import write_stats
 
         out_dir = Path(cfg.stats.out_dir or HydraConfig.get().runtime.output_dir)
         try:
-            stats = write_stats(folder, out_dir, OmegaConf.to_object(cfg.stats))
+            stats = write_stats(folder, out_dir, cast(StatsConfig, OmegaConf.to_object(cfg.stats)))
         except ServonetError as exc:
             print(exc, file=sys.stderr)
             sys.exit(1)

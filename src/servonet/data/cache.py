@@ -54,7 +54,7 @@ def _fill(tmp: Path, frames: Path, table: LabelTable, shape: tuple[int, ...], wo
         data = file.read_bytes()
         if zlib.crc32(data) != int(table.ints["png_crc32"][i]):
             raise DatasetError(f"{where}: CRC-32 differs from labels.csv png_crc32; the PNG changed after collection")
-        out[i] = image_ops.preprocess_image(image_ops.decode_png(data, where), shape[1:3])
+        out[i] = image_ops.preprocess_image(image_ops.decode_png(data, where), (shape[1], shape[2]))
 
     with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
         list(pool.map(fill, range(shape[0])))

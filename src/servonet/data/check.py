@@ -160,7 +160,9 @@ def _parse_rows(folder: Path, problems: list[Problem]) -> LabelTable | None:
     return LabelTable(names, np.asarray(lines), labels.astype(np.float32), ints, floats)
 
 
-def _check_image(frames: Path, name: str, line: int, crc: int, hw: tuple[int, int] | None, decode: bool):
+def _check_image(
+    frames: Path, name: str, line: int, crc: int, hw: tuple[int, int] | None, decode: bool
+) -> list[Problem]:
     path = frames / name
     try:
         h, w, depth, color, complete = png_header(path)

@@ -25,7 +25,7 @@ import os
 import shutil
 import uuid
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
@@ -73,7 +73,7 @@ STAGING_DIR = ".staging"
 
 def collection_config(cfg: DictConfig) -> dict:
     """The resolved config that defines a dataset's content (operational keys and hydra removed)."""
-    plain = OmegaConf.to_container(cfg, resolve=True)
+    plain = cast(dict[str, Any], OmegaConf.to_container(cfg, resolve=True))
     for key in (*_OPERATIONAL_KEYS, "hydra"):
         plain.pop(key, None)
     return json.loads(json.dumps(plain))
@@ -220,6 +220,7 @@ def collect(cfg: DictConfig) -> Path:
     config = collection_config(cfg)
     state, meta = _prepare(out, config)
     if state == "done":
+        assert meta is not None  # _prepare returns the meta.json of a complete folder
         log.info("%s: already complete (%s frames); nothing to do", out, meta.get("n_frames"))
         return out
     plan = make_plan(grid, cfg.seed, cfg.die_yaw_deg, cfg.die_yaw_jitter_deg, cfg.blank_fraction)
@@ -255,6 +256,7 @@ def collect(cfg: DictConfig) -> Path:
             out.mkdir(parents=True, exist_ok=True)
             meta = _meta(cfg, grid, recorder.description, plan, config)
             write_json_atomic(out / META_FILE, meta)
+        assert meta is not None  # fresh: written above; resume: the folder's meta.json, read by _prepare
         log.info("%s: recording %d trajectories with %d worker(s)", out, len(plan) - done, workers)
         with Progress(*columns, disable=not cfg.progress) as bar:
             cells = bar.add_task("trajectories", total=len(plan), completed=done)

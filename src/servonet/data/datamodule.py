@@ -13,7 +13,7 @@ from __future__ import annotations
 import hashlib
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import lightning.pytorch as pl
 import numpy as np
@@ -134,7 +134,7 @@ class VelocityDataModule(pl.LightningDataModule):
     def __init__(self, cfg: DataConfig | Mapping | DictConfig | None = None, **overrides: Any):
         super().__init__()
         merged = OmegaConf.merge(OmegaConf.structured(DataConfig), cfg or {}, overrides)
-        self.cfg: DataConfig = OmegaConf.to_object(merged)
+        self.cfg = cast(DataConfig, OmegaConf.to_object(merged))
         if not self.cfg.paths:
             raise ConfigError("data.paths is empty; give one or more dataset folders (data.paths=[DIR,...])")
         if self.cfg.batch_size < 1:
@@ -191,7 +191,7 @@ class VelocityDataModule(pl.LightningDataModule):
         }
         self._loaded = True
 
-    def __getattr__(self, name: str):
+    def __getattr__(self, name: str) -> Any:
         if name in ("meta", "dataset_hash", "train_indices", "val_indices", "labels", "groups"):
             self._load()
             return self.__dict__[name]
@@ -224,10 +224,12 @@ class VelocityDataModule(pl.LightningDataModule):
         """Shuffled (seeded) batches of the train split, augmented if enabled."""
         if self.train_set is None:
             self.setup("fit")
+        assert self.train_set is not None  # setup("fit") builds both splits
         return self._loader(self.train_set, shuffle=True)
 
     def val_dataloader(self) -> DataLoader | list:
         """Batches of the val split in order (empty list when val_fraction is 0)."""
         if self.val_set is None:
             self.setup("fit")
+        assert self.val_set is not None  # setup("fit") builds both splits
         return self._loader(self.val_set, shuffle=False) if len(self.val_set) else []

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from omegaconf import DictConfig
@@ -25,10 +26,13 @@ from servonet.data.writer import StageWriter
 from servonet.errors import DatasetError
 from servonet.twist import normalize_twist
 
+if TYPE_CHECKING:
+    from servonet.rig import Rig
+
 __all__ = ["record_trajectory", "describe_rig"]
 
 
-def describe_rig(rig) -> dict:
+def describe_rig(rig: Rig) -> dict:
     """What meta.json records about the rig: frame size, intrinsics, sim or real."""
     world = rig.world
     intrinsics = world.intrinsics if world is not None else getattr(rig.camera, "intrinsics", None)
@@ -41,7 +45,7 @@ def describe_rig(rig) -> dict:
 
 
 def record_trajectory(
-    rig, cfg: DictConfig, grid: GridConfig, traj: Trajectory, stage: Path, on_frame: Callable[[], None]
+    rig: Rig, cfg: DictConfig, grid: GridConfig, traj: Trajectory, stage: Path, on_frame: Callable[[], None]
 ) -> tuple[int, dict | None]:
     """Drives one approach and writes its frames and rows into ``stage``.
 

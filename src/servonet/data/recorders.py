@@ -24,6 +24,7 @@ from collections.abc import Callable, Iterator
 from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
@@ -127,7 +128,9 @@ class LocalRecorder:
         self._stack.close()
 
 
-def _worker_main(container: dict, tasks, results, frames, parent_pid: int, render_threads: int) -> None:
+def _worker_main(
+    container: dict, tasks: Any, results: Any, frames: Any, parent_pid: int, render_threads: int
+) -> None:  # multiprocessing queues and a shared counter
     """A recording process: opens its rig, then records trajectories until told to stop."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     os.environ.setdefault("LP_NUM_THREADS", str(render_threads))  # Mesa llvmpipe threads per worker
@@ -262,6 +265,8 @@ class PoolRecorder:
         self._results.close()
 
 
-def open_recorder(cfg: DictConfig, stage_of: Callable[[Trajectory], Path], workers: int):
+def open_recorder(
+    cfg: DictConfig, stage_of: Callable[[Trajectory], Path], workers: int
+) -> LocalRecorder | PoolRecorder:
     """:class:`LocalRecorder` for one worker, else :class:`PoolRecorder` (close it when done)."""
     return LocalRecorder(cfg, stage_of) if workers == 1 else PoolRecorder(cfg, stage_of, workers)
