@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any, cast
 
+import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from servonet.apps.video import VideoRecorder
@@ -49,7 +51,7 @@ def outcome_line(summary: dict) -> str:
     return "did not reach z_a: not reached"
 
 
-def _policy_info(policy) -> dict:
+def _policy_info(policy: Any) -> dict:
     training = policy.meta.get("training", {})
     return {
         "source": str(policy.folder),
@@ -99,9 +101,9 @@ def servo(cfg: DictConfig) -> EpisodeResult:
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
     OmegaConf.save(cfg, out / "config.yaml", resolve=True)
-    control: ControlConfig = OmegaConf.to_object(cfg.control)
-    events_cfg: EventsConfig = OmegaConf.to_object(cfg.events)
-    workspace: WorkspaceConfig = OmegaConf.to_object(cfg.workspace)
+    control = cast(ControlConfig, OmegaConf.to_object(cfg.control))
+    events_cfg = cast(EventsConfig, OmegaConf.to_object(cfg.events))
+    workspace = cast(WorkspaceConfig, OmegaConf.to_object(cfg.workspace))
     dies = ([] if cfg.die is None else [cfg.die[:2]]) + [m.die[:2] for m in events_cfg.die_moves]
     check_targets(episode_targets("", cfg.start, dies, control, workspace), workspace)
     threads = control.ort_threads
@@ -130,7 +132,7 @@ def servo(cfg: DictConfig) -> EpisodeResult:
                 rig,
                 policies,
                 control,
-                start_pose=None if cfg.start is None else list(cfg.start),
+                start_pose=None if cfg.start is None else np.asarray(cfg.start, dtype=float),
                 die=None if cfg.die is None else tuple(cfg.die),
                 on_tick=events,
                 recorder=recorder,

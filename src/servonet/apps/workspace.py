@@ -10,7 +10,9 @@ report (the lines it prints are :func:`report_lines`).
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from omegaconf import DictConfig
@@ -21,6 +23,8 @@ from servonet.data.grid import cell_center_mm, cell_targets
 from servonet.evaluation.config import SamplingConfig
 from servonet.kinematics import inverse_kinematics
 from servonet.workspace import (
+    Floor,
+    ReachMap,
     ReachMapConfig,
     WorkspaceConfig,
     axis_samples,
@@ -36,12 +40,12 @@ from servonet.workspace.plot import CellMark, plot_reach_map
 __all__ = ["report_lines", "workspace_report"]
 
 
-def _margin_text(r) -> str:
+def _margin_text(r: Any) -> str:
     lo, hi = r.range_deg
     return f"J{r.joint} = {r.value_deg:.1f} deg of [{lo:g}, {hi:g}] ({r.margin_deg:.1f} deg inside)"
 
 
-def _cells(grid: GridConfig, ws: WorkspaceConfig, floor) -> list[dict]:
+def _cells(grid: GridConfig, ws: WorkspaceConfig, floor: Floor | None) -> list[dict]:
     out = []
     for c in range(grid.cols):
         for r in range(grid.rows):
@@ -52,7 +56,14 @@ def _cells(grid: GridConfig, ws: WorkspaceConfig, floor) -> list[dict]:
     return out
 
 
-def _region_check(m, region, ws: WorkspaceConfig, seed, orientation, floor) -> dict:
+def _region_check(
+    m: ReachMap,
+    region: Any,
+    ws: WorkspaceConfig,
+    seed: np.ndarray,
+    orientation: Sequence[float] | np.ndarray,
+    floor: Floor | None,
+) -> dict:
     x, y = tuple(region.x_mm), tuple(region.y_mm)
     inside = m.inside(x, y)
     corners = [

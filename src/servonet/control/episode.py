@@ -19,11 +19,12 @@ import pandas as pd
 
 from servonet.control.config import ControlConfig
 from servonet.control.loop import ServoController
-from servonet.control.policies import as_policy_pair
+from servonet.control.policies import PolicyPair, as_policy_pair
 from servonet.control.safety import SafetyStatus
 from servonet.control.step import BRANCH_ADMITTANCE
 from servonet.control.targets import episode_targets
 from servonet.control.timing import SectionTimer
+from servonet.devices import Camera
 from servonet.errors import ServonetError
 from servonet.kinematics import MECA500, ArmModel, forward_kinematics, matrix_to_pose
 from servonet.workspace import WorkspaceConfig, check_targets
@@ -160,7 +161,7 @@ def summarize(
     }
 
 
-def _check_policies(policies, camera) -> None:
+def _check_policies(policies: PolicyPair, camera: Camera) -> None:
     """Validates every policy that can check itself against the camera's frames."""
     for policy in policies.all():
         check = getattr(policy, "check_camera", None)

@@ -63,7 +63,7 @@ class SafetyStatus(enum.IntFlag):
         """``"SPEED_SCALED|JOINT_LIMIT"`` style; ``"OK"`` when no bit is set."""
         if not self:
             return "OK"
-        return "|".join(m.name for m in SafetyStatus if m and m in self)
+        return "|".join(str(m.name) for m in SafetyStatus if m and m in self)
 
 
 ENDING = SafetyStatus.NONFINITE | SafetyStatus.COMMAND_FAILED | SafetyStatus.Z_FLOOR

@@ -25,18 +25,20 @@ def episode_floor_of(cfg: ControlConfig, workspace: WorkspaceConfig) -> Floor:
     return episode_floor(cfg.arrival_z_mm, cfg.safety.z_floor_margin_mm, workspace)
 
 
-def arrival_over(die_xy_mm: Sequence[float], cfg: ControlConfig, orientation_deg: Sequence[float]) -> np.ndarray:
+def arrival_over(
+    die_xy_mm: Sequence[float] | np.ndarray, cfg: ControlConfig, orientation_deg: Sequence[float]
+) -> np.ndarray:
     """(6,) the arrival pose over a die at ``(x, y)`` mm: z_a and the given orientation (deg)."""
     return np.array([float(die_xy_mm[0]), float(die_xy_mm[1]), cfg.arrival_z_mm, *map(float, orientation_deg)])
 
 
 def episode_targets(
     prefix: str,
-    start_pose: Sequence[float] | None,
-    dies_xy_mm: Sequence[Sequence[float]],
+    start_pose: Sequence[float] | np.ndarray | None,
+    dies_xy_mm: Sequence[Sequence[float] | np.ndarray],
     cfg: ControlConfig,
     workspace: WorkspaceConfig,
-    current_pose: Sequence[float] | None = None,
+    current_pose: Sequence[float] | np.ndarray | None = None,
 ) -> list[Target]:
     """The targets of one episode.
 

@@ -58,7 +58,7 @@ class SectionTimer:
                 "max_ms": float(a.max()),
             }
 
-        out = {s: stats(self.samples[s]) for s in SECTIONS}
+        out: dict[str, object] = {s: stats(self.samples[s]) for s in SECTIONS}
         out["total"] = stats(self.ticks)
         out["overruns"] = int(sum(t > self.period_s for t in self.ticks))
         out["ticks"] = len(self.ticks)

@@ -22,12 +22,16 @@ it as a 6-vector like the networks' output, fed through the same control chain.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import cv2
 import numpy as np
 
 from servonet.errors import PolicyError
 from servonet.evaluation.config import IBVSConfig
+
+if TYPE_CHECKING:
+    from servonet.rig import Rig
 
 __all__ = ["DieFeatures", "IBVSPolicy", "adaptive_gain", "detect_die", "teach_poses"]
 
@@ -158,7 +162,7 @@ class IBVSPolicy:
         return out
 
     @classmethod
-    def teach(cls, rig, cfg: IBVSConfig, goal_pose: np.ndarray, settle_s: float) -> IBVSPolicy:
+    def teach(cls, rig: Rig, cfg: IBVSConfig, goal_pose: np.ndarray, settle_s: float) -> IBVSPolicy:
         """Records the goal view and measures ``B*`` and ``Z*`` on the rig.
 
         Moves the TCP to ``goal_pose``, places the die under it (sim: at the

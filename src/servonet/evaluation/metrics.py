@@ -10,10 +10,9 @@ target; path length; max joint-speed ratio; min manipulability; safety events).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import numpy as np
 import pandas as pd
+from numpy.typing import ArrayLike
 
 from servonet.control import EpisodeResult
 
@@ -22,7 +21,7 @@ __all__ = ["episode_metrics", "aggregate", "error_stats"]
 _NAN = float("nan")
 
 
-def _num(v: object) -> float:
+def _num(v: float | None) -> float:
     return _NAN if v is None else float(v)
 
 
@@ -99,7 +98,7 @@ def episode_metrics(
     }
 
 
-def error_stats(errors_mm: Sequence[float]) -> dict[str, float]:
+def error_stats(errors_mm: ArrayLike) -> dict[str, float]:
     """Median, p95 and max of the finite final errors (NaN when there are none), mm."""
     e = np.asarray(errors_mm, dtype=float)
     e = e[np.isfinite(e)]

@@ -112,8 +112,8 @@ def draw_placements(
             Placement(
                 die_x_mm=float(rng.uniform(*xs)),
                 die_y_mm=float(rng.uniform(*ys)),
-                die_yaw_deg=float(rng.uniform(*sampling.die_yaw_deg)),
-                start_pose=start,  # type: ignore[arg-type]
+                die_yaw_deg=float(rng.uniform(sampling.die_yaw_deg[0], sampling.die_yaw_deg[1])),
+                start_pose=start,
                 seed=int(rng.integers(2**31 - 1)),
             )
         )

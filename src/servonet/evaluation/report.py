@@ -14,6 +14,7 @@ import json
 import math
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -68,7 +69,7 @@ def _fmt(v: object, digits: int = 3) -> str:
     return str(v)
 
 
-def report_markdown(report: Mapping[str, object]) -> str:
+def report_markdown(report: Mapping[str, Any]) -> str:
     """A markdown table: one line per baseline × scenario, then per baseline."""
     head = (
         "| baseline | scenario | episodes | success | final error median / p95 / max (mm) "
@@ -76,7 +77,7 @@ def report_markdown(report: Mapping[str, object]) -> str:
         "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n"
     )
 
-    def line(b: str, s: str, g: Mapping[str, object]) -> str:
+    def line(b: str, s: str, g: Mapping[str, Any]) -> str:
         e, h = g["final_error_mm"], g["handover_error_mm"]
         return (
             f"| {b} | {s} | {g['episodes']} | {100 * g['success_rate']:.1f} % "
@@ -103,7 +104,7 @@ def plot_report(rows: pd.DataFrame, out_dir: str | Path, threshold_mm: float) ->
         hi = max(float(with_die["final_error_mm"].max()), threshold_mm) * 1.05
         bins = np.linspace(0.0, hi, 30)
         for b in baselines:
-            ax.hist(with_die.loc[with_die["baseline"] == b, "final_error_mm"], bins=bins, alpha=0.55, label=b)
+            ax.hist(with_die.loc[with_die["baseline"] == b, "final_error_mm"], bins=list(bins), alpha=0.55, label=b)
     ax.axvline(threshold_mm, color="k", ls="--", lw=1, label=f"success ≤ {threshold_mm:g} mm")
     ax.set_xlabel("final TCP–die xy error (mm)")
     ax.set_ylabel("episodes")

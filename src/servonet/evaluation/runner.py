@@ -16,7 +16,7 @@ import zlib
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import pandas as pd
@@ -27,7 +27,7 @@ from servonet.config_utils import as_schema
 from servonet.control import ControlConfig, EpisodeResult, run_episode
 from servonet.control.targets import episode_floor_of, episode_targets
 from servonet.errors import ConfigError
-from servonet.evaluation.config import BASELINE_KINDS, BaselineConfig, ScenarioConfig
+from servonet.evaluation.config import BASELINE_KINDS, BaselineConfig, SamplingConfig, ScenarioConfig
 from servonet.evaluation.events import DieMoveEvent, EventsConfig, ScriptedEvents
 from servonet.evaluation.ibvs import IBVSPolicy, teach_poses
 from servonet.evaluation.metrics import episode_metrics
@@ -44,7 +44,7 @@ def scenario_placements(cfg: DictConfig, name: str, scenario: ScenarioConfig) ->
     if cfg.placements:
         return read_placements(cfg.placements, orientation_deg=scenario.start_poses[0][3:])
     n = scenario.episodes if scenario.episodes is not None else cfg.episodes
-    sampling = OmegaConf.to_object(cfg.sampling)
+    sampling = cast(SamplingConfig, OmegaConf.to_object(cfg.sampling))
     return draw_placements(n, sampling, scenario.start_poses, seed=[int(cfg.seed), zlib.crc32(name.encode())])
 
 
@@ -70,7 +70,7 @@ def scenario_events(scenario: ScenarioConfig, placement: Placement, region: Any)
     moves = []
     x, y = placement.die_x_mm, placement.die_y_mm
     for move in scenario.die_moves if scenario.die else []:
-        length, angle = rng.uniform(*move.distance_mm), rng.uniform(0.0, 2 * np.pi)
+        length, angle = rng.uniform(move.distance_mm[0], move.distance_mm[1]), rng.uniform(0.0, 2 * np.pi)
         x = float(np.clip(x + length * np.cos(angle), *region.x_mm))
         y = float(np.clip(y + length * np.sin(angle), *region.y_mm))
         moves.append(DieMoveEvent(t_s=move.t_s, die=[x, y, placement.die_yaw_deg]))
@@ -159,7 +159,7 @@ def check_plan(
 def _baselines(cfg: DictConfig) -> list[tuple[str, BaselineConfig]]:
     out = []
     for name, node in cfg.baselines.items():
-        b: BaselineConfig = OmegaConf.to_object(node)
+        b = cast(BaselineConfig, OmegaConf.to_object(node))
         if b.kind not in BASELINE_KINDS:
             raise ConfigError(f"baselines.{name}.kind={b.kind!r} is not one of {list(BASELINE_KINDS)}")
         out.append((b.label or name, b))
@@ -196,7 +196,7 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
     baselines = _baselines(cfg)
-    scenarios: dict[str, ScenarioConfig] = {n: OmegaConf.to_object(s) for n, s in cfg.scenarios.items()}
+    scenarios = {n: cast(ScenarioConfig, OmegaConf.to_object(s)) for n, s in cfg.scenarios.items()}
     if not scenarios:
         raise ConfigError("no scenario selected; use e.g. scenario=nominal or scenario=all")
     plan = {n: scenario_placements(cfg, n, s) for n, s in scenarios.items()}

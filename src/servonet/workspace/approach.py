@@ -193,7 +193,14 @@ def _follow(
     return done, None, ""
 
 
-def _result(start, arrival, done: list[PoseReach], zones: list[list[PoseReach]], failed: PoseReach | None, msg: str):
+def _result(
+    start: np.ndarray,
+    arrival: np.ndarray,
+    done: list[PoseReach],
+    zones: list[list[PoseReach]],
+    failed: PoseReach | None,
+    msg: str,
+) -> ApproachReach:
     worst = min(done, key=lambda s: s.margin_deg) if done else None
     crossings = []
     for zone in zones:

@@ -20,6 +20,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from servonet.errors import ReachabilityError
 from servonet.kinematics import MECA500, ArmModel
@@ -78,7 +79,12 @@ class Preflight:
         )
 
 
-def approach_targets(label: str, start_pose, arrival_pose, floor: Floor | None) -> list[Target]:
+def approach_targets(
+    label: str,
+    start_pose: Sequence[float] | np.ndarray,
+    arrival_pose: Sequence[float] | np.ndarray,
+    floor: Floor | None,
+) -> list[Target]:
     """The start pose and the arrival pose reached from it along a line, both above ``floor``."""
     start = tuple(float(v) for v in start_pose)
     return [
@@ -87,7 +93,7 @@ def approach_targets(label: str, start_pose, arrival_pose, floor: Floor | None) 
     ]
 
 
-def _key(pose, floor: Floor | None) -> tuple:
+def _key(pose: ArrayLike, floor: Floor | None) -> tuple:
     return (tuple(np.round(np.asarray(pose, dtype=float), 6)), None if floor is None else floor.z_mm)
 
 

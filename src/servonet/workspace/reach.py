@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from servonet.errors import JointLimitError, ReachabilityError, UnreachableError
 from servonet.kinematics import (
@@ -32,7 +33,7 @@ __all__ = ["PoseReach", "fmt_point", "joint_margins_deg", "pose_reach"]
 _WRIST_NOTE_DEG = 15.0  # below this |J5| a singular pose is the wrist's (J5 = 0)
 
 
-def fmt_point(pose) -> str:
+def fmt_point(pose: ArrayLike) -> str:
     """``[x, y, z]`` of a pose, mm with one decimal."""
     return "[" + ", ".join(f"{float(v):.1f}" for v in np.asarray(pose, dtype=float)[:3]) + "]"
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from servonet.kinematics import MECA500, ArmModel, inverse_kinematics
 from servonet.workspace.approach import approach_reach
@@ -60,7 +61,12 @@ class ReachMap:
 
 
 def _verdict(
-    pose: np.ndarray, cfg: WorkspaceConfig, arm: ArmModel, seed: np.ndarray, start, floor: Floor | None
+    pose: np.ndarray,
+    cfg: WorkspaceConfig,
+    arm: ArmModel,
+    seed: np.ndarray,
+    start: np.ndarray | None,
+    floor: Floor | None,
 ) -> PoseReach:
     if start is None:
         return pose_reach(pose, cfg, arm, seed, floor)
@@ -74,10 +80,10 @@ def reach_map(
     xs_mm: np.ndarray,
     ys_mm: np.ndarray,
     z_mm: float,
-    orientation_deg,
+    orientation_deg: ArrayLike,
     cfg: WorkspaceConfig,
     arm: ArmModel = MECA500,
-    start_pose=None,
+    start_pose: ArrayLike | None = None,
     approach: bool = False,
     floor: Floor | None = None,
 ) -> ReachMap:
@@ -98,7 +104,7 @@ def reach_map(
     xs, ys = np.asarray(xs_mm, dtype=float), np.asarray(ys_mm, dtype=float)
     orientation = np.asarray(orientation_deg, dtype=float)
     seed = np.asarray(cfg.seed_joints_deg, dtype=float)
-    start = None if start_pose is None else np.asarray(start_pose, dtype=float)
+    start: np.ndarray | None = None if start_pose is None else np.asarray(start_pose, dtype=float)
     if start is not None:
         seed = inverse_kinematics(start, seed, arm)
     shape = (ys.size, xs.size)
