@@ -8,7 +8,7 @@ is validated the same way: unknown keys, wrong types and the schemas' own
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, TypeVar, cast
 
 from omegaconf import OmegaConf
 
@@ -16,8 +16,10 @@ from servonet.errors import ConfigError
 
 __all__ = ["as_schema"]
 
+T = TypeVar("T")
 
-def as_schema(node: Any, schema: type) -> Any:
+
+def as_schema(node: Any, schema: type[T]) -> T:
     """A config node (dataclass, dict or DictConfig) as a validated ``schema`` instance.
 
     Raises:
@@ -27,6 +29,6 @@ def as_schema(node: Any, schema: type) -> Any:
         return node
     try:
         merged = OmegaConf.merge(OmegaConf.structured(schema), node)
-        return OmegaConf.to_object(merged)
+        return cast(T, OmegaConf.to_object(merged))
     except Exception as exc:  # omegaconf raises several error types
         raise ConfigError(f"config for {schema.__name__} is invalid: {exc}") from exc

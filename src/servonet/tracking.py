@@ -9,6 +9,10 @@ experiment servonet creates puts them next to the database instead
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # mlflow is imported where it is used: importing servonet.tracking stays cheap
+    from mlflow import MlflowClient
 
 __all__ = ["DEFAULT_TRACKING_URI", "default_artifact_location", "experiment_id"]
 
@@ -31,7 +35,7 @@ def default_artifact_location(tracking_uri: str) -> str | None:
     return (db.parent / "mlartifacts").as_uri()
 
 
-def experiment_id(client, name: str, tracking_uri: str) -> str:
+def experiment_id(client: MlflowClient, name: str, tracking_uri: str) -> str:
     """Id of the experiment ``name``, created with :func:`default_artifact_location` if missing.
 
     Args:

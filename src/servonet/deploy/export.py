@@ -15,6 +15,7 @@ import json
 import logging
 import warnings
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
@@ -82,7 +83,7 @@ def training_record(checkpoint: str | Path) -> dict:
         ``{"run_id", "dataset_hash", "kind", "val_metrics", "dataset_paths"}`` with None where unknown.
     """
     run_dir = Path(checkpoint).resolve().parent.parent
-    rec = {"run_id": None, "dataset_hash": None, "kind": None, "val_metrics": {}, "dataset_paths": []}
+    rec: dict[str, Any] = {"run_id": None, "dataset_hash": None, "kind": None, "val_metrics": {}, "dataset_paths": []}
     metrics = run_dir / "metrics.json"
     if metrics.is_file():
         data = json.loads(metrics.read_text())

@@ -11,6 +11,10 @@ from __future__ import annotations
 import os
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from mlflow import MlflowClient
 
 from servonet.errors import PolicyError
 from servonet.tracking import DEFAULT_TRACKING_URI, experiment_id
@@ -25,7 +29,7 @@ def registered_name(role: str) -> str:
     return f"servonet-{role}"
 
 
-def _client(tracking_uri: str | None):
+def _client(tracking_uri: str | None) -> tuple[Any, MlflowClient, str]:
     import mlflow
 
     uri = tracking_uri or os.environ.get("MLFLOW_TRACKING_URI", DEFAULT_TRACKING_URI)

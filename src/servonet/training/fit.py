@@ -41,14 +41,15 @@ def resolve_out_dir(cfg: DictConfig) -> Path:
 def _build_callbacks(nodes: DictConfig, out_dir: Path, has_logger: bool) -> list[L.Callback]:
     callbacks = []
     for name, node in nodes.items():
+        key = str(name)  # DictConfig keys are typed str | bytes | int | ...; these are YAML strings
         if node is None:
             continue
         extra = {"dirpath": str(out_dir / "checkpoints")} if "dirpath" in node and node.dirpath is None else {}
         callback = instantiate(node, **extra)
         if not isinstance(callback, L.Callback):
-            raise ConfigError(f"callbacks.{name}: {node._target_} is not a lightning Callback")
+            raise ConfigError(f"callbacks.{key}: {node._target_} is not a lightning Callback")
         if isinstance(callback, LearningRateMonitor) and not has_logger:
-            log.info("callbacks.%s (LearningRateMonitor) left out: logger is null", name)
+            log.info("callbacks.%s (LearningRateMonitor) left out: logger is null", key)
             continue
         callbacks.append(callback)
     return callbacks
@@ -125,7 +126,7 @@ def train(cfg: DictConfig, datamodule: L.LightningDataModule | None = None) -> f
         torch.set_num_threads(threads)
 
 
-def _train(cfg: DictConfig, datamodule: L.LightningDataModule | None) -> float:
+def _train(cfg: DictConfig, datamodule: Any) -> float:  # a VelocityDataModule (meta, dataset_hash) or None
     L.seed_everything(int(cfg.seed), workers=True)
     out_dir = resolve_out_dir(cfg)
     if cfg.ckpt_path is not None and not Path(cfg.ckpt_path).is_file():
@@ -143,15 +144,18 @@ def _train(cfg: DictConfig, datamodule: L.LightningDataModule | None) -> float:
     trainer: L.Trainer = instantiate(
         cfg.trainer, callbacks=[*callbacks, history], logger=logger or False, default_root_dir=str(out_dir)
     )
-    ckpt_cb = next((c for c in trainer.callbacks if isinstance(c, ModelCheckpoint)), None)
-    early = next((c for c in trainer.callbacks if isinstance(c, EarlyStopping)), None)
+    # Trainer.callbacks is set by its callback connector, not declared in the class
+    callbacks_in_use: list[L.Callback] = trainer.callbacks  # type: ignore[attr-defined]
+    ckpt_cb = next((c for c in callbacks_in_use if isinstance(c, ModelCheckpoint)), None)
+    early = next((c for c in callbacks_in_use if isinstance(c, EarlyStopping)), None)
     monitor = ckpt_cb.monitor if ckpt_cb is not None and ckpt_cb.monitor else "val_loss"
     try:
         trainer.fit(model, datamodule=datamodule, ckpt_path=cfg.ckpt_path)
+        best_score = ckpt_cb.best_model_score if ckpt_cb is not None else None
         best_path = ckpt_cb.best_model_path if ckpt_cb is not None else ""
-        if best_path:
+        if best_path and best_score is not None:
             load_best_weights(model, best_path)
-            best = float(ckpt_cb.best_model_score)
+            best = float(best_score)
         elif monitor in trainer.callback_metrics:
             best = float(trainer.callback_metrics[monitor])
         else:
@@ -169,7 +173,7 @@ def _record(
     cfg: DictConfig,
     trainer: L.Trainer,
     model: VelocityRegressor,
-    datamodule: L.LightningDataModule,
+    datamodule: Any,  # a VelocityDataModule: val_dataloader() and meta
     history: EpochHistory,
     logger: Any,
     out_dir: Path,

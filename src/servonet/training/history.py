@@ -19,7 +19,7 @@ class EpochHistory(L.Callback):
 
     def on_train_epoch_end(self, trainer: L.Trainer, pl_module: L.LightningModule) -> None:
         """Stores the epoch's aggregated metrics (validation ran inside the epoch)."""
-        row = {"epoch": trainer.current_epoch}
+        row: dict[str, float] = {"epoch": trainer.current_epoch}
         for key, value in trainer.callback_metrics.items():
             if key.startswith(("train_", "val_")):
                 row[key] = float(value)

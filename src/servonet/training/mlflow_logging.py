@@ -5,7 +5,7 @@ from __future__ import annotations
 import subprocess
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
@@ -22,7 +22,9 @@ _CODE_DIR = Path(__file__).resolve().parent
 
 def flatten_config(cfg: DictConfig | Mapping[str, Any]) -> dict[str, str]:
     """Resolved config as ``{"model.dense_units": "500", ...}`` (lists kept whole, ``hydra`` left out)."""
-    container = OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else dict(cfg)
+    container = (
+        cast(dict[str, Any], OmegaConf.to_container(cfg, resolve=True)) if isinstance(cfg, DictConfig) else dict(cfg)
+    )
     container.pop("hydra", None)
     flat: dict[str, str] = {}
 

@@ -29,7 +29,7 @@ def plot_learning_curves(rows: Sequence[dict[str, float]], path: Path, dpi: int)
         ``path``.
     """
     fig, ax = plt.subplots(figsize=(8, 4.8))
-    colors = plt.get_cmap("tab10").colors
+    colors = [plt.get_cmap("tab10")(k) for k in range(10)]
     for k in range(OUTPUT_DIM):
         for stage, style in (("train", "-"), ("val", "--")):
             key = f"{stage}_mae_v{k + 1}"
