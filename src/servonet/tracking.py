@@ -13,7 +13,10 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:  # mlflow is imported where it is used: importing servonet.tracking stays cheap
+    from mlflow import MlflowClient
 
 __all__ = ["default_artifact_location", "experiment_id", "log_run"]
 
@@ -37,7 +40,7 @@ def default_artifact_location(tracking_uri: str) -> str | None:
     return (db.parent / "mlartifacts").as_uri()
 
 
-def experiment_id(client, name: str, tracking_uri: str) -> str:
+def experiment_id(client: MlflowClient, name: str, tracking_uri: str) -> str:
     """Id of the experiment ``name``, created with :func:`default_artifact_location` if missing.
 
     Args:

@@ -10,19 +10,21 @@ stop (``COMMAND_FAILED``).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
 from servonet.control.config import ControlConfig
 from servonet.control.loop import ServoController
-from servonet.control.policies import as_policy_pair
+from servonet.control.policies import PolicyPair, as_policy_pair
 from servonet.control.safety import SafetyStatus
 from servonet.control.summary import ARRIVED, summarize
 from servonet.control.targets import episode_targets
 from servonet.control.timing import SectionTimer
+from servonet.devices import Camera
 from servonet.errors import ServonetError
 from servonet.kinematics import MECA500, ArmModel, forward_kinematics, matrix_to_pose
 from servonet.workspace import WorkspaceConfig, check_targets
@@ -56,7 +58,7 @@ def _target_xy(rig: Any) -> np.ndarray | None:
     return None if world is None else world.die_xy_mm()
 
 
-def _check_policies(policies, camera) -> None:
+def _check_policies(policies: PolicyPair, camera: Camera) -> None:
     """Validates every policy that can check itself against the camera's frames."""
     for policy in policies.all():
         check = getattr(policy, "check_camera", None)

@@ -113,7 +113,7 @@ class ServoController:
             damping=cfg.damping if cfg.dls else 0.0,
             arm=arm,
         )
-        self._ramp_steps = max(1, int(round(cfg.admittance.handback_ramp_s / cfg.dt_s)))
+        self._ramp_steps = max(1, round(cfg.admittance.handback_ramp_s / cfg.dt_s))
         self.reset()
 
     def reset(self) -> None:

@@ -105,7 +105,7 @@ def summarize(
         "success_threshold_mm": float(success_threshold_mm),
         "target_xy_mm": None if target_xy is None else [float(v) for v in target_xy],
         "final_tcp_pose": final_pose,
-        "steps": int(len(steps)),
+        "steps": len(steps),
         "duration_s": duration,
         "time_to_target_s": duration if reached else None,
         "max_joint_speed_ratio": float(steps["speed_ratio_cmd"].max()),

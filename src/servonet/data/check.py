@@ -160,7 +160,9 @@ def _parse_rows(folder: Path, problems: list[Problem]) -> LabelTable | None:
     return LabelTable(names, np.asarray(lines), labels.astype(np.float32), ints, floats)
 
 
-def _check_image(frames: Path, name: str, line: int, crc: int, hw: tuple[int, int] | None, decode: bool):
+def _check_image(
+    frames: Path, name: str, line: int, crc: int, hw: tuple[int, int] | None, decode: bool
+) -> list[Problem]:
     path = frames / name
     try:
         h, w, depth, color, complete = png_header(path)
@@ -241,7 +243,7 @@ def _check(folder: Path, decode: bool, workers: int) -> tuple[dict | None, Label
     if table is not None:
         jobs = [
             (frames, n, int(line), int(crc), hw, decode)
-            for n, line, crc in zip(table.names, table.lines, table.ints["png_crc32"])
+            for n, line, crc in zip(table.names, table.lines, table.ints["png_crc32"], strict=True)
             if FRAME_NAME_RE.match(n)
         ]
         with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:

@@ -76,8 +76,11 @@ def arrival_pose(grid: GridConfig, row: int, col: int) -> np.ndarray:
 
 
 def cell_targets(grid: GridConfig, row: int, col: int, floor: Floor | None) -> list[Target]:
-    """What one trajectory sends the arm to: the cell's hover pose (MovePose), the base pose (MovePose)
-    and the arrival reached along the MoveLin from the base pose, all above ``floor``."""
+    """What one trajectory sends the arm to, all above ``floor``.
+
+    The cell's hover pose (MovePose), the base pose (MovePose) and the arrival reached along the
+    MoveLin from the base pose.
+    """
     label = f"{grid.kind} grid cell ({row}, {col})"
     arrival = tuple(arrival_pose(grid, row, col))
     base = tuple(float(v) for v in grid.base_pose)
@@ -118,7 +121,7 @@ def make_plan(
         raise ConfigError(f"blank_fraction={blank_fraction}: must be in [0, 1]")
     rng = np.random.default_rng(seed)
     cells = [(r, c) for c in range(grid.cols) for r in range(grid.rows)]
-    n_blank = int(round(blank_fraction * len(cells)))
+    n_blank = round(blank_fraction * len(cells))
     blank_cells = [cells[i] for i in rng.choice(len(cells), size=n_blank, replace=n_blank > len(cells))]
     plan = []
     for k, ((r, c), blank) in enumerate([(rc, False) for rc in cells] + [(rc, True) for rc in blank_cells]):

@@ -11,6 +11,10 @@ from __future__ import annotations
 import os
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from mlflow import MlflowClient
 
 from servonet.errors import PolicyError
 from servonet.paths import default_paths
@@ -26,7 +30,7 @@ def registered_name(role: str) -> str:
     return f"servonet-{role}"
 
 
-def _client(tracking_uri: str | None):
+def _client(tracking_uri: str | None) -> tuple[Any, MlflowClient, str]:
     import mlflow
 
     uri = tracking_uri or os.environ.get("MLFLOW_TRACKING_URI") or default_paths().mlflow_uri
@@ -50,7 +54,7 @@ def register_policy(
     Returns:
         ``{"name", "version", "alias", "uri", "run_id"}``.
     """
-    mlflow, client, uri = _client(tracking_uri)
+    _, client, uri = _client(tracking_uri)
     run = None
     if run_id:
         try:

@@ -10,10 +10,9 @@ target; path length; max joint-speed ratio; min manipulability; safety events).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import numpy as np
 import pandas as pd
+from numpy.typing import ArrayLike
 
 from servonet.control import EpisodeResult
 
@@ -22,7 +21,7 @@ __all__ = ["episode_metrics", "aggregate", "error_stats"]
 _NAN = float("nan")
 
 
-def _num(v: object) -> float:
+def _num(v: float | None) -> float:
     return _NAN if v is None else float(v)
 
 
@@ -54,10 +53,7 @@ def episode_metrics(
     """
     s = result.summary
     steps = result.steps
-    if steps.empty:
-        tcp = np.full((1, 3), np.nan)
-    else:
-        tcp = steps[["tcp_x_mm", "tcp_y_mm", "tcp_z_mm"]].to_numpy(dtype=float)
+    tcp = np.full((1, 3), np.nan) if steps.empty else steps[["tcp_x_mm", "tcp_y_mm", "tcp_z_mm"]].to_numpy(dtype=float)
     final = tcp[-1]
     travel = float(np.nanmax(np.linalg.norm(tcp - tcp[0], axis=1))) if not steps.empty else _NAN
     target = s.get("target_xy_mm")
@@ -102,7 +98,7 @@ def episode_metrics(
     }
 
 
-def error_stats(errors_mm: Sequence[float]) -> dict[str, float]:
+def error_stats(errors_mm: ArrayLike) -> dict[str, float]:
     """Median, p95 and max of the finite final errors (NaN when there are none), mm."""
     e = np.asarray(errors_mm, dtype=float)
     e = e[np.isfinite(e)]
@@ -132,7 +128,7 @@ def aggregate(rows: pd.DataFrame) -> dict[str, object]:
         _finite(rows[c]) for c in ("time_to_target_s", "path_length_mm", "max_joint_speed_ratio", "min_manipulability")
     )
     return {
-        "episodes": int(len(rows)),
+        "episodes": len(rows),
         "success_rate": float(rows["success"].astype(float).mean()),
         "reached_rate": float(rows["reached"].astype(float).mean()),
         "final_error_mm": error_stats(rows["final_error_mm"]),

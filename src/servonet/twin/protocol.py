@@ -1,13 +1,14 @@
-"""Meca500 TCP text protocol: framing and parsing (the codes are :class:`servonet.meca500_codes.Code`).
+r"""Meca500 TCP text protocol: framing and parsing (the codes are :class:`servonet.meca500_codes.Code`).
 
 Facts read from mecademicpy 3.0.3's source (``_robot_base.py``,
 ``mx_robot_def.py``) and tried against a loopback server: plain ASCII, every message ends
-with ``\\0``; client -> robot ``Command(a,b,...)``, robot -> client ``[code][data]``;
+with ``\0``; client -> robot ``Command(a,b,...)``, robot -> client ``[code][data]``;
 from firmware 9.2 housekeeping commands come prefixed with ``-`` (silent).
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 __all__ = ["Reply", "parse_command", "encode", "split_messages", "floats", "csv"]
@@ -22,12 +23,12 @@ class Reply:
 
 
 def encode(reply: Reply) -> bytes:
-    """``[code][data]\\0`` in ASCII."""
+    r"""``[code][data]\0`` in ASCII."""
     return f"[{reply.code}][{reply.data}]\0".encode("ascii")
 
 
 def split_messages(buffer: str) -> tuple[list[str], str]:
-    """Splits received text at ``\\0``: (complete messages, remainder)."""
+    r"""Splits received text at ``\0``: (complete messages, remainder)."""
     parts = buffer.split("\0")
     return parts[:-1], parts[-1]
 
@@ -53,6 +54,6 @@ def floats(args: list[str], n: int | tuple[int, ...]) -> list[float] | None:
         return None
 
 
-def csv(values: object) -> str:
+def csv(values: Iterable[float]) -> str:
     """Comma-separated numbers with 6 decimals (the robot's own precision)."""
-    return ",".join(f"{float(v):.6f}" for v in values)  # type: ignore[union-attr]
+    return ",".join(f"{float(v):.6f}" for v in values)

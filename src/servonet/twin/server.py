@@ -21,10 +21,12 @@ robot); when it disconnects, the motion pauses.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import socket
 import threading
 import time
+from collections.abc import Callable
 
 from servonet.errors import ConfigError
 from servonet.meca500_codes import Code
@@ -122,10 +124,8 @@ class TwinServer:
         """Closes every socket and joins the threads; safe to call twice."""
         self._stop.set()
         for sock in self._listeners:
-            try:
+            with contextlib.suppress(OSError):
                 sock.shutdown(socket.SHUT_RDWR)
-            except OSError:
-                pass
             sock.close()
         for session in [self._control, *self._monitors]:
             if session is not None:
@@ -150,7 +150,7 @@ class TwinServer:
             if session is not None:
                 session.close()
 
-    def _spawn(self, target, *args) -> None:
+    def _spawn(self, target: Callable[..., object], *args: object) -> None:
         t = threading.Thread(target=target, args=args, name=f"twin-{target.__name__}", daemon=True)
         self._threads.append(t)
         t.start()
