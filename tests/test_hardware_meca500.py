@@ -81,7 +81,7 @@ def test_error_states_surface_with_meca500_codes(adapter):
         robot.move_joints_vel(np.zeros(6))
     assert refused.value.code == 1016  # the cause, not the 1011 "already in error" replies
     robot.reset_error()
-    robot.move_joints(np.array([0.0, 0.0, 0.0, 0.0, 200.0, 0.0]))  # J5 range is +-125 deg
+    robot.move_joints(np.array([0.0, 0.0, 0.0, 0.0, 200.0, 0.0]))  # J5 range is +-115 deg
     with pytest.raises(RobotError) as over_limit:
         robot.wait_idle(5.0)
     assert over_limit.value.code == 1007

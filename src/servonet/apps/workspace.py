@@ -47,7 +47,7 @@ def _cells(grid: GridConfig, ws: WorkspaceConfig, floor) -> list[dict]:
         for r in range(grid.rows):
             x, y = cell_center_mm(grid, r, c)
             pre, errors = evaluate_targets(cell_targets(grid, r, c, floor), ws)
-            why = "; ".join(str(e) for e in errors)
+            why = "" if not errors else str(errors[0]) + (f" (+{len(errors) - 1} more)" if len(errors) > 1 else "")
             out.append({"cell": [r, c], "x_mm": x, "y_mm": y, "ok": not errors, "margin": pre.worst, "why": why})
     return out
 
