@@ -7,12 +7,22 @@ so that this module, not the client, decides what happens after a failure:
 - every exit path (``close``, leaving the ``with`` block, ``atexit``) sends zero
   joint velocity and ``PauseMotion``, then disconnects; a SIGINT handler sends the
   same two commands at once before the interrupt propagates. All idempotent.
+- ``close`` puts back exactly the SIGINT handler it found (Python's default, a function,
+  ``SIG_DFL``, ``SIG_IGN``). After the halt, SIGINT goes on to a previous Python function,
+  else raises ``KeyboardInterrupt``, even where SIGINT was ignored (a background job): a
+  paused arm under a program that carries on would be a silent stall. A handler installed
+  outside Python (``getsignal`` gives ``None``) cannot be put back: it is left in place.
 - the robot's error state becomes :class:`servonet.errors.RobotError` with the
   Meca500 code the robot sent (1016 out of reach, 1007 joint over limit, ...);
 - every mecademicpy exception is wrapped in :class:`~servonet.errors.HardwareError`
   (or ``RobotError`` when the robot is in error) with the original as ``__cause__``.
 
 Units are the Meca500's: deg, deg/s, mm, mm/s; poses ``[x, y, z, alpha, beta, gamma]``.
+
+Longer than 300 lines because it is one adapter: every method of the Robot
+protocol maps to mecademicpy calls, and every exit path (close, atexit, SIGINT)
+must sit with the connection it stops. Which error put the robot in error is
+:mod:`servonet.hardware.error_log`'s.
 """
 
 from __future__ import annotations
@@ -26,8 +36,9 @@ from typing import Any
 
 import numpy as np
 
-from servonet.errors import HardwareError, RobotError
+from servonet.errors import HardwareError
 from servonet.hardware.config import Meca500Config
+from servonet.hardware.error_log import RobotErrorLog
 from servonet.hardware.sdk import missing_sdk
 from servonet.meca500_codes import Code
 
@@ -46,6 +57,11 @@ _N_JOINTS = 6
 _ERROR_CODE_WAIT_S = 0.5  # how long to wait for the error message that accompanies an error status
 
 
+def _is_error_code(code: int) -> bool:
+    info = robot_status_code_info.get(code)
+    return info is not None and bool(info.is_error)
+
+
 class Meca500Robot:
     """A Meca500 arm over TCP (mecademicpy), implementing :class:`servonet.devices.Robot`.
 
@@ -61,13 +77,12 @@ class Meca500Robot:
         self._robot = client if client is not None else mdr.Robot()
         self._lock = threading.RLock()
         self._closed = False
-        self._error_lock = threading.Lock()
-        self._error_seen = threading.Event()
-        self._last_error: tuple[int, str] | None = None
-        self._prev_sigint: Any = None
+        self._errors = RobotErrorLog(_is_error_code, _ERROR_CODE_WAIT_S)
+        self._prev_sigint: Callable[[int, Any], Any] | int | None = None  # a handler as signal.getsignal gives it
+        self._sigint_installed = False
         callbacks = mdc.RobotCallbacks()
-        callbacks.on_command_message = self._on_message
-        callbacks.on_monitor_message = self._on_message
+        callbacks.on_command_message = self._errors.on_message
+        callbacks.on_monitor_message = self._errors.on_message
         self._robot.RegisterCallbacks(callbacks, run_callbacks_in_separate_thread=True)
         try:
             self._robot.Connect(
@@ -89,7 +104,7 @@ class Meca500Robot:
             self._call("SetRealTimeMonitoring", lambda r: r.SetRealTimeMonitoring(Code.RT_CART_VEL))
         atexit.register(self.close)
         if cfg.handle_sigint and threading.current_thread() is threading.main_thread():
-            self._prev_sigint = signal.signal(signal.SIGINT, self._on_sigint)
+            self._install_sigint_handler()
 
     # ------------------------------------------------------------------ context
     def __enter__(self) -> Meca500Robot:
@@ -194,9 +209,7 @@ class Meca500Robot:
         """ResetError, then ResumeMotion (an error pauses the motion)."""
         self._call("ResetError", lambda r: r.ResetError())
         self._call("WaitErrorReset", lambda r: r.WaitErrorReset(timeout=self._cfg.command_timeout_s))
-        with self._error_lock:
-            self._last_error = None
-            self._error_seen.clear()
+        self._errors.clear()
         self._resume()
 
     def stop(self) -> None:
@@ -229,9 +242,8 @@ class Meca500Robot:
             log.error("while closing the Meca500 connection: %s", e)
         finally:
             atexit.unregister(self.close)
-            if self._prev_sigint is not None and threading.current_thread() is threading.main_thread():
-                signal.signal(signal.SIGINT, self._prev_sigint)
-                self._prev_sigint = None
+            if self._sigint_installed and threading.current_thread() is threading.main_thread():
+                self._restore_sigint_handler()
             self._robot.UnregisterCallbacks()
 
     # ---------------------------------------------------------------- helpers
@@ -254,6 +266,27 @@ class Meca500Robot:
         finally:
             self._robot.PauseMotion()
 
+    def _install_sigint_handler(self) -> None:
+        """Replaces the SIGINT handler, remembering the one found (main thread only)."""
+        prev = signal.getsignal(signal.SIGINT)
+        if prev is None:
+            log.warning(
+                "SIGINT has a handler installed outside Python, which Python cannot reinstall: leaving it in place, "
+                "so Ctrl-C will not halt the Meca500 first (robot.handle_sigint=false silences this)"
+            )
+            return
+        signal.signal(signal.SIGINT, self._on_sigint)
+        self._prev_sigint, self._sigint_installed = prev, True
+
+    def _restore_sigint_handler(self) -> None:
+        """Puts back the SIGINT handler found at connection, unless another one replaced ours since."""
+        self._sigint_installed = False
+        if signal.getsignal(signal.SIGINT) != self._on_sigint:
+            log.warning("SIGINT handler replaced while the Meca500 was connected: leaving the new one in place")
+            return
+        if self._prev_sigint is not None:  # never None once installed
+            signal.signal(signal.SIGINT, self._prev_sigint)
+
     def _on_sigint(self, signum: int, frame: Any) -> None:
         try:
             self._halt_now()
@@ -265,28 +298,12 @@ class Meca500Robot:
         else:
             raise KeyboardInterrupt
 
-    def _on_message(self, message: Any) -> None:
-        """Callback thread: remembers the error code that put the robot in error
-        (the first since the last reset; 1011 "already in error" replies are not causes)."""
-        info = robot_status_code_info.get(message.id)
-        if info is not None and info.is_error and int(message.id) != Code.ALREADY_ERR:
-            with self._error_lock:
-                if self._last_error is None:
-                    self._last_error = (int(message.id), str(message.data).rstrip("."))
-                    self._error_seen.set()
-
     def _check_error(self, what: str) -> None:
         if self._robot.IsConnected() and self.in_error():
             self._raise_robot_error(what)
 
     def _raise_robot_error(self, what: str, cause: BaseException | None = None) -> None:
-        self._error_seen.wait(_ERROR_CODE_WAIT_S)
-        with self._error_lock:
-            code, text = self._last_error if self._last_error else (None, "no error message received")
-        raise RobotError(
-            f"Meca500 is in error during {what}: {text}. Call reset_error() (ResetError) once the cause is removed.",
-            code=code,
-        ) from cause
+        raise self._errors.error(what) from cause
 
     def _call(self, what: str, fn: Callable[[mdr.Robot], Any]) -> Any:
         """Runs one mecademicpy call, translating its exceptions."""
