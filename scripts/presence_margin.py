@@ -14,23 +14,23 @@ minimum (the default 0.25 was chosen from the demo's coarse net this way).
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
+import contextlib
 
 import numpy as np
 from hydra import compose, initialize_config_dir
 
+from servonet.conf import CONF_DIR
 from servonet.config_utils import as_schema
 from servonet.deploy.policy import Policy
 from servonet.errors import JointLimitError, UnreachableError
 from servonet.kinematics import inverse_kinematics
 from servonet.schemas import register_all
 from servonet.sim import SimWorld
-from servonet.sim.config import WorldConfig
-
-ROOT = Path(__file__).resolve().parents[1]
+from servonet.sim.world_config import WorldConfig
 
 
 def main() -> None:
+    """Parses the command line, runs the measurement and prints (writes) its results."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("policy", help="exported policy folder (or models:/ URI)")
     parser.add_argument("--heights-mm", type=float, nargs="+", default=[310.0, 250.0, 190.0, 100.0])
@@ -41,7 +41,7 @@ def main() -> None:
     args = parser.parse_args()
 
     register_all()
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base=None):
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
         cfg = compose("collect")
     world = SimWorld(as_schema(cfg.world, WorldConfig))
     policy = Policy.load(args.policy)
@@ -56,10 +56,8 @@ def main() -> None:
                 world.place_die(x, y)
                 die.append(np.linalg.norm(policy.predict(world.render_endoscope())[:3]))
                 world.remove_die()  # the table where the die was, from above it when the arm reaches
-                try:
+                with contextlib.suppress(UnreachableError, JointLimitError):
                     world.set_joints(inverse_kinematics(np.array([x, y, z, *base[3:]]), np.zeros(6)))
-                except (UnreachableError, JointLimitError):
-                    pass
                 blank.append(np.linalg.norm(policy.predict(world.render_endoscope())[:3]))
             d, b = np.percentile(die, [0, 5, 50]), np.percentile(blank, [50, 95, 100])
             print(

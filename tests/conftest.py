@@ -2,6 +2,11 @@
 
 Datasets (issue 3): ``tiny_coarse_dataset`` and ``tiny_refine_dataset`` are
 real sim collections (2 x 2 cells, fast MoveLin), made once per session.
+
+Test lanes: a test that uses one of ``HEAVY_FIXTURES`` (real collections, a trained
+or exported CNN, an MLflow store, the protocol twin moving in real time) is marked
+``slow`` here, at collection; tests that are slow for another reason carry
+``@pytest.mark.slow`` themselves. ``scripts/test.sh --fast`` runs ``-m "not slow"``.
 """
 
 from __future__ import annotations
@@ -11,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
+from servonet.conf import CONF_DIR
 
 # 2 x 2 cells; fast MoveLin so each trajectory is ~1.5 s of sim time (~45 frames); two recording
 # processes (the refine fixture leaves workers on auto).
@@ -33,6 +38,28 @@ TINY_REFINE_OVERRIDES = [
     "progress=false",
     "fsync=false",
 ]
+
+
+# Session fixtures that cost seconds (collections, training, export, MLflow store) or that run
+# in real time (the twin): every test using one, directly or through another fixture, is slow.
+HEAVY_FIXTURES = frozenset(
+    {
+        "tiny_coarse_dataset",
+        "tiny_refine_dataset",
+        "tiny_train_dataset",
+        "tiny_checkpoint",
+        "tiny_policies",
+        "deploy_mlflow_uri",
+        "start_twin",
+    }
+)
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Marks ``slow`` every test whose fixture closure holds a heavy fixture."""
+    for item in items:
+        if HEAVY_FIXTURES.intersection(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.slow)
 
 
 def compose_app(config_name: str, overrides: list[str]):
@@ -72,8 +99,10 @@ def tiny_refine_dataset(tmp_path_factory) -> Path:
 
 @pytest.fixture
 def start_twin():
-    """``start_twin(*overrides) -> servonet.twin.Twin``: an in-process protocol twin on free
-    loopback ports (``port=0``, no MJPEG unless ``mjpeg_port=0`` is passed); closed at teardown."""
+    """``start_twin(*overrides) -> servonet.twin.Twin``: an in-process protocol twin.
+
+    On free loopback ports (``port=0``, no MJPEG unless ``mjpeg_port=0`` is passed); closed at teardown.
+    """
     from contextlib import ExitStack
 
     from servonet.twin import open_twin
@@ -92,9 +121,11 @@ TINY_POLICY_HW = [48, 64]
 
 
 def make_tiny_checkpoint(path: Path, down_bias: float, seed: int) -> Path:
-    """A VelocityRegressor-format checkpoint of a tiny CNN whose output is a small
-    image-dependent term plus a constant bias ``[0, 0, -down_bias, 0, 0, 0]``
-    (so a servo run with it descends whatever it sees), next to a metrics.json."""
+    """A VelocityRegressor-format checkpoint of a tiny CNN, next to a metrics.json.
+
+    Its output is a small image-dependent term plus a constant bias ``[0, 0, -down_bias, 0, 0, 0]``
+    (so a servo run with it descends whatever it sees).
+    """
     import json
 
     import torch

@@ -1,24 +1,29 @@
-"""Helpers on config nodes: a node as its typed schema, a whole composed config validated.
+"""Helpers on config nodes: a node as its typed schema, a whole composed config validated, a nested
+config as flat keys.
 
 Every stage reads its Hydra node through :func:`as_schema`, so a node that
 came from YAML, a plain dict (tests, notebooks) or an already built dataclass
 is validated the same way: unknown keys, wrong types and the schemas' own
 ``__post_init__`` range checks fail here, before anything moves.
+:func:`flatten` is the one flattener of nested mappings (MLflow params and metrics).
 """
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Mapping
+from typing import Any, TypeVar, cast
 
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import MissingMandatoryValue, OmegaConfBaseException
 
 from servonet.errors import ConfigError
 
-__all__ = ["as_schema", "validate_config"]
+__all__ = ["as_schema", "flatten", "flatten_config", "validate_config"]
+
+T = TypeVar("T")
 
 
-def as_schema(node: Any, schema: type) -> Any:
+def as_schema(node: Any, schema: type[T]) -> T:
     """A config node (dataclass, dict or DictConfig) as a validated ``schema`` instance.
 
     Raises:
@@ -28,7 +33,7 @@ def as_schema(node: Any, schema: type) -> Any:
         return node
     try:
         merged = OmegaConf.merge(OmegaConf.structured(schema), node)
-        return OmegaConf.to_object(merged)
+        return cast(T, OmegaConf.to_object(merged))
     except ConfigError:  # a schema's own range check: already names the field and the range
         raise
     except Exception as exc:  # omegaconf raises several error types
@@ -60,3 +65,23 @@ def validate_config(cfg: Any, keys: tuple[str, ...] | None = None) -> None:
         raise ConfigError(f"{exc.full_key} is not set: give {exc.full_key}=... on the command line") from None
     except OmegaConfBaseException as exc:
         raise ConfigError(f"config key {exc.full_key or '?'}: {str(exc).splitlines()[0]}") from None
+def flatten(node: Mapping[str, Any], sep: str = ".") -> dict[str, Any]:
+    """``{"a": {"b": 1}, "c": [1, 2]}`` -> ``{"a.b": 1, "c": [1, 2]}`` (lists and empty mappings kept whole)."""
+    flat: dict[str, Any] = {}
+
+    def walk(prefix: str, value: Any) -> None:
+        if isinstance(value, Mapping) and value:
+            for key, child in value.items():
+                walk(f"{prefix}{sep}{key}" if prefix else str(key), child)
+        else:
+            flat[prefix] = value
+
+    walk("", node)
+    return flat
+
+
+def flatten_config(cfg: DictConfig | Mapping[str, Any]) -> dict[str, str]:
+    """Resolved config as ``{"model.dense_units": "500", ...}`` (values as text, ``hydra`` left out)."""
+    container = OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else dict(cfg)
+    container.pop("hydra", None)
+    return {key: str(value) for key, value in flatten(container).items()}

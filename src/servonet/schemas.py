@@ -18,6 +18,9 @@ def register_all() -> ConfigStore:
     cs = ConfigStore.instance()
     if _registered:
         return cs
+    from servonet import paths
+
+    paths.register(cs)
     from servonet.sim import config as sim_config
 
     sim_config.register(cs)
@@ -42,5 +45,8 @@ def register_all() -> ConfigStore:
     control_config.register(cs)
     deploy_config.register(cs)
     apps_config.register(cs)
+    from servonet.workspace import config as workspace_config
+
+    workspace_config.register(cs)
     _registered = True
     return cs

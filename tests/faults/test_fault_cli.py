@@ -137,4 +137,4 @@ def test_train_export_evaluate_twin_data_errors_are_one_line(tiny_coarse_dataset
     assert_one_line_error(res, "ConfigError", f"127.0.0.1:{port} is not free")
 
     res = run_cli("export", "--debug", f"checkpoint={payload}", f"out={tmp_path / 'pol'}", tmp_path=tmp_path)
-    assert res.returncode == 5 and "Traceback" in res.stderr  # the debug flag keeps the traceback
+    assert res.returncode == ExportError.exit_code and "Traceback" in res.stderr  # the debug flag keeps the traceback

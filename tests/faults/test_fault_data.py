@@ -38,7 +38,7 @@ def test_a_second_collection_into_the_same_folder_is_refused(tiny_coarse_dataset
         (subprocess.CompletedProcess(p.args, p.returncode, *o) for p, o in zip(procs, outputs)),
         key=lambda r: r.returncode,
     )
-    assert [r.returncode for r in results] == [0, 3], [r.stderr[-2000:] for r in results]
+    assert [r.returncode for r in results] == [0, DatasetError.exit_code], [r.stderr[-2000:] for r in results]
     assert_one_line_error(results[1], "DatasetError", f"out={out} is being written by another servonet-collect")
     _assert_same_as(out, tiny_coarse_dataset)  # the winner was not disturbed
 

@@ -9,22 +9,50 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any, cast
 
+import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from servonet.apps.video import VideoRecorder
 from servonet.config_utils import validate_config
 from servonet.control.config import ControlConfig
 from servonet.control.episode import EpisodeResult, run_episode
-from servonet.control.loop import PolicyPair
+from servonet.control.policies import PolicyPair
 from servonet.control.record import write_record
+from servonet.control.targets import episode_targets
 from servonet.errors import ConfigError, Interrupted, PolicyError
 from servonet.evaluation.events import EventsConfig, ScriptedEvents
+from servonet.workspace import WorkspaceConfig, check_targets
 
-__all__ = ["claim_record_folder", "log_to_mlflow", "servo"]
+__all__ = ["EXIT_NOT_REACHED", "claim_record_folder", "exit_code", "log_to_mlflow", "outcome_line", "servo"]
+
+EXIT_NOT_REACHED = 3
+"""``servonet-servo``'s exit code when the run ended without reaching the die (any stop but
+``reached`` and ``arrived_unverified``)."""
 
 
-def _policy_info(policy) -> dict:
+def exit_code(summary: dict) -> int:
+    """0 when the run reached the die (or stopped at z_a on hardware, unverified), else :data:`EXIT_NOT_REACHED`."""
+    return 0 if summary.get("stop_reason") in ("reached", "arrived_unverified") else EXIT_NOT_REACHED
+
+
+def outcome_line(summary: dict) -> str:
+    """What the stop reason means, in words."""
+    s = summary
+    reason, thr = s["stop_reason"], s.get("success_threshold_mm")
+    err = s.get("final_error_mm")
+    if reason == "reached":
+        return f"reached the die: xy error {err:.2f} mm <= {thr:g} mm at z_a"
+    if reason == "arrived_off_target":
+        far = "no die on the table" if err is None else f"{err:.2f} mm from the die"
+        return f"stopped at z_a {far} (success needs <= {thr:g} mm): not reached"
+    if reason == "arrived_unverified":
+        return "stopped at z_a; xy error unknown (no world measures the die on hardware): check it by eye"
+    return "did not reach z_a: not reached"
+
+
+def _policy_info(policy: Any) -> dict:
     training = policy.meta.get("training", {})
     return {
         "source": str(policy.folder),
@@ -40,25 +68,19 @@ def log_to_mlflow(cfg: DictConfig, result: EpisodeResult, out: Path, status: str
     Args:
         status: the MLflow run status (``FINISHED``, ``KILLED`` after Ctrl-C, ``FAILED`` after an error).
     """
-    import mlflow
+    from servonet.config_utils import flatten_config
+    from servonet.tracking import log_run
 
-    from servonet.tracking import experiment_id
-    from servonet.training.mlflow_logging import flatten_config
-
-    uri = cfg.record.tracking_uri
-    client = mlflow.MlflowClient(uri)
-    exp_id = experiment_id(client, cfg.record.experiment, uri)
-    run = client.create_run(exp_id, tags={"servonet.kind": "servo", "stop_reason": result.summary["stop_reason"]})
-    rid = run.info.run_id
-    params = {k: v[:500] for k, v in flatten_config(cfg).items()}
-    items = list(params.items())
-    for i in range(0, len(items), 100):
-        client.log_batch(rid, params=[mlflow.entities.Param(k, v) for k, v in items[i : i + 100]])
     metrics = {k: float(v) for k, v in result.summary.items() if isinstance(v, (int, float)) and v is not None}
-    client.log_batch(rid, metrics=[mlflow.entities.Metric(k, v, 0, 0) for k, v in metrics.items()])
-    client.log_artifacts(rid, str(out))
-    client.set_terminated(rid, status)
-    return rid
+    return log_run(
+        cfg.record.tracking_uri,
+        cfg.record.experiment,
+        params=flatten_config(cfg),
+        metrics=metrics,
+        artifacts_dir=out,
+        tags={"servonet.kind": "servo", "stop_reason": result.summary["stop_reason"]},
+        status=status,
+    )
 
 
 def claim_record_folder(out: Path) -> None:
@@ -86,6 +108,8 @@ def servo(cfg: DictConfig) -> EpisodeResult:
     Raises:
         ConfigError: a setting out of range, or ``out`` already holds files (before the arm moves).
         PolicyError: a policy cannot be loaded or does not fit the camera (before the arm moves).
+        ReachabilityError: the start pose, the arrival over the die (or a scripted die move) or the
+            line between is outside the workspace, or z_a is below the table floor (before the arm moves).
         Interrupted: Ctrl-C, once the arm is stopped and the record written.
         ServonetError: whatever else stopped the run, once the arm is stopped and the record written.
     """
@@ -95,8 +119,11 @@ def servo(cfg: DictConfig) -> EpisodeResult:
     out = Path(cfg.out)
     claim_record_folder(out)
     validate_config(cfg)
-    control: ControlConfig = OmegaConf.to_object(cfg.control)
-    events_cfg: EventsConfig = OmegaConf.to_object(cfg.events)
+    control = cast(ControlConfig, OmegaConf.to_object(cfg.control))
+    events_cfg = cast(EventsConfig, OmegaConf.to_object(cfg.events))
+    workspace = cast(WorkspaceConfig, OmegaConf.to_object(cfg.workspace))
+    dies = ([] if cfg.die is None else [cfg.die[:2]]) + [m.die[:2] for m in events_cfg.die_moves]
+    check_targets(episode_targets("", cfg.start, dies, control, workspace), workspace)
     threads = control.ort_threads
     coarse = Policy.load(cfg.policy.coarse, threads=threads)
     refine = Policy.load(cfg.policy.refine, threads=threads) if cfg.policy.refine else None
@@ -124,11 +151,12 @@ def servo(cfg: DictConfig) -> EpisodeResult:
                 rig,
                 policies,
                 control,
-                start_pose=None if cfg.start is None else list(cfg.start),
+                start_pose=None if cfg.start is None else np.asarray(cfg.start, dtype=float),
                 die=None if cfg.die is None else tuple(cfg.die),
                 on_tick=events,
                 recorder=recorder,
                 start_timeout_s=cfg.start_timeout_s,
+                workspace=workspace,
             )
         except BaseException as exc:  # the arm is stopped; keep the record of what happened, then re-raise
             if getattr(exc, "episode", None) is None:
@@ -152,7 +180,7 @@ def servo(cfg: DictConfig) -> EpisodeResult:
     print(
         f"{s['stop_reason']}: reached={s['reached']} final xy error {err}, {s['steps']} steps, "
         f"{s.get('duration_s', 0.0):.2f} s, max |qdot|/limit {s.get('max_joint_speed_ratio', 0.0):.3f}, "
-        f"safety {s.get('safety_events') or 'none'}; record in {out}",
+        f"safety {s.get('safety_events') or 'none'}; record in {out}\n  {outcome_line(s)}",
         flush=True,
     )
     if isinstance(failure, KeyboardInterrupt):

@@ -28,7 +28,7 @@ from typing import Any
 import hydra
 from omegaconf import DictConfig
 
-from servonet.cli import CONF_DIR
+from servonet.conf import CONFIG_PATH
 from servonet.config_utils import validate_config
 from servonet.errors import EXIT_INTERRUPTED, ServonetError
 from servonet.schemas import register_all
@@ -75,7 +75,7 @@ def hydra_app(
             except KeyboardInterrupt:
                 _fail("interrupted", EXIT_INTERRUPTED)
 
-        hydra_job = hydra.main(version_base="1.3", config_path=CONF_DIR, config_name=config_name)(job)
+        hydra_job = hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name=config_name)(job)
 
         @functools.wraps(task)
         def main() -> Any:

@@ -14,6 +14,7 @@ from __future__ import annotations
 import re
 import sys
 from pathlib import Path
+from typing import cast
 
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
@@ -48,7 +49,6 @@ def main(cfg: DictConfig) -> None:
     from omegaconf import OmegaConf
 
     from servonet.data.check import check_dataset, load_dataset
-    from servonet.data.stats import write_stats
 
     folder = Path(cfg.dir)
     if cfg.cmd == "check":
@@ -61,8 +61,13 @@ def main(cfg: DictConfig) -> None:
         meta, table = load_dataset(folder)
         print(f"{folder}: OK ({len(table)} frames, kind {meta.get('kind')}, hash {meta.get('content_hash')})")
     elif cfg.cmd == "stats":
+        from omegaconf import OmegaConf
+
+        from servonet.data.config import StatsConfig
+        from servonet.data.stats import write_stats
+
         out_dir = Path(cfg.stats.out_dir or HydraConfig.get().runtime.output_dir)
-        stats = write_stats(folder, out_dir, OmegaConf.to_object(cfg.stats))
+        stats = write_stats(folder, out_dir, cast(StatsConfig, OmegaConf.to_object(cfg.stats)))
         print(
             f"{folder}: {stats['n_frames']} frames, {stats['n_trajectories']} trajectories, "
             f"{len(stats['cells'])} cells, {stats['n_blank_frames']} blank frames"

@@ -7,6 +7,8 @@ Examples::
     servonet-servo policy.coarse=... events=push force_sensor=sim
 """
 
+import sys
+
 from omegaconf import DictConfig
 
 from servonet.cli.app import hydra_app
@@ -14,10 +16,12 @@ from servonet.cli.app import hydra_app
 
 @hydra_app("servo")
 def main(cfg: DictConfig) -> None:
-    """Runs the episode, writes the record into ``cfg.out`` and prints the summary."""
-    from servonet.apps.servo import servo
+    """Runs the episode, writes the record into ``cfg.out``, prints the summary; exits 3 unless it reached the die."""
+    from servonet.apps.servo import exit_code, servo
 
-    servo(cfg)
+    code = exit_code(servo(cfg).summary)
+    if code:
+        sys.exit(code)
 
 
 if __name__ == "__main__":

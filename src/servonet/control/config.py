@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Optional
 
 import numpy as np
 from hydra.core.config_store import ConfigStore
@@ -142,7 +141,7 @@ class AdmittanceConfig:
     torque_eps_nm: float = 0.5
     velocity_deadband: float = 1e-4
     switch_force_n: float = 1.0
-    switch_torque_nm: Optional[float] = None
+    switch_torque_nm: float | None = None
     max_linear_mm_s: float = 30.0
     max_angular_deg_s: float = 15.0
     sensor_to_ee: list[list[float]] = field(
@@ -171,7 +170,12 @@ class ControlConfig:
 
     Attributes:
         dt_s: loop period on the rig's clock, s.
-        arrival_z_mm: z_a; zero velocity and done once TCP z <= z_a, mm.
+        arrival_z_mm: z_a; zero velocity and done once TCP z <= z_a, mm. Never
+            below the workspace's table plane plus clearance (refused before motion).
+        success_threshold_mm: the success rule, the one home of its threshold
+            (``servonet-servo`` and evaluation): an episode that stops at z_a has
+            ``reached`` the die when the TCP-die xy distance is at most this, mm;
+            farther, it stops ``arrived_off_target``.
         eta_linear: renormalize threshold on the network's linear part.
         eta_angular: renormalize threshold on the network's angular part.
         presence_threshold: "no target, no motion" gate (thesis ch. 7): when the
@@ -197,6 +201,7 @@ class ControlConfig:
 
     dt_s: float = 0.05
     arrival_z_mm: float = 17.0
+    success_threshold_mm: float = 1.0
     eta_linear: float = 0.01
     eta_angular: float = 0.1
     presence_threshold: float = 0.25

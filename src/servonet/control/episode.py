@@ -17,23 +17,26 @@ robot error, a bug) is re-raised after that, carrying the partial
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
 from servonet.control.config import ControlConfig
-from servonet.control.loop import BRANCH_ADMITTANCE, ServoController, as_policy_pair
+from servonet.control.loop import ServoController
+from servonet.control.policies import PolicyPair, as_policy_pair
 from servonet.control.safety import SafetyStatus
+from servonet.control.summary import ARRIVED, summarize
+from servonet.control.targets import episode_targets
 from servonet.control.timing import SectionTimer
+from servonet.devices import Camera
 from servonet.errors import ServonetError
-from servonet.kinematics import MECA500, ArmModel
+from servonet.kinematics import MECA500, ArmModel, forward_kinematics, matrix_to_pose
+from servonet.workspace import WorkspaceConfig, check_targets
 
-__all__ = ["EpisodeResult", "run_episode", "summarize", "STOP_REASONS"]
-
-STOP_REASONS = ("reached", "safety", "command_failed", "max_steps", "time_limit", "interrupted", "error")
-"""Why an episode ended (``summary["stop_reason"]``)."""
+__all__ = ["EpisodeResult", "run_episode"]
 
 OnTick = Callable[[float, Any, dict], None]
 """``on_tick(t_s, rig, record)``: called after each tick's command (events, recorders)."""
@@ -62,61 +65,7 @@ def _target_xy(rig: Any) -> np.ndarray | None:
     return None if world is None else world.die_xy_mm()
 
 
-def summarize(steps: pd.DataFrame, stop_reason: str, target_xy: np.ndarray | None, t0_s: float) -> dict:
-    """Summary of a per-step table.
-
-    Args:
-        steps: the per-step table of :func:`run_episode`.
-        stop_reason: one of :data:`STOP_REASONS`.
-        target_xy: die centre (x, y) mm at the end (sim), or None.
-        t0_s: rig time of the first tick, s.
-
-    Returns:
-        JSON-able dict: ``reached``, ``stop_reason``, ``final_error_mm`` (TCP-die
-        xy, None without a world), ``final_tcp_pose``, ``steps``,
-        ``duration_s``, ``time_to_target_s`` (None unless reached),
-        ``max_joint_speed_ratio`` (commanded |qdot|/limit), ``max_raw_joint_speed_ratio``
-        (before safety), ``min_manipulability``, ``max_kappa``, ``path_length_mm``,
-        ``safety_events`` (ticks per rule), ``admittance_steps``, ``network_steps``.
-    """
-    if steps.empty:
-        return {"reached": False, "stop_reason": stop_reason, "steps": 0}
-    xyz = steps[["tcp_x_mm", "tcp_y_mm", "tcp_z_mm"]].to_numpy()
-    last = steps.iloc[-1]
-    final_pose = [
-        float(last[c]) for c in ("tcp_x_mm", "tcp_y_mm", "tcp_z_mm", "tcp_alpha_deg", "tcp_beta_deg", "tcp_gamma_deg")
-    ]
-    reached = stop_reason == "reached"
-    duration = float(last["t_s"] - t0_s)
-    events = {}
-    for flag in SafetyStatus:
-        if flag:
-            n = int(((steps["safety_status"].to_numpy() & int(flag)) != 0).sum())
-            if n:
-                events[flag.name] = n
-    finite_raw = steps["speed_ratio_raw"].replace([np.inf], np.nan)
-    return {
-        "reached": reached,
-        "stop_reason": stop_reason,
-        "final_error_mm": None if target_xy is None else float(np.linalg.norm(xyz[-1, :2] - target_xy)),
-        "target_xy_mm": None if target_xy is None else [float(v) for v in target_xy],
-        "final_tcp_pose": final_pose,
-        "steps": int(len(steps)),
-        "duration_s": duration,
-        "time_to_target_s": duration if reached else None,
-        "max_joint_speed_ratio": float(steps["speed_ratio_cmd"].max()),
-        "max_raw_joint_speed_ratio": float(finite_raw.max()) if finite_raw.notna().any() else None,
-        "raw_nonfinite_steps": int(np.isinf(steps["speed_ratio_raw"]).sum()),
-        "min_manipulability": float(steps["manipulability"].min()),
-        "max_kappa": float(steps["kappa"].replace([np.inf], np.nan).max()),
-        "path_length_mm": float(np.linalg.norm(np.diff(xyz, axis=0), axis=1).sum()),
-        "safety_events": events,
-        "admittance_steps": int((steps["branch"] == BRANCH_ADMITTANCE).sum()),
-        "network_steps": {k: int(v) for k, v in steps["network"].value_counts().items() if k != "none"},
-    }
-
-
-def _check_policies(policies, camera) -> None:
+def _check_policies(policies: PolicyPair, camera: Camera) -> None:
     """Validates every policy that can check itself against the camera's frames."""
     for policy in policies.all():
         check = getattr(policy, "check_camera", None)
@@ -137,6 +86,7 @@ def run_episode(
     max_duration_s: float | None = None,
     start_timeout_s: float = 60.0,
     arm: ArmModel = MECA500,
+    workspace: WorkspaceConfig | None = None,
 ) -> EpisodeResult:
     """Servos from ``start_pose`` until the TCP reaches z_a (or a limit/safety stop).
 
@@ -158,6 +108,9 @@ def run_episode(
         max_duration_s: overrides ``cfg.max_duration_s`` (rig clock, s).
         start_timeout_s: how long the move to the start pose may take, s.
         arm: the arm model.
+        workspace: table plane, margins and singularity threshold the start, the
+            arrival over the die and the line between are checked against before
+            anything moves (default ``WorkspaceConfig()``); also the safety floor.
 
     Returns:
         The per-step table, the summary and the timing report.
@@ -166,6 +119,8 @@ def run_episode(
         PolicyError: a policy does not match the camera (before the arm moves).
         BaseException: whatever stopped the run early (KeyboardInterrupt, a ServonetError,
             ...), after the stop, with the partial result as its ``episode`` attribute.
+        ReachabilityError: the start, the arrival or the line between is outside
+            the workspace, or z_a is below the table floor (before the arm moves).
     """
     pair = as_policy_pair(policies)
     hooks = [] if on_tick is None else (list(on_tick) if isinstance(on_tick, (list, tuple)) else [on_tick])
@@ -173,7 +128,13 @@ def run_episode(
     max_duration_s = cfg.max_duration_s if max_duration_s is None else max_duration_s
     robot, camera, sensor, clock = rig.robot, rig.camera, rig.force_sensor, rig.clock
     _check_policies(pair, camera)
-    controller = ServoController(pair, cfg, arm)
+    ws = WorkspaceConfig() if workspace is None else workspace
+    q_now = robot.joints_deg()
+    target = die[:2] if die is not None else _target_xy(rig)
+    current = matrix_to_pose(forward_kinematics(q_now, arm))
+    targets = episode_targets("", start_pose, [] if target is None else [target], cfg, ws, current_pose=current)
+    check_targets(targets, ws, arm, seed_deg=q_now)
+    controller = ServoController(pair, cfg, arm, ws)
     timer = SectionTimer(cfg.dt_s)
     rows: list[dict] = []
     stop_reason = "max_steps"
@@ -225,7 +186,7 @@ def run_episode(
                 stop_reason = "command_failed"
                 break
             if out.arrived:
-                stop_reason = "reached"
+                stop_reason = ARRIVED
                 break
             if out.ends_run:
                 stop_reason = "safety"
@@ -253,7 +214,14 @@ def run_episode(
             robot.stop()
         _record_stop(rows, robot, controller, clock)
         steps = pd.DataFrame(rows)
-        summary = summarize(steps, stop_reason, _target_xy(rig), t0)
+        summary = summarize(
+            steps,
+            stop_reason,
+            _target_xy(rig),
+            t0,
+            success_threshold_mm=cfg.success_threshold_mm,
+            measured=getattr(rig, "world", None) is not None,
+        )
         if failure is not None:
             summary["error"] = f"{type(failure).__name__}: {failure}" if str(failure) else type(failure).__name__
         timing = timer.report() | {"late_ticks": late_ticks}

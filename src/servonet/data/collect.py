@@ -25,7 +25,7 @@ import os
 import shutil
 import uuid
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
@@ -46,12 +46,13 @@ from servonet.data.format import (
     write_json_atomic,
 )
 from servonet.data.check import check_dataset
-from servonet.data.grid import Trajectory, arrival_pose, make_plan
+from servonet.data.grid import Trajectory, arrival_pose, grid_targets, make_plan
 from servonet.data.image import PNG_FILTERS
 from servonet.data.lock import folder_lock
 from servonet.data.recorders import open_recorder, resolve_workers
 from servonet.data.writer import commit_stage
 from servonet.errors import ConfigError, DatasetError
+from servonet.workspace import WorkspaceConfig, check_arrival_height, check_targets, table_floor
 
 __all__ = ["collect", "collection_config", "config_differences"]
 
@@ -67,13 +68,14 @@ _OPERATIONAL_KEYS = (
     "png_filter",
     "workers",
     "move_timeout_s",
+    "workspace",  # what the plan is checked against; it does not change what is collected
 )
 STAGING_DIR = ".staging"
 
 
 def collection_config(cfg: DictConfig) -> dict:
     """The resolved config that defines a dataset's content (operational keys and hydra removed)."""
-    plain = OmegaConf.to_container(cfg, resolve=True)
+    plain = cast(dict[str, Any], OmegaConf.to_container(cfg, resolve=True))
     for key in (*_OPERATIONAL_KEYS, "hydra"):
         plain.pop(key, None)
     return json.loads(json.dumps(plain))
@@ -171,7 +173,7 @@ def _meta(cfg: DictConfig, grid: GridConfig, rig_description: dict, plan: list[T
     return {
         "format_version": FORMAT_VERSION,
         "software_version": servonet.__version__,
-        "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "created_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "kind": grid.kind,
         "image_hw": rig_description["image_hw"],
         "camera": rig_description["camera"],
@@ -208,8 +210,13 @@ def collect(cfg: DictConfig) -> Path:
     Raises:
         DatasetError: ``out`` holds something else (nothing touched), another collection is
             writing it, a complete dataset there lost or changed files, or collection failed.
+        ReachabilityError: a cell's hover or arrival pose, the base pose or a MoveLin between
+            them is outside the workspace (nothing touched, nothing moved).
     """
     grid: GridConfig = as_schema(cfg.grid, GridConfig)
+    workspace: WorkspaceConfig = as_schema(cfg.workspace, WorkspaceConfig)
+    check_arrival_height(grid.z_arrival_mm, workspace, key="grid.z_arrival_mm")
+    log.info("%s", check_targets(grid_targets(grid, table_floor(workspace)), workspace).describe())
     if cfg.png_filter not in PNG_FILTERS:
         raise ConfigError(f"png_filter={cfg.png_filter!r}: choose one of {sorted(PNG_FILTERS)}")
     out = Path(cfg.out)
@@ -238,6 +245,7 @@ def _collect(cfg: DictConfig, grid: GridConfig, out: Path) -> Path:
     config = collection_config(cfg)
     state, meta = _prepare(out, config)
     if state == "done":
+        assert meta is not None  # _prepare returns the meta.json of a complete folder
         _confirm_complete(out, meta)
         log.info("%s: already complete (%s frames, every file checked); nothing to do", out, meta.get("n_frames"))
         return out
@@ -274,6 +282,7 @@ def _collect(cfg: DictConfig, grid: GridConfig, out: Path) -> Path:
             out.mkdir(parents=True, exist_ok=True)
             meta = _meta(cfg, grid, recorder.description, plan, config)
             write_json_atomic(out / META_FILE, meta)
+        assert meta is not None  # fresh: written above; resume: the folder's meta.json, read by _prepare
         log.info("%s: recording %d trajectories with %d worker(s)", out, len(plan) - done, workers)
         with Progress(*columns, disable=not cfg.progress) as bar:
             cells = bar.add_task("trajectories", total=len(plan), completed=done)

@@ -13,13 +13,14 @@ Registered by :func:`register` (called from :func:`servonet.schemas.register_all
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from servonet.devices import SETTING_RANGES
 from servonet.validation import check_length, check_range
+from servonet.paths import PathsConfig
 
 __all__ = [
     "GridConfig",
@@ -87,6 +88,8 @@ class CollectConfig:
         grid: the scan.
         robot, camera, force_sensor, world: rig nodes (owned and typed by the
             sim/hardware groups), handed to :func:`servonet.rig.open_rig`.
+        workspace: what every cell, the base pose and each MoveLin are checked
+            against before anything moves (typed by the ``workspace`` group).
         out: dataset folder to create or resume.
         seed: seed of every random choice (yaw jitter, blanks, world randomization).
         die_yaw_deg: nominal die yaw at every cell, deg.
@@ -105,6 +108,7 @@ class CollectConfig:
             simulated rig, 1 on hardware). More than 1 needs a simulated rig.
         move_timeout_s: limit for each MovePose/MoveLin to finish, s.
         progress: show the rich progress bar.
+        paths: where servonet writes (``conf/paths``).
     """
 
     grid: GridConfig = MISSING
@@ -112,6 +116,7 @@ class CollectConfig:
     camera: Any = MISSING
     force_sensor: Any = None
     world: Any = None
+    workspace: Any = MISSING
     out: str = MISSING
     seed: int = 0
     die_yaw_deg: float = 0.0
@@ -122,9 +127,10 @@ class CollectConfig:
     png_filter: str = "none"
     writer_queue: int = 64
     fsync: bool = True
-    workers: Optional[int] = None
+    workers: int | None = None
     move_timeout_s: float = 120.0
     progress: bool = True
+    paths: PathsConfig = MISSING
 
     def __post_init__(self) -> None:
         check_range(self, "die_yaw_jitter_deg", 0.0, 180.0)
@@ -211,12 +217,14 @@ class DataToolsConfig:
         dir: dataset folder.
         decode: ``check`` decodes every PNG and verifies its CRC (false: headers only).
         stats: ``stats`` outputs.
+        paths: where servonet writes (``conf/paths``).
     """
 
     cmd: str = MISSING
     dir: str = MISSING
     decode: bool = True
     stats: StatsConfig = field(default_factory=StatsConfig)
+    paths: PathsConfig = MISSING
 
 
 def register(cs: ConfigStore) -> None:

@@ -20,10 +20,11 @@ import multiprocessing as mp
 import os
 import queue
 import signal
+from collections.abc import Callable, Iterator
 from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterator
+from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
@@ -127,7 +128,9 @@ class LocalRecorder:
         self._stack.close()
 
 
-def _worker_main(container: dict, tasks, results, frames, parent_pid: int, render_threads: int) -> None:
+def _worker_main(
+    container: dict, tasks: Any, results: Any, frames: Any, parent_pid: int, render_threads: int
+) -> None:  # multiprocessing queues and a shared counter
     """A recording process: opens its rig, then records trajectories until told to stop."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     os.environ.setdefault("LP_NUM_THREADS", str(render_threads))  # Mesa llvmpipe threads per worker
@@ -161,7 +164,7 @@ def _worker_main(container: dict, tasks, results, frames, parent_pid: int, rende
                 n, randomization = record_trajectory(rig, cfg, grid, current, Path(stage), tick)
                 results.put(("done", current.trajectory, n, randomization))
                 current = None
-    except BaseException as exc:  # reported to the coordinator, which stops the pool
+    except BaseException as exc:  # noqa: BLE001 - reported to the coordinator, which stops the pool
         where = "opening the rig" if current is None else f"trajectory {current.trajectory}"
         results.put(("error", name, where, f"{type(exc).__name__}: {exc}"))
 
@@ -262,6 +265,8 @@ class PoolRecorder:
         self._results.close()
 
 
-def open_recorder(cfg: DictConfig, stage_of: Callable[[Trajectory], Path], workers: int):
+def open_recorder(
+    cfg: DictConfig, stage_of: Callable[[Trajectory], Path], workers: int
+) -> LocalRecorder | PoolRecorder:
     """:class:`LocalRecorder` for one worker, else :class:`PoolRecorder` (close it when done)."""
     return LocalRecorder(cfg, stage_of) if workers == 1 else PoolRecorder(cfg, stage_of, workers)

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Optional
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
+
+from servonet.paths import PathsConfig
 
 __all__ = ["ParityConfig", "RegistryConfig", "ExportConfig", "register"]
 
@@ -22,7 +23,7 @@ class ParityConfig:
         tolerance: largest accepted max-abs difference of the raw outputs.
     """
 
-    dataset: Optional[str] = None
+    dataset: str | None = None
     frames: int = 16
     tolerance: float = 1e-4
 
@@ -33,12 +34,12 @@ class RegistryConfig:
 
     Attributes:
         alias: alias set on the new version (``models:/servonet-<role>@<alias>``).
-        tracking_uri: MLflow tracking URI.
+        tracking_uri: MLflow tracking URI (``${paths.mlflow_uri}``).
         experiment: experiment of the export run when the training run id is unknown.
     """
 
     alias: str = "champion"
-    tracking_uri: str = "sqlite:///runs/mlflow.db"
+    tracking_uri: str = MISSING
     experiment: str = "servonet-export"
 
 
@@ -57,17 +58,19 @@ class ExportConfig:
             ``servonet-<role>`` with ``registry.alias``.
         parity: the parity check.
         registry: MLflow registry settings.
+        paths: where servonet writes (``conf/paths``).
     """
 
     checkpoint: str = MISSING
     out: str = MISSING
-    role: Optional[str] = None
-    run_id: Optional[str] = None
+    role: str | None = None
+    run_id: str | None = None
     opset: int = 18
     threads: int = 1
     register: bool = False
     parity: ParityConfig = field(default_factory=ParityConfig)
     registry: RegistryConfig = field(default_factory=RegistryConfig)
+    paths: PathsConfig = MISSING
 
 
 def register(cs: ConfigStore) -> None:

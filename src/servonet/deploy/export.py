@@ -15,6 +15,7 @@ import json
 import logging
 import warnings
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
@@ -77,7 +78,7 @@ def training_record(checkpoint: str | Path) -> dict:
         ``{"run_id", "dataset_hash", "kind", "val_metrics", "dataset_paths"}`` with None where unknown.
     """
     run_dir = Path(checkpoint).resolve().parent.parent
-    rec = {"run_id": None, "dataset_hash": None, "kind": None, "val_metrics": {}, "dataset_paths": []}
+    rec: dict[str, Any] = {"run_id": None, "dataset_hash": None, "kind": None, "val_metrics": {}, "dataset_paths": []}
     metrics = run_dir / "metrics.json"
     if metrics.is_file():
         data = json.loads(metrics.read_text())
@@ -179,7 +180,7 @@ def policy_metadata(
         "training": training,
         "servonet_version": servonet.__version__,
         "torch_version": torch.__version__,
-        "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "created_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
     }
 
 
@@ -244,7 +245,7 @@ def export_policy(
         export_torchscript(net, example, out / TORCHSCRIPT_FILE)
     except ExportError:
         raise
-    except Exception as exc:  # noqa: BLE001 - exporter/checker errors of many types
+    except Exception as exc:
         raise ExportError(f"exporting {checkpoint} to {out} failed: {exc}") from exc
     (out / POLICY_FILE).write_text(json.dumps(meta, indent=2))
     policy = Policy.load(out, threads=threads)

@@ -16,25 +16,28 @@ import zlib
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from servonet.config_utils import as_schema
+from servonet.config_utils import as_schema, flatten
 from servonet.control import ControlConfig, EpisodeResult, run_episode
+from servonet.control.targets import episode_floor_of, episode_targets
 from servonet.errors import ConfigError
-from servonet.evaluation.config import BASELINE_KINDS, BaselineConfig, ScenarioConfig
+from servonet.evaluation.config import BASELINE_KINDS, BaselineConfig, SamplingConfig, ScenarioConfig
 from servonet.evaluation.events import DieMoveEvent, EventsConfig, ScriptedEvents
-from servonet.evaluation.ibvs import IBVSPolicy
+from servonet.evaluation.ibvs import IBVSPolicy, teach_poses
 from servonet.evaluation.metrics import episode_metrics
 from servonet.evaluation.placements import Placement, draw_placements, read_placements, write_placements
 from servonet.evaluation.report import write_report
 from servonet.rig import open_rig
+from servonet.tracking import log_run
+from servonet.workspace import Preflight, Target, WorkspaceConfig, check_targets
 
-__all__ = ["evaluate", "scenario_placements", "scenario_events", "control_for"]
+__all__ = ["check_plan", "control_for", "evaluate", "scenario_events", "scenario_placements"]
 
 
 def scenario_placements(cfg: DictConfig, name: str, scenario: ScenarioConfig) -> list[Placement]:
@@ -42,7 +45,7 @@ def scenario_placements(cfg: DictConfig, name: str, scenario: ScenarioConfig) ->
     if cfg.placements:
         return read_placements(cfg.placements, orientation_deg=scenario.start_poses[0][3:])
     n = scenario.episodes if scenario.episodes is not None else cfg.episodes
-    sampling = OmegaConf.to_object(cfg.sampling)
+    sampling = cast(SamplingConfig, OmegaConf.to_object(cfg.sampling))
     return draw_placements(n, sampling, scenario.start_poses, seed=[int(cfg.seed), zlib.crc32(name.encode())])
 
 
@@ -68,7 +71,7 @@ def scenario_events(scenario: ScenarioConfig, placement: Placement, region: Any)
     moves = []
     x, y = placement.die_x_mm, placement.die_y_mm
     for move in scenario.die_moves if scenario.die else []:
-        length, angle = rng.uniform(*move.distance_mm), rng.uniform(0.0, 2 * np.pi)
+        length, angle = rng.uniform(move.distance_mm[0], move.distance_mm[1]), rng.uniform(0.0, 2 * np.pi)
         x = float(np.clip(x + length * np.cos(angle), *region.x_mm))
         y = float(np.clip(y + length * np.sin(angle), *region.y_mm))
         moves.append(DieMoveEvent(t_s=move.t_s, die=[x, y, placement.die_yaw_deg]))
@@ -107,15 +110,57 @@ def _predictors(
         return {"coarse": policies.get("coarse"), "refine": policies.get("refine")}
     if baseline.kind == "coarse_only":
         return {"coarse": policies.get("coarse")}
+    return IBVSPolicy.teach(rig, baseline.ibvs, _ibvs_goal(cfg, control), settle_s=control.dt_s)
+
+
+def _ibvs_goal(cfg: DictConfig, control: ControlConfig) -> np.ndarray:
+    """(6,) where the IBVS peer is taught: the sampling region's centre at z_a, orientation [0, 90, 0]."""
     region = cfg.sampling.region
-    goal = [float(np.mean(region.x_mm)), float(np.mean(region.y_mm)), control.arrival_z_mm, 0.0, 90.0, 0.0]
-    return IBVSPolicy.teach(rig, baseline.ibvs, np.array(goal), settle_s=control.dt_s)
+    return np.array([float(np.mean(region.x_mm)), float(np.mean(region.y_mm)), control.arrival_z_mm, 0.0, 90.0, 0.0])
+
+
+def check_plan(
+    cfg: DictConfig,
+    scenarios: Mapping[str, ScenarioConfig],
+    plan: Mapping[str, list[Placement]],
+    baselines: list[tuple[str, BaselineConfig]],
+) -> Preflight:
+    """Checks every placement of every scenario before the first episode moves the arm.
+
+    Each placement's start pose, the arrival over its die and over every scripted
+    die move, the lines from the start to them, and the IBVS teach poses (when an
+    IBVS baseline runs) go through :func:`servonet.workspace.check_targets`.
+
+    Raises:
+        ReachabilityError: naming the placements file and row (or the scenario and
+            placement), the point, the joint and its range.
+    """
+    workspace = as_schema(cfg.workspace, WorkspaceConfig)
+    targets: list[Target] = []
+    for sname, scenario in scenarios.items():
+        control = control_for(cfg, scenario)
+        for i, pl in enumerate(plan[sname]):
+            prefix = f"placements file {cfg.placements} row {i + 2}: " if cfg.placements else f"{sname} placement {i}: "
+            dies = []
+            if scenario.die:
+                moves = scenario_events(scenario, pl, cfg.sampling.region).die_moves
+                dies = [(pl.die_x_mm, pl.die_y_mm)] + [m.die[:2] for m in moves]
+            targets += episode_targets(prefix, pl.start_pose, dies, control, workspace)
+        if any(b.kind == "ibvs" for _, b in baselines):
+            goal, floor = _ibvs_goal(cfg, control), episode_floor_of(control, workspace)
+            step = max(b.ibvs.teach_step_mm for _, b in baselines if b.kind == "ibvs")
+            targets.append(Target("IBVS teach goal", tuple(goal), floor=floor))
+            targets += [
+                Target("IBVS teach pose", tuple(p), approach_from=tuple(goal), floor=floor)
+                for p in teach_poses(goal, step)
+            ]
+    return check_targets(targets, workspace)
 
 
 def _baselines(cfg: DictConfig) -> list[tuple[str, BaselineConfig]]:
     out = []
     for name, node in cfg.baselines.items():
-        b: BaselineConfig = OmegaConf.to_object(node)
+        b = cast(BaselineConfig, OmegaConf.to_object(node))
         if b.kind not in BASELINE_KINDS:
             raise ConfigError(f"baselines.{name}.kind={b.kind!r} is not one of {list(BASELINE_KINDS)}")
         out.append((b.label or name, b))
@@ -152,12 +197,14 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
     baselines = _baselines(cfg)
-    scenarios: dict[str, ScenarioConfig] = {n: OmegaConf.to_object(s) for n, s in cfg.scenarios.items()}
+    scenarios = {n: cast(ScenarioConfig, OmegaConf.to_object(s)) for n, s in cfg.scenarios.items()}
     if not scenarios:
         raise ConfigError("no scenario selected; use e.g. scenario=nominal or scenario=all")
     plan = {n: scenario_placements(cfg, n, s) for n, s in scenarios.items()}
     for n, pls in plan.items():
         write_placements(out / f"placements_{n}.csv", pls)
+    workspace = as_schema(cfg.workspace, WorkspaceConfig)
+    check_plan(cfg, scenarios, plan, baselines)
     policies = _Policies(cfg.policy, int(cfg.control.ort_threads))
     rows: list[dict] = []
     total = sum(len(p[: b.episodes]) for p in plan.values() for _, b in baselines)
@@ -183,76 +230,66 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
                             on_tick=ScriptedEvents(events, control.admittance.sensor_to_ee),
                             max_duration_s=max_duration,
                             start_timeout_s=cfg.move_timeout_s,
+                            workspace=workspace,
                         )
-                        m = episode_metrics(
-                            result,
-                            cfg.success.threshold_mm,
-                            cfg.success.blank_max_travel_mm,
-                            control.switching.refine_below_mm,
-                        )
+                        m = episode_metrics(result, cfg.success.blank_max_travel_mm, control.switching.refine_below_mm)
                         rows.append({"baseline": label, "scenario": sname, "episode": i, **pl.as_row(), **m})
                         ok += int(m["success"])
                         progress.update(task, advance=1, ok=ok)
     frame = pd.DataFrame(rows)
     extra = {
         "command": command,
-        "success_threshold_mm": float(cfg.success.threshold_mm),
+        "success_threshold_mm": float(cfg.control.success_threshold_mm),
         "policies": {k: (str(v) if v else None) for k, v in cfg.policy.items()},
         "scenarios": {n: s.description for n, s in scenarios.items()},
         "placements": cfg.placements or [f"placements_{n}.csv" for n in scenarios],
         "seed": int(cfg.seed),
     }
-    report = write_report(frame, out, float(cfg.success.threshold_mm), extra)
+    report = write_report(frame, out, float(cfg.control.success_threshold_mm), extra)
     if cfg.mlflow.enabled:
         _log_mlflow(cfg, report, out)
     return report
 
 
+_AGGREGATES = ("success_rate", "reached_rate", "max_joint_speed_ratio", "min_manipulability", "safety_events")
+_ERROR_STATS = ("final_error_mm", "handover_error_mm")
+
+
+def _numbers(agg: Mapping[str, Any]) -> dict[str, Any]:
+    """The metrics of one aggregate (``final_error_mm_p95``, ...); None where not defined."""
+    row = {k: agg.get(k) for k in _AGGREGATES}
+    return row | {f"{name}_{stat}": v for name in _ERROR_STATS for stat, v in agg[name].items()}
+
+
 def _flat_metrics(report: Mapping[str, Any]) -> dict[str, float]:
-    out: dict[str, float] = {}
-
-    def put(prefix: str, agg: Mapping[str, Any]) -> None:
-        for k in ("success_rate", "reached_rate", "max_joint_speed_ratio", "min_manipulability", "safety_events"):
-            if agg.get(k) is not None:
-                out[f"{prefix}{k}"] = float(agg[k])
-        for name in ("final_error_mm", "handover_error_mm"):
-            for k, v in agg[name].items():
-                if v is not None:
-                    out[f"{prefix}{name}_{k}"] = float(v)
-
-    put("", report)
-    for b, agg in report["by_baseline"].items():
-        put(f"{b}/", agg)
+    """The report's numbers as MLflow metrics: overall, ``<baseline>/...``, ``<baseline>/<scenario>/...``."""
+    nested = _numbers(report) | {b: _numbers(agg) for b, agg in report["by_baseline"].items()}
     for g in report["groups"]:
-        put(f"{g['baseline']}/{g['scenario']}/", g)
-    return out
+        nested[g["baseline"]][g["scenario"]] = _numbers(g)
+    return {k: float(v) for k, v in flatten(nested, sep="/").items() if v is not None}
 
 
 def _log_mlflow(cfg: DictConfig, report: Mapping[str, Any], out: Path) -> None:
-    import mlflow
-
-    from servonet.tracking import experiment_id
-
-    mlflow.set_tracking_uri(cfg.mlflow.tracking_uri)
-    exp = experiment_id(mlflow.MlflowClient(cfg.mlflow.tracking_uri), cfg.mlflow.experiment, cfg.mlflow.tracking_uri)
-    with mlflow.start_run(experiment_id=exp, run_name=cfg.mlflow.run_name or None) as run:
-        mlflow.log_params(
-            {
-                "episodes": cfg.episodes,
-                "seed": cfg.seed,
-                "placements": cfg.placements or "drawn",
-                "baselines": ",".join(cfg.baselines),
-                "scenarios": ",".join(cfg.scenarios),
-                "policy.coarse": cfg.policy.coarse,
-                "policy.refine": cfg.policy.refine,
-                "success.threshold_mm": cfg.success.threshold_mm,
-                "control.gains.coarse.linear_mm_s": cfg.control.gains.coarse.linear_mm_s,
-                "control.gains.refine.linear_mm_s": cfg.control.gains.refine.linear_mm_s,
-                "control.dls": cfg.control.dls,
-            }
-        )
-        mlflow.log_metrics({k.replace(" ", "_"): v for k, v in _flat_metrics(report).items()})
-        mlflow.log_artifacts(str(out))
-        mlflow.set_tag("kind", "evaluate")
-        report_run = run.info.run_id
-    (out / "mlflow_run_id.txt").write_text(report_run + "\n")
+    params = {
+        "episodes": cfg.episodes,
+        "seed": cfg.seed,
+        "placements": cfg.placements or "drawn",
+        "baselines": ",".join(cfg.baselines),
+        "scenarios": ",".join(cfg.scenarios),
+        "policy.coarse": cfg.policy.coarse,
+        "policy.refine": cfg.policy.refine,
+        "control.success_threshold_mm": cfg.control.success_threshold_mm,
+        "control.gains.coarse.linear_mm_s": cfg.control.gains.coarse.linear_mm_s,
+        "control.gains.refine.linear_mm_s": cfg.control.gains.refine.linear_mm_s,
+        "control.dls": cfg.control.dls,
+    }
+    run_id = log_run(
+        cfg.mlflow.tracking_uri,
+        cfg.mlflow.experiment,
+        params=params,
+        metrics=_flat_metrics(report),
+        artifacts_dir=out,
+        tags={"servonet.kind": "evaluate"},
+        run_name=cfg.mlflow.run_name or None,
+    )
+    (out / "mlflow_run_id.txt").write_text(run_id + "\n")

@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from servonet.kinematics import (
     MECA500,
@@ -94,6 +95,7 @@ class JointMove:
 
     @property
     def duration_s(self) -> float:
+        """Length of the move, s (0 when there is nothing to move)."""
         return 0.0 if self.profile is None else self.profile.duration_s
 
     def sample(self, t_s: float, q_prev_deg: np.ndarray) -> np.ndarray:
@@ -142,7 +144,14 @@ class LinearMove:
     """
 
     def __init__(
-        self, q0_deg, pose1, lin_vel_mm_s, lin_acc_mm_s2, ang_vel_deg_s, ang_acc_deg_s2, arm: ArmModel = MECA500
+        self,
+        q0_deg: ArrayLike,
+        pose1: ArrayLike,
+        lin_vel_mm_s: float,
+        lin_acc_mm_s2: float,
+        ang_vel_deg_s: float,
+        ang_acc_deg_s2: float,
+        arm: ArmModel = MECA500,
     ):
         self.arm = arm
         self.t0 = forward_kinematics(np.asarray(q0_deg, float), arm)
@@ -157,6 +166,7 @@ class LinearMove:
 
     @property
     def duration_s(self) -> float:
+        """Length of the move, s (0 when there is nothing to move)."""
         return 0.0 if self.profile is None else self.profile.duration_s
 
     def target_matrix(self, t_s: float) -> np.ndarray:

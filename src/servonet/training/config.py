@@ -9,13 +9,14 @@ composition.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from servonet.data.config import DataConfig
 from servonet.models.config import ModelConfig
+from servonet.paths import PathsConfig
 
 __all__ = ["OptimConfig", "PlotConfig", "TrainConfig", "register"]
 
@@ -72,6 +73,7 @@ class TrainConfig:
             Hydra job's output folder (``runs/hydra/...``).
         tags: MLflow run tags (sweeps set e.g. ``sweep: capacity``).
         plots: artefact plot settings.
+        paths: where servonet writes (``conf/paths``).
     """
 
     data: DataConfig = MISSING
@@ -81,11 +83,12 @@ class TrainConfig:
     logger: Any = None
     callbacks: dict[str, Any] = field(default_factory=dict)
     seed: int = MISSING
-    torch_threads: Optional[int] = None
-    ckpt_path: Optional[str] = None
-    out_dir: Optional[str] = None
+    torch_threads: int | None = None
+    ckpt_path: str | None = None
+    out_dir: str | None = None
     tags: dict[str, str] = field(default_factory=dict)
     plots: PlotConfig = field(default_factory=PlotConfig)
+    paths: PathsConfig = MISSING
 
 
 def register(cs: ConfigStore) -> None:

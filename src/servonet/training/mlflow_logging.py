@@ -11,34 +11,22 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from hydra.utils import instantiate
 from lightning.pytorch.loggers import MLFlowLogger
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
+from servonet.config_utils import flatten_config
 from servonet.tracking import default_artifact_location
 
-__all__ = ["flatten_config", "git_commit", "build_logger", "log_artifacts"]
+__all__ = ["build_logger", "git_commit", "log_artifacts"]
 
-REPO_ROOT = Path(__file__).resolve().parents[3]
-
-
-def flatten_config(cfg: DictConfig | Mapping[str, Any]) -> dict[str, str]:
-    """Resolved config as ``{"model.dense_units": "500", ...}`` (lists kept whole, ``hydra`` left out)."""
-    container = OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else dict(cfg)
-    container.pop("hydra", None)
-    flat: dict[str, str] = {}
-
-    def walk(prefix: str, node: Any) -> None:
-        if isinstance(node, Mapping) and node:
-            for key, value in node.items():
-                walk(f"{prefix}.{key}" if prefix else str(key), value)
-        else:
-            flat[prefix] = str(node)
-
-    walk("", container)
-    return flat
+_CODE_DIR = Path(__file__).resolve().parent
 
 
-def git_commit(repo: Path = REPO_ROOT) -> str:
-    """HEAD commit of ``repo`` (with ``-dirty`` when the tree has changes), or ``"unknown"`` outside git."""
+def git_commit(repo: Path = _CODE_DIR) -> str:
+    """HEAD commit of the checkout holding ``repo`` (default: this code).
+
+    With ``-dirty`` when the tree has changes, or ``"unknown"`` outside git (e.g. installed
+    from a wheel).
+    """
     try:
         head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True, text=True, timeout=10)
         if head.returncode != 0:

@@ -46,7 +46,7 @@ class MjpegServer:
         outer = self
 
         class Handler(BaseHTTPRequestHandler):
-            def do_GET(self) -> None:  # noqa: N802 - http.server's name
+            def do_GET(self) -> None:
                 outer._stream(self)
 
             def log_message(self, fmt: str, *args: object) -> None:
@@ -109,6 +109,8 @@ class MjpegServer:
                 if self._closed:
                     break
                 jpeg, seen = self._jpeg, self._seq
+            if jpeg is None:  # nothing published yet
+                continue
             part = (
                 (f"--{_BOUNDARY}\r\nContent-Type: image/jpeg\r\nContent-Length: {len(jpeg)}\r\n\r\n").encode("ascii")
                 + jpeg

@@ -26,19 +26,22 @@ session ends by releasing the control slot on every path.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import socket
 import threading
 import time
-from collections.abc import Iterable
+from collections.abc import Callable
 
 from servonet.devices import SETTING_RANGES
 from servonet.errors import ConfigError
+from servonet.meca500_codes import Code
 from servonet.sim import SimRobot
 from servonet.twin.arm import ArmDefaults, TwinArm
-from servonet.twin.protocol import MAX_MESSAGE_BYTES, Code, MessageFramer, Reply, csv, encode, floats, parse_command
+from servonet.twin.protocol import MAX_MESSAGE_BYTES, MessageFramer, Reply, csv, floats, parse_command
+from servonet.twin.session import Session, parse_version
 
-__all__ = ["TwinServer", "parse_version"]
+__all__ = ["TwinServer"]
 
 log = logging.getLogger(__name__)
 
@@ -46,44 +49,6 @@ _RECV_BYTES = 4096
 _SOCKET_TIMEOUT_S = 1.0  # a client that stops reading for this long is dropped (sends hold the world lock)
 _RT_CODES = "2200,2201,2210,2211,2214,2230"
 _BACKLOG = 64  # pending connections the kernel queues: a connect storm must not wait for SYN retries (1 s)
-
-
-def parse_version(text: str) -> tuple[int, int, int]:
-    """``"9.3.0"`` -> ``(9, 3, 0)``; ConfigError for anything else."""
-    try:
-        major, minor, patch = (int(p) for p in text.strip().split(".")[:3])
-    except ValueError as e:
-        raise ConfigError(f"twin firmware_version={text!r}: expected X.Y.Z, e.g. 9.3.0 or 8.4.4") from e
-    return major, minor, patch
-
-
-class _Session:
-    """One accepted socket: thread-safe sends, closes once."""
-
-    def __init__(self, sock: socket.socket, kind: str):
-        self.sock = sock
-        self.kind = kind
-        self.rt_enabled = kind == "monitor"
-        self.alive = True
-        self._send_lock = threading.Lock()
-
-    def send(self, replies: Iterable[Reply]) -> None:
-        data = b"".join(encode(r) for r in replies)
-        if not data or not self.alive:
-            return
-        with self._send_lock:
-            try:
-                self.sock.sendall(data)
-            except OSError:
-                self.close()
-
-    def close(self) -> None:
-        self.alive = False
-        try:
-            self.sock.shutdown(socket.SHUT_RDWR)
-        except OSError:
-            pass
-        self.sock.close()
 
 
 class TwinServer:
@@ -130,8 +95,8 @@ class TwinServer:
         self._t0 = time.monotonic()
         self._last_t_us = 0
         self._stop = threading.Event()
-        self._control: _Session | None = None
-        self._monitors: list[_Session] = []
+        self._control: Session | None = None
+        self._monitors: list[Session] = []
         self._threads: list[threading.Thread] = []
         self._listeners: list[socket.socket] = []
         self.host = host
@@ -164,10 +129,8 @@ class TwinServer:
         """Closes every socket and joins the threads; safe to call twice."""
         self._stop.set()
         for sock in self._listeners:
-            try:
+            with contextlib.suppress(OSError):
                 sock.shutdown(socket.SHUT_RDWR)
-            except OSError:
-                pass
             sock.close()
         for session in [self._control, *self._monitors]:
             if session is not None:
@@ -192,7 +155,7 @@ class TwinServer:
             if session is not None:
                 session.close()
 
-    def _spawn(self, target, *args) -> None:
+    def _spawn(self, target: Callable[..., object], *args: object) -> None:
         t = threading.Thread(target=target, args=args, name=f"twin-{target.__name__}", daemon=True)
         self._threads = [old for old in self._threads if old.is_alive()]  # sessions come and go
         self._threads.append(t)
@@ -207,7 +170,7 @@ class TwinServer:
                 return
             sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
             sock.settimeout(_SOCKET_TIMEOUT_S)
-            session = _Session(sock, kind)
+            session = Session(sock, kind)
             if kind == "control":
                 if self._control is not None and self._control.alive:
                     session.send([Reply(Code.USER_ALREADY, "Another user is already connected, closing connection.")])
@@ -221,7 +184,7 @@ class TwinServer:
                 self._monitors.append(session)
                 self._spawn(self._drain_loop, session)
 
-    def _drain_loop(self, session: _Session) -> None:
+    def _drain_loop(self, session: Session) -> None:
         """Monitoring sockets carry no commands: read until the client leaves."""
         while session.alive:
             try:
@@ -235,7 +198,7 @@ class TwinServer:
         if session in self._monitors:
             self._monitors.remove(session)
 
-    def _control_loop(self, session: _Session) -> None:
+    def _control_loop(self, session: Session) -> None:
         """Serves one control client; whatever it sends or however it leaves, its slot is released."""
         framer = MessageFramer()
         try:
@@ -261,7 +224,7 @@ class TwinServer:
                         log.info("twin: control client disconnected; motion paused")
                         self.arm.connection_lost()
 
-    def _answer(self, session: _Session, raw: bytes | None) -> None:
+    def _answer(self, session: Session, raw: bytes | None) -> None:
         """Answers one framed message (``None``: one longer than MAX_MESSAGE_BYTES).
 
         Replies go out under the world lock, so they and the cycle's events keep their order.
@@ -291,7 +254,7 @@ class TwinServer:
         self._last_t_us = t
         return t
 
-    def _handle(self, session: _Session, name: str, args: list[str]) -> list[Reply]:
+    def _handle(self, session: Session, name: str, args: list[str]) -> list[Reply]:
         v = self._version_text
         if name == "GetRobotSerial":
             return [Reply(Code.ROBOT_SERIAL, self._serial)]
