@@ -1,5 +1,4 @@
-"""Helpers on config nodes: a node as its typed schema, a whole composed config validated, a nested
-config as flat keys.
+"""Helpers on config nodes: typed schemas, whole-config validation, flat keys.
 
 Every stage reads its Hydra node through :func:`as_schema`, so a node that
 came from YAML, a plain dict (tests, notebooks) or an already built dataclass
@@ -65,6 +64,8 @@ def validate_config(cfg: Any, keys: tuple[str, ...] | None = None) -> None:
         raise ConfigError(f"{exc.full_key} is not set: give {exc.full_key}=... on the command line") from None
     except OmegaConfBaseException as exc:
         raise ConfigError(f"config key {exc.full_key or '?'}: {str(exc).splitlines()[0]}") from None
+
+
 def flatten(node: Mapping[str, Any], sep: str = ".") -> dict[str, Any]:
     """``{"a": {"b": 1}, "c": [1, 2]}`` -> ``{"a.b": 1, "c": [1, 2]}`` (lists and empty mappings kept whole)."""
     flat: dict[str, Any] = {}
@@ -82,6 +83,9 @@ def flatten(node: Mapping[str, Any], sep: str = ".") -> dict[str, Any]:
 
 def flatten_config(cfg: DictConfig | Mapping[str, Any]) -> dict[str, str]:
     """Resolved config as ``{"model.dense_units": "500", ...}`` (values as text, ``hydra`` left out)."""
-    container = OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else dict(cfg)
+    if isinstance(cfg, DictConfig):
+        container = cast(dict[str, Any], OmegaConf.to_container(cfg, resolve=True))
+    else:
+        container = {str(k): v for k, v in cfg.items()}
     container.pop("hydra", None)
     return {key: str(value) for key, value in flatten(container).items()}

@@ -14,7 +14,7 @@ traceback). The codes of every servonet command::
     10   DatasetError             13   KinematicsError (ReachabilityError, pose out of reach, joint limit)
     11   TrainingError            14   RobotError, HardwareError, SimError
     12   ExportError, PolicyError 15   SafetyError
-    130  Interrupted, or Ctrl-C / SIGINT
+    130  InterruptedRunError, or Ctrl-C / SIGINT
 """
 
 
@@ -148,7 +148,7 @@ EXIT_INTERRUPTED = 130
 """Exit code of an app stopped by Ctrl-C / SIGINT (128 + 2, the shell's convention)."""
 
 
-class Interrupted(ServonetError):
+class InterruptedRunError(ServonetError):
     """Ctrl-C / SIGINT stopped a run after it kept what it had (the message says where)."""
 
     exit_code = EXIT_INTERRUPTED

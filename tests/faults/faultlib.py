@@ -98,7 +98,7 @@ class TwinSocket:
         self.sock.sendall(data)
 
     def command(self, *commands: str) -> None:
-        """Sends each command with its ``\\0`` terminator."""
+        r"""Sends each command with its ``\0`` terminator."""
         self.send(b"".join(c.encode("ascii") + b"\0" for c in commands))
 
     def wait_for(self, code: int, timeout_s: float = 5.0, refused: int | None = None) -> list[tuple[int, str]]:

@@ -1,7 +1,10 @@
-"""Fault rows 'one line, not a traceback': each app stops on our errors with one
-``servonet-<app>: <Error>: <message>`` line naming the file or value at fault, and the error's exit code
-(``servonet.errors``); ``--debug`` adds the traceback. Checkpoints and ONNX files that are truncated,
-garbage or carry a pickle payload are refused naming the file, and the payload never runs."""
+"""Fault rows 'one line, not a traceback', and damaged model files.
+
+Each app stops on our errors with one ``servonet-<app>: <Error>: <message>`` line naming the
+file or value at fault, and the error's exit code (``servonet.errors``); ``--debug`` adds the
+traceback. Checkpoints and ONNX files that are truncated,
+garbage or carry a pickle payload are refused naming the file, and the payload never runs.
+"""
 
 from __future__ import annotations
 

@@ -1,6 +1,9 @@
-"""Fault rows of dataset collection: two collections into one folder, a finished dataset that lost a
-frame, and a full disk mid-collection. Nothing committed is lost or overwritten; the one who must
-stop says why in one line; a resumed collection ends identical to an undisturbed one."""
+"""Fault rows of dataset collection.
+
+Two collections into one folder, a finished dataset that lost a frame, and a full disk
+mid-collection. Nothing committed is lost or overwritten; the one who must
+stop says why in one line; a resumed collection ends identical to an undisturbed one.
+"""
 
 from __future__ import annotations
 
@@ -35,7 +38,7 @@ def test_a_second_collection_into_the_same_folder_is_refused(tiny_coarse_dataset
             if p.poll() is None:
                 p.kill()
     results = sorted(
-        (subprocess.CompletedProcess(p.args, p.returncode, *o) for p, o in zip(procs, outputs)),
+        (subprocess.CompletedProcess(p.args, p.returncode, *o) for p, o in zip(procs, outputs, strict=True)),
         key=lambda r: r.returncode,
     )
     assert [r.returncode for r in results] == [0, DatasetError.exit_code], [r.stderr[-2000:] for r in results]

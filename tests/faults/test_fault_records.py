@@ -1,7 +1,10 @@
-"""Fault rows of ``servonet-servo``'s run record: Ctrl-C, a dead camera stream, any exception, a time or
+"""Fault rows of ``servonet-servo``'s run record.
+
+Ctrl-C, a dead camera stream, any exception, a time or
 step limit and an ``out=`` that already holds a record. Each ends with the arm stopped (the zero
 command is the last recorded row), no joint speed past Table 3.1 in the table, the record on disk and
-one clear line with its exit code."""
+one clear line with its exit code.
+"""
 
 from __future__ import annotations
 
@@ -58,7 +61,7 @@ def test_sigint_mid_run_records_everything_and_exits_130(tiny_policies, tmp_path
     proc.send_signal(signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=120)
     res = subprocess.CompletedProcess(proc.args, proc.returncode, stdout, stderr)
-    assert_one_line_error(res, "Interrupted", f"the arm was stopped, record in {out}")
+    assert_one_line_error(res, "InterruptedRunError", f"the arm was stopped, record in {out}")
     assert res.returncode == 130
     steps = assert_record_safe(out, "interrupted")
     assert steps["branch"].iloc[-1] == "stop" and len(steps) >= 3

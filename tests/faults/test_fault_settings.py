@@ -1,8 +1,12 @@
-"""Fault rows 'unsafe setting': every setting that protects the hardware is range-checked by its
-schema, and refused before anything moves (before the rig opens), with one line and exit code 2."""
+"""Fault rows 'unsafe setting'.
+
+Every setting that protects the hardware is range-checked by its
+schema, and refused before anything moves (before the rig opens), with one line and exit code 2.
+"""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -78,7 +82,7 @@ def test_unsafe_servo_setting_is_refused_before_the_rig_opens(override, field, n
     from servonet.apps import servo
 
     cfg = compose_app("servo", [*SERVO, override, f"out={tmp_path / 'run'}"])
-    with pytest.raises(ConfigError, match=field.replace("*", r"\*")):
+    with pytest.raises(ConfigError, match=re.escape(field)):
         servo(cfg)
     assert not (tmp_path / "run").exists()  # nothing written either
 
@@ -104,7 +108,7 @@ def test_collect_refuses_a_too_fast_grid_before_recording(monkeypatch, tmp_path)
     from servonet.data import collect as collect_module
 
     monkeypatch.setattr(collect_module, "open_recorder", lambda *a: pytest.fail("recording started"))
-    with pytest.raises(ConfigError, match="GridConfig.speed_mm_s"):
+    with pytest.raises(ConfigError, match=r"GridConfig\.speed_mm_s"):
         collect_module.collect(compose_app("collect", ["grid.speed_mm_s=5000", f"out={tmp_path / 'ds'}"]))
     assert not (tmp_path / "ds").exists()
 

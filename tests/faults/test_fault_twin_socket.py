@@ -1,5 +1,8 @@
-"""Fault rows of the protocol twin's control socket: bad bytes, huge lines, partial commands,
-connect/disconnect storms and a bounded-time fuzz. The twin must answer or refuse, and keep serving."""
+"""Fault rows of the protocol twin's control socket.
+
+Bad bytes, huge lines, partial commands, connect/disconnect storms and a bounded-time fuzz:
+the twin must answer or refuse, and keep serving.
+"""
 
 from __future__ import annotations
 
@@ -106,7 +109,7 @@ def _fuzz_message(rng: random.Random) -> bytes:
                  "Home", "ResumeMotion", "PauseMotion", "ClearMotion", "ResetError", "SetMonitoringInterval",
                  "SetCtrlPortMonitoring", "GetStatusRobot", "Bogus"]  # fmt: skip
         values = ["0", "-1", "1e308", "-1e308", "nan", "inf", "-inf", "", "abc", "1,2", "((", ")", "1e-320", "  7 "]
-        args = ",".join(rng.choice(values + [f"{rng.uniform(-1e3, 1e3):.3f}"]) for _ in range(rng.randrange(8)))
+        args = ",".join(rng.choice([*values, f"{rng.uniform(-1e3, 1e3):.3f}"]) for _ in range(rng.randrange(8)))
         return f"{rng.choice(['', '-'])}{rng.choice(names)}({args})".encode() + b"\0"
     if kind < 0.9:
         return b"MovePose(255,0,1"[: rng.randrange(1, 16)]  # partial, never terminated

@@ -16,8 +16,8 @@ from omegaconf import MISSING
 
 from servonet.control.config import ControlConfig
 from servonet.evaluation.config import EventsConfig
-from servonet.validation import check_range
 from servonet.paths import PathsConfig
+from servonet.validation import check_range
 from servonet.workspace.config import WorkspaceConfig
 
 __all__ = ["PolicyPathsConfig", "ServoConfig", "ServoRecordConfig", "register"]

@@ -21,7 +21,7 @@ from servonet.control.episode import EpisodeResult, run_episode
 from servonet.control.policies import PolicyPair
 from servonet.control.record import write_record
 from servonet.control.targets import episode_targets
-from servonet.errors import ConfigError, Interrupted, PolicyError
+from servonet.errors import ConfigError, InterruptedRunError, PolicyError
 from servonet.evaluation.events import EventsConfig, ScriptedEvents
 from servonet.workspace import WorkspaceConfig, check_targets
 
@@ -66,6 +66,9 @@ def log_to_mlflow(cfg: DictConfig, result: EpisodeResult, out: Path, status: str
     """Logs params (flattened config), numeric summary metrics and the record folder; returns the run id.
 
     Args:
+        cfg: the composed ``conf/servo.yaml`` (logged flattened, as params).
+        result: the episode (its numeric summary values become metrics).
+        out: the record folder (uploaded as the run's artifacts).
         status: the MLflow run status (``FINISHED``, ``KILLED`` after Ctrl-C, ``FAILED`` after an error).
     """
     from servonet.config_utils import flatten_config
@@ -110,7 +113,7 @@ def servo(cfg: DictConfig) -> EpisodeResult:
         PolicyError: a policy cannot be loaded or does not fit the camera (before the arm moves).
         ReachabilityError: the start pose, the arrival over the die (or a scripted die move) or the
             line between is outside the workspace, or z_a is below the table floor (before the arm moves).
-        Interrupted: Ctrl-C, once the arm is stopped and the record written.
+        InterruptedRunError: Ctrl-C, once the arm is stopped and the record written.
         ServonetError: whatever else stopped the run, once the arm is stopped and the record written.
     """
     from servonet.deploy.policy import Policy
@@ -159,9 +162,10 @@ def servo(cfg: DictConfig) -> EpisodeResult:
                 workspace=workspace,
             )
         except BaseException as exc:  # the arm is stopped; keep the record of what happened, then re-raise
-            if getattr(exc, "episode", None) is None:
+            episode: EpisodeResult | None = getattr(exc, "episode", None)
+            if episode is None:
                 raise
-            failure, result = exc, exc.episode
+            failure, result = exc, episode
         finally:
             if recorder is not None:
                 recorder.close()
@@ -184,7 +188,7 @@ def servo(cfg: DictConfig) -> EpisodeResult:
         flush=True,
     )
     if isinstance(failure, KeyboardInterrupt):
-        raise Interrupted(f"stopped by Ctrl-C after {s['steps']} steps; the arm was stopped, record in {out}")
+        raise InterruptedRunError(f"stopped by Ctrl-C after {s['steps']} steps; the arm was stopped, record in {out}")
     if failure is not None:
         raise failure
     return result

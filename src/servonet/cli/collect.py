@@ -11,7 +11,7 @@ from __future__ import annotations
 from omegaconf import DictConfig
 
 from servonet.cli.app import hydra_app
-from servonet.errors import Interrupted
+from servonet.errors import InterruptedRunError
 
 __all__ = ["main"]
 
@@ -24,7 +24,9 @@ def main(cfg: DictConfig) -> None:
     try:
         out = collect(cfg)
     except KeyboardInterrupt:
-        raise Interrupted(f"{cfg.out} keeps every finished trajectory; rerun the same command to resume") from None
+        raise InterruptedRunError(
+            f"{cfg.out} keeps every finished trajectory; rerun the same command to resume"
+        ) from None
     print(f"dataset: {out}")
 
 

@@ -33,6 +33,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 import servonet
 from servonet.config_utils import as_schema
+from servonet.data.check import check_dataset
 from servonet.data.config import GridConfig
 from servonet.data.format import (
     FORMAT_VERSION,
@@ -45,7 +46,6 @@ from servonet.data.format import (
     read_meta,
     write_json_atomic,
 )
-from servonet.data.check import check_dataset
 from servonet.data.grid import Trajectory, arrival_pose, grid_targets, make_plan
 from servonet.data.image import PNG_FILTERS
 from servonet.data.lock import folder_lock

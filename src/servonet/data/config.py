@@ -19,8 +19,8 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from servonet.devices import SETTING_RANGES
-from servonet.validation import check_length, check_range
 from servonet.paths import PathsConfig
+from servonet.validation import check_length, check_range
 
 __all__ = [
     "GridConfig",

@@ -16,9 +16,9 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from servonet.devices import SETTING_RANGES
-from servonet.validation import check_each_in_range, check_length, check_range
 from servonet.paths import PathsConfig
 from servonet.sim.world_config import WorldConfig
+from servonet.validation import check_each_in_range, check_length, check_range
 
 __all__ = [
     "SimRobotConfig",
