@@ -16,7 +16,7 @@ dls: true                # false: plain inverse J^-1 (the §6.3.3 comparison)
 damping: 0.03
 length_scale_mm: 100.0   # characteristic length L of the unit-consistent Jacobian
 ema_alpha: 0.5           # EMA on joint rates, applied after saturation (eq. 4.10)
-vel_timeout_periods: 2.5 # robot velocity watchdog = 2.5 loop periods (0.125 s)
+vel_timeout_periods: 2.5 # SetVelTimeout = vel_timeout_periods x dt_s at the start of every run (0.125 s at 0.05 s)
 max_steps: 3000
 max_duration_s: 150.0    # rig clock
 ort_threads: 1           # onnxruntime intra-op threads per policy

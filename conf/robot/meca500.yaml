@@ -11,7 +11,8 @@ connect_timeout_s: 5.0
 activate_timeout_s: 30.0
 home_timeout_s: 40.0
 command_timeout_s: 5.0         # every synchronous request (GetRt*, waits)
-vel_timeout_s: 0.125           # SetVelTimeout after every activation: 2.5 control periods of 0.05 s
+vel_timeout_s: null            # SetVelTimeout after activation (null: the controller's 0.05 s); servo runs set
+                               # control.vel_timeout_periods x control.dt_s at their start (the loop's watchdog)
 joint_vel_limit_percent: 100.0 # SetJointVelLimit after every activation (firmware >= 9.3)
 cart_lin_vel_mm_s: 150.0       # SetCartLinVel after every activation
 synchronous_reads: true        # GetRt* ask the robot (one round trip) instead of the cached cycle

@@ -6,7 +6,7 @@ defaults:
 kind: sim
 joint_accel_deg_s2: [600.0, 600.0, 720.0, 1200.0, 1200.0, 2000.0]
 joint_limit_margin_deg: 0.5     # velocity mode halts this far before a joint range limit
-vel_timeout_s: 0.05             # SetVelTimeout at activation (valid 0.001-1 s)
+vel_timeout_s: 0.05             # SetVelTimeout at activation, the Meca500's default (servo runs set their own)
 joint_vel_limit_percent: 100.0  # SetJointVelLimit at start, % of Table 3.1 speeds
 cart_lin_vel_mm_s: 50.0         # SetCartLinVel at start
 cart_lin_acc_mm_s2: 200.0       # MoveLin linear acceleration ramps

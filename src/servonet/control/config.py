@@ -153,8 +153,11 @@ class ControlConfig:
         length_scale_mm: characteristic length L of the unit-consistent
             Jacobian, mm.
         ema_alpha: EMA smoothing coefficient (eq. 4.10), after saturation.
-        vel_timeout_periods: the robot's velocity watchdog is set to this many
-            loop periods at start (2-3).
+        vel_timeout_periods: the robot's velocity watchdog (SetVelTimeout), in
+            loop periods: ``run_episode`` sets it to ``vel_timeout_periods * dt_s``
+            before the first command (2-3: one late tick does not stop the arm,
+            a dead loop stops it within 3 periods). The one source of the
+            watchdog of a servo run; the robot groups only hold its value at activation.
         max_steps: the episode ends after this many ticks.
         max_duration_s: ... or after this much time on the rig's clock, s.
         ort_threads: onnxruntime intra-op threads for the policies.

@@ -26,8 +26,10 @@ class Meca500Config:
         activate_timeout_s: ActivateRobot completion timeout, s.
         home_timeout_s: Home completion timeout, s.
         command_timeout_s: timeout of every synchronous request (GetRt*, waits), s.
-        vel_timeout_s: SetVelTimeout after every activation, s (2-3 control periods;
-            the robot accepts 0.001-1 s).
+        vel_timeout_s: SetVelTimeout after every activation, s (the robot accepts
+            0.001-1 s); None keeps the controller's own default (0.05 s). Not the
+            servo loop's watchdog: every servo run sets that at its start from
+            ``control.vel_timeout_periods`` x ``control.dt_s``.
         joint_vel_limit_percent: SetJointVelLimit after every activation, % of the
             nominal joint speeds (firmware >= 9.3 only; ignored with a warning before).
         cart_lin_vel_mm_s: SetCartLinVel after every activation, mm/s.
@@ -47,7 +49,7 @@ class Meca500Config:
     activate_timeout_s: float = 30.0
     home_timeout_s: float = 40.0
     command_timeout_s: float = 5.0
-    vel_timeout_s: float = 0.125
+    vel_timeout_s: float | None = None
     joint_vel_limit_percent: float = 100.0
     cart_lin_vel_mm_s: float = 150.0
     synchronous_reads: bool = True

@@ -130,7 +130,8 @@ class Meca500Robot:
             self._call("WaitActivated", lambda r: r.WaitActivated(timeout=self._cfg.activate_timeout_s))
             self._call("WaitHomed", lambda r: r.WaitHomed(timeout=self._cfg.home_timeout_s))
         self._resume()  # a dropped connection leaves the motion paused
-        self.set_vel_timeout(self._cfg.vel_timeout_s)
+        if self._cfg.vel_timeout_s is not None:
+            self.set_vel_timeout(self._cfg.vel_timeout_s)
         self.set_joint_vel_limit(self._cfg.joint_vel_limit_percent)
         self.set_cart_lin_vel(self._cfg.cart_lin_vel_mm_s)
         self._call(
