@@ -1,4 +1,4 @@
-# servonet-collect: grid-scan dataset collection (thesis §4.1; issue 3).
+# servonet-collect: grid-scan dataset collection (thesis §4.1).
 #   servonet-collect grid=coarse out=runs/data/coarse
 #   servonet-collect grid=refine out=runs/data/refine
 #   servonet-collect grid=coarse grid.rows=2 grid.cols=2 grid.speed_mm_s=60 out=DIR

@@ -1,4 +1,4 @@
-# servonet-data: dataset tools (issue 3).
+# servonet-data: dataset tools.
 #   servonet-data check DIR      (= servonet-data cmd=check dir=DIR)
 #   servonet-data stats DIR      (= servonet-data cmd=stats dir=DIR)
 defaults:

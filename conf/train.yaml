@@ -1,6 +1,6 @@
 # servonet-train: fits the velocity CNN on grid-scan datasets (thesis §4.2, §6.1–6.2),
 # tracked in MLflow. Examples:
-#   servonet-train data.paths=[runs/datasets/coarse] model=coarse
+#   servonet-train data.paths=[runs/data/coarse] model=coarse
 #   servonet-train data.paths=[DIR] model=small data.image_hw=[96,128] trainer.max_epochs=5
 #   servonet-train -m data.paths=[DIR] model=small model.dense_units=16,32
 #   servonet-train -m data.paths=[DIR] hparams_search=capacity

@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Where a collected frame's time goes, and how fast ``servonet-collect`` runs (issue 3).
+"""Where a collected frame's time goes, and how fast ``servonet-collect`` runs.
 
 Part 1, one process: medians of the per-frame costs — endoscope render,
 PNG encode with libpng's adaptive filter (``all``, the baseline) and with

@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Samples/s of the DataModule's memory-mapped cache vs decoding the PNG per item (issue 3).
+"""Samples/s of the DataModule's memory-mapped cache vs decoding the PNG per item.
 
 Both paths produce the same sample (3, H, W) float32 in [0, 1] plus its label,
 one process, same random item order; each is timed ``--repeats`` times and

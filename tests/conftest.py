@@ -1,6 +1,6 @@
 """Session-wide fixtures shared by every test area.
 
-Datasets (issue 3): ``tiny_coarse_dataset`` and ``tiny_refine_dataset`` are
+Datasets: ``tiny_coarse_dataset`` and ``tiny_refine_dataset`` are
 real sim collections (2 x 2 cells, fast MoveLin), made once per session.
 
 Test lanes: a test that uses one of ``HEAVY_FIXTURES`` (real collections, a trained
@@ -116,7 +116,7 @@ def start_twin():
         yield start
 
 
-# ---------------------------------------------------------------- control / deploy (issue 5)
+# ---------------------------------------------------------------- control / deploy
 TINY_POLICY_HW = [48, 64]
 
 
@@ -171,7 +171,7 @@ def tiny_policies(tmp_path_factory, tiny_coarse_dataset):
     return SimpleNamespace(coarse=folders["coarse"], refine=folders["refine"], checkpoints=ckpts)
 
 
-# ---------------------------------------------------------------- training (issue 4)
+# ---------------------------------------------------------------- training
 # A 2 x 2 coarse collection with 40 mm cells: its four linear directions lie ~13° apart
 # (10 mm cells: ~3°, below what a seconds-long CPU training resolves).
 TINY_TRAIN_DATA_OVERRIDES = [*TINY_COARSE_OVERRIDES, "grid.step_mm=40"]

@@ -22,7 +22,8 @@ class FakeSensor:
 
 class FakeRig:
     def __init__(self):
-        self.placed, self.force_sensor = [], FakeSensor()
+        self.placed: list[tuple[float, float, float]] = []
+        self.force_sensor: FakeSensor | None = FakeSensor()
 
     def place_target(self, x, y, yaw):
         self.placed.append((x, y, yaw))
@@ -50,6 +51,7 @@ def test_base_frame_push_becomes_the_sensor_force_the_admittance_maps_back():
     cfg = EventsConfig(name="p", pushes=[PushEvent(1.0, 2.0, [0.0, 3.0, 0.0], [0.0, 0.0, 0.0], 0.1, "base")])
     ev, rig = ScriptedEvents(cfg, R_S2E), FakeRig()
     ev(10.0, rig, record())
+    assert rig.force_sensor is not None
     (seg,) = rig.force_sensor.segments
     assert (seg.t_start_s, seg.t_end_s) == (11.0, 12.0)
     back = forward_kinematics(Q)[:3, :3] @ R_S2E @ np.asarray(seg.force_n)

@@ -19,13 +19,13 @@ TESTS = Path(__file__).resolve().parent
 HEAVY = ("mecademicpy", "bota_driver", "mujoco", "torch", "lightning", "mlflow", "onnxruntime", "matplotlib")
 
 
-def _run(code: str, cwd) -> subprocess.CompletedProcess:
+def _run(code: str, cwd: Path) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
         [sys.executable, "-c", textwrap.dedent(code)], cwd=cwd, capture_output=True, text=True, timeout=120
     )
 
 
-def _data_tool_modules(folder, cwd) -> tuple[int, str, list[str]]:
+def _data_tool_modules(folder: Path, cwd: Path) -> tuple[int, str, list[str]]:
     """Runs ``servonet-data check FOLDER``; returns (exit code, stdout, heavy modules it loaded)."""
     run = _run(
         f"""

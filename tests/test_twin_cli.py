@@ -1,4 +1,4 @@
-"""Acceptance check of issue 7: ``servonet-twin port=PORT`` in its own process.
+"""``servonet-twin port=PORT`` in its own process.
 
 The unmodified mecademicpy client moves J1 with MoveJointsVel for 1 s, and the arm
 stops once commands stop.

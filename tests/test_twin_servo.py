@@ -1,4 +1,4 @@
-"""Issue 7's full path in-process, compared with the same episode on the in-process sim rig.
+"""The hardware path against the twin in-process, compared with the same episode on the in-process sim rig.
 
 The servo loop on the hardware rig (Meca500 adapter over TCP + USB adapter on the MJPEG
 stream) against the protocol twin.

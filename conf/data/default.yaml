@@ -1,4 +1,4 @@
-# VelocityDataModule settings (issue 3); the train app includes this as `- data: default`.
+# VelocityDataModule settings; the train app includes this as `- data: default`.
 defaults:
   - schema
   - _self_

@@ -1,6 +1,6 @@
 # @package _global_
 # Demo preset of `servonet-train +demo=train_coarse data.paths=[...]`: the CPU-sized
-# net at 72 x 96 px (the die is ~7 px wide from the base pose: enough to place it).
+# net at 48 x 64 px (the die is ~5 px wide from the base pose, 48 px on the 640 x 480 frame).
 defaults:
   - override /model: small
 data:

@@ -53,6 +53,6 @@ def flatten(node: Mapping[str, Any], sep: str = ".") -> dict[str, Any]:
 
 def flatten_config(cfg: DictConfig | Mapping[str, Any]) -> dict[str, str]:
     """Resolved config as ``{"model.dense_units": "500", ...}`` (values as text, ``hydra`` left out)."""
-    container = OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else dict(cfg)
-    container.pop("hydra", None)
+    resolved = OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else cfg
+    container = {str(k): v for k, v in cast(Mapping[Any, Any], resolved).items() if k != "hydra"}
     return {key: str(value) for key, value in flatten(container).items()}

@@ -102,7 +102,3 @@ class ExportError(ServonetError):
 
 class PolicyError(ServonetError):
     """An exported policy cannot be loaded or does not match the camera."""
-
-
-class SafetyError(ServonetError):
-    """The safety supervisor stopped the arm for a reason that ends the run."""

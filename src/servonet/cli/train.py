@@ -2,7 +2,7 @@
 
 Examples::
 
-    servonet-train data.paths=[runs/datasets/coarse] model=coarse
+    servonet-train data.paths=[runs/data/coarse] model=coarse
     servonet-train -m data.paths=[DIR] model=small model.dense_units=16,32
     servonet-train -m data.paths=[DIR] hparams_search=capacity
 """

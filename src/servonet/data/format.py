@@ -1,4 +1,4 @@
-"""The dataset folder format (issue 3; thesis Tables 4.1 and 6.1).
+"""The dataset folder format (thesis Tables 4.1 and 6.1).
 
 A dataset folder holds::
 

@@ -1,4 +1,4 @@
-"""Typed Hydra schemas of ``servonet-evaluate`` (issue 6, thesis §6.3).
+"""Typed Hydra schemas of ``servonet-evaluate`` (thesis §6.3).
 
 Registered by :func:`register` (called from :func:`servonet.schemas.register_all`):
 

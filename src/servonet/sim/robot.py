@@ -17,13 +17,13 @@ on the real controller, and the initial joints must lie inside them.
 Errors carry Meca500 codes (``RobotError.code``): 1016 pose out of reach,
 1007 joint over limit. In error the arm holds still and refuses motion until
 :meth:`reset_error`. Extra state for the protocol twin: :meth:`status`,
-:meth:`pause_motion`, :meth:`resume_motion`, :meth:`clear_motion`,
+:meth:`pause_motion`, :meth:`resume_motion`,
 :meth:`deactivate`, :meth:`reset_error`, :meth:`target_joints_deg`,
 :meth:`move_joints`.
 
 Longer than 300 lines because it is the whole Meca500 command surface the
 protocol twin drives (settings and joint ranges, queued and velocity motion,
-pause/resume/clear, errors, reads, status); the arm's state and its integration
+pause/resume, errors, reads, status); the arm's state and its integration
 on the clock are already :mod:`servonet.sim.integration`'s.
 """
 
@@ -273,11 +273,6 @@ class SimRobot(ArmIntegrator):
         """ResumeMotion."""
         with self._lock:
             self._paused = False
-
-    def clear_motion(self) -> None:
-        """ClearMotion: clears the queue and pauses (as the Meca500)."""
-        self.stop()
-        self.pause_motion()
 
     def reset_error(self) -> None:
         """ResetError: leaves the error state."""

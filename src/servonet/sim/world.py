@@ -185,10 +185,6 @@ class SimWorld:
         """Die centre (x, y) in mm, or None when absent."""
         return None if self._die_xy_yaw is None else np.array(self._die_xy_yaw[:2])
 
-    def die_placement(self) -> tuple[float, float, float] | None:
-        """``(x_mm, y_mm, yaw_deg)`` of the die, or None when absent."""
-        return self._die_xy_yaw
-
     def tcp_die_error_mm(self) -> float | None:
         """Horizontal distance TCP - die centre, mm (None without a die)."""
         die = self.die_xy_mm()

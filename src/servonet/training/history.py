@@ -1,4 +1,4 @@
-"""Per-epoch metric history, for the learning-curve plot and the best-epoch summary."""
+"""Per-epoch metric history, for the learning-curve plot."""
 
 from __future__ import annotations
 
@@ -24,11 +24,3 @@ class EpochHistory(L.Callback):
             if key.startswith(("train_", "val_")):
                 row[key] = float(value)
         self.rows.append(row)
-
-    def best_row(self, monitor: str, mode: str = "min") -> dict[str, float] | None:
-        """The recorded epoch with the best ``monitor`` value, or None if never logged."""
-        rows = [r for r in self.rows if monitor in r]
-        if not rows:
-            return None
-        pick = min if mode == "min" else max
-        return pick(rows, key=lambda r: r[monitor])
