@@ -18,7 +18,7 @@ repos:
     hooks:
       - id: mypy
         name: mypy
-        entry: .venv/bin/mypy  # scripts/test.sh installs it; config and targets in pyproject.toml
+        entry: scripts/typecheck.sh  # the venv's mypy (scripts/test.sh installs it), as in scripts/test.sh
         language: system
         pass_filenames: false
         types: [python]

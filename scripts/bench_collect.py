@@ -24,6 +24,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -40,7 +41,7 @@ from servonet.sim.world_config import WorldConfig
 GOAL_S = 120.0
 
 
-def _median_ms(fn, repeats: int, inner: int) -> float:
+def _median_ms(fn: Callable[[], object], repeats: int, inner: int) -> float:
     times = []
     for _ in range(repeats):
         start = time.perf_counter()

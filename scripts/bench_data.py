@@ -17,6 +17,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
@@ -36,13 +37,13 @@ class PngItems:
         self.frames = Path(folder) / FRAMES_DIR
         self.image_hw = image_hw
 
-    def __getitem__(self, i: int):
+    def __getitem__(self, i: int) -> tuple[torch.Tensor, torch.Tensor]:
         path = self.frames / self.table.names[i]
         rgb = preprocess_image(decode_png(path.read_bytes(), str(path)), self.image_hw)
         return image_tensor(rgb), torch.from_numpy(self.table.labels[i])
 
 
-def _rate(items, order: np.ndarray) -> float:
+def _rate(items: Any, order: np.ndarray) -> float:  # any indexable dataset
     start = time.perf_counter()
     for i in order:
         _ = items[int(i)]  # the access (decode, augment) is what is timed

@@ -31,7 +31,9 @@ import json
 import os
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 import torch
@@ -73,7 +75,7 @@ def network(role: str, ckpt: str | None, input_hw: tuple[int, int]) -> VelocityC
             raise SystemExit(f"{ckpt}: input_hw {hp['input_hw']}, the benchmark runs {list(input_hw)} (--input-hw)")
         return net
     torch.manual_seed(0)
-    arch = OmegaConf.to_container(OmegaConf.load(CONF_DIR / "model" / f"{role}.yaml"))
+    arch = cast(dict[str, Any], OmegaConf.to_container(OmegaConf.load(CONF_DIR / "model" / f"{role}.yaml")))
     arch.pop("defaults", None)
     return VelocityCNN(**arch, input_hw=input_hw).eval()
 
@@ -90,7 +92,7 @@ def export_folder(net: VelocityCNN, role: str, folder: Path, input_hw: tuple[int
 class TorchEager:
     """PyTorch eager predictor with the runtime's own preprocessing."""
 
-    def __init__(self, net: VelocityCNN, preprocess):
+    def __init__(self, net: VelocityCNN, preprocess: Callable[[np.ndarray], np.ndarray]):
         self.net, self.preprocess = net, preprocess
 
     def predict(self, image: np.ndarray) -> np.ndarray:
@@ -110,7 +112,7 @@ class FrameReader:
         return next(self._it, None)
 
 
-def quantized(folder: Path, kind: str, calib: list[np.ndarray], preprocess) -> Path:
+def quantized(folder: Path, kind: str, calib: list[np.ndarray], preprocess: Callable[[np.ndarray], np.ndarray]) -> Path:
     """A copy of the policy ``folder`` with its ONNX model quantized (``kind``: int8-dynamic or int8-static)."""
     from onnxruntime.quantization import QuantFormat, QuantType, quantize_dynamic, quantize_static
     from onnxruntime.quantization.shape_inference import quant_pre_process

@@ -83,7 +83,8 @@ def main() -> None:
         dt = time.perf_counter() - t
         batches.append((images, labels))
         if k >= args.warmup:
-            sizes.append(len(images)), secs.append(dt)
+            sizes.append(len(images))
+            secs.append(dt)
     data_sps = _median_rate(sizes, secs)
 
     model = VelocityRegressor(model=cfg.model, input_hw=cfg.data.image_hw, optim=cfg.optim)
@@ -100,7 +101,8 @@ def main() -> None:
         t = time.perf_counter()
         step(images, labels)
         if k >= args.warmup:
-            sizes.append(len(images)), secs.append(time.perf_counter() - t)
+            sizes.append(len(images))
+            secs.append(time.perf_counter() - t)
     train_sps = _median_rate(sizes, secs)
 
     net.eval()
@@ -110,7 +112,8 @@ def main() -> None:
             t = time.perf_counter()
             net(images)
             if k >= args.warmup:
-                sizes.append(len(images)), secs.append(time.perf_counter() - t)
+                sizes.append(len(images))
+                secs.append(time.perf_counter() - t)
     eval_sps = _median_rate(sizes, secs)
 
     net.train()
@@ -121,7 +124,8 @@ def main() -> None:
         images, labels = next(it)
         step(images, labels)
         if k >= args.warmup:
-            sizes.append(len(images)), secs.append(time.perf_counter() - t)
+            sizes.append(len(images))
+            secs.append(time.perf_counter() - t)
     e2e_sps = _median_rate(sizes, secs)
 
     print(f"data pipeline (cache -> batches): {data_sps:10.1f} samples/s")

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Creates .venv if missing, installs servonet with the dev and hardware extras, runs the gates
-# (ruff check, ruff format --check), then the test suite; any failure fails the script (and CI).
+# (ruff check, ruff format --check, mypy via scripts/typecheck.sh), then the test suite; any
+# failure fails the script (and CI).
 # Usage: scripts/test.sh [--fast] [pytest args...]
-#   (no flag)  the full suite, as CI runs it (.ci/run)
-#   --fast     the edit-test lane: -m "not slow" (no sim collections, training, MLflow store or twin)
+#   (no flag)  the gates and the full suite, as CI runs it (.ci/run)
+#   --fast     the edit-test lane: ruff gates, then -m "not slow" (no sim collections, training,
+#              MLflow store or twin); skips mypy (~20 s warm, over a minute cold, on 2 cores)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 fast=0
@@ -28,6 +30,10 @@ echo "== ruff check" >&2
 .venv/bin/ruff check .
 echo "== ruff format --check" >&2
 .venv/bin/ruff format --check .
+if [ "$fast" -eq 0 ]; then
+  echo "== mypy" >&2
+  scripts/typecheck.sh
+fi
 echo "== pytest" >&2
 export MUJOCO_GL="${MUJOCO_GL:-egl}"
 export PYOPENGL_PLATFORM="${PYOPENGL_PLATFORM:-egl}"

@@ -13,10 +13,15 @@ from __future__ import annotations
 
 import hashlib
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import pytest
+from omegaconf import DictConfig
 
 from servonet.conf import CONF_DIR
+
+if TYPE_CHECKING:
+    from servonet.twin import Twin
 
 # 2 x 2 cells; fast MoveLin so each trajectory is ~1.5 s of sim time (~45 frames); two recording
 # processes (the refine fixture leaves workers on auto).
@@ -62,7 +67,7 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
             item.add_marker(pytest.mark.slow)
 
 
-def compose_app(config_name: str, overrides: list[str]):
+def compose_app(config_name: str, overrides: list[str]) -> DictConfig:
     """Composes ``conf/<config_name>.yaml`` with overrides (schemas registered)."""
     from hydra import compose, initialize_config_dir
 
@@ -86,13 +91,13 @@ def collect_tiny(out: Path, overrides: list[str]) -> Path:
 
 
 @pytest.fixture(scope="session")
-def tiny_coarse_dataset(tmp_path_factory) -> Path:
+def tiny_coarse_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A complete coarse dataset folder: 2 x 2 cells, 120 mm/s, 640x480 frames (~180 frames)."""
     return collect_tiny(tmp_path_factory.mktemp("tiny_coarse") / "dataset", TINY_COARSE_OVERRIDES)
 
 
 @pytest.fixture(scope="session")
-def tiny_refine_dataset(tmp_path_factory) -> Path:
+def tiny_refine_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A complete refine dataset folder: 2 x 2 cells from z 40 at 20 mm/s (~140 frames)."""
     return collect_tiny(tmp_path_factory.mktemp("tiny_refine") / "dataset", TINY_REFINE_OVERRIDES)
 
@@ -109,7 +114,7 @@ def start_twin():
 
     with ExitStack() as stack:
 
-        def start(*overrides: str):
+        def start(*overrides: str) -> Twin:
             cfg = compose_app("twin", ["port=0", "mjpeg_port=null", *overrides])
             return stack.enter_context(open_twin(cfg))
 
@@ -133,7 +138,7 @@ def make_tiny_checkpoint(path: Path, down_bias: float, seed: int) -> Path:
     from servonet.models import VelocityCNN
 
     torch.manual_seed(seed)
-    hp = {
+    hp: dict[str, Any] = {
         "model": {"conv_filters": [4, 8, 8], "kernel_size": 3, "dense_units": 16, "dropout": 0.0},
         "input_hw": TINY_POLICY_HW,
         "optim": {"lr": 1e-3},
@@ -188,7 +193,7 @@ TINY_TRAIN_OVERRIDES = [
 
 
 @pytest.fixture(scope="session")
-def tiny_train_dataset(tmp_path_factory) -> Path:
+def tiny_train_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A complete coarse dataset folder: 2 x 2 cells 40 mm apart, 120 mm/s (~240 frames)."""
     return collect_tiny(tmp_path_factory.mktemp("tiny_train") / "dataset", TINY_TRAIN_DATA_OVERRIDES)
 
@@ -247,6 +252,6 @@ def free_port():
 
 
 @pytest.fixture(scope="session")
-def deploy_mlflow_uri(tmp_path_factory) -> str:
+def deploy_mlflow_uri(tmp_path_factory: pytest.TempPathFactory) -> str:
     """One sqlite MLflow store for the control/deploy tests (creating a store costs seconds)."""
     return f"sqlite:///{tmp_path_factory.mktemp('deploy_mlflow') / 'mlflow.db'}"

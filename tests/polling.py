@@ -31,7 +31,7 @@ def _satisfied(value: object) -> bool:
         return True
 
 
-def wait_until(condition: Callable[[], T], timeout_s: float, what: str, period_s: float = POLL_PERIOD_S) -> T:
+def wait_until(condition: Callable[[], T | None], timeout_s: float, what: str, period_s: float = POLL_PERIOD_S) -> T:
     """Calls ``condition`` every ``period_s`` until it returns a truthy value, and returns that value.
 
     Args:
@@ -49,7 +49,7 @@ def wait_until(condition: Callable[[], T], timeout_s: float, what: str, period_s
     deadline = time.monotonic() + timeout_s
     while True:
         value = condition()
-        if _satisfied(value):
+        if value is not None and _satisfied(value):
             return value
         if time.monotonic() >= deadline:
             raise AssertionError(f"waited {timeout_s} s for {what}; last value: {value!r}")

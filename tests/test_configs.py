@@ -9,6 +9,7 @@ from __future__ import annotations
 import functools
 import shutil
 from pathlib import Path
+from typing import cast
 
 import pytest
 import yaml
@@ -77,7 +78,7 @@ def _compose(conf_dir: Path, root: str, overrides: list[str], with_hydra: bool =
 
 def _choices_and_body(cfg) -> tuple[dict, dict]:
     """Hydra's record of the group options chosen (hydra's own groups left out), and the app's config."""
-    body = OmegaConf.to_container(cfg, resolve=False)
+    body = cast(dict, OmegaConf.to_container(cfg, resolve=False))
     hydra = body.pop("hydra")
     choices = {g: o for g, o in hydra["runtime"]["choices"].items() if g != "hydra" and not g.startswith("hydra/")}
     return choices, body
@@ -124,10 +125,12 @@ def test_an_unknown_root_key_fails(root):
 
 
 # One root per (group, option) is enough to show the option's schema bites.
-TYPED = sorted(
-    {(group, option): root for root, group, option in reversed(MATRIX) if group not in UNTYPED_GROUPS}.items()
-)
-TYPED = [(group, option, root) for (group, option), root in TYPED]
+TYPED = [
+    (group, option, root)
+    for (group, option), root in sorted(
+        {(group, option): root for root, group, option in reversed(MATRIX) if group not in UNTYPED_GROUPS}.items()
+    )
+]
 
 
 @pytest.mark.parametrize(("group", "option", "root"), TYPED)

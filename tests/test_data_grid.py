@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 import pytest
 from hydra.errors import ConfigCompositionException
@@ -14,7 +16,7 @@ from servonet.data.grid import arrival_pose, cell_center_mm, make_plan
 
 def _grid(name: str) -> GridConfig:
     cfg = compose_app("collect", [f"grid={name}"])
-    return OmegaConf.to_object(cfg.grid)
+    return cast(GridConfig, OmegaConf.to_object(cfg.grid))
 
 
 def test_coarse_grid_matches_thesis():

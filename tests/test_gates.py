@@ -32,7 +32,7 @@ def test_pre_commit_runs_ruff_format_nbstripout_and_mypy_at_the_pinned_versions(
     assert set(hooks) == {"ruff", "ruff-format", "nbstripout", "mypy"}
     assert hooks["ruff"]["rev"] == hooks["ruff-format"]["rev"] == f"v{_dev_pins()['ruff']}"
     (mypy,) = hooks["mypy"]["hooks"]
-    assert hooks["mypy"]["repo"] == "local" and mypy["entry"] == ".venv/bin/mypy"  # the pinned one
+    assert hooks["mypy"]["repo"] == "local" and mypy["entry"] == "scripts/typecheck.sh"  # the venv's pinned mypy
 
 
 def test_the_package_ships_its_pep_561_marker():
