@@ -10,11 +10,12 @@ defaults:
   - camera: sim
   - force_sensor: none
   - world: sim
+  - paths: default
   - workspace: default  # checked before anything moves (servonet.workspace)
   - hydra: default
   - _self_
 
-out: runs/data/${grid.kind}
+out: ${paths.data_dir}/${grid.kind}
 seed: 0
 die_yaw_deg: 0.0          # nominal die yaw at every cell, deg
 die_yaw_jitter_deg: 0.0   # uniform jitter half-width, deg (ch. 7)

@@ -7,6 +7,7 @@ defaults:
   - world: sim
   - robot: sim
   - camera: sim
+  - paths: default
   - workspace: default  # checked before anything moves (servonet.workspace)
   - hydra: default
   - _self_

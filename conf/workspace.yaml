@@ -5,10 +5,11 @@
 #   servonet-workspace map.approach=true                 # also check the line from the base pose per sample
 # Arrival height, orientation and approach start are the grid's (grid.z_arrival_mm, grid.base_pose).
 defaults:
-  - workspace_app_schema
+  - workspace_schema
   - grid: coarse
   - sampling: default
   - workspace: default
+  - paths: default
   - hydra: default
   - _self_
 
@@ -17,4 +18,4 @@ map:
   y_mm: [-160.0, 160.0]
   step_mm: 2.5             # sample pitch: the rectangle's edges are known to one step
   approach: false          # true: also check the straight line from grid.base_pose to every sample (slower)
-out: runs/workspace/${now:%Y-%m-%d_%H-%M-%S}
+out: ${paths.root_dir}/workspace/${now:%Y-%m-%d_%H-%M-%S}

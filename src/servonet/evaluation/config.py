@@ -19,6 +19,7 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from servonet.evaluation.events import EventsConfig, PushEvent
+from servonet.paths import PathsConfig
 
 __all__ = [
     "RegionConfig",
@@ -200,13 +201,13 @@ class MlflowConfig:
 
     Attributes:
         enabled: log an MLflow run.
-        tracking_uri: MLflow tracking URI.
+        tracking_uri: MLflow tracking URI (``${paths.mlflow_uri}``).
         experiment: experiment name.
         run_name: run name (empty: MLflow picks one).
     """
 
     enabled: bool = True
-    tracking_uri: str = "sqlite:///runs/mlflow.db"
+    tracking_uri: str = MISSING
     experiment: str = "servonet-evaluate"
     run_name: str = ""
 
@@ -234,6 +235,7 @@ class EvaluateConfig:
         robot, camera, force_sensor, world: rig nodes for
             :func:`servonet.rig.open_rig` (typed by their own groups).
         control: servo-loop settings (typed by the control group).
+        paths: where servonet writes (``conf/paths``).
         workspace: what every placement, start pose and die move is checked against
             before the first episode moves the arm (typed by the workspace group).
     """
@@ -256,6 +258,7 @@ class EvaluateConfig:
     force_sensor: Any = None
     world: Any = None
     control: Any = MISSING
+    paths: PathsConfig = MISSING
     workspace: Any = MISSING
 
 

@@ -8,6 +8,8 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from servonet.paths import PathsConfig
+
 __all__ = ["TwinConfig", "register"]
 
 
@@ -36,6 +38,7 @@ class TwinConfig:
         world: the simulated world (group ``world``).
         robot: the simulated arm behind the protocol (group ``robot``, ``sim``).
         camera: the simulated endoscope (group ``camera``, ``sim``).
+        paths: where servonet writes (``conf/paths``).
         workspace: what the die placement is checked against (group ``workspace``).
     """
 
@@ -55,6 +58,7 @@ class TwinConfig:
     world: Any = MISSING
     robot: Any = MISSING
     camera: Any = MISSING
+    paths: PathsConfig = MISSING
     workspace: Any = MISSING
 
 

@@ -7,7 +7,7 @@ Registered by :func:`register` (called from :func:`servonet.schemas.register_all
   clearance (the one source of the TCP's lowest height, also used by the safety
   supervisor's floor), the joint margin, the singularity threshold and the
   approach sampling step;
-* ``workspace_app_schema`` — root of ``conf/workspace.yaml`` (:class:`WorkspaceAppConfig`).
+* ``workspace_schema`` — root of ``conf/workspace.yaml`` (:class:`WorkspaceAppConfig`).
 
 Ranges are validated in ``__post_init__`` (a :class:`~servonet.errors.ConfigError`
 naming the field, the value and the interval).
@@ -23,6 +23,7 @@ from omegaconf import MISSING
 
 from servonet.errors import ConfigError
 from servonet.kinematics import MECA500
+from servonet.paths import PathsConfig
 from servonet.validation import check_length, check_range
 
 __all__ = [
@@ -147,6 +148,7 @@ class WorkspaceAppConfig:
             is drawn and checked.
         map: the table grid that is mapped.
         out: output folder (``reachable_region.png``, ``workspace.json``).
+        paths: where servonet writes (``conf/paths``).
     """
 
     workspace: WorkspaceConfig = MISSING
@@ -154,9 +156,10 @@ class WorkspaceAppConfig:
     sampling: Any = MISSING
     map: ReachMapConfig = field(default_factory=ReachMapConfig)
     out: str = MISSING
+    paths: PathsConfig = MISSING
 
 
 def register(cs: ConfigStore) -> None:
-    """Stores ``workspace/default_schema`` and ``workspace_app_schema``."""
+    """Stores ``workspace/default_schema`` and ``workspace_schema``."""
     cs.store(group="workspace", name="default_schema", node=WorkspaceConfig)
-    cs.store(name="workspace_app_schema", node=WorkspaceAppConfig)
+    cs.store(name="workspace_schema", node=WorkspaceAppConfig)
