@@ -53,6 +53,8 @@ def flatten(node: Mapping[str, Any], sep: str = ".") -> dict[str, Any]:
 
 def flatten_config(cfg: DictConfig | Mapping[str, Any]) -> dict[str, str]:
     """Resolved config as ``{"model.dense_units": "500", ...}`` (values as text, ``hydra`` left out)."""
-    container = OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else dict(cfg)
+    container = (
+        cast(dict[str, Any], OmegaConf.to_container(cfg, resolve=True)) if isinstance(cfg, DictConfig) else dict(cfg)
+    )
     container.pop("hydra", None)
     return {key: str(value) for key, value in flatten(container).items()}
