@@ -53,8 +53,9 @@ def flatten(node: Mapping[str, Any], sep: str = ".") -> dict[str, Any]:
 
 def flatten_config(cfg: DictConfig | Mapping[str, Any]) -> dict[str, str]:
     """Resolved config as ``{"model.dense_units": "500", ...}`` (values as text, ``hydra`` left out)."""
-    container = (
-        cast(dict[str, Any], OmegaConf.to_container(cfg, resolve=True)) if isinstance(cfg, DictConfig) else dict(cfg)
-    )
+    if isinstance(cfg, DictConfig):
+        container = cast(dict[str, Any], OmegaConf.to_container(cfg, resolve=True))
+    else:
+        container = {str(k): v for k, v in cfg.items()}
     container.pop("hydra", None)
     return {key: str(value) for key, value in flatten(container).items()}
