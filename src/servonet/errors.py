@@ -13,7 +13,7 @@ traceback). The codes of every servonet command::
     4    servonet-workspace: the grid or the region does not fit (cli.workspace.EXIT_DOES_NOT_FIT)
     10   DatasetError             13   KinematicsError (ReachabilityError, pose out of reach, joint limit)
     11   TrainingError            14   RobotError, HardwareError, SimError
-    12   ExportError, PolicyError 15   SafetyError
+    12   ExportError, PolicyError
     130  InterruptedRunError, or Ctrl-C / SIGINT
 """
 
@@ -136,12 +136,6 @@ class PolicyError(ServonetError):
     """An exported policy cannot be loaded or does not match the camera."""
 
     exit_code = 12
-
-
-class SafetyError(ServonetError):
-    """The safety supervisor stopped the arm for a reason that ends the run."""
-
-    exit_code = 15
 
 
 EXIT_INTERRUPTED = 130

@@ -135,7 +135,8 @@ class Meca500Robot:
         # A dropped connection leaves the motion paused with the previous client's queue in it:
         # clear it first, or ResumeMotion would run those moves now.
         self._clear_and_resume()
-        self.set_vel_timeout(self._cfg.vel_timeout_s)
+        if self._cfg.vel_timeout_s is not None:
+            self.set_vel_timeout(self._cfg.vel_timeout_s)
         self.set_joint_vel_limit(self._cfg.joint_vel_limit_percent)
         self.set_cart_lin_vel(self._cfg.cart_lin_vel_mm_s)
         self._call(
