@@ -25,12 +25,17 @@ T = TypeVar("T")
 def as_schema(node: Any, schema: type[T]) -> T:
     """A config node (dataclass, dict or DictConfig) as a validated ``schema`` instance.
 
+    A DictConfig's interpolations are resolved where the node sits (``${paths.root_dir}``
+    points outside it), before it is merged into the schema.
+
     Raises:
         ConfigError: a key is unknown or a value has the wrong type.
     """
     if isinstance(node, schema):
         return node
     try:
+        if isinstance(node, DictConfig):  # resolve ${paths.root_dir} & co. against the whole config first
+            node = OmegaConf.to_container(node, resolve=True)
         merged = OmegaConf.merge(OmegaConf.structured(schema), node)
         return cast(T, OmegaConf.to_object(merged))
     except ConfigError:  # a schema's own range check: already names the field and the range

@@ -66,10 +66,12 @@ def test_sigint_mid_run_records_everything_and_exits_130(tiny_policies, tmp_path
     steps = assert_record_safe(out, "interrupted")
     assert steps["branch"].iloc[-1] == "stop" and len(steps) >= 3
     assert json.loads((out / "summary.json").read_text())["error"].startswith("KeyboardInterrupt")
-    ticks = len(steps) - 1
-    assert _video_frames(out / "endoscope.mp4") == ticks and _video_frames(out / "scene.mp4") == ticks
+    ticks = len(steps) - 1  # every tick's frame, but the interrupt may land before the last tick's scene render
+    assert _video_frames(out / "endoscope.mp4") == ticks and ticks - 1 <= _video_frames(out / "scene.mp4") <= ticks
     assert (out / "config.yaml").is_file() and (out / "plots" / "tcp_path.png").is_file()
-    assert stdout.strip().splitlines()[-1].startswith("interrupted: reached=False")
+    summary_line, outcome = stdout.strip().splitlines()[-2:]
+    assert summary_line.startswith("interrupted: reached=False") and summary_line.endswith(f"record in {out}")
+    assert outcome.strip() == "stopped early (KeyboardInterrupt): not reached"
 
 
 def test_dead_camera_stream_mid_run_is_recorded_then_raised(tiny_policies, tmp_path, monkeypatch):

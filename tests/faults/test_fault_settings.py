@@ -152,3 +152,12 @@ def test_cli_refuses_an_unsafe_setting_with_one_line_and_exit_2(tmp_path):
     message = assert_one_line_error(res, "ConfigError", "SafetyConfig.speed_limit_fraction=5.0 is out of range")
     assert "(0, 1]" in message and res.returncode == 2
     assert not (tmp_path / "run").exists()
+
+
+def test_a_hardware_node_resolves_its_interpolations_where_it_sits():
+    """``servonet-servo robot=meca500`` failed before connecting: ``${paths.root_dir}`` lost its context."""
+    from servonet.config_utils import as_schema
+    from servonet.hardware.config import Meca500Config
+
+    cfg = compose_app("servo", [*SERVO, "robot=meca500", "paths.root_dir=/data/runs"])
+    assert as_schema(cfg.robot, Meca500Config).target_snapshot_dir == "/data/runs/operator"

@@ -49,6 +49,8 @@ def outcome_line(summary: dict) -> str:
         return f"stopped at z_a {far} (success needs <= {thr:g} mm): not reached"
     if reason == "arrived_unverified":
         return "stopped at z_a; xy error unknown (no world measures the die on hardware): check it by eye"
+    if reason in ("interrupted", "error"):
+        return f"stopped early ({s.get('error', reason)}): not reached"
     return "did not reach z_a: not reached"
 
 

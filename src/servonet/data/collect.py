@@ -33,7 +33,6 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 import servonet
 from servonet.config_utils import as_schema
-from servonet.data.check import check_dataset
 from servonet.data.config import GridConfig
 from servonet.data.format import (
     FORMAT_VERSION,
@@ -47,8 +46,8 @@ from servonet.data.format import (
     write_json_atomic,
 )
 from servonet.data.grid import Trajectory, arrival_pose, grid_targets, make_plan
+from servonet.data.guard import confirm_complete, folder_lock
 from servonet.data.image import PNG_FILTERS
-from servonet.data.lock import folder_lock
 from servonet.data.recorders import open_recorder, resolve_workers
 from servonet.data.writer import commit_stage
 from servonet.errors import ConfigError, DatasetError
@@ -224,29 +223,13 @@ def collect(cfg: DictConfig) -> Path:
         return _collect(cfg, grid, out)
 
 
-def _confirm_complete(out: Path, meta: dict) -> None:
-    """A folder marked complete must still hold every file it lists: checked on the files.
-
-    Raises:
-        DatasetError: naming the first problems (a deleted or damaged frame, an edited labels.csv).
-    """
-    problems = check_dataset(out, decode=False)
-    if problems:
-        listed = "; ".join(str(p) for p in problems[:3])
-        raise DatasetError(
-            f"out={out} is marked complete but {len(problems)} problem(s) were found, e.g. {listed}. "
-            f"Nothing was touched; `servonet-data check {out}` lists them. Collect into a new out "
-            "(or delete this folder and rerun)"
-        )
-
-
 def _collect(cfg: DictConfig, grid: GridConfig, out: Path) -> Path:
     """:func:`collect` once ``out`` is locked."""
     config = collection_config(cfg)
     state, meta = _prepare(out, config)
     if state == "done":
         assert meta is not None  # _prepare returns the meta.json of a complete folder
-        _confirm_complete(out, meta)
+        confirm_complete(out)
         log.info("%s: already complete (%s frames, every file checked); nothing to do", out, meta.get("n_frames"))
         return out
     plan = make_plan(grid, cfg.seed, cfg.die_yaw_deg, cfg.die_yaw_jitter_deg, cfg.blank_fraction)

@@ -133,6 +133,8 @@ class VelocityDataModule(pl.LightningDataModule):
 
     def __init__(self, cfg: DataConfig | Mapping | DictConfig | None = None, **overrides: Any):
         super().__init__()
+        if isinstance(cfg, DictConfig):  # resolve ${paths.cache_dir} against the whole config, where it sits
+            cfg = cast(dict[str, Any], OmegaConf.to_container(cfg, resolve=True))
         merged = OmegaConf.merge(OmegaConf.structured(DataConfig), cfg or {}, overrides)
         self.cfg = cast(DataConfig, OmegaConf.to_object(merged))
         if not self.cfg.paths:

@@ -12,7 +12,9 @@ import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-__all__ = ["MAX_MESSAGE_BYTES", "MessageFramer", "Reply", "csv", "encode", "floats", "parse_command"]
+from servonet.meca500_codes import Code
+
+__all__ = ["MAX_MESSAGE_BYTES", "MessageFramer", "Reply", "csv", "decode", "encode", "floats", "parse_command"]
 
 MAX_MESSAGE_BYTES = 4096
 """Longest client message the twin accepts, terminator excluded (a MoveJointsVel is ~100 bytes)."""
@@ -75,6 +77,25 @@ def parse_command(text: str) -> tuple[str, list[str]]:
     name, rest = text.split("(", 1)
     body = rest.rsplit(")", 1)[0].strip()
     return name.strip(), ([a.strip() for a in body.split(",")] if body else [])
+
+
+def decode(raw: bytes | None) -> tuple[str, list[str]] | Reply:
+    """One framed message as ``(name, args)``, or the error reply the robot gives to it.
+
+    Args:
+        raw: a message from :meth:`MessageFramer.feed` (``None``: one past ``MAX_MESSAGE_BYTES``).
+
+    Returns:
+        The parsed command (empty name: a keep-alive), or [1002] for an overlong message and
+        [1001] for non-ASCII bytes: the session goes on after either.
+    """
+    if raw is None:
+        return Reply(Code.SYNTAX_ERR, f"Syntax error: command longer than {MAX_MESSAGE_BYTES} bytes.")
+    try:
+        text = raw.decode("ascii")
+    except UnicodeDecodeError:
+        return Reply(Code.UNKNOWN_CMD, f"Unknown command: non-ASCII bytes {raw[:40]!r}.")
+    return parse_command(text)
 
 
 def floats(args: list[str], n: int | tuple[int, ...]) -> list[float] | None:

@@ -18,10 +18,12 @@ What the unmodified mecademicpy 3.0.3 client needs (read from its source):
 One control client at a time (a second one gets [3001] and is closed, as on the
 robot); when it disconnects, the motion pauses and its motion queue stays (as the
 controller may keep it): the next client must ClearMotion before ResumeMotion.
-Whatever a client sends, it gets an answer or is refused and the twin keeps
-serving: non-ASCII bytes get [1001], a message longer than ``MAX_MESSAGE_BYTES``
-gets [1002] and is dropped up to its terminator (memory stays bounded), and a
-session ends by releasing the control slot on every path.
+Whatever a client sends it gets an answer (:func:`~servonet.twin.protocol.decode`)
+or is refused, and a session releases the control slot on every path.
+
+Longer than 300 lines because the accept, control, monitoring and cycle loops and the
+command table share the world lock and the one control slot: apart, each would reach
+into the others' state.
 """
 
 from __future__ import annotations
@@ -38,7 +40,7 @@ from servonet.errors import ConfigError
 from servonet.meca500_codes import Code
 from servonet.sim import SimRobot
 from servonet.twin.arm import ArmDefaults, TwinArm
-from servonet.twin.protocol import MAX_MESSAGE_BYTES, MessageFramer, Reply, csv, floats, parse_command
+from servonet.twin.protocol import MessageFramer, Reply, csv, decode, floats
 from servonet.twin.session import Session, parse_version
 
 __all__ = ["TwinServer"]
@@ -229,22 +231,18 @@ class TwinServer:
 
         Replies go out under the world lock, so they and the cycle's events keep their order.
         """
-        if raw is None:
-            session.send([Reply(Code.SYNTAX_ERR, f"Syntax error: command longer than {MAX_MESSAGE_BYTES} bytes.")])
+        command = decode(raw)
+        if isinstance(command, Reply):
+            session.send([command])
             return
-        try:
-            text = raw.decode("ascii")
-        except UnicodeDecodeError:
-            session.send([Reply(Code.UNKNOWN_CMD, f"Unknown command: non-ASCII bytes {raw[:40]!r}.")])
-            return
-        name, args = parse_command(text)
+        name, args = command
         if not name:
             return
         with self._lock:
             try:
                 replies = self._handle(session, name, args)
             except Exception:  # answer and keep serving; the log keeps the trace
-                log.exception("twin: command %.80r failed", text)
+                log.exception("twin: command %.80r failed", raw)
                 replies = [Reply(Code.ARG_ERR, f"Argument error: {name[:40]} could not be executed.")]
             session.send(replies + self.arm.drain())
 

@@ -1,5 +1,6 @@
-"""One writer per dataset folder: an exclusive, non-blocking ``flock`` on the folder itself.
+"""Guards of a dataset folder: one writer at a time, and "complete" checked on the files.
 
+:func:`folder_lock` is an exclusive, non-blocking ``flock`` on the folder itself.
 The lock is taken on the folder's own file descriptor, so no lock file is added
 to the dataset, and the kernel releases it when the holder exits in any way
 (``kill -9`` included): a stale lock cannot outlive its process. Recording
@@ -14,9 +15,10 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from servonet.data.check import check_dataset
 from servonet.errors import DatasetError
 
-__all__ = ["folder_lock"]
+__all__ = ["confirm_complete", "folder_lock"]
 
 
 @contextmanager
@@ -50,3 +52,19 @@ def folder_lock(folder: Path) -> Iterator[Path]:
         if locked and created and not any(folder.iterdir()):
             folder.rmdir()  # still held: no other collection can be writing into it
         os.close(fd)
+
+
+def confirm_complete(folder: Path) -> None:
+    """A folder whose meta.json says complete must still hold every file it lists: checked on the files.
+
+    Raises:
+        DatasetError: naming the first problems (a deleted or damaged frame, an edited labels.csv).
+    """
+    problems = check_dataset(folder, decode=False)
+    if problems:
+        listed = "; ".join(str(p) for p in problems[:3])
+        raise DatasetError(
+            f"out={folder} is marked complete but {len(problems)} problem(s) were found, e.g. {listed}. "
+            f"Nothing was touched; `servonet-data check {folder}` lists them. Collect into a new out "
+            "(or delete this folder and rerun)"
+        )
