@@ -67,6 +67,26 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
             item.add_marker(pytest.mark.slow)
 
 
+# A test not marked slow whose call takes longer than this is listed at the end of the run,
+# so the fast lane (scripts/test.sh --fast, under 60 s) stays fast as tests are added.
+FAST_LANE_CALL_BUDGET_S = 3.0
+_over_budget: list[tuple[float, str]] = []
+
+
+def pytest_runtest_logreport(report: pytest.TestReport) -> None:
+    """Remembers fast-lane tests whose call went over ``FAST_LANE_CALL_BUDGET_S``."""
+    if report.when == "call" and "slow" not in report.keywords and report.duration > FAST_LANE_CALL_BUDGET_S:
+        _over_budget.append((report.duration, report.nodeid))
+
+
+def pytest_terminal_summary(terminalreporter: pytest.TerminalReporter) -> None:
+    """Lists them (mark them ``@pytest.mark.slow`` or make them faster)."""
+    if _over_budget:
+        terminalreporter.section(f"not marked slow, call over {FAST_LANE_CALL_BUDGET_S:g} s (fast-lane budget)")
+        for duration, nodeid in sorted(_over_budget, reverse=True):
+            terminalreporter.write_line(f"{duration:6.2f} s  {nodeid}")
+
+
 def compose_app(config_name: str, overrides: list[str]) -> DictConfig:
     """Composes ``conf/<config_name>.yaml`` with overrides (schemas registered)."""
     from hydra import compose, initialize_config_dir

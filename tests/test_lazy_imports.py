@@ -74,6 +74,7 @@ def test_data_check_of_a_dataset_imports_no_sdk_nor_mujoco(tiny_coarse_dataset, 
     assert heavy == []
 
 
+@pytest.mark.slow  # a fresh interpreter per case
 @pytest.mark.parametrize(
     ("sdk", "overrides", "distribution"),
     [

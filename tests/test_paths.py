@@ -27,6 +27,7 @@ def _overrides(root: str) -> list[str]:
     }.get(root, [])
 
 
+@pytest.mark.slow  # composes every root config
 def test_every_root_takes_the_paths_group():
     assert ROOTS == ["collect", "data_tools", "evaluate", "export", "render", "servo", "train", "twin", "workspace"]
     for root in ROOTS:

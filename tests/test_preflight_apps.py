@@ -47,6 +47,7 @@ GRIDS = [["grid=coarse"], ["grid=refine"]] + [
 ]
 
 
+@pytest.mark.slow  # IK over every cell of each shipped grid
 @pytest.mark.parametrize("overrides", GRIDS, ids=[" ".join(o) for o in GRIDS])
 def test_every_shipped_grid_and_demo_preset_is_reachable(overrides):
     cfg = compose_app("collect", [*overrides, "out=x"])
@@ -57,6 +58,7 @@ def test_every_shipped_grid_and_demo_preset_is_reachable(overrides):
     assert report.worst.margin_deg >= ws.joint_margin_deg
 
 
+@pytest.mark.slow  # composes and checks a whole grid
 def test_collect_refuses_the_thesis_grid_before_anything_moves(tmp_path, motions):
     from servonet.data.collect import collect
 
@@ -80,6 +82,7 @@ def test_collect_refuses_an_arrival_height_below_the_table(tmp_path, motions):
 
 
 # ------------------------------------------------------------------ evaluate
+@pytest.mark.slow  # IK and approach lines for every default placement
 def test_default_scenarios_and_baselines_are_reachable():
     cfg = compose_app("evaluate", ["scenario=all", "baseline=all", "episodes=30", "out=x"])
     scenarios = {n: OmegaConf.to_object(s) for n, s in cfg.scenarios.items()}
@@ -178,6 +181,7 @@ def _episode(die_xy, world=True):
         return run_episode(rig, Down(), cfg, start_pose=[255.0, 0.0, 60.0, 0.0, 90.0, 0.0], die=(*die_xy, 0.0)).summary
 
 
+@pytest.mark.slow  # closed-loop episodes
 def test_reached_means_the_success_rule():
     on = _episode((255.0, 0.0))
     assert on["stop_reason"] == "reached" and on["reached"] is True and on["final_error_mm"] < 1.0

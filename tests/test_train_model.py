@@ -102,6 +102,7 @@ def test_fast_dev_run_each_model(tmp_path, model):
     assert np.isfinite(loss) and loss > 0
 
 
+@pytest.mark.slow  # two trainings
 def test_seeded_reruns_give_the_same_val_loss(tmp_path):
     args = ["model=small", "data.image_hw=[32,32]", "trainer.max_epochs=2"]
     a = train(cfg_for(tmp_path / "a", *args, "seed=7"), datamodule=SyntheticDataModule())
@@ -111,6 +112,7 @@ def test_seeded_reruns_give_the_same_val_loss(tmp_path):
     assert abs(a - c) > 1e-6  # the seed does reach the initial weights
 
 
+@pytest.mark.slow  # a training
 def test_best_weights_are_restored_and_checkpoint_is_weights_only(tmp_path):
     cfg = cfg_for(
         tmp_path,
@@ -136,6 +138,7 @@ def test_best_weights_are_restored_and_checkpoint_is_weights_only(tmp_path):
     torch.testing.assert_close(net(x), module(x))
 
 
+@pytest.mark.slow  # two trainings
 def test_resume_from_checkpoint_continues_the_epochs(tmp_path):
     first = cfg_for(tmp_path / "first", "model=small", "data.image_hw=[32,32]", "trainer.max_epochs=1")
     train(first, datamodule=SyntheticDataModule())

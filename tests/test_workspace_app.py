@@ -26,6 +26,7 @@ def _oracle_ok(x: float, y: float, margin_deg: float = 1.0) -> bool:
     return bool(np.all(q >= lim[:, 0] + margin_deg) and np.all(q <= lim[:, 1] - margin_deg))
 
 
+@pytest.mark.slow  # a reach map and its brute-force oracle
 def test_rectangle_and_fits_match_a_brute_force_oracle(tmp_path):
     xs = np.arange(200.0, 260.1, 5.0)
     cfg = compose_app(
@@ -71,6 +72,7 @@ def test_rectangle_and_fits_match_a_brute_force_oracle(tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and 10_000 < png.stat().st_size < 200_000
 
 
+@pytest.mark.slow  # the workspace CLI in a subprocess
 def test_cli_prints_the_rectangle_and_exits_4_when_the_grid_does_not_fit(tmp_path):
     args = ["map.x_mm=[220,280]", "map.y_mm=[-70,70]", "map.step_mm=5"]
     ok = subprocess.run(
