@@ -75,7 +75,7 @@ def test_sigint_mid_run_records_everything_and_exits_130(tiny_policies, tmp_path
 
 
 def test_dead_camera_stream_mid_run_is_recorded_then_raised(tiny_policies, tmp_path, monkeypatch):
-    from servonet.apps import servo
+    from servonet.apps.servo import servo
     from servonet.sim.camera import SimCamera
 
     read, reads = SimCamera.read, []
@@ -98,7 +98,7 @@ def test_dead_camera_stream_mid_run_is_recorded_then_raised(tiny_policies, tmp_p
 
 
 def test_any_exception_in_the_loop_is_recorded_then_raised(tiny_policies, tmp_path, monkeypatch):
-    from servonet.apps import servo
+    from servonet.apps.servo import servo
     from servonet.deploy.policy import Policy
 
     predict, calls = Policy.predict, []
@@ -122,7 +122,7 @@ def test_any_exception_in_the_loop_is_recorded_then_raised(tiny_policies, tmp_pa
     ("override", "stop_reason"), [("control.max_steps=8", "max_steps"), ("control.max_duration_s=0.3", "time_limit")]
 )
 def test_a_limit_ends_the_record_on_the_zero_command(tiny_policies, tmp_path, override, stop_reason):
-    from servonet.apps import servo
+    from servonet.apps.servo import servo
 
     out = tmp_path / "run"
     result = servo(_servo_cfg(tiny_policies, out, override))
@@ -132,7 +132,7 @@ def test_a_limit_ends_the_record_on_the_zero_command(tiny_policies, tmp_path, ov
 
 
 def test_out_holding_a_record_is_refused_and_left_untouched(tiny_policies, tmp_path):
-    from servonet.apps import servo
+    from servonet.apps.servo import servo
 
     out = tmp_path / "run"
     servo(_servo_cfg(tiny_policies, out, "control.max_steps=3"))

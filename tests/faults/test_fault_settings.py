@@ -79,7 +79,7 @@ def no_rig(monkeypatch):
 
 @pytest.mark.parametrize(("override", "field"), UNSAFE_SERVO, ids=[o for o, _ in UNSAFE_SERVO])
 def test_unsafe_servo_setting_is_refused_before_the_rig_opens(override, field, no_rig, tmp_path):
-    from servonet.apps import servo
+    from servonet.apps.servo import servo
 
     cfg = compose_app("servo", [*SERVO, override, f"out={tmp_path / 'run'}"])
     with pytest.raises(ConfigError, match=re.escape(field)):
@@ -89,7 +89,7 @@ def test_unsafe_servo_setting_is_refused_before_the_rig_opens(override, field, n
 
 @pytest.mark.parametrize(("overrides", "field"), UNSAFE_HARDWARE, ids=[" ".join(o) for o, _ in UNSAFE_HARDWARE])
 def test_unsafe_hardware_setting_is_refused_before_connecting(overrides, field, no_rig, tmp_path):
-    from servonet.apps import servo
+    from servonet.apps.servo import servo
 
     cfg = compose_app("servo", [*SERVO, *overrides, f"out={tmp_path / 'run'}"])
     with pytest.raises(ConfigError, match=field):
@@ -161,3 +161,14 @@ def test_a_hardware_node_resolves_its_interpolations_where_it_sits():
 
     cfg = compose_app("servo", [*SERVO, "robot=meca500", "paths.root_dir=/data/runs"])
     assert as_schema(cfg.robot, Meca500Config).target_snapshot_dir == "/data/runs/operator"
+
+
+def test_open_twin_validates_its_own_settings_before_serving():
+    """The monitoring-interval check moved from TwinServer into TwinConfig: the library path still refuses it."""
+    from servonet.twin import open_twin
+
+    with (
+        pytest.raises(ConfigError, match=r"TwinConfig\.monitoring_interval_s"),
+        open_twin(compose_app("twin", ["port=0", "mjpeg_port=null", "monitoring_interval_s=5"])),
+    ):
+        pass

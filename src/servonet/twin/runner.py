@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 from omegaconf import DictConfig
 
-from servonet.config_utils import as_schema
+from servonet.config_utils import as_schema, validate_config
 from servonet.errors import ConfigError
 from servonet.rig import Rig, open_rig
 from servonet.sim import SimClock, SimRobotConfig
@@ -69,9 +69,11 @@ def open_twin(cfg: DictConfig) -> Iterator[Twin]:
     ``port: 0`` / ``mjpeg_port: 0`` pick free ports (read them from the Twin).
 
     Raises:
-        ConfigError: a non-simulated robot/camera, a busy port, a bad firmware version.
+        ConfigError: a setting out of range, a non-simulated robot/camera, a busy port, a bad
+            firmware version.
         ReachabilityError: the die's arrival pose is outside the workspace (before anything opens).
     """
+    validate_config(cfg)
     if cfg.robot.kind != "sim" or cfg.camera.kind != "sim":
         raise ConfigError(
             f"servonet-twin serves the simulated arm: robot.kind={cfg.robot.kind!r} and "
