@@ -10,7 +10,7 @@ from hydra.core.config_store import ConfigStore
 from hydra.errors import ConfigCompositionException
 from omegaconf.errors import ConfigAttributeError
 
-from polling import wait_until
+from polling import holds_for, wait_until
 from servonet.conf import CONF_DIR
 from servonet.devices import Camera, Clock, ForceSensor
 from servonet.errors import ConfigError
@@ -184,10 +184,15 @@ def test_background_clock_drives_robot_and_camera_from_other_threads():
         reader = threading.Thread(target=lambda: frames.extend(rig.camera.read() for _ in range(5)))
         reader.start()
         reader.join(timeout=10.0)
-        wait_until(lambda: rig.clock.now() >= 0.35, 5.0, "0.35 s of simulated time")
-        sim_s, wall_s = rig.clock.now(), time.monotonic() - wall0
+
+        def lag_s() -> float:
+            return abs(rig.clock.now() - (time.monotonic() - wall0))
+
+        # a render holds the world's lock (on a loaded machine five held the clock back for most of a
+        # second); then the clock catches up on the wall time it missed and keeps to it
+        wait_until(lambda: lag_s() < 0.1, 2.0, "the simulated time to catch up with the wall time")
+        holds_for(lambda: lag_s() < 0.1, 0.3, "the simulated time keeps to the wall time")
         q1 = rig.robot.joints_deg()[0]
         rig.clock.stop_background()
-    assert sim_s == pytest.approx(wall_s, abs=0.1)
     assert q1 > 1.0  # ~20 deg/s for >= 0.3 s (minus the ramp)
     assert len(frames) == 5 and all(f.image.shape == (480, 640, 3) for f in frames)
