@@ -6,7 +6,9 @@ real sim collections (2 x 2 cells, fast MoveLin), made once per session.
 Test lanes: a test that uses one of ``HEAVY_FIXTURES`` (real collections, a trained
 or exported CNN, an MLflow store, the protocol twin moving in real time) is marked
 ``slow`` here, at collection; tests that are slow for another reason carry
-``@pytest.mark.slow`` themselves. ``scripts/test.sh --fast`` runs ``-m "not slow"``.
+``@pytest.mark.slow`` themselves (longer than ~2 s, or an exhaustive config-composition matrix:
+the fast lane keeps one composition and one typo check per app). ``scripts/test.sh --fast`` runs
+``-m "not slow"``; CI runs everything.
 """
 
 from __future__ import annotations

@@ -107,6 +107,7 @@ def test_every_root_config_composes(root):
     assert {g: choices[g] for g in single} == single
 
 
+@pytest.mark.slow  # the exhaustive matrix: every option of every group under every root (~20 s CPU)
 @pytest.mark.parametrize(("root", "group", "option"), MATRIX)
 def test_every_group_option_composes(root, group, option):
     choices, body = _choices_and_body(_compose(CONF, root, [f"{group}={option}"], with_hydra=True))
@@ -133,6 +134,7 @@ TYPED = [
 ]
 
 
+@pytest.mark.slow  # a typo injected into every typed group YAML (copies conf/ each time)
 @pytest.mark.parametrize(("group", "option", "root"), TYPED)
 def test_a_typo_in_a_group_yaml_fails_at_composition(tmp_path, group, option, root):
     conf = tmp_path / "conf"

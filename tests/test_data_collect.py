@@ -222,6 +222,7 @@ def test_a_worker_that_cannot_open_its_rig_is_reported_before_anything_is_writte
     assert not out.exists()
 
 
+@pytest.mark.slow  # composes six collect configs
 def test_worker_count_resolution_and_refusals(tmp_path):
     sim = compose_app("collect", ["workers=null"])
     assert resolve_workers(sim, 52) == len(os.sched_getaffinity(0))

@@ -23,6 +23,7 @@ BASELINES = sorted(p.stem for p in (CONF / "baseline").glob("*.yaml"))
 FAST = ["control.gains.coarse.linear_mm_s=40", "progress=false"]
 
 
+@pytest.mark.slow  # composes every scenario with every baseline
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_every_scenario_and_baseline_composes(scenario):
     cfg = compose_app("evaluate", [f"scenario={scenario}", "baseline=all", "out=x"])
@@ -151,6 +152,7 @@ def test_cli_compares_networks_and_rejects_bad_placements(tiny_policies, tmp_pat
     assert res.returncode != 0 and "missing columns ['start_z']" in res.stderr
 
 
+@pytest.mark.slow  # composes every demo preset onto its app
 @pytest.mark.parametrize(
     ("app", "preset", "extra"),
     [

@@ -34,6 +34,7 @@ def test_every_root_takes_the_paths_group():
         assert compose_app(root, _overrides(root)).paths.root_dir == "runs"
 
 
+@pytest.mark.slow  # composes every root twice
 @pytest.mark.parametrize("root", sorted(URI_KEYS))
 def test_one_root_dir_override_moves_the_mlflow_store(root, tmp_path):
     cfg = compose_app(root, [*_overrides(root), f"paths.root_dir={tmp_path}"])

@@ -30,6 +30,7 @@ def _options(group: str) -> list[str]:
     return sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml"))
 
 
+@pytest.mark.slow  # an exhaustive composition matrix
 @pytest.mark.parametrize("group,option", [(g, o) for g in GROUPS for o in _options(g)])
 def test_every_group_option_composes(group, option):
     cfg = _compose([f"{group}={option}", "data.paths=[some/dir]"], hydra_node=True)
