@@ -13,7 +13,8 @@ role: null          # coarse|refine; null = the training dataset's kind
 run_id: null        # training MLflow run id; null = from the run's metrics.json
 opset: 18           # >= 17 (18 is the torch.export-based exporter's native opset)
 threads: 1
-register: false     # true: MLflow registry servonet-<role>, alias below
+log_model: true     # log an MLflow onnx model in the training run (registry.tracking_uri)
+register: false     # true: also register it as servonet-<role>, alias below
 parity:
   dataset: null     # null = the training run's first data path (config.yaml)
   frames: 16

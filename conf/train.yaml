@@ -21,7 +21,8 @@ seed: 0
 torch_threads: null     # CPU intra-op threads; null = torch default (one per core)
 ckpt_path: null
 out_dir: null
-tags: {}
+tags: {}                # extra MLflow run tags (servonet's own are servonet.*)
+system_metrics_s: 10.0  # MLflow system metrics (system/*) sampling period, s; null = off
 optim:
   lr: 1.0e-3            # Adam (thesis §4.2.4)
   plateau_factor: 0.5   # ReduceLROnPlateau on val_loss

@@ -101,22 +101,51 @@ def test_tampered_metadata_is_refused(tiny_policies, tmp_path):
 
 
 def test_registry_round_trip(tiny_policies, tmp_path, deploy_mlflow_uri):
+    import mlflow
+    from mlflow import MlflowClient
+
     uri = deploy_mlflow_uri
     reg = register_policy(tiny_policies.refine, "refine", "test", uri, "servonet-export-test")
-    assert reg["name"] == "servonet-refine" and reg["version"] >= 1
-    import os
-
-    os.environ["MLFLOW_TRACKING_URI"] = uri
-    try:
-        policy = Policy.load("models:/servonet-refine@test", cache_dir=tmp_path / "dl")
-        with pytest.raises(PolicyError, match="registry"):
-            Policy.load("models:/servonet-refine@nope", cache_dir=tmp_path / "dl2")
-    finally:
-        del os.environ["MLFLOW_TRACKING_URI"]
+    assert reg["name"] == "servonet-refine" and reg["version"] >= 1 and reg["alias_uri"] == "models:/servonet-refine@test"
+    client = MlflowClient(uri, registry_uri=uri)
+    assert client.get_model_version_by_alias("servonet-refine", "test").version == reg["version"]
+    run = client.get_run(reg["run_id"])  # no training run in this store: an export run holds the model
+    assert run.data.tags["servonet.app"] == "export" and run.data.tags["servonet.role"] == "refine"
+    assert client.get_experiment(run.info.experiment_id).tags["mlflow.experimentKind"] == "custom_model_development"
+    model = client.get_logged_model(reg["model_id"])
+    assert model.source_run_id == reg["run_id"] and model.tags["servonet.role"] == "refine"
+    assert {m.key: m.value for m in model.metrics} == {"best_val_mae": 0.5}  # the training record's metrics
+    (ds,) = run.inputs.dataset_inputs  # the dataset the policy was checked on (no training paths recorded)
+    assert ds.dataset.digest == json.loads((tiny_policies.refine / "policy.json").read_text())["training"].get(
+        "dataset_hash"
+    ) or ds.dataset.source_type == "local"
+    policy = Policy.load("models:/servonet-refine@test", cache_dir=tmp_path / "dl", tracking_uri=uri)
+    assert (policy.folder / "MLmodel").is_file() and (policy.folder / "extra_files" / "policy.json").is_file()
+    assert policy.registered.version == reg["version"] and policy.registered.run_id == reg["run_id"]
+    assert Policy.load(f"models:/servonet-refine/{reg['version']}", cache_dir=tmp_path / "v", tracking_uri=uri).role
+    with pytest.raises(PolicyError, match="registry") as err:
+        Policy.load("models:/servonet-refine@nope", cache_dir=tmp_path / "dl2", tracking_uri=uri)
+    assert "servonet-refine" in str(err.value)  # names what is registered there
+    missing = tmp_path / "nowhere" / "mlflow.db"
+    with pytest.raises(PolicyError, match="no MLflow store"):
+        Policy.load("models:/servonet-refine@test", tracking_uri=f"sqlite:///{missing}")
+    assert not missing.parent.exists()  # nothing created at a wrong store
     local = Policy.load(tiny_policies.refine)
     img = np.random.default_rng(0).integers(0, 255, (480, 640, 3), dtype=np.uint8)
     assert policy.role == "refine"
     np.testing.assert_array_equal(policy.predict(img), local.predict(img))
+    # the same URI through MLflow's own loader: signature and the pyfunc flavor of the onnx graph
+    mlflow.set_tracking_uri(uri)
+    mlflow.set_registry_uri(uri)
+    pyfunc = mlflow.pyfunc.load_model("models:/servonet-refine@test")
+    sig = pyfunc.metadata.signature
+    assert sig.inputs.inputs[0].shape == (-1, 3, 48, 64) and sig.outputs.inputs[0].shape == (-1, 6)
+    x = local.preprocess(img)
+    out = pyfunc.predict({"images": x})["twist"]
+    np.testing.assert_allclose(out[0], local.predict(img), atol=1e-6)
+    example = pyfunc.metadata.load_input_example(str(policy.folder))
+    example = example.get("images", example.get("inputs")) if isinstance(example, dict) else example
+    assert example.shape == (1, 3, 48, 64) and 0.0 <= example.min() and example.max() <= 1.0 and example.std() > 0
 
 
 def test_export_cli(tiny_policies, tiny_coarse_dataset, tmp_path, monkeypatch, capsys):
@@ -135,6 +164,7 @@ def test_export_cli(tiny_policies, tiny_coarse_dataset, tmp_path, monkeypatch, c
             f"parity.dataset={tiny_coarse_dataset}",
             "parity.frames=2",
             f"hydra.run.dir={tmp_path / 'hydra'}",
+            "log_model=false",
         ],
     )
     cli.main()
@@ -154,4 +184,14 @@ def test_trained_checkpoint_exports_with_its_run_and_registers_on_it(tiny_checkp
     assert meta["parity"]["dataset"] == str(tiny_checkpoint.dataset_dir)
     assert meta["training"]["val_metrics"]["val_loss"] == pytest.approx(tiny_checkpoint.val_loss, rel=1e-6)
     reg = register_policy(out, "coarse", "champion", tiny_checkpoint.tracking_uri, "unused", meta["training"]["run_id"])
-    assert reg["run_id"] == tiny_checkpoint.run_id  # the policy lives in the training run's artifacts
+    assert reg["run_id"] == tiny_checkpoint.run_id  # the model is logged in the training run
+    from mlflow import MlflowClient
+
+    client = MlflowClient(tiny_checkpoint.tracking_uri)
+    model = client.get_logged_model(reg["model_id"])
+    assert model.source_run_id == tiny_checkpoint.run_id
+    metrics = {m.key: m for m in model.metrics}
+    assert metrics["best_val_loss"].value == pytest.approx(tiny_checkpoint.val_loss, rel=1e-6)
+    (ds,) = client.get_run(tiny_checkpoint.run_id).inputs.dataset_inputs  # logged by training, reused by the model
+    assert metrics["best_val_loss"].dataset_digest == ds.dataset.digest
+    assert ds.dataset.source_type == "local" and str(tiny_checkpoint.dataset_dir) in ds.dataset.source

@@ -1,13 +1,11 @@
 # @package _global_
 # Thesis §6.1 capacity ladder: from a 10-filter / 50-hidden baseline up to the final
-# coarse network, every rung in one MLflow experiment, tagged sweep=capacity.
+# coarse network, every rung in one MLflow experiment, tagged servonet.sweep=capacity
+# and one servonet.sweep_id per sweep (servonet.tracking.sweep_tags).
 #   servonet-train -m data.paths=[DIR] hparams_search=capacity
 # Each sweep value merges into the model node (kernel_size and dropout stay).
 defaults:
   - override /model: coarse
-
-tags:
-  sweep: capacity
 
 hydra:
   sweeper:

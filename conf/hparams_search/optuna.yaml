@@ -5,9 +5,6 @@
 defaults:
   - override /hydra/sweeper: optuna
 
-tags:
-  sweep: optuna
-
 hydra:
   sweeper:
     direction: minimize

@@ -5,11 +5,20 @@ folders and the MLflow tracking URI are interpolated from it (``${paths.mlflow_u
 so each is written once. Code that runs outside a Hydra app (the policy
 registry's fallback, notebooks, shell scripts) reads the same file through
 :func:`default_paths`.
+
+The root is resolved once, by :func:`runs_root` (the ``${servonet.root:}`` resolver),
+to an absolute folder that does not depend on where a command starts:
+``$SERVONET_ROOT``, else ``<checkout>/runs`` when the configs are a source checkout's
+``conf/`` (editable install), else ``$XDG_DATA_HOME/servonet`` (``~/.local/share/servonet``)
+for an installed wheel. So every CLI, ``scripts/mlflow_ui.sh`` and the notebooks see
+one store from any working directory.
 """
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
+from pathlib import Path
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
@@ -17,15 +26,33 @@ from omegaconf import MISSING, OmegaConf
 from servonet.conf import CONF_DIR
 from servonet.config_utils import as_schema
 
-__all__ = ["PathsConfig", "default_paths", "register"]
+__all__ = ["ROOT_ENV", "PathsConfig", "runs_root", "default_paths", "register"]
+
+ROOT_ENV = "SERVONET_ROOT"
+ROOT_RESOLVER = "servonet.root"
+
+
+def runs_root() -> str:
+    """The absolute default ``paths.root_dir`` (see the module docstring for the order)."""
+    if os.environ.get(ROOT_ENV):
+        return str(Path(os.environ[ROOT_ENV]).expanduser().resolve())
+    checkout = CONF_DIR.parent
+    if CONF_DIR.name == "conf" and (checkout / "pyproject.toml").is_file():
+        return str(checkout / "runs")
+    data_home = Path(os.environ.get("XDG_DATA_HOME") or Path.home() / ".local" / "share")
+    return str(data_home.expanduser().resolve() / "servonet")
+
+
+if not OmegaConf.has_resolver(ROOT_RESOLVER):
+    OmegaConf.register_new_resolver(ROOT_RESOLVER, runs_root)
 
 
 @dataclass
 class PathsConfig:
-    """Folders and stores (relative paths: to the working directory).
+    """Folders and stores (a relative path given on the command line is relative to the working directory).
 
     Attributes:
-        root_dir: everything below is under it by default.
+        root_dir: everything below is under it by default (default: :func:`runs_root`).
         data_dir: datasets.
         cache_dir: decoded image caches.
         hydra_dir: Hydra's run and sweep folders.

@@ -1,4 +1,4 @@
-"""MLflow for the apps that are not Lightning's: where experiments live and how a run is logged.
+"""MLflow in servonet: where experiments live, the tag vocabulary, sweeps, datasets, one-run logging.
 
 With a ``sqlite:///`` tracking URI (``paths.mlflow_uri``, ``conf/paths/default.yaml``)
 MLflow would put artifacts under ``./mlruns`` of whatever folder a command ran
@@ -6,11 +6,22 @@ in; every experiment servonet creates puts them next to the database instead
 (``runs/mlartifacts`` by default), so nothing needs a server and nothing lands
 in the tree. ``servonet-servo`` and ``servonet-evaluate`` log their one run each
 through :func:`log_run`; training logs through Lightning's ``MLFlowLogger``
-(:mod:`servonet.training.mlflow_logging`), into the same store.
+(:mod:`servonet.training.mlflow_logging`), into the same store; exported policies
+are MLflow models of the training run (:mod:`servonet.deploy.registry`).
+
+Tag vocabulary (every app, :func:`run_tags`): ``servonet.app`` (``train`` | ``export`` |
+``servo`` | ``evaluate``) and ``servonet.<key>`` for the rest (``dataset_kind``,
+``dataset_hash``, ``model``, ``role``, ``stop_reason``, ``policy.<slot>``...); a Hydra
+``-m`` sweep adds ``servonet.sweep`` (the ``hparams_search`` option, else ``multirun``),
+``servonet.sweep_id`` (one value per sweep: one selection in the UI,
+``tags.servonet.sweep_id = '...'``) and ``servonet.sweep_job`` (:func:`sweep_tags`).
+Experiments are created with ``mlflow.experimentKind`` set, so the MLflow 3 UI
+opens them on its model-training view.
 """
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -18,7 +29,25 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:  # mlflow is imported where it is used: importing servonet.tracking stays cheap
     from mlflow import MlflowClient
 
-__all__ = ["default_artifact_location", "experiment_id", "log_run"]
+__all__ = [
+    "TAG_PREFIX",
+    "APP_TAG",
+    "default_artifact_location",
+    "require_store",
+    "mark_experiment",
+    "experiment_id",
+    "run_tags",
+    "policy_tags",
+    "sweep_tags",
+    "mlflow_dataset",
+    "dataset_input",
+    "log_run",
+]
+
+TAG_PREFIX = "servonet."
+APP_TAG = TAG_PREFIX + "app"
+EXPERIMENT_KIND_TAG = "mlflow.experimentKind"
+EXPERIMENT_KIND = "custom_model_development"  # the MLflow 3 UI's model-training view (not GenAI traces)
 
 _SQLITE_PREFIX = "sqlite:///"
 _MAX_PARAM_CHARS = 500  # MLflow's limit on a param value
@@ -40,6 +69,34 @@ def default_artifact_location(tracking_uri: str) -> str | None:
     return (db.parent / "mlartifacts").as_uri()
 
 
+def require_store(tracking_uri: str, key: str) -> None:
+    """Raises unless ``tracking_uri`` can hold something to read (a ``sqlite:///`` file must exist).
+
+    MLflow would silently create an empty database at a wrong path; a reader
+    (``models:/`` lookup, notebook) should say where it looked instead.
+
+    Args:
+        tracking_uri: the MLflow tracking URI.
+        key: the config key that set it, for the message.
+
+    Raises:
+        ConfigError: a ``sqlite:///`` URI whose file does not exist.
+    """
+    from servonet.errors import ConfigError
+
+    if tracking_uri.startswith(_SQLITE_PREFIX) and not Path(tracking_uri[len(_SQLITE_PREFIX) :]).is_file():
+        raise ConfigError(
+            f"{key}={tracking_uri}: no MLflow store there (no such file); point {key} (or paths.root_dir) "
+            "at the store the model was registered in"
+        )
+
+
+def mark_experiment(client: MlflowClient, exp_id: str) -> None:
+    """Sets ``mlflow.experimentKind`` on an experiment that has none (the UI's training view)."""
+    if EXPERIMENT_KIND_TAG not in client.get_experiment(exp_id).tags:
+        client.set_experiment_tag(exp_id, EXPERIMENT_KIND_TAG, EXPERIMENT_KIND)
+
+
 def experiment_id(client: MlflowClient, name: str, tracking_uri: str) -> str:
     """Id of the experiment ``name``, created with :func:`default_artifact_location` if missing.
 
@@ -50,8 +107,88 @@ def experiment_id(client: MlflowClient, name: str, tracking_uri: str) -> str:
     """
     exp = client.get_experiment_by_name(name)
     if exp is not None:
-        return exp.experiment_id
-    return client.create_experiment(name, default_artifact_location(tracking_uri))
+        exp_id = exp.experiment_id
+    else:
+        exp_id = client.create_experiment(
+            name, default_artifact_location(tracking_uri), tags={EXPERIMENT_KIND_TAG: EXPERIMENT_KIND}
+        )
+    mark_experiment(client, exp_id)
+    return exp_id
+
+
+def run_tags(app: str, **values: Any) -> dict[str, str]:
+    """``{"servonet.app": app, "servonet.<key>": str(value), ...}`` plus :func:`sweep_tags` (None values left out)."""
+    tags = {APP_TAG: app} | {TAG_PREFIX + k: str(v) for k, v in values.items() if v is not None}
+    return tags | sweep_tags()
+
+
+def policy_tags(policies: Mapping[str, Mapping[str, Any] | None]) -> dict[str, Any]:
+    """``{"policy.coarse": "servonet-coarse/3", "policy.coarse.run_id": ...}`` for :func:`run_tags`.
+
+    Args:
+        policies: slot -> the run record's policy info (``source``, ``registered``: the
+            resolved registry version or None for a folder).
+    """
+    out: dict[str, Any] = {}
+    for slot, info in policies.items():
+        if not info:
+            continue
+        reg = info.get("registered")
+        out[f"policy.{slot}"] = f"{reg['name']}/{reg['version']}" if reg else info.get("source")
+        out[f"policy.{slot}.run_id"] = reg["run_id"] if reg else info.get("run_id")
+    return out
+
+
+def sweep_tags() -> dict[str, str]:
+    """``servonet.sweep``, ``servonet.sweep_id`` and ``servonet.sweep_job`` of a running Hydra ``-m`` job, else ``{}``.
+
+    The sweep id is the sweep folder's name plus a hash of its absolute path, the same
+    for every job of one sweep whichever launcher runs them (in this process, joblib
+    workers, SLURM or Ray).
+    """
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
+
+    if not HydraConfig.initialized() or HydraConfig.get().mode != RunMode.MULTIRUN:
+        return {}
+    hc = HydraConfig.get()
+    folder = Path(str(hc.sweep.dir)).resolve()
+    sweep_id = f"{folder.name}-{hashlib.sha1(str(folder).encode()).hexdigest()[:8]}"
+    return {
+        TAG_PREFIX + "sweep": str(hc.runtime.choices.get("hparams_search") or "multirun"),
+        TAG_PREFIX + "sweep_id": sweep_id,
+        TAG_PREFIX + "sweep_job": str(hc.job.num),
+    }
+
+
+def mlflow_dataset(folder: str | Path) -> Any:
+    """A dataset folder as an ``mlflow.data`` dataset: its labels.csv, source = the folder, digest = its content hash.
+
+    Args:
+        folder: a complete servonet dataset folder (``meta.json``, ``labels.csv``).
+    """
+    import mlflow.data
+    import pandas as pd
+
+    from servonet.data.format import LABELS_FILE, content_hash, read_meta
+
+    path = Path(folder).resolve()
+    kind = read_meta(path).get("kind", "unknown")
+    table = pd.read_csv(path / LABELS_FILE)
+    return mlflow.data.from_pandas(table, source=str(path), name=f"{kind}/{path.name}", digest=content_hash(path))
+
+
+def dataset_input(folder: str | Path, context: str) -> Any:
+    """:func:`mlflow_dataset` as an ``mlflow.entities.DatasetInput`` for ``MlflowClient.log_inputs``.
+
+    Args:
+        folder: a complete servonet dataset folder.
+        context: ``mlflow.data.context`` tag, e.g. ``training``.
+    """
+    from mlflow.entities import DatasetInput, InputTag
+
+    # the entity mlflow.log_input builds; the client API (a Lightning-owned run) takes it as is
+    return DatasetInput(mlflow_dataset(folder)._to_mlflow_entity(), tags=[InputTag("mlflow.data.context", context)])
 
 
 def log_run(

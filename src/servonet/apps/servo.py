@@ -58,13 +58,14 @@ def _policy_info(policy: Any) -> dict:
         "input_hw": list(policy.input_hw),
         "run_id": training.get("run_id"),
         "dataset_hash": training.get("dataset_hash"),
+        "registered": policy.registered.as_dict() if policy.registered is not None else None,
     }
 
 
 def log_to_mlflow(cfg: DictConfig, result: EpisodeResult, out: Path) -> str:
     """Logs params (flattened config), numeric summary metrics and the record folder; returns the run id."""
     from servonet.config_utils import flatten_config
-    from servonet.tracking import log_run
+    from servonet.tracking import log_run, policy_tags, run_tags
 
     metrics = {k: float(v) for k, v in result.summary.items() if isinstance(v, (int, float)) and v is not None}
     return log_run(
@@ -73,7 +74,7 @@ def log_to_mlflow(cfg: DictConfig, result: EpisodeResult, out: Path) -> str:
         params=flatten_config(cfg),
         metrics=metrics,
         artifacts_dir=out,
-        tags={"servonet.kind": "servo", "stop_reason": result.summary["stop_reason"]},
+        tags=run_tags("servo", stop_reason=result.summary["stop_reason"], **policy_tags(result.summary["policies"])),
     )
 
 
@@ -100,8 +101,9 @@ def servo(cfg: DictConfig) -> EpisodeResult:
     dies = ([] if cfg.die is None else [cfg.die[:2]]) + [m.die[:2] for m in events_cfg.die_moves]
     check_targets(episode_targets("", cfg.start, dies, control, workspace), workspace)
     threads = control.ort_threads
-    coarse = Policy.load(cfg.policy.coarse, threads=threads)
-    refine = Policy.load(cfg.policy.refine, threads=threads) if cfg.policy.refine else None
+    uri = cfg.record.tracking_uri  # the store of models:/ URIs too
+    coarse = Policy.load(cfg.policy.coarse, threads=threads, tracking_uri=uri)
+    refine = Policy.load(cfg.policy.refine, threads=threads, tracking_uri=uri) if cfg.policy.refine else None
     for slot, pol in (("coarse", coarse), ("refine", refine)):
         if pol is not None and pol.role != slot:
             raise PolicyError(

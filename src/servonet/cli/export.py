@@ -21,7 +21,7 @@ register_all()
 def main(cfg: DictConfig) -> None:
     """Exports, checks parity, optionally registers; prints where the policy is."""
     from servonet.deploy.export import export_policy
-    from servonet.deploy.registry import register_policy
+    from servonet.deploy.registry import log_policy, register_policy
 
     meta = export_policy(
         cfg.checkpoint,
@@ -35,16 +35,18 @@ def main(cfg: DictConfig) -> None:
         threads=cfg.threads,
     )
     print(f"policy ({meta['role']}, input {meta['input_hw']}) written to {cfg.out}")
+    reg = cfg.registry
     if cfg.register:
-        reg = register_policy(
-            Path(cfg.out),
-            meta["role"],
-            cfg.registry.alias,
-            cfg.registry.tracking_uri,
-            cfg.registry.experiment,
-            meta["training"]["run_id"],
+        info = register_policy(
+            Path(cfg.out), meta["role"], reg.alias, reg.tracking_uri, reg.experiment, meta["training"]["run_id"]
         )
-        print(f"registered {reg['name']} version {reg['version']} as {reg['uri']}")
+        print(
+            f"registered {info['name']} version {info['version']} as {info['alias_uri']} "
+            f"(MLflow model {info['model_id']} of run {info['run_id']}, store {reg.tracking_uri})"
+        )
+    elif cfg.log_model:
+        model_id, run_id = log_policy(Path(cfg.out), reg.tracking_uri, reg.experiment, meta["training"]["run_id"])
+        print(f"logged as MLflow model models:/{model_id} of run {run_id} (store {reg.tracking_uri})")
 
 
 if __name__ == "__main__":

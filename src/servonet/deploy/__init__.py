@@ -27,7 +27,9 @@ _EXPORTS = {
     "POLICY_FILE": "servonet.deploy.policy",
     "TORCHSCRIPT_FILE": "servonet.deploy.policy",
     "Policy": "servonet.deploy.policy",
-    "download_policy": "servonet.deploy.registry",
+    "RegisteredPolicy": "servonet.deploy.registry",
+    "fetch_policy": "servonet.deploy.registry",
+    "log_policy": "servonet.deploy.registry",
     "register_policy": "servonet.deploy.registry",
     "registered_name": "servonet.deploy.registry",
 }

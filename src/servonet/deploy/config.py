@@ -35,7 +35,7 @@ class RegistryConfig:
     Attributes:
         alias: alias set on the new version (``models:/servonet-<role>@<alias>``).
         tracking_uri: MLflow tracking URI (``${paths.mlflow_uri}``).
-        experiment: experiment of the export run when the training run id is unknown.
+        experiment: experiment of the export run when the training run is not in this store.
     """
 
     alias: str = "champion"
@@ -54,8 +54,11 @@ class ExportConfig:
         run_id: training MLflow run id; null = from the run's ``metrics.json``.
         opset: ONNX opset (>= 17; 18 is the exporter's native one).
         threads: onnxruntime intra-op threads for the parity run.
-        register: register the folder in the MLflow model registry as
-            ``servonet-<role>`` with ``registry.alias``.
+        log_model: log the policy as an MLflow ``onnx`` model of its training run
+            (signature, input example, policy.json, metrics and dataset linked) in
+            ``registry.tracking_uri``.
+        register: also register that model as a new version of ``servonet-<role>``
+            with ``registry.alias`` (implies ``log_model``).
         parity: the parity check.
         registry: MLflow registry settings.
         paths: where servonet writes (``conf/paths``).
@@ -67,6 +70,7 @@ class ExportConfig:
     run_id: str | None = None
     opset: int = 18
     threads: int = 1
+    log_model: bool = True
     register: bool = False
     parity: ParityConfig = field(default_factory=ParityConfig)
     registry: RegistryConfig = field(default_factory=RegistryConfig)

@@ -165,7 +165,7 @@ def policy_metadata(
         frame_hw: camera frame size the network was trained on ``(H, W)`` px.
         model: the architecture (checkpoint ``hyper_parameters["model"]``).
         opset: ONNX opset of ``model.onnx``.
-        training: ``run_id``, ``dataset_hash``, ``dataset_kind``, ``checkpoint``, ``val_metrics``.
+        training: ``run_id``, ``dataset_hash``, ``dataset_kind``, ``dataset_paths``, ``checkpoint``, ``val_metrics``.
     """
     return {
         "format": POLICY_FORMAT,
@@ -241,6 +241,7 @@ def export_policy(
         "run_id": run_id or rec["run_id"],
         "dataset_hash": rec["dataset_hash"],
         "dataset_kind": rec["kind"],
+        "dataset_paths": [str(Path(p).resolve()) for p in rec["dataset_paths"]],
         "checkpoint": str(Path(checkpoint).resolve()),
         "val_metrics": rec["val_metrics"],
     }

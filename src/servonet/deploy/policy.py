@@ -30,28 +30,42 @@ _REQUIRED = ("format", "input_hw", "channel_order", "scale", "layout", "role", "
 ROLES = ("coarse", "refine")
 
 
-def _resolve(path_or_uri: str | Path, cache_dir: str | Path | None) -> Path:
-    """A local folder for a folder path or a ``models:/name@alias`` (``models:/name/3``) URI."""
-    text = str(path_or_uri)
-    if text.startswith("models:/"):
-        from servonet.deploy.registry import download_policy
+def _resolve(
+    path_or_uri: str | Path, cache_dir: str | Path | None, tracking_uri: str | None
+) -> tuple[Path, Path, Path, Any]:
+    """(folder, model.onnx, policy.json, RegisteredPolicy or None) of a folder or a ``models:/`` URI."""
+    from servonet.deploy.registry import fetch_policy, policy_files
 
-        return download_policy(text, cache_dir)
-    folder = Path(text)
-    if not folder.is_dir():
-        raise PolicyError(f"policy {text}: no such folder (give an exported folder or models:/name@alias)")
-    return folder
+    text = str(path_or_uri)
+    registered = None
+    if text.startswith("models:/"):
+        key = "tracking_uri"
+        if tracking_uri is None:
+            import os
+
+            from servonet.paths import default_paths
+
+            env = os.environ.get("MLFLOW_TRACKING_URI")
+            tracking_uri, key = (env, "$MLFLOW_TRACKING_URI") if env else (default_paths().mlflow_uri, "paths.mlflow_uri")
+        folder, registered = fetch_policy(text, tracking_uri, cache_dir, key)
+    else:
+        folder = Path(text)
+        if not folder.is_dir():
+            raise PolicyError(f"policy {text}: no such folder (give an exported folder or models:/name@alias)")
+    return (folder, *policy_files(folder), registered)
 
 
 class Policy:
     """An exported network ready to predict from camera frames.
 
     Use :meth:`load`. Attributes: ``folder``, ``meta`` (policy.json), ``role``,
-    ``input_hw``.
+    ``input_hw``, ``registered`` (the resolved
+    :class:`~servonet.deploy.registry.RegisteredPolicy` of a ``models:/`` URI, else None).
     """
 
-    def __init__(self, folder: Path, meta: dict, session: Any):
+    def __init__(self, folder: Path, meta: dict, session: Any, registered: Any = None):
         self.folder = folder
+        self.registered = registered
         self.meta = meta
         self.role: str = meta["role"]
         self.input_hw: tuple[int, int] = (int(meta["input_hw"][0]), int(meta["input_hw"][1]))
@@ -60,7 +74,13 @@ class Policy:
         self._scale = np.float32(meta["scale"])
 
     @classmethod
-    def load(cls, path_or_uri: str | Path, threads: int = 1, cache_dir: str | Path | None = None) -> Policy:
+    def load(
+        cls,
+        path_or_uri: str | Path,
+        threads: int = 1,
+        cache_dir: str | Path | None = None,
+        tracking_uri: str | None = None,
+    ) -> Policy:
         """Opens an exported folder or ``models:/servonet-<role>@<alias>``.
 
         Args:
@@ -68,6 +88,8 @@ class Policy:
                 ``models:/`` URI of the MLflow registry.
             threads: onnxruntime intra-op threads.
             cache_dir: where registry downloads go (default: a temp folder).
+            tracking_uri: the MLflow store of a ``models:/`` URI (the app's
+                ``paths.mlflow_uri``); None = ``$MLFLOW_TRACKING_URI``, else ``conf/paths``'s.
 
         Raises:
             PolicyError: missing files, malformed metadata, or a graph whose
@@ -75,8 +97,7 @@ class Policy:
         """
         import onnxruntime as ort
 
-        folder = _resolve(path_or_uri, cache_dir)
-        meta_path, onnx_path = folder / POLICY_FILE, folder / ONNX_FILE
+        folder, onnx_path, meta_path, registered = _resolve(path_or_uri, cache_dir, tracking_uri)
         for p in (meta_path, onnx_path):
             if not p.is_file():
                 raise PolicyError(f"{p}: missing; export the checkpoint with servonet-export first")
@@ -100,7 +121,7 @@ class Policy:
         opts.intra_op_num_threads = int(threads)
         opts.inter_op_num_threads = 1
         session = ort.InferenceSession(str(onnx_path), opts, providers=["CPUExecutionProvider"])
-        policy = cls(folder, meta, session)
+        policy = cls(folder, meta, session, registered)
         policy._check_graph()
         return policy
 

@@ -34,7 +34,7 @@ from servonet.evaluation.metrics import episode_metrics
 from servonet.evaluation.placements import Placement, draw_placements, read_placements, write_placements
 from servonet.evaluation.report import write_report
 from servonet.rig import open_rig
-from servonet.tracking import log_run
+from servonet.tracking import log_run, policy_tags, run_tags
 from servonet.workspace import Preflight, Target, WorkspaceConfig, check_targets
 
 __all__ = ["check_plan", "control_for", "evaluate", "scenario_events", "scenario_placements"]
@@ -81,9 +81,10 @@ def scenario_events(scenario: ScenarioConfig, placement: Placement, region: Any)
 class _Policies:
     """Loads exported policies once, on first use."""
 
-    def __init__(self, paths: DictConfig, ort_threads: int):
+    def __init__(self, paths: DictConfig, ort_threads: int, tracking_uri: str):
         self.paths = paths
         self.ort_threads = ort_threads
+        self.tracking_uri = tracking_uri  # the store of models:/ URIs
         self._loaded: dict[str, Any] = {}
 
     def get(self, role: str) -> Any:
@@ -93,13 +94,20 @@ class _Policies:
                 raise ConfigError(f"policy.{role} is not set; give policy.{role}=DIR (an exported policy folder)")
             from servonet.deploy import Policy
 
-            policy = Policy.load(str(path), threads=self.ort_threads)
+            policy = Policy.load(str(path), threads=self.ort_threads, tracking_uri=self.tracking_uri)
             if policy.role != role:
                 raise ConfigError(
                     f"policy.{role}={path} is a {policy.role} policy (policy.json role); pass the {role} policy"
                 )
             self._loaded[role] = policy
         return self._loaded[role]
+
+    def info(self) -> dict[str, dict]:
+        """Slot -> ``source`` and the resolved registry version (``registered``) of each loaded policy."""
+        return {
+            role: {"source": str(self.paths.get(role)), "registered": p.registered and p.registered.as_dict()}
+            for role, p in self._loaded.items()
+        }
 
 
 def _predictors(
@@ -205,7 +213,7 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
         write_placements(out / f"placements_{n}.csv", pls)
     workspace = as_schema(cfg.workspace, WorkspaceConfig)
     check_plan(cfg, scenarios, plan, baselines)
-    policies = _Policies(cfg.policy, int(cfg.control.ort_threads))
+    policies = _Policies(cfg.policy, int(cfg.control.ort_threads), str(cfg.mlflow.tracking_uri))
     rows: list[dict] = []
     total = sum(len(p[: b.episodes]) for p in plan.values() for _, b in baselines)
     with _progress(bool(cfg.progress), total) as (progress, task):
@@ -241,6 +249,7 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
         "command": command,
         "success_threshold_mm": float(cfg.control.success_threshold_mm),
         "policies": {k: (str(v) if v else None) for k, v in cfg.policy.items()},
+        "policies_loaded": policies.info(),
         "scenarios": {n: s.description for n, s in scenarios.items()},
         "placements": cfg.placements or [f"placements_{n}.csv" for n in scenarios],
         "seed": int(cfg.seed),
@@ -289,7 +298,7 @@ def _log_mlflow(cfg: DictConfig, report: Mapping[str, Any], out: Path) -> None:
         params=params,
         metrics=_flat_metrics(report),
         artifacts_dir=out,
-        tags={"servonet.kind": "evaluate"},
+        tags=run_tags("evaluate", **policy_tags(report["policies_loaded"])),
         run_name=cfg.mlflow.run_name or None,
     )
     (out / "mlflow_run_id.txt").write_text(run_id + "\n")

@@ -71,7 +71,10 @@ class TrainConfig:
         ckpt_path: a ``.ckpt`` to resume from (epoch, optimizer, schedule, callbacks); null = fresh.
         out_dir: folder for checkpoints, plots and the resolved config; null = the
             Hydra job's output folder (``runs/hydra/...``).
-        tags: MLflow run tags (sweeps set e.g. ``sweep: capacity``).
+        tags: extra MLflow run tags, logged as given (servonet's own are ``servonet.*``,
+            :func:`servonet.tracking.run_tags`).
+        system_metrics_s: sampling period of MLflow's system metrics (CPU, memory, disk,
+            network; ``system/*``) on the training run, s; null = off.
         plots: artefact plot settings.
         paths: where servonet writes (``conf/paths``).
     """
@@ -87,6 +90,7 @@ class TrainConfig:
     ckpt_path: str | None = None
     out_dir: str | None = None
     tags: dict[str, str] = field(default_factory=dict)
+    system_metrics_s: float | None = 10.0
     plots: PlotConfig = field(default_factory=PlotConfig)
     paths: PathsConfig = MISSING
 

@@ -18,7 +18,7 @@ from omegaconf import DictConfig, OmegaConf
 from servonet.errors import ConfigError, TrainingError
 from servonet.models import OUTPUT_DIM, VelocityRegressor, linear_direction_angle_deg
 from servonet.training.history import EpochHistory
-from servonet.training.mlflow_logging import build_logger, log_artifacts
+from servonet.training.mlflow_logging import build_logger, finish, log_artifacts
 from servonet.training.plots import plot_learning_curves, plot_predictions
 
 log = logging.getLogger(__name__)
@@ -111,7 +111,9 @@ def train(cfg: DictConfig, datamodule: L.LightningDataModule | None = None) -> f
             ``dataset_hash`` attributes); default: built from ``cfg.data``.
 
     Returns:
-        The best monitored value (``val_loss`` by default), for Hydra sweepers.
+        The best monitored value (``val_loss`` by default), for Hydra sweepers: the restored
+        best model's value over the whole validation split, the ``best_<monitor>`` metric
+        of the MLflow run (the checkpoint's score when that metric is not computed there).
 
     Raises:
         ConfigError: bad ``ckpt_path``, ``out_dir`` or callback node.
@@ -140,7 +142,8 @@ def _train(cfg: DictConfig, datamodule: Any) -> float:  # a VelocityDataModule (
     model = VelocityRegressor(model=cfg.model, input_hw=cfg.data.image_hw, optim=cfg.optim)
     callbacks = _build_callbacks(cfg.callbacks, out_dir, has_logger=cfg.logger is not None)
     history = EpochHistory()
-    logger = build_logger(cfg, kind, dataset_hash) if cfg.logger is not None else None
+    paths = [str(p) for p in cfg.data.paths]
+    logger = build_logger(cfg, kind, dataset_hash, paths) if cfg.logger is not None else None
     trainer: L.Trainer = instantiate(
         cfg.trainer, callbacks=[*callbacks, history], logger=logger or False, default_root_dir=str(out_dir)
     )
@@ -161,10 +164,12 @@ def _train(cfg: DictConfig, datamodule: Any) -> float:  # a VelocityDataModule (
         else:
             raise TrainingError(f"no '{monitor}' was logged: does the validation split hold samples?")
         if trainer.is_global_zero:
-            _record(cfg, trainer, model, datamodule, history, logger, out_dir, best_path, early)
+            summary = _record(cfg, trainer, model, datamodule, history, logger, out_dir, best_path, early)
+            # what sweepers optimise is what MLflow shows as best_<monitor> (the restored model, whole split)
+            best = summary.get(monitor, best)
     except BaseException:
         if logger is not None:
-            logger.finalize("failed")
+            finish(logger, "FAILED")
         raise
     return best
 
@@ -179,8 +184,8 @@ def _record(
     out_dir: Path,
     best_path: str,
     early: EarlyStopping | None,
-) -> None:
-    """Writes and uploads the run's artefacts (rank 0 only)."""
+) -> dict[str, float]:
+    """Writes and uploads the run's artefacts (rank 0 only); returns the restored model's ``val_*`` metrics."""
     plots = out_dir / "plots"
     plots.mkdir(exist_ok=True)
     config_yaml = out_dir / "config.yaml"
@@ -217,4 +222,5 @@ def _record(
     if logger is not None:
         logger.log_metrics({f"best_{k}": v for k, v in summary.items()}, step=trainer.global_step)
         log_artifacts(logger, files)
-        logger.experiment.set_terminated(logger.run_id, "FINISHED")
+        finish(logger, "FINISHED")
+    return summary

@@ -3,20 +3,19 @@
 from __future__ import annotations
 
 import subprocess
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 from hydra.core.hydra_config import HydraConfig
-from hydra.types import RunMode
 from hydra.utils import instantiate
 from lightning.pytorch.loggers import MLFlowLogger
 from omegaconf import DictConfig
 
 from servonet.config_utils import flatten_config
-from servonet.tracking import default_artifact_location
+from servonet.tracking import TAG_PREFIX, dataset_input, default_artifact_location, mark_experiment, run_tags
 
-__all__ = ["build_logger", "git_commit", "log_artifacts"]
+__all__ = ["build_logger", "finish", "git_commit", "log_artifacts"]
 
 _CODE_DIR = Path(__file__).resolve().parent
 
@@ -43,46 +42,68 @@ def git_commit(repo: Path = _CODE_DIR) -> str:
         return "unknown"
 
 
-def _hydra_tags() -> tuple[str | None, dict[str, str]]:
-    """(model option name, sweep tags) from the running Hydra job, if any."""
-    if not HydraConfig.initialized():
-        return None, {}
-    hc = HydraConfig.get()
-    tags = {}
-    if hc.mode == RunMode.MULTIRUN:
-        tags = {"hydra_sweep_dir": str(hc.sweep.dir), "hydra_job_num": str(hc.job.num)}
-    return hc.runtime.choices.get("model"), tags
+def _model_choice() -> str | None:
+    """The ``model=`` option of the running Hydra job, if any."""
+    return HydraConfig.get().runtime.choices.get("model") if HydraConfig.initialized() else None
 
 
-def build_logger(cfg: DictConfig, kind: str, dataset_hash: str) -> MLFlowLogger:
-    """Instantiates ``cfg.logger`` and logs the flattened config, dataset hash and git commit as params.
+def build_logger(cfg: DictConfig, kind: str, dataset_hash: str, dataset_paths: Sequence[str] = ()) -> MLFlowLogger:
+    """Instantiates ``cfg.logger``; logs the flattened config, the datasets, the tags; starts system metrics.
 
     Args:
         cfg: the resolved ``servonet-train`` config (``logger`` not null).
         kind: dataset kind (``coarse`` | ``refine``; meta.json ``kind``): the experiment name.
         dataset_hash: the DataModule's content hash.
+        dataset_paths: the dataset folders, logged as the run's ``training`` inputs (``mlflow.data``).
 
     Returns:
-        The logger, its run created.
+        The logger, its run created; ``logger.system_metrics`` is the running
+        ``SystemMetricsMonitor`` (None when ``system_metrics_s`` is null); stop it with :func:`finish`.
     """
     node = cfg.logger
-    model_choice, tags = _hydra_tags()
+    model_choice = _model_choice()
     commit = git_commit()
-    tags |= {str(k): str(v) for k, v in cfg.tags.items()}
-    tags |= {"dataset_kind": kind, "dataset_hash": dataset_hash, "mlflow.source.git.commit": commit}
-    if model_choice:
-        tags["model"] = model_choice
+    tags = {str(k): str(v) for k, v in cfg.tags.items()}
+    tags |= run_tags("train", dataset_kind=kind, dataset_hash=dataset_hash, model=model_choice)
+    tags["mlflow.source.git.commit"] = commit
     overrides: dict[str, Any] = {"tags": tags}
     if node.get("experiment_name") is None:
         overrides["experiment_name"] = f"servonet-{kind}"
     if node.get("run_name") is None:
         filters = ".".join(str(f) for f in cfg.model.conv_filters)
-        overrides["run_name"] = f"{model_choice or 'model'}-c{filters}-d{cfg.model.dense_units}"
+        name = f"{model_choice or 'model'}-c{filters}-d{cfg.model.dense_units}"
+        job = tags.get(TAG_PREFIX + "sweep_job")
+        overrides["run_name"] = name if job is None else f"{tags[TAG_PREFIX + 'sweep']}-{job}-{name}"
     if node.get("artifact_location") is None:
         overrides["artifact_location"] = default_artifact_location(str(node.tracking_uri))
     logger: MLFlowLogger = instantiate(node, **overrides)
     logger.log_hyperparams(flatten_config(cfg) | {"dataset_hash": dataset_hash, "git_commit": commit})
+    client = logger.experiment
+    mark_experiment(client, logger.experiment_id)
+    if dataset_paths:
+        client.log_inputs(logger.run_id, datasets=[dataset_input(p, "training") for p in dataset_paths])
+    logger.system_metrics = None  # type: ignore[attr-defined]
+    if cfg.system_metrics_s is not None:
+        from mlflow.system_metrics.system_metrics_monitor import SystemMetricsMonitor
+
+        monitor = SystemMetricsMonitor(
+            logger.run_id, sampling_interval=float(cfg.system_metrics_s), tracking_uri=str(node.tracking_uri)
+        )
+        monitor.start()
+        logger.system_metrics = monitor  # type: ignore[attr-defined]
     return logger
+
+
+def finish(logger: MLFlowLogger, status: str) -> None:
+    """Stops the run's system-metrics monitor and ends the run with ``status`` (``FINISHED`` | ``FAILED``)."""
+    monitor = getattr(logger, "system_metrics", None)
+    if monitor is not None:
+        monitor.finish()
+        logger.system_metrics = None  # type: ignore[attr-defined]
+    if status == "FINISHED":
+        logger.experiment.set_terminated(logger.run_id, "FINISHED")
+    else:
+        logger.finalize("failed")
 
 
 def log_artifacts(logger: MLFlowLogger, files: Mapping[str, list[Path]]) -> None:
