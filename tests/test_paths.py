@@ -27,10 +27,13 @@ def _overrides(root: str) -> list[str]:
     }.get(root, [])
 
 
+REPO_RUNS = str(CONF_DIR.parent / "runs")
+
+
 def test_every_root_takes_the_paths_group():
     assert ROOTS == ["collect", "data_tools", "evaluate", "export", "render", "servo", "train", "twin", "workspace"]
     for root in ROOTS:
-        assert compose_app(root, _overrides(root)).paths.root_dir == "runs"
+        assert compose_app(root, _overrides(root)).paths.root_dir == REPO_RUNS  # absolute: the checkout's runs/
 
 
 @pytest.mark.parametrize("root", sorted(URI_KEYS))
@@ -38,7 +41,7 @@ def test_one_root_dir_override_moves_the_mlflow_store(root, tmp_path):
     cfg = compose_app(root, [*_overrides(root), f"paths.root_dir={tmp_path}"])
     assert OmegaConf.select(cfg, URI_KEYS[root]) == f"sqlite:///{tmp_path}/mlflow.db"
     default = compose_app(root, _overrides(root))
-    assert OmegaConf.select(default, URI_KEYS[root]) == "sqlite:///runs/mlflow.db" == default_paths().mlflow_uri
+    assert OmegaConf.select(default, URI_KEYS[root]) == f"sqlite:///{REPO_RUNS}/mlflow.db" == default_paths().mlflow_uri
 
 
 def test_run_data_and_cache_folders_follow_the_root(tmp_path):
@@ -63,3 +66,27 @@ def test_the_mlflow_uri_is_written_once():
 def test_a_mistyped_paths_key_fails_at_composition():
     with pytest.raises(ConfigCompositionException, match="root_dirr"):
         compose_app("train", ["paths.root_dirr=/x"])
+
+
+def test_the_root_does_not_depend_on_the_working_directory(tmp_path, monkeypatch):
+    """Resolved once, absolute: <checkout>/runs from anywhere; $SERVONET_ROOT moves it; a wheel uses XDG_DATA_HOME."""
+    import subprocess
+    import sys
+
+    from servonet import paths
+
+    run = subprocess.run(
+        [sys.executable, "-c", "from servonet.paths import default_paths as d; print(d().mlflow_uri)"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=60,
+    )
+    assert run.stdout.strip() == f"sqlite:///{REPO_RUNS}/mlflow.db"
+    monkeypatch.setenv("SERVONET_ROOT", str(tmp_path / "store"))
+    assert default_paths().root_dir == str(tmp_path / "store")
+    monkeypatch.delenv("SERVONET_ROOT")
+    monkeypatch.setattr(paths, "CONF_DIR", tmp_path / "site" / "servonet" / "conf")  # an installed wheel's
+    monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path / "xdg"))
+    assert paths.runs_root() == str(tmp_path / "xdg" / "servonet")

@@ -47,11 +47,17 @@ def test_run_is_tracked_with_params_metrics_and_artifacts(tiny_checkpoint, tmp_p
     assert params["model.dense_units"] == "64" and params["model.conv_filters"] == "[8, 16, 32, 32]"
     assert params["data.image_hw"] == "[48, 64]" and params["optim.lr"] == "0.001"
     dm = VelocityDataModule(tiny_checkpoint.cfg.data)
-    assert params["dataset_hash"] == dm.dataset_hash == run.data.tags["dataset_hash"]
+    assert params["dataset_hash"] == dm.dataset_hash == run.data.tags["servonet.dataset_hash"]
+    assert run.data.tags["servonet.app"] == "train" and run.data.tags["servonet.dataset_kind"] == "coarse"
+    exp = client.get_experiment(run.info.experiment_id)
+    assert exp.tags["mlflow.experimentKind"] == "custom_model_development"  # the UI opens on training runs
+    (ds,) = run.inputs.dataset_inputs  # mlflow.data lineage: the folder, its labels, its content hash
+    assert ds.dataset.digest == dm.dataset_hash and str(Path(dm.cfg.paths[0]).resolve()) in ds.dataset.source
+    assert {t.key: t.value for t in ds.tags}["mlflow.data.context"] == "training"
     assert "git_commit" in params
     metrics = run.data.metrics
     assert set([*COMPONENT_METRICS, "val_loss", "val_mae", "train_loss", "val_lin_angle_deg"]) <= set(metrics)
-    assert metrics["best_val_loss"] == pytest.approx(tiny_checkpoint.val_loss, rel=1e-4)
+    assert metrics["best_val_loss"] == tiny_checkpoint.val_loss  # what train() returns to a sweeper is what MLflow shows
     history = client.get_metric_history(run.info.run_id, "val_mae_v1")
     assert len(history) == tiny_checkpoint.cfg.trainer.max_epochs  # one point per epoch: a learning curve
     names = {a.path for a in client.list_artifacts(run.info.run_id)}
@@ -96,7 +102,7 @@ def test_cli_run_and_two_point_sweep_create_mlflow_runs(tiny_checkpoint, tmp_pat
         f"logger.tracking_uri={uri}",
         *FAST,
     ]
-    run_cli(monkeypatch, *common, "trainer.max_epochs=2", f"hydra.run.dir={tmp_path / 'single'}")
+    run_cli(monkeypatch, *common, "trainer.max_epochs=2", "system_metrics_s=0.2", f"hydra.run.dir={tmp_path / 'single'}")
     run_cli(
         monkeypatch,
         "-m",
@@ -110,13 +116,20 @@ def test_cli_run_and_two_point_sweep_create_mlflow_runs(tiny_checkpoint, tmp_pat
     runs = client.search_runs([exp.experiment_id])
     assert len(runs) == 3 and all(r.info.status == "FINISHED" for r in runs)
     assert exp.artifact_location == (tmp_path / "mlartifacts").as_uri()  # next to the sqlite file
-    sweep = [r for r in runs if "hydra_job_num" in r.data.tags]
+    sweep = [r for r in runs if "servonet.sweep_job" in r.data.tags]
     assert sorted(r.data.params["model.dense_units"] for r in sweep) == ["16", "32"]
-    assert {r.data.tags["hydra_job_num"] for r in sweep} == {"0", "1"}
+    assert {r.data.tags["servonet.sweep_job"] for r in sweep} == {"0", "1"}
+    (sweep_id,) = {r.data.tags["servonet.sweep_id"] for r in sweep}  # one selection in the UI
+    assert {r.data.tags["servonet.sweep"] for r in sweep} == {"multirun"}
+    assert len({r.info.run_name for r in sweep}) == 2  # distinct names
+    found = client.search_runs([exp.experiment_id], filter_string=f"tags.`servonet.sweep_id` = '{sweep_id}'")
+    assert {r.info.run_id for r in found} == {r.info.run_id for r in sweep}
     for r in runs:
         assert set(COMPONENT_METRICS) <= set(r.data.metrics)
-    single = next(r for r in runs if "hydra_job_num" not in r.data.tags)
+    single = next(r for r in runs if "servonet.sweep_job" not in r.data.tags)
     assert len(client.get_metric_history(single.info.run_id, "val_loss")) == 2
+    system = [k for k in single.data.metrics if k.startswith("system/")]  # MLflow's system metrics, sampled
+    assert "system/cpu_utilization_percentage" in system and "system/system_memory_usage_megabytes" in system
     assert (tmp_path / "single" / "checkpoints").is_dir() and (tmp_path / "sweep" / "1" / "metrics.json").is_file()
 
 
@@ -173,9 +186,13 @@ def test_capacity_and_optuna_sweeps_run(tiny_checkpoint, tmp_path, monkeypatch):
     )
     client = MlflowClient(uri)
     runs = client.search_runs([client.get_experiment_by_name("servonet-coarse").experiment_id])
-    capacity = [r for r in runs if r.data.tags.get("sweep") == "capacity"]
+    capacity = [r for r in runs if r.data.tags.get("servonet.sweep") == "capacity"]
     assert sorted(int(r.data.params["model.dense_units"]) for r in capacity) == [50, 100, 250, 500]
-    optuna = [r for r in runs if r.data.tags.get("sweep") == "optuna"]
+    assert len({r.data.tags["servonet.sweep_id"] for r in capacity}) == 1
+    optuna = [r for r in runs if r.data.tags.get("servonet.sweep") == "optuna"]
     assert len(optuna) == 2 and all(0.3 <= float(r.data.params["model.dropout"]) <= 0.5 for r in optuna)
     assert all(r.info.status == "FINISHED" for r in runs)
-    assert (tmp_path / "opt" / "optimization_results.yaml").is_file()  # the sweeper got train()'s value
+    results = OmegaConf.load(tmp_path / "opt" / "optimization_results.yaml")  # the sweeper got train()'s value
+    best = min(optuna, key=lambda r: r.data.metrics["best_val_loss"])
+    assert results.best_value == best.data.metrics["best_val_loss"]  # Optuna's best is the value MLflow shows
+    assert float(best.data.params["optim.lr"]) == results.best_params["optim.lr"]

@@ -225,7 +225,9 @@ def fetch_policy(
         dst = Path(cache_dir) if cache_dir else Path(tempfile.mkdtemp(prefix="servonet-policy-"))
         dst.mkdir(parents=True, exist_ok=True)
         local = Path(mlflow.artifacts.download_artifacts(artifact_uri=f"models:/{name}/{mv.version}", dst_path=str(dst)))
-    return local, RegisteredPolicy(name, int(mv.version), f"models:/{name}/{mv.version}", mv.run_id, mv.model_id, alias)
+    # the sqlite registry leaves ModelVersion.model_id empty; its source is the LoggedModel's models:/<model_id>
+    model_id = mv.model_id or (mv.source[len(_MODELS) :] if str(mv.source).startswith(_MODELS) else None)
+    return local, RegisteredPolicy(name, int(mv.version), f"models:/{name}/{mv.version}", mv.run_id, model_id, alias)
 
 
 def policy_files(folder: Path) -> tuple[Path, Path]:
