@@ -38,6 +38,8 @@ class ServoRecordConfig:
         video: endoscope video (``endoscope.mp4``).
         scene_video: external view (``scene.mp4``, sim only).
         video_every: keep one tick in this many in the videos.
+        overlay: draw the predicted velocity and the loop's state on the endoscope video
+            (:func:`servonet.apps.overlay.draw_overlay`).
         plots: PNG plots.
         mlflow: log the run (params, summary metrics, the record folder).
         tracking_uri: MLflow tracking URI (``${paths.mlflow_uri}``).
@@ -47,6 +49,7 @@ class ServoRecordConfig:
     video: bool = True
     scene_video: bool = True
     video_every: int = 1
+    overlay: bool = True
     plots: bool = True
     mlflow: bool = True
     tracking_uri: str = MISSING
@@ -70,6 +73,9 @@ class ServoConfig:
         dls: damped least squares (false: plain inverse, §6.3.3); sets ``control.dls``.
         start_timeout_s: time allowed for the move to the start pose, s.
         record: recording options.
+        viewer: Rerun view of the run (:mod:`servonet.apps.live`): null = none, ``rerun`` = stream
+            to a spawned viewer, ``rrd`` = save ``<out>/servo.rrd``, a path ending in ``.rrd`` = save there.
+        progress_s: print a progress line every this many seconds of wall time; null/0 = quiet.
         paths: where servonet writes (``conf/paths``).
     """
 
@@ -87,6 +93,8 @@ class ServoConfig:
     dls: bool = True
     start_timeout_s: float = 60.0
     record: ServoRecordConfig = field(default_factory=ServoRecordConfig)
+    viewer: str | None = None
+    progress_s: float | None = 2.0
     paths: PathsConfig = MISSING
 
 

@@ -14,6 +14,7 @@ from typing import Any, cast
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
+from servonet.apps.live import Recorders, ServoProgress, open_view
 from servonet.apps.video import VideoRecorder
 from servonet.control.config import ControlConfig
 from servonet.control.episode import EpisodeResult, run_episode
@@ -21,6 +22,7 @@ from servonet.control.policies import PolicyPair
 from servonet.control.record import write_record
 from servonet.control.targets import episode_targets
 from servonet.errors import PolicyError
+from servonet.kinematics import MECA500
 from servonet.evaluation.events import EventsConfig, ScriptedEvents
 from servonet.workspace import WorkspaceConfig, check_targets
 
@@ -113,15 +115,19 @@ def servo(cfg: DictConfig) -> EpisodeResult:
     policies = PolicyPair(coarse, refine)
     events = ScriptedEvents(events_cfg, control.admittance.sensor_to_ee)
     with open_rig(cfg) as rig:
-        recorder = None
+        video = None
         if cfg.record.video or cfg.record.scene_video:
-            recorder = VideoRecorder(
+            video = VideoRecorder(
                 out,
                 fps=1.0 / control.dt_s,
                 endoscope=cfg.record.video,
                 scene=cfg.record.scene_video,
                 every=cfg.record.video_every,
+                overlay=cfg.record.overlay,
             )
+        view, rrd = open_view(cfg.viewer, out, MECA500.joint_speed_limits_deg_s)
+        progress = ServoProgress(cfg.progress_s) if cfg.progress_s else None
+        recorder = Recorders(video, view, progress)
         try:
             result = run_episode(
                 rig,
@@ -135,12 +141,12 @@ def servo(cfg: DictConfig) -> EpisodeResult:
                 workspace=workspace,
             )
         finally:
-            if recorder is not None:
-                recorder.close()
+            recorder.close()
     result.summary["policies"] = {"coarse": _policy_info(coarse)} | (
         {"refine": _policy_info(refine)} if refine is not None else {}
     )
     result.summary["events"] = events.log
+    result.summary["rerun_recording"] = None if rrd is None else str(rrd)
     write_record(result, out, plots=cfg.record.plots)
     if cfg.record.mlflow:
         result.summary["mlflow_run_id"] = log_to_mlflow(cfg, result, out)
@@ -152,4 +158,7 @@ def servo(cfg: DictConfig) -> EpisodeResult:
         f"{s['duration_s']:.2f} s, max |qdot|/limit {s['max_joint_speed_ratio']:.3f}, "
         f"safety {s['safety_events'] or 'none'}; record in {out}\n  {outcome_line(s)}"
     )
+    print(f"  MLflow run {s.get('mlflow_run_id') or '- (record.mlflow=false)'} in {cfg.record.tracking_uri}")
+    if rrd is not None:
+        print(f"  Rerun recording {rrd} (replay: rerun {rrd})")
     return result

@@ -12,6 +12,8 @@ from typing import Any
 
 import numpy as np
 
+from servonet.apps.overlay import draw_overlay
+
 __all__ = ["VideoRecorder"]
 
 
@@ -24,15 +26,26 @@ class VideoRecorder:
         endoscope: write the camera frames the ticks used.
         scene: render the world's external camera (sim only).
         every: keep one tick in ``every``.
+        overlay: draw the predicted velocity and the loop's state on the endoscope frames
+            (:func:`servonet.apps.overlay.draw_overlay`, as the Rerun view shows them).
     """
 
-    def __init__(self, out_dir: str | Path, fps: float, endoscope: bool = True, scene: bool = True, every: int = 1):
+    def __init__(
+        self,
+        out_dir: str | Path,
+        fps: float,
+        endoscope: bool = True,
+        scene: bool = True,
+        every: int = 1,
+        overlay: bool = True,
+    ):
         self.out_dir = Path(out_dir)
         self.out_dir.mkdir(parents=True, exist_ok=True)
         self.fps = fps
         self.endoscope = endoscope
         self.scene = scene
         self.every = max(1, int(every))
+        self.overlay = overlay
         self._writers: dict[str, Any] = {}
         self._n = 0
 
@@ -51,7 +64,7 @@ class VideoRecorder:
         if (self._n - 1) % self.every:
             return
         if self.endoscope and frame is not None:
-            self._write("endoscope", frame.image)
+            self._write("endoscope", draw_overlay(frame.image, record) if self.overlay else frame.image)
         world = getattr(rig, "world", None)
         if self.scene and world is not None:
             self._write("scene", world.render_scene())
