@@ -14,6 +14,7 @@ defaults:
   - logger: mlflow
   - callbacks: default
   - hparams_search: null
+  - launcher: null        # joblib | submitit_local | submitit_slurm | ray (the cluster extra)
   - paths: default
   - hydra: default
 

@@ -13,8 +13,8 @@ if [ ! -x .venv/bin/python ]; then
   python3.11 -m venv .venv 2>/dev/null || python3 -m venv .venv
 fi
 .venv/bin/python -m pip install -q --upgrade pip >/dev/null
-# torch/torchvision are pinned in pyproject.toml; pip takes them from this machine's disk.
-.venv/bin/python -m pip install -q -e '.[hardware]'
+# The exact set of constraints.txt; torch/torchvision come from this machine's disk.
+.venv/bin/python -m pip install -q -c constraints.txt -e '.[hardware,viewer]'
 export MUJOCO_GL="${MUJOCO_GL:-egl}" PYOPENGL_PLATFORM="${PYOPENGL_PLATFORM:-egl}"
 B=.venv/bin
 step() { echo; echo "== [$(( $(date +%s) - T0 )) s] $*"; }

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Creates .venv if missing, installs servonet with the dev and hardware extras, runs the gates
+# Creates .venv if missing, installs servonet with its extras at the exact versions of
+# constraints.txt (and Debian's chromium for the MLflow UI browser test when CI=true), runs the gates
 # (ruff check, ruff format --check, mypy via scripts/typecheck.sh), then the test suite; any
 # failure fails the script (and CI).
 # Usage: scripts/test.sh [--fast] [pytest args...]
@@ -19,12 +20,19 @@ fi
 # (Re)installs in CI and whenever pyproject.toml changed since the last install here
 # (pip's resolve alone takes ~20 s, a third of the fast lane's budget).
 stamp=.venv/.servonet-pyproject.sha256
-want="$(sha256sum pyproject.toml | cut -d' ' -f1)"
+want="$(cat pyproject.toml constraints.txt | sha256sum | cut -d' ' -f1)"
 if [ "${CI:-}" = "true" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
   .venv/bin/python -m pip install -q --upgrade pip >/dev/null
-  # torch/torchvision are pinned in pyproject.toml; pip takes them from this machine's disk.
-  .venv/bin/python -m pip install -q -e '.[dev,hardware]'
+  # torch/torchvision are capped in pyproject.toml and pinned in constraints.txt; pip takes them from
+  # this machine's disk. viewer (rerun-sdk) and cluster (Hydra launchers, ray) are tested here too.
+  .venv/bin/python -m pip install -q -c constraints.txt -e '.[dev,hardware,viewer,cluster]'
   echo "$want" >"$stamp"
+fi
+# tests/test_mlflow_ui.py opens the MLflow UI in Debian's headless Chromium; CI installs it when
+# missing (apt, ~130 MB download, ~1-2 min) instead of letting the test skip.
+if [ "${CI:-}" = "true" ] && [ ! -x /usr/bin/chromium ] && [ "$fast" -eq 0 ]; then
+  echo "== apt-get install chromium (browser test)" >&2
+  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
 fi
 echo "== ruff check" >&2
 .venv/bin/ruff check .

@@ -106,7 +106,9 @@ def test_registry_round_trip(tiny_policies, tmp_path, deploy_mlflow_uri):
 
     uri = deploy_mlflow_uri
     reg = register_policy(tiny_policies.refine, "refine", "test", uri, "servonet-export-test")
-    assert reg["name"] == "servonet-refine" and reg["version"] >= 1 and reg["alias_uri"] == "models:/servonet-refine@test"
+    assert (
+        reg["name"] == "servonet-refine" and reg["version"] >= 1 and reg["alias_uri"] == "models:/servonet-refine@test"
+    )
     client = MlflowClient(uri, registry_uri=uri)
     assert client.get_model_version_by_alias("servonet-refine", "test").version == reg["version"]
     run = client.get_run(reg["run_id"])  # no training run in this store: an export run holds the model
@@ -116,9 +118,11 @@ def test_registry_round_trip(tiny_policies, tmp_path, deploy_mlflow_uri):
     assert model.source_run_id == reg["run_id"] and model.tags["servonet.role"] == "refine"
     assert {m.key: m.value for m in model.metrics} == {"best_val_mae": 0.5}  # the training record's metrics
     (ds,) = run.inputs.dataset_inputs  # the dataset the policy was checked on (no training paths recorded)
-    assert ds.dataset.digest == json.loads((tiny_policies.refine / "policy.json").read_text())["training"].get(
-        "dataset_hash"
-    ) or ds.dataset.source_type == "local"
+    assert (
+        ds.dataset.digest
+        == json.loads((tiny_policies.refine / "policy.json").read_text())["training"].get("dataset_hash")
+        or ds.dataset.source_type == "local"
+    )
     policy = Policy.load("models:/servonet-refine@test", cache_dir=tmp_path / "dl", tracking_uri=uri)
     assert (policy.folder / "MLmodel").is_file() and (policy.folder / "extra_files" / "policy.json").is_file()
     assert policy.registered.version == reg["version"] and policy.registered.run_id == reg["run_id"]
@@ -145,7 +149,7 @@ def test_registry_round_trip(tiny_policies, tmp_path, deploy_mlflow_uri):
     np.testing.assert_allclose(out[0], local.predict(img), atol=1e-6)
     example = pyfunc.metadata.load_input_example(str(policy.folder))
     example = example.get("images", example.get("inputs")) if isinstance(example, dict) else example
-    assert example.shape == (1, 3, 48, 64) and 0.0 <= example.min() and example.max() <= 1.0 and example.std() > 0
+    assert example.shape == (1, 3, 48, 64) and example.min() >= 0.0 and example.max() <= 1.0 and example.std() > 0
 
 
 def test_export_cli(tiny_policies, tiny_coarse_dataset, tmp_path, monkeypatch, capsys):

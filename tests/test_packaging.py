@@ -5,7 +5,6 @@ from __future__ import annotations
 import os
 import shutil
 import subprocess
-import sys
 import tomllib
 from pathlib import Path
 
@@ -31,34 +30,73 @@ def test_pyproject_lists_every_package_and_maps_conf():
     assert CONF_DIR == REPO / "conf"  # the editable install reads the repository's folder
 
 
+def _requirements() -> list[str]:
+    project = _pyproject()["project"]
+    return [*project["dependencies"], *(r for extra in project["optional-dependencies"].values() for r in extra)]
+
+
+def test_constraints_pin_every_dependency_inside_its_range():
+    """constraints.txt is the exact set of the scripts; each pin satisfies pyproject's compatible range."""
+    from packaging.requirements import Requirement
+    from packaging.utils import canonicalize_name
+
+    pins = {}
+    for line in (REPO / "constraints.txt").read_text().splitlines():
+        if line.strip() and not line.startswith("#"):
+            name, version = line.split("==")
+            pins[canonicalize_name(name)] = version.strip()
+    for text in _requirements():
+        req = Requirement(text)
+        assert req.specifier, f"{text}: give a compatible range, not a bare name"
+        pinned = pins.get(canonicalize_name(req.name))
+        assert pinned is not None, f"{req.name} is not pinned in constraints.txt"
+        assert req.specifier.contains(pinned, prereleases=True), f"{req.name}=={pinned} outside {req.specifier}"
+    torch = next(Requirement(t) for t in _requirements() if t.startswith("torch>"))
+    assert not torch.specifier.contains("2.15.0")  # capped: pip never reaches for a newer CUDA build
+    requires = _pyproject()["project"]["requires-python"]
+    assert requires == ">=3.11,<3.14"
+    assert "3.11" in (REPO / "README.md").read_text() and "3.13" in (REPO / "README.md").read_text()
+
+
 @pytest.mark.slow
-@pytest.mark.timeout(300)
-def test_a_wheel_composes_from_its_own_conf(tmp_path):
-    tree, wheels, site, cwd = tmp_path / "tree", tmp_path / "wheels", tmp_path / "site", tmp_path / "cwd"
+@pytest.mark.timeout(420)
+def test_pip_install_dot_then_the_console_script_composes_from_the_installed_conf(tmp_path):
+    """``pip install .`` (not editable) into a fresh venv, then ``servonet-train --cfg job`` from elsewhere.
+
+    The venv sees this venv's site-packages for the dependencies (a .pth line: torch is not copied
+    again), and its own non-editable servonet first.
+    """
+    import site
+    import venv
+
+    tree, env_dir, cwd = tmp_path / "tree", tmp_path / "venv", tmp_path / "cwd"
     cwd.mkdir()
     # pip builds in the source folder (setuptools' build/): a copy keeps the checkout clean and the
-    # wheel free of files an earlier build left there.
+    # package free of files an earlier build left there.
     tree.mkdir()
     for name in ("pyproject.toml", "README.md"):
         shutil.copy2(REPO / name, tree / name)
     for name in ("src", "conf"):
         shutil.copytree(REPO / name, tree / name, ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
-    pip = [sys.executable, "-m", "pip", "--disable-pip-version-check", "-q"]
-    subprocess.run([*pip, "wheel", str(tree), "--no-deps", "-w", str(wheels)], check=True, timeout=240)
-    (wheel,) = wheels.glob("servonet-*.whl")
-    subprocess.run([*pip, "install", "--no-deps", "--target", str(site), str(wheel)], check=True, timeout=120)
-    shipped = site / "servonet" / "conf"
+    venv.create(env_dir, with_pip=True)
+    py = env_dir / "bin" / "python"
+    (site_dir,) = Path(env_dir, "lib").glob("python3*/site-packages")
+    (site_dir / "servonet_deps.pth").write_text("\n".join(site.getsitepackages()) + "\n")
+    pip = [str(py), "-m", "pip", "--disable-pip-version-check", "-q"]
+    subprocess.run([*pip, "install", "--no-deps", str(tree)], check=True, timeout=300)
+    shipped = site_dir / "servonet" / "conf"
     assert sorted(p.relative_to(shipped) for p in shipped.rglob("*.yaml")) == sorted(
         p.relative_to(CONF_DIR) for p in CONF_DIR.rglob("*.yaml")
     )
     assert (shipped / "force_sensor" / "bota_dummy.json").is_file()
-    assert (site / "servonet" / "py.typed").is_file()  # PEP 561 marker
-    # A value only the wheel's copy has proves where the app composed from.
+    assert (site_dir / "servonet" / "py.typed").is_file()  # PEP 561 marker
+    # A value only the installed copy has proves where the app composed from.
     train_yaml = shipped / "train.yaml"
     train_yaml.write_text(train_yaml.read_text().replace("seed: 0\n", "seed: 4242\n"))
-    env = {**os.environ, "PYTHONPATH": str(site)}
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "SERVONET_ROOT")}
+    env["XDG_DATA_HOME"] = str(tmp_path / "xdg")
     run = subprocess.run(
-        [sys.executable, "-m", "servonet.cli.train", "--cfg", "job"],
+        [str(env_dir / "bin" / "servonet-train"), "--cfg", "job", "--resolve"],
         cwd=cwd,
         env=env,
         capture_output=True,
@@ -67,8 +105,10 @@ def test_a_wheel_composes_from_its_own_conf(tmp_path):
     )
     assert run.returncode == 0, run.stderr
     assert "seed: 4242\n" in run.stdout and "model:\n" in run.stdout
+    # an installed package keeps its outputs in one place, not in the working directory
+    assert f"root_dir: {tmp_path / 'xdg' / 'servonet'}\n" in run.stdout
     where = subprocess.run(
-        [sys.executable, "-c", "import servonet.conf as c; print(c.CONF_DIR)"],
+        [str(py), "-c", "import servonet.conf as c; print(c.CONF_DIR)"],
         cwd=cwd,
         env=env,
         capture_output=True,

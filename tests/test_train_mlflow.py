@@ -57,7 +57,7 @@ def test_run_is_tracked_with_params_metrics_and_artifacts(tiny_checkpoint, tmp_p
     assert "git_commit" in params
     metrics = run.data.metrics
     assert set([*COMPONENT_METRICS, "val_loss", "val_mae", "train_loss", "val_lin_angle_deg"]) <= set(metrics)
-    assert metrics["best_val_loss"] == tiny_checkpoint.val_loss  # what train() returns to a sweeper is what MLflow shows
+    assert metrics["best_val_loss"] == tiny_checkpoint.val_loss  # train() returns to a sweeper what MLflow shows
     history = client.get_metric_history(run.info.run_id, "val_mae_v1")
     assert len(history) == tiny_checkpoint.cfg.trainer.max_epochs  # one point per epoch: a learning curve
     names = {a.path for a in client.list_artifacts(run.info.run_id)}
@@ -102,7 +102,9 @@ def test_cli_run_and_two_point_sweep_create_mlflow_runs(tiny_checkpoint, tmp_pat
         f"logger.tracking_uri={uri}",
         *FAST,
     ]
-    run_cli(monkeypatch, *common, "trainer.max_epochs=2", "system_metrics_s=0.2", f"hydra.run.dir={tmp_path / 'single'}")
+    run_cli(
+        monkeypatch, *common, "trainer.max_epochs=2", "system_metrics_s=0.2", f"hydra.run.dir={tmp_path / 'single'}"
+    )
     run_cli(
         monkeypatch,
         "-m",

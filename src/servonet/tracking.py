@@ -22,7 +22,8 @@ opens them on its model-training view.
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -33,6 +34,7 @@ __all__ = [
     "TAG_PREFIX",
     "APP_TAG",
     "default_artifact_location",
+    "store_lock",
     "require_store",
     "mark_experiment",
     "experiment_id",
@@ -67,6 +69,29 @@ def default_artifact_location(tracking_uri: str) -> str | None:
     db = Path(tracking_uri[len(_SQLITE_PREFIX) :]).resolve()
     db.parent.mkdir(parents=True, exist_ok=True)
     return (db.parent / "mlartifacts").as_uri()
+
+
+@contextmanager
+def store_lock(tracking_uri: str) -> Iterator[None]:
+    """Holds a file lock on a ``sqlite:///`` store, its tables created; other stores: no lock.
+
+    Parallel sweep jobs (``launcher=joblib``, submitit, Ray) that open a new store or
+    create the same experiment at the same moment would otherwise race MLflow's schema
+    migration ("duplicate column name") or its experiment creation ("already exists").
+    """
+    if not tracking_uri.startswith(_SQLITE_PREFIX):
+        yield
+        return
+    import fcntl
+
+    import mlflow
+
+    default_artifact_location(tracking_uri)  # the folder
+    db = Path(tracking_uri[len(_SQLITE_PREFIX) :])
+    with open(db.with_name(db.name + ".lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        mlflow.MlflowClient(tracking_uri).search_experiments(max_results=1)  # creates/migrates the tables
+        yield
 
 
 def require_store(tracking_uri: str, key: str) -> None:
@@ -167,15 +192,15 @@ def mlflow_dataset(folder: str | Path) -> Any:
     Args:
         folder: a complete servonet dataset folder (``meta.json``, ``labels.csv``).
     """
-    import mlflow.data
     import pandas as pd
+    from mlflow.data.pandas_dataset import from_pandas
 
     from servonet.data.format import LABELS_FILE, content_hash, read_meta
 
     path = Path(folder).resolve()
     kind = read_meta(path).get("kind", "unknown")
     table = pd.read_csv(path / LABELS_FILE)
-    return mlflow.data.from_pandas(table, source=str(path), name=f"{kind}/{path.name}", digest=content_hash(path))
+    return from_pandas(table, source=str(path), name=f"{kind}/{path.name}", digest=content_hash(path))
 
 
 def dataset_input(folder: str | Path, context: str) -> Any:
@@ -219,7 +244,8 @@ def log_run(
     from mlflow.entities import Metric, Param, RunTag
 
     client = mlflow.MlflowClient(tracking_uri)
-    run = client.create_run(experiment_id(client, experiment, tracking_uri), run_name=run_name or None)
+    with store_lock(tracking_uri):
+        run = client.create_run(experiment_id(client, experiment, tracking_uri), run_name=run_name or None)
     run_id = run.info.run_id
     texts = [Param(str(k), str(v)[:_MAX_PARAM_CHARS]) for k, v in params.items()]
     for i in range(0, len(texts), _BATCH):

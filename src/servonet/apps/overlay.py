@@ -61,7 +61,7 @@ def draw_overlay(image: np.ndarray, record: Mapping[str, Any]) -> np.ndarray:
     if vel is not None:
         (du, dv), axial = vel
         length = _ARROW_FRACTION * min(h, w)
-        tip = (int(round(centre[0] + du * length)), int(round(centre[1] + dv * length)))
+        tip = (round(centre[0] + du * length), round(centre[1] + dv * length))
         cv2.arrowedLine(out, centre, tip, _GREEN, thick + 1, cv2.LINE_AA, tipLength=0.25)
         lines.append(f"v_pred in view {np.hypot(du, dv):.2f}, along view {axial:+.2f}")
     lines.append(f"max |qdot|/limit {record.get('speed_ratio_cmd', np.nan):.2f}")

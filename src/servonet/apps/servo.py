@@ -22,8 +22,8 @@ from servonet.control.policies import PolicyPair
 from servonet.control.record import write_record
 from servonet.control.targets import episode_targets
 from servonet.errors import PolicyError
-from servonet.kinematics import MECA500
 from servonet.evaluation.events import EventsConfig, ScriptedEvents
+from servonet.kinematics import MECA500
 from servonet.workspace import WorkspaceConfig, check_targets
 
 __all__ = ["EXIT_NOT_REACHED", "exit_code", "log_to_mlflow", "outcome_line", "servo"]

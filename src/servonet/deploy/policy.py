@@ -46,7 +46,9 @@ def _resolve(
             from servonet.paths import default_paths
 
             env = os.environ.get("MLFLOW_TRACKING_URI")
-            tracking_uri, key = (env, "$MLFLOW_TRACKING_URI") if env else (default_paths().mlflow_uri, "paths.mlflow_uri")
+            tracking_uri, key = (
+                (env, "$MLFLOW_TRACKING_URI") if env else (default_paths().mlflow_uri, "paths.mlflow_uri")
+            )
         folder, registered = fetch_policy(text, tracking_uri, cache_dir, key)
     else:
         folder = Path(text)

@@ -24,7 +24,7 @@ from typing import Any
 
 from servonet.deploy.policy import ONNX_FILE, POLICY_FILE
 from servonet.errors import ConfigError, PolicyError
-from servonet.tracking import experiment_id, mlflow_dataset, require_store, run_tags
+from servonet.tracking import experiment_id, mlflow_dataset, require_store, run_tags, store_lock
 
 __all__ = ["RegisteredPolicy", "registered_name", "log_policy", "register_policy", "fetch_policy", "policy_files"]
 
@@ -127,7 +127,8 @@ def log_policy(folder: str | Path, tracking_uri: str, experiment: str, run_id: s
                 run = None
         tags = run_tags("export", role=role, training_run_id=run_id, dataset_hash=meta["training"].get("dataset_hash"))
         if run is None:
-            run = client.create_run(experiment_id(client, experiment, tracking_uri), tags=tags)
+            with store_lock(tracking_uri):
+                run = client.create_run(experiment_id(client, experiment, tracking_uri), tags=tags)
         else:
             client.set_tag(run.info.run_id, "servonet.policy", registered_name(role))
         with mlflow.start_run(run_id=run.info.run_id):
@@ -173,7 +174,9 @@ def register_policy(
     name = registered_name(role)
     with _store(tracking_uri) as mlflow:
         version = mlflow.register_model(f"models:/{model_id}", name, tags={"servonet.role": role})
-        mlflow.MlflowClient(tracking_uri, registry_uri=tracking_uri).set_registered_model_alias(name, alias, version.version)
+        mlflow.MlflowClient(tracking_uri, registry_uri=tracking_uri).set_registered_model_alias(
+            name, alias, version.version
+        )
     reg = RegisteredPolicy(name, int(version.version), f"models:/{name}/{version.version}", run, model_id, alias)
     return reg.as_dict() | {"alias_uri": f"models:/{name}@{alias}"}
 
@@ -224,7 +227,9 @@ def fetch_policy(
             ) from None
         dst = Path(cache_dir) if cache_dir else Path(tempfile.mkdtemp(prefix="servonet-policy-"))
         dst.mkdir(parents=True, exist_ok=True)
-        local = Path(mlflow.artifacts.download_artifacts(artifact_uri=f"models:/{name}/{mv.version}", dst_path=str(dst)))
+        local = Path(
+            mlflow.artifacts.download_artifacts(artifact_uri=f"models:/{name}/{mv.version}", dst_path=str(dst))
+        )
     # the sqlite registry leaves ModelVersion.model_id empty; its source is the LoggedModel's models:/<model_id>
     model_id = mv.model_id or (mv.source[len(_MODELS) :] if str(mv.source).startswith(_MODELS) else None)
     return local, RegisteredPolicy(name, int(mv.version), f"models:/{name}/{mv.version}", mv.run_id, model_id, alias)

@@ -18,7 +18,7 @@ from omegaconf import DictConfig, OmegaConf
 from servonet.errors import ConfigError, TrainingError
 from servonet.models import OUTPUT_DIM, VelocityRegressor, linear_direction_angle_deg
 from servonet.training.history import EpochHistory
-from servonet.training.mlflow_logging import build_logger, finish, log_artifacts
+from servonet.training.mlflow_logging import build_logger, finish, log_artifacts, start_system_metrics
 from servonet.training.plots import plot_learning_curves, plot_predictions
 
 log = logging.getLogger(__name__)
@@ -144,6 +144,9 @@ def _train(cfg: DictConfig, datamodule: Any) -> float:  # a VelocityDataModule (
     history = EpochHistory()
     paths = [str(p) for p in cfg.data.paths]
     logger = build_logger(cfg, kind, dataset_hash, paths) if cfg.logger is not None else None
+    system = None
+    if logger is not None:
+        system = start_system_metrics(logger, str(cfg.logger.tracking_uri), cfg.system_metrics_s)
     trainer: L.Trainer = instantiate(
         cfg.trainer, callbacks=[*callbacks, history], logger=logger or False, default_root_dir=str(out_dir)
     )
@@ -164,12 +167,12 @@ def _train(cfg: DictConfig, datamodule: Any) -> float:  # a VelocityDataModule (
         else:
             raise TrainingError(f"no '{monitor}' was logged: does the validation split hold samples?")
         if trainer.is_global_zero:
-            summary = _record(cfg, trainer, model, datamodule, history, logger, out_dir, best_path, early)
+            summary = _record(cfg, trainer, model, datamodule, history, (logger, system), out_dir, best_path, early)
             # what sweepers optimise is what MLflow shows as best_<monitor> (the restored model, whole split)
             best = summary.get(monitor, best)
     except BaseException:
         if logger is not None:
-            finish(logger, "FAILED")
+            finish(logger, system, "FAILED")
         raise
     return best
 
@@ -180,12 +183,13 @@ def _record(
     model: VelocityRegressor,
     datamodule: Any,  # a VelocityDataModule: val_dataloader() and meta
     history: EpochHistory,
-    logger: Any,
+    tracking: tuple[Any, Any],  # (MLFlowLogger or None, its system-metrics monitor or None)
     out_dir: Path,
     best_path: str,
     early: EarlyStopping | None,
 ) -> dict[str, float]:
     """Writes and uploads the run's artefacts (rank 0 only); returns the restored model's ``val_*`` metrics."""
+    logger, system = tracking
     plots = out_dir / "plots"
     plots.mkdir(exist_ok=True)
     config_yaml = out_dir / "config.yaml"
@@ -210,6 +214,7 @@ def _record(
         "best_checkpoint": best_path or None,
         "epochs_run": trainer.current_epoch,
         "global_step": trainer.global_step,
+        "world_size": trainer.world_size,
         "early_stopped_epoch": stopped,
         "val": summary,
         "meta": {k: v for k, v in datamodule.meta.items() if k != "datasets"},
@@ -222,5 +227,5 @@ def _record(
     if logger is not None:
         logger.log_metrics({f"best_{k}": v for k, v in summary.items()}, step=trainer.global_step)
         log_artifacts(logger, files)
-        finish(logger, "FINISHED")
+        finish(logger, system, "FINISHED")
     return summary

@@ -13,9 +13,16 @@ from lightning.pytorch.loggers import MLFlowLogger
 from omegaconf import DictConfig
 
 from servonet.config_utils import flatten_config
-from servonet.tracking import TAG_PREFIX, dataset_input, default_artifact_location, mark_experiment, run_tags
+from servonet.tracking import (
+    TAG_PREFIX,
+    dataset_input,
+    default_artifact_location,
+    mark_experiment,
+    run_tags,
+    store_lock,
+)
 
-__all__ = ["build_logger", "finish", "git_commit", "log_artifacts"]
+__all__ = ["build_logger", "start_system_metrics", "finish", "git_commit", "log_artifacts"]
 
 _CODE_DIR = Path(__file__).resolve().parent
 
@@ -57,8 +64,7 @@ def build_logger(cfg: DictConfig, kind: str, dataset_hash: str, dataset_paths: S
         dataset_paths: the dataset folders, logged as the run's ``training`` inputs (``mlflow.data``).
 
     Returns:
-        The logger, its run created; ``logger.system_metrics`` is the running
-        ``SystemMetricsMonitor`` (None when ``system_metrics_s`` is null); stop it with :func:`finish`.
+        The logger, its run created.
     """
     node = cfg.logger
     model_choice = _model_choice()
@@ -76,30 +82,37 @@ def build_logger(cfg: DictConfig, kind: str, dataset_hash: str, dataset_paths: S
         overrides["run_name"] = name if job is None else f"{tags[TAG_PREFIX + 'sweep']}-{job}-{name}"
     if node.get("artifact_location") is None:
         overrides["artifact_location"] = default_artifact_location(str(node.tracking_uri))
-    logger: MLFlowLogger = instantiate(node, **overrides)
+    with store_lock(str(node.tracking_uri)):  # parallel sweep jobs: one creates the store and experiment
+        logger: MLFlowLogger = instantiate(node, **overrides)
+        client = logger.experiment  # creates the experiment and the run
     logger.log_hyperparams(flatten_config(cfg) | {"dataset_hash": dataset_hash, "git_commit": commit})
-    client = logger.experiment
-    mark_experiment(client, logger.experiment_id)
+    mark_experiment(client, str(logger.experiment_id))  # set once the run exists
     if dataset_paths:
         client.log_inputs(logger.run_id, datasets=[dataset_input(p, "training") for p in dataset_paths])
-    logger.system_metrics = None  # type: ignore[attr-defined]
-    if cfg.system_metrics_s is not None:
-        from mlflow.system_metrics.system_metrics_monitor import SystemMetricsMonitor
-
-        monitor = SystemMetricsMonitor(
-            logger.run_id, sampling_interval=float(cfg.system_metrics_s), tracking_uri=str(node.tracking_uri)
-        )
-        monitor.start()
-        logger.system_metrics = monitor  # type: ignore[attr-defined]
     return logger
 
 
-def finish(logger: MLFlowLogger, status: str) -> None:
-    """Stops the run's system-metrics monitor and ends the run with ``status`` (``FINISHED`` | ``FAILED``)."""
-    monitor = getattr(logger, "system_metrics", None)
+def start_system_metrics(logger: MLFlowLogger, tracking_uri: str, period_s: float | None) -> Any:
+    """MLflow's ``SystemMetricsMonitor`` (CPU, memory, disk, network as ``system/*``) on the logger's run.
+
+    Kept apart from the logger, which Lightning pickles into ``ddp_spawn`` workers (a thread does not pickle).
+
+    Returns:
+        The started monitor, or None when ``period_s`` is None.
+    """
+    if period_s is None:
+        return None
+    from mlflow.system_metrics.system_metrics_monitor import SystemMetricsMonitor
+
+    monitor = SystemMetricsMonitor(logger.run_id, sampling_interval=float(period_s), tracking_uri=tracking_uri)
+    monitor.start()
+    return monitor
+
+
+def finish(logger: MLFlowLogger, monitor: Any, status: str) -> None:
+    """Stops ``monitor`` (if any) and ends the logger's run with ``status`` (``FINISHED`` | ``FAILED``)."""
     if monitor is not None:
         monitor.finish()
-        logger.system_metrics = None  # type: ignore[attr-defined]
     if status == "FINISHED":
         logger.experiment.set_terminated(logger.run_id, "FINISHED")
     else:

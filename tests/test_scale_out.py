@@ -1,0 +1,116 @@
+"""Sweeps and training beyond one process: Hydra's joblib and submitit launchers, CPU DDP with 2 processes."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import pytest
+from mlflow import MlflowClient
+from omegaconf import OmegaConf
+
+from conftest import compose_app
+
+pytestmark = pytest.mark.slow
+
+TINY = [
+    "model=small",
+    "data.image_hw=[48,64]",
+    "torch_threads=1",
+    "~callbacks.progress_bar",
+    "trainer.enable_model_summary=false",
+    "plots.enabled=false",
+    "trainer.max_epochs=1",
+    "trainer.limit_train_batches=2",
+    "trainer.limit_val_batches=1",
+    "system_metrics_s=null",
+]
+
+
+def _sweep(monkeypatch, tiny_checkpoint, tmp_path, launcher: str) -> tuple[list, str]:
+    from servonet.cli.train import main
+
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    sweep_dir = tmp_path / "sweep"
+    args = [
+        "-m",
+        f"launcher={launcher}",
+        f"data.paths=[{tiny_checkpoint.dataset_dir}]",
+        f"data.cache_dir={tiny_checkpoint.cache_dir}",
+        f"logger.tracking_uri={uri}",
+        *TINY,
+        "model.dense_units=16,32",
+        f"hydra.sweep.dir={sweep_dir}",
+    ]
+    monkeypatch.setattr(sys, "argv", ["servonet-train", *args])
+    main()
+    client = MlflowClient(uri)
+    exp = client.get_experiment_by_name("servonet-coarse")
+    assert exp is not None
+    return client.search_runs([exp.experiment_id]), str(sweep_dir)
+
+
+def _check_sweep(runs: list, sweep_dir: str) -> None:
+    assert len(runs) == 2 and all(r.info.status == "FINISHED" for r in runs)
+    assert sorted(r.data.params["model.dense_units"] for r in runs) == ["16", "32"]
+    assert len({r.data.tags["servonet.sweep_id"] for r in runs}) == 1  # one sweep, one selection
+    for job in ("0", "1"):
+        record = json.loads(Path(sweep_dir, job, "metrics.json").read_text())
+        assert record["mlflow_run_id"] in {r.info.run_id for r in runs}
+
+
+def test_joblib_launcher_runs_the_sweep_in_worker_processes(tiny_checkpoint, tmp_path, monkeypatch):
+    runs, sweep_dir = _sweep(monkeypatch, tiny_checkpoint, tmp_path, "joblib")
+    _check_sweep(runs, sweep_dir)
+    launcher = OmegaConf.load(f"{sweep_dir}/multirun.yaml").hydra.launcher
+    assert launcher._target_.endswith("JoblibLauncher") and launcher.n_jobs == 2
+    hydra_cfg = [OmegaConf.load(f"{sweep_dir}/{j}/.hydra/hydra.yaml").hydra for j in ("0", "1")]
+    assert all(h.launcher._target_.endswith("JoblibLauncher") for h in hydra_cfg)
+
+
+def test_submitit_local_launcher_runs_the_sweep_as_submitit_jobs(tiny_checkpoint, tmp_path, monkeypatch):
+    runs, sweep_dir = _sweep(monkeypatch, tiny_checkpoint, tmp_path, "submitit_local")
+    _check_sweep(runs, sweep_dir)
+    logs = sorted(p.name for p in (tmp_path / "sweep" / ".submitit").rglob("*_log.out"))
+    assert len(logs) == 2  # one submitit job per sweep point, each with its own log
+
+
+def test_every_launcher_option_composes():
+    for name in ("joblib", "submitit_local", "submitit_slurm", "ray"):
+        from hydra import compose, initialize_config_dir
+
+        from servonet.conf import CONF_DIR
+        from servonet.schemas import register_all
+
+        register_all()
+        with initialize_config_dir(str(CONF_DIR), version_base="1.3"):
+            cfg = compose("train", [f"launcher={name}"], return_hydra_config=True)
+        assert name.split("_")[0] in cfg.hydra.launcher._target_.lower(), name
+
+
+@pytest.mark.timeout(600)
+def test_ddp_cpu_trains_with_two_processes(tiny_checkpoint, tmp_path):
+    from servonet.training import train
+
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    cfg = compose_app(
+        "train",
+        [
+            "trainer=ddp_cpu",
+            f"data.paths=[{tiny_checkpoint.dataset_dir}]",
+            f"data.cache_dir={tiny_checkpoint.cache_dir}",
+            f"logger.tracking_uri={uri}",
+            f"out_dir={tmp_path / 'run'}",
+            *TINY,
+            "trainer.limit_train_batches=4",
+            "trainer.limit_val_batches=2",
+        ],
+    )
+    best = train(cfg)
+    record = json.loads((tmp_path / "run" / "metrics.json").read_text())
+    assert record["world_size"] == 2
+    run = MlflowClient(uri).get_run(record["mlflow_run_id"])
+    assert run.info.status == "FINISHED" and run.data.params["trainer.strategy"] == "ddp_spawn"
+    assert run.data.metrics["best_val_loss"] == best
+    assert list((tmp_path / "run" / "checkpoints").glob("best-*.ckpt"))
