@@ -225,8 +225,9 @@ def log_run(
     artifacts_dir: str | Path | None = None,
     tags: Mapping[str, str] | None = None,
     run_name: str | None = None,
+    status: str = "FINISHED",
 ) -> str:
-    """Logs one finished run: params, metrics (step 0), tags and a folder of artifacts.
+    """Logs one ended run: params, metrics (step 0), tags and a folder of artifacts.
 
     Args:
         tracking_uri: MLflow tracking URI.
@@ -236,6 +237,7 @@ def log_run(
         artifacts_dir: folder uploaded as the run's artifacts, or None.
         tags: run tags.
         run_name: MLflow run name (None: MLflow picks one).
+        status: how the run ended (MLflow's ``FINISHED``, ``FAILED`` or ``KILLED``).
 
     Returns:
         The run id.
@@ -257,5 +259,5 @@ def log_run(
         client.log_batch(run_id, tags=[RunTag(str(k), str(v)) for k, v in tags.items()])
     if artifacts_dir is not None:
         client.log_artifacts(run_id, str(artifacts_dir))
-    client.set_terminated(run_id, "FINISHED")
+    client.set_terminated(run_id, status)
     return run_id

@@ -17,6 +17,7 @@ from omegaconf import MISSING
 from servonet.control.config import ControlConfig
 from servonet.evaluation.config import EventsConfig
 from servonet.paths import PathsConfig
+from servonet.validation import check_range
 from servonet.workspace.config import WorkspaceConfig
 
 __all__ = ["PolicyPathsConfig", "ServoConfig", "ServoRecordConfig", "register"]
@@ -54,6 +55,9 @@ class ServoRecordConfig:
     mlflow: bool = True
     tracking_uri: str = MISSING
     experiment: str = "servonet-servo"
+
+    def __post_init__(self) -> None:
+        check_range(self, "video_every", 1)
 
 
 @dataclass
@@ -96,6 +100,9 @@ class ServoConfig:
     viewer: str | None = None
     progress_s: float | None = 2.0
     paths: PathsConfig = MISSING
+
+    def __post_init__(self) -> None:
+        check_range(self, "start_timeout_s", 0.0, lo_open=True)
 
 
 def register(cs: ConfigStore) -> None:

@@ -16,13 +16,11 @@ import sys
 from pathlib import Path
 from typing import cast
 
-import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from servonet.conf import CONFIG_PATH
-from servonet.errors import ServonetError
-from servonet.schemas import register_all
+from servonet.cli.app import hydra_app
+from servonet.errors import ConfigError
 
 __all__ = ["main", "translate_argv"]
 
@@ -45,8 +43,9 @@ def translate_argv(argv: list[str]) -> list[str]:
     return list(argv)
 
 
-@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="data_tools")
-def _app(cfg: DictConfig) -> None:
+@hydra_app("data_tools", argv=translate_argv)
+def main(cfg: DictConfig) -> None:
+    """``check`` (exit 1 when it finds problems) or ``stats``."""
     from omegaconf import OmegaConf
 
     from servonet.data.check import check_dataset, load_dataset
@@ -68,11 +67,7 @@ def _app(cfg: DictConfig) -> None:
         from servonet.data.stats import write_stats
 
         out_dir = Path(cfg.stats.out_dir or HydraConfig.get().runtime.output_dir)
-        try:
-            stats = write_stats(folder, out_dir, cast(StatsConfig, OmegaConf.to_object(cfg.stats)))
-        except ServonetError as exc:
-            print(exc, file=sys.stderr)
-            sys.exit(1)
+        stats = write_stats(folder, out_dir, cast(StatsConfig, OmegaConf.to_object(cfg.stats)))
         print(
             f"{folder}: {stats['n_frames']} frames, {stats['n_trajectories']} trajectories, "
             f"{len(stats['cells'])} cells, {stats['n_blank_frames']} blank frames"
@@ -86,15 +81,7 @@ def _app(cfg: DictConfig) -> None:
             )
         print(f"outputs: {out_dir}")
     else:
-        print(f"cmd={cfg.cmd!r}: use one of {list(COMMANDS)}", file=sys.stderr)
-        sys.exit(2)
-
-
-def main() -> None:
-    """Console entry point."""
-    register_all()
-    sys.argv = translate_argv(sys.argv)
-    _app()
+        raise ConfigError(f"cmd={cfg.cmd!r}: use one of {list(COMMANDS)}")
 
 
 if __name__ == "__main__":

@@ -11,16 +11,12 @@ Examples::
 import sys
 from pathlib import Path
 
-import hydra
 from omegaconf import DictConfig
 
-from servonet.conf import CONFIG_PATH
-from servonet.schemas import register_all
-
-register_all()
+from servonet.cli.app import hydra_app
 
 
-@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="evaluate")
+@hydra_app("evaluate")
 def main(cfg: DictConfig) -> float:
     """Runs the evaluation, prints the summary table; returns the primary baseline's success rate."""
     from servonet.evaluation import evaluate, report_markdown

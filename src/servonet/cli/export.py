@@ -8,16 +8,12 @@ Examples::
 
 from pathlib import Path
 
-import hydra
 from omegaconf import DictConfig
 
-from servonet.conf import CONFIG_PATH
-from servonet.schemas import register_all
-
-register_all()
+from servonet.cli.app import hydra_app
 
 
-@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="export")
+@hydra_app("export")
 def main(cfg: DictConfig) -> None:
     """Exports, checks parity, optionally registers; prints where the policy is."""
     from servonet.deploy.export import export_policy

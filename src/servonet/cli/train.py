@@ -9,13 +9,9 @@ Examples::
 
 import logging
 
-import hydra
 from omegaconf import DictConfig
 
-from servonet.conf import CONFIG_PATH
-from servonet.schemas import register_all
-
-register_all()
+from servonet.cli.app import hydra_app
 
 
 def _log_lightning_through_hydra() -> None:
@@ -31,7 +27,7 @@ def _log_lightning_through_hydra() -> None:
                 lightning_logger.removeHandler(handler)
 
 
-@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="train")
+@hydra_app("train")
 def main(cfg: DictConfig) -> float:
     """Trains one configuration; returns the best val_loss (what sweepers minimise)."""
     from servonet.training import train

@@ -13,40 +13,26 @@ both fit, 4 when either does not.
 
 from __future__ import annotations
 
-import logging
 import sys
 
-import hydra
 from omegaconf import DictConfig
 
-from servonet.conf import CONFIG_PATH
-from servonet.errors import ServonetError
-from servonet.schemas import register_all
+from servonet.cli.app import hydra_app
 
 __all__ = ["EXIT_DOES_NOT_FIT", "main"]
 
 EXIT_DOES_NOT_FIT = 4
-log = logging.getLogger("servonet-workspace")
 
 
-@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="workspace")
-def _app(cfg: DictConfig) -> None:
+@hydra_app("workspace")
+def main(cfg: DictConfig) -> None:
+    """Prints the reachable region and the fit; exits :data:`EXIT_DOES_NOT_FIT` when the grid or region does not fit."""
     from servonet.apps.workspace import workspace_report
 
-    try:
-        report = workspace_report(cfg)
-    except ServonetError as exc:
-        log.error("%s", exc)
-        sys.exit(1)
+    report = workspace_report(cfg)
     print("\n".join(report["lines"]))
     if report["grid"]["unreachable"] or not report["region"]["fits"]:
         sys.exit(EXIT_DOES_NOT_FIT)
-
-
-def main() -> None:
-    """Console entry point."""
-    register_all()
-    _app()
 
 
 if __name__ == "__main__":

@@ -7,9 +7,15 @@ lives here, with its unit. The defaults are the thesis's (§4.3-4.5, ch. 5,
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
+import numpy as np
 from hydra.core.config_store import ConfigStore
+
+from servonet.devices import SETTING_RANGES, TCP_ANGULAR_SPEED_LIMIT_DEG_S, TCP_SPEED_LIMIT_MM_S
+from servonet.errors import ConfigError
+from servonet.validation import check_each_in_range, check_length, check_range
 
 __all__ = [
     "GainConfig",
@@ -34,6 +40,10 @@ class GainConfig:
     linear_mm_s: float = 15.0
     angular_deg_s: float = 2.0
 
+    def __post_init__(self) -> None:
+        check_range(self, "linear_mm_s", 0.0, TCP_SPEED_LIMIT_MM_S)
+        check_range(self, "angular_deg_s", 0.0, TCP_ANGULAR_SPEED_LIMIT_DEG_S)
+
 
 @dataclass
 class GainsConfig:
@@ -55,6 +65,10 @@ class SwitchingConfig:
     refine_below_mm: float = 40.0
     hysteresis_mm: float = 5.0
 
+    def __post_init__(self) -> None:
+        check_range(self, "refine_below_mm")
+        check_range(self, "hysteresis_mm", 0.0)
+
 
 @dataclass
 class SafetyConfig:
@@ -72,7 +86,8 @@ class SafetyConfig:
             (dimensionless, on the unit-consistent Jacobian, damped as the
             inverse in use sees it, see ``servonet.control.safety``).
         kappa_hard_stop: condition number where the command toward the
-            singularity becomes zero.
+            singularity becomes zero (> kappa_decelerate; ``.inf``: never; both
+            ``.inf``: the singularity rule is off, the speed limits still hold).
         stale_frame_periods: a frame older than this many loop periods gives a
             zero command.
         z_floor_margin_mm: the TCP may never go below z_a minus this, mm.
@@ -85,6 +100,16 @@ class SafetyConfig:
     kappa_hard_stop: float = 200.0
     stale_frame_periods: float = 2.0
     z_floor_margin_mm: float = 3.0
+
+    def __post_init__(self) -> None:
+        check_range(self, "speed_limit_fraction", 0.0, 1.0, lo_open=True)  # never past Table 3.1
+        check_range(self, "joint_margin_deg", 0.0, 10.0)
+        if not self.kappa_decelerate == self.kappa_hard_stop == math.inf:  # both inf: the rule is off
+            check_range(self, "kappa_decelerate", 1.0)  # a condition number is >= 1
+            if self.kappa_hard_stop != math.inf:  # inf: decelerate, never stop
+                check_range(self, "kappa_hard_stop", self.kappa_decelerate, lo_open=True)
+        check_range(self, "stale_frame_periods", 0.0, 10.0, lo_open=True)
+        check_range(self, "z_floor_margin_mm", 0.0)
 
 
 @dataclass
@@ -123,6 +148,20 @@ class AdmittanceConfig:
         default_factory=lambda: [[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]]
     )
     handback_ramp_s: float = 0.25
+
+    def __post_init__(self) -> None:
+        for name in ("mass", "damping"):
+            check_length(self, name, 6)
+        check_each_in_range(self, "mass", 0.0)
+        check_each_in_range(self, "damping", 0.0, lo_open=True)  # backward Euler divides by D + M/dt
+        for name in ("force_eps_n", "torque_eps_nm", "velocity_deadband", "switch_force_n", "handback_ramp_s"):
+            check_range(self, name, 0.0)
+        check_range(self, "switch_torque_nm", 0.0, allow_none=True)
+        check_range(self, "max_linear_mm_s", 0.0, TCP_SPEED_LIMIT_MM_S)
+        check_range(self, "max_angular_deg_s", 0.0, TCP_ANGULAR_SPEED_LIMIT_DEG_S)
+        rot = np.asarray(self.sensor_to_ee, dtype=float)
+        if rot.shape != (3, 3) or not np.allclose(rot @ rot.T, np.eye(3), atol=1e-6) or np.linalg.det(rot) < 0:
+            raise ConfigError(f"AdmittanceConfig.sensor_to_ee={self.sensor_to_ee} must be a 3x3 rotation (det +1)")
 
 
 @dataclass
@@ -181,6 +220,25 @@ class ControlConfig:
     switching: SwitchingConfig = field(default_factory=SwitchingConfig)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     admittance: AdmittanceConfig = field(default_factory=AdmittanceConfig)
+
+    def __post_init__(self) -> None:
+        check_range(self, "dt_s", 0.001, 0.5)  # the Meca500's 1 ms cycle .. a loop that still servos
+        for name in ("eta_linear", "eta_angular", "presence_threshold"):
+            check_range(self, name, 0.0, 1.0)  # on unit-norm network outputs
+        check_range(self, "damping", 0.0)
+        check_range(self, "length_scale_mm", 0.0, lo_open=True)
+        check_range(self, "ema_alpha", 0.0, 1.0, lo_open=True)
+        check_range(self, "vel_timeout_periods", 1.0, lo_open=True)  # the watchdog outlasts one tick
+        lo, hi = SETTING_RANGES["SetVelTimeout"]
+        timeout_s = self.vel_timeout_periods * self.dt_s
+        if not lo <= timeout_s <= hi:
+            raise ConfigError(
+                f"ControlConfig.vel_timeout_periods * dt_s = {self.vel_timeout_periods} * {self.dt_s} = "
+                f"{timeout_s:g} s: the Meca500 accepts a velocity timeout in [{lo:g}, {hi:g}] s"
+            )
+        check_range(self, "max_steps", 1)
+        check_range(self, "max_duration_s", 0.0, lo_open=True)
+        check_range(self, "ort_threads", 1)
 
 
 def register(cs: ConfigStore) -> None:

@@ -14,12 +14,22 @@ import numpy as np
 from servonet.control.safety import SafetyVerdict, all_finite
 from servonet.kinematics import ArmModel, condition_number, manipulability, matrix_to_pose
 
-__all__ = ["BRANCH_ADMITTANCE", "BRANCH_ARRIVED", "BRANCH_CNN", "BRANCH_NONE", "StepDecision", "step_record"]
+__all__ = [
+    "BRANCH_ADMITTANCE",
+    "BRANCH_ARRIVED",
+    "BRANCH_CNN",
+    "BRANCH_NONE",
+    "BRANCH_STOP",
+    "StepDecision",
+    "step_record",
+]
 
 BRANCH_CNN = "cnn"
 BRANCH_ADMITTANCE = "admittance"
 BRANCH_ARRIVED = "arrived"
 BRANCH_NONE = "none"
+BRANCH_STOP = "stop"
+"""The row :meth:`~servonet.control.loop.ServoController.stop_record` adds: the zero command that ended a run."""
 
 _J = tuple(f"{i}" for i in range(1, 7))
 _POSE = ("x_mm", "y_mm", "z_mm", "alpha_deg", "beta_deg", "gamma_deg")
@@ -36,7 +46,8 @@ class StepDecision:
     """What one tick decided (the defaults: no motion, no network ran).
 
     Attributes:
-        branch: ``cnn`` | ``admittance`` | ``arrived`` | ``none`` (non-finite inputs).
+        branch: ``cnn`` | ``admittance`` | ``arrived`` | ``none`` (non-finite inputs) | ``stop``
+            (the zero command that ended a run between ticks).
         network: the network role that ran (``coarse`` | ``refine``), or ``none``.
         v_pred: (6,) the network's raw output (NaN when none ran).
         twist: (6,) commanded TCP twist before DLS, ``[mm/s, deg/s]``.

@@ -24,11 +24,14 @@ STOP_REASONS = (
     "command_failed",
     "max_steps",
     "time_limit",
+    "interrupted",
+    "error",
 )
 """Why an episode ended (``summary["stop_reason"]``). Stopping at z_a is ``reached`` only
 under the success rule (TCP-die xy error <= ``ControlConfig.success_threshold_mm``);
 farther from the die (or over no die) it is ``arrived_off_target``; without a world to
-measure the die (hardware) it is ``arrived_unverified``: the error is unknown."""
+measure the die (hardware) it is ``arrived_unverified``: the error is unknown. Ctrl-C ends
+a run as ``interrupted``, any exception as ``error`` (``summary["error"]`` names it)."""
 
 ARRIVED = "arrived"
 """The stop reason :func:`run_episode` hands :func:`summarize` when the loop stopped at z_a."""
