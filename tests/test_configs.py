@@ -109,13 +109,18 @@ def test_every_root_config_composes(root):
 
 @pytest.mark.parametrize(("root", "group", "option"), MATRIX)
 def test_every_group_option_composes(root, group, option):
-    choices, body = _choices_and_body(_compose(CONF, root, [f"{group}={option}"], with_hydra=True))
+    cfg = _compose(CONF, root, [f"{group}={option}"], with_hydra=True)
+    choices, body = _choices_and_body(cfg)
     _, plain = _plain(root)
     assert choices[group] == option
-    # the option lands: the config changes unless the option is what the defaults list selects already
+    # the option lands: the config changes unless the option is what the defaults list selects already;
+    # a sweep preset or a launcher may change only Hydra's sweeper or launcher node
     default = _group_defaults(root)[group]
     is_default = option == default or default == [option]
-    assert (body == plain) is is_default
+    plugins = OmegaConf.to_container(cfg.hydra.sweeper), OmegaConf.to_container(cfg.hydra.launcher)
+    base = _compose(CONF, root, [], with_hydra=True).hydra
+    same = body == plain and plugins == (OmegaConf.to_container(base.sweeper), OmegaConf.to_container(base.launcher))
+    assert same is is_default
 
 
 @pytest.mark.parametrize("root", _root_configs())

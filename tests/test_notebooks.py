@@ -52,7 +52,7 @@ def test_dataset_explorer_on_tiny_dataset(tiny_coarse_dataset, tmp_path):
     nb = _run(
         "dataset_explorer.ipynb",
         {"SERVONET_DATASET": str(tiny_coarse_dataset), "SERVONET_SAMPLE_TRAJECTORIES": "2"},
-        tmp_path,
+        tmp_path,  # not the repository
     )
     labels = pd.read_csv(Path(tiny_coarse_dataset) / "labels.csv")
     text = _text(nb)
@@ -60,9 +60,43 @@ def test_dataset_explorer_on_tiny_dataset(tiny_coarse_dataset, tmp_path):
     assert _images(nb) == 4  # frames per cell, label fields, trajectories, sample frames
 
 
-def test_compare_runs_on_tiny_training_run(tiny_checkpoint, tmp_path):
-    nb = _run("compare_runs.ipynb", {"SERVONET_TRACKING_URI": tiny_checkpoint.tracking_uri}, tmp_path)
+def test_compare_runs_selects_one_sweep_and_its_best_values(tiny_checkpoint, tmp_path, monkeypatch):
+    """Two sweeps in one store: the notebook compares the newest one, its runs and best values only."""
+    import sys
+
+    from mlflow import MlflowClient
+
+    from servonet.cli.train import main
+
+    uri = f"sqlite:///{tmp_path / 'store' / 'mlflow.db'}"
+    common = [
+        f"data.paths=[{tiny_checkpoint.dataset_dir}]",
+        f"data.cache_dir={tiny_checkpoint.cache_dir}",
+        f"logger.tracking_uri={uri}",
+        "model=small",
+        "data.image_hw=[48,64]",
+        "torch_threads=1",
+        "~callbacks.progress_bar",
+        "trainer.enable_model_summary=false",
+        "plots.enabled=false",
+        "trainer.max_epochs=2",
+        "trainer.limit_train_batches=2",
+        "trainer.limit_val_batches=1",
+        "system_metrics_s=null",
+    ]
+    for name, values in (("old", "8"), ("new", "16,32")):
+        argv = ["servonet-train", "-m", *common, f"model.dense_units={values}", f"hydra.sweep.dir={tmp_path / name}"]
+        monkeypatch.setattr(sys, "argv", argv)
+        main()
+    client = MlflowClient(uri)
+    runs = client.search_runs([client.get_experiment_by_name("servonet-coarse").experiment_id])
+    new = [r for r in runs if r.data.params["model.dense_units"] in ("16", "32")]
+    (sweep_id,) = {r.data.tags["servonet.sweep_id"] for r in new}
+    cwd = tmp_path / "elsewhere"  # not the repository: paths come from the config
+    cwd.mkdir()
+    nb = _run("compare_runs.ipynb", {"SERVONET_TRACKING_URI": uri}, cwd)
     text = _text(nb)
-    assert "servonet-coarse" in text
-    assert "{'servonet-coarse': 1" in text  # one tiny training run found
-    assert _images(nb) >= 2  # learning curves + sweep bars
+    assert f"2 sweeps; comparing {sweep_id}: 2 runs" in text
+    best = min(new, key=lambda r: r.data.metrics["best_val_loss"])
+    assert f"best of the sweep: {best.info.run_name} best_val_loss={best.data.metrics['best_val_loss']:.6g}" in text
+    assert _images(nb) >= 2  # learning curves + best values

@@ -18,6 +18,10 @@ model_checkpoint:
 lr_monitor:
   _target_: lightning.pytorch.callbacks.LearningRateMonitor
   logging_interval: epoch
-progress_bar:
+progress_bar:               # a terminal: losses and MAE on the bar
   _target_: lightning.pytorch.callbacks.RichProgressBar
   leave: true
+progress_lines:             # piped (CI, a log file): one line per epoch, one every interval_s inside
+  _target_: servonet.training.progress.ProgressLines
+  interval_s: 30.0
+  when_piped_only: true

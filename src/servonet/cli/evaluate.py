@@ -26,6 +26,9 @@ def main(cfg: DictConfig) -> float:
     print(
         f"report: {Path(cfg.out) / 'report.json'}  plots: {', '.join(str(Path(cfg.out) / p) for p in report['plots'])}"
     )
+    run_id = Path(cfg.out) / "mlflow_run_id.txt"
+    if run_id.is_file():
+        print(f"MLflow run {run_id.read_text().strip()} in {cfg.mlflow.tracking_uri}")
     return float(report["success_rate"])
 
 

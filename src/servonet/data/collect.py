@@ -29,7 +29,7 @@ from typing import Any, cast
 
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 import servonet
 from servonet.config_utils import as_schema
@@ -52,6 +52,7 @@ from servonet.data.lock import folder_lock
 from servonet.data.recorders import open_recorder, resolve_workers
 from servonet.data.writer import commit_stage
 from servonet.errors import ConfigError, DatasetError
+from servonet.progress import open_progress
 from servonet.workspace import WorkspaceConfig, check_arrival_height, check_targets, table_floor
 
 __all__ = ["collect", "collection_config", "config_differences"]
@@ -284,7 +285,7 @@ def _collect(cfg: DictConfig, grid: GridConfig, out: Path) -> Path:
             write_json_atomic(out / META_FILE, meta)
         assert meta is not None  # fresh: written above; resume: the folder's meta.json, read by _prepare
         log.info("%s: recording %d trajectories with %d worker(s)", out, len(plan) - done, workers)
-        with Progress(*columns, disable=not cfg.progress) as bar:
+        with open_progress(*columns, enabled=bool(cfg.progress)) as bar:
             cells = bar.add_task("trajectories", total=len(plan), completed=done)
             start_frames = sum(est[:done])
             frames = bar.add_task("frames (est.)", total=sum(est), completed=start_frames)

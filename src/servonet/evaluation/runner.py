@@ -21,7 +21,7 @@ from typing import Any, cast
 import numpy as np
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from servonet.config_utils import as_schema, flatten
 from servonet.control import ControlConfig, EpisodeResult, run_episode
@@ -34,6 +34,7 @@ from servonet.evaluation.metrics import episode_metrics
 from servonet.evaluation.placements import Placement, draw_placements, read_placements, write_placements
 from servonet.evaluation.report import write_report
 from servonet.rig import open_rig
+from servonet.progress import open_progress
 from servonet.tracking import log_run, policy_tags, run_tags
 from servonet.workspace import Preflight, Target, WorkspaceConfig, check_targets
 
@@ -178,15 +179,16 @@ def _baselines(cfg: DictConfig) -> list[tuple[str, BaselineConfig]]:
 
 
 @contextmanager
-def _progress(enabled: bool, total: int) -> Iterator[tuple[Progress, Any]]:
-    progress = Progress(
+def _progress(enabled: bool, total: int) -> Iterator[tuple[Any, Any]]:
+    """A rich bar on a terminal, a line every few seconds when piped (:func:`servonet.progress.open_progress`)."""
+    progress = open_progress(
         TextColumn("[bold]{task.description}"),
         BarColumn(),
         MofNCompleteColumn(),
         TextColumn("success {task.fields[ok]}/{task.completed}"),
         TimeElapsedColumn(),
         TimeRemainingColumn(),
-        disable=not enabled,
+        enabled=enabled,
     )
     with progress:
         yield progress, progress.add_task("evaluate", total=total, ok=0)

@@ -68,14 +68,16 @@ class VelocityRegressor(L.LightningModule):
         abs_err = (pred - labels).abs().mean(dim=0)
         metrics = {f"{stage}_loss": loss, f"{stage}_mae": abs_err.mean()}
         metrics |= {f"{stage}_mae_v{k + 1}": abs_err[k] for k in range(OUTPUT_DIM)}
-        self.log_dict(
-            metrics,
-            on_step=False,
-            on_epoch=True,
-            batch_size=images.shape[0],
-            sync_dist=True,
-            prog_bar=False,
-        )
+        shown = (f"{stage}_loss", f"{stage}_mae")  # on the progress bar; the per-component MAEs only logged
+        for prog_bar in (True, False):
+            self.log_dict(
+                {k: v for k, v in metrics.items() if (k in shown) == prog_bar},
+                on_step=False,
+                on_epoch=True,
+                batch_size=images.shape[0],
+                sync_dist=True,
+                prog_bar=prog_bar,
+            )
         return loss, pred
 
     def training_step(self, batch: tuple[torch.Tensor, torch.Tensor], batch_idx: int) -> torch.Tensor:

@@ -11,6 +11,7 @@ _EXPORTS = {
     "PlotConfig": "servonet.training.config",
     "TrainConfig": "servonet.training.config",
     "EpochHistory": "servonet.training.history",
+    "ProgressLines": "servonet.training.progress",
     "build_logger": "servonet.training.mlflow_logging",
     "git_commit": "servonet.training.mlflow_logging",
     "plot_learning_curves": "servonet.training.plots",

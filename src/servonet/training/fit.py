@@ -227,4 +227,11 @@ def _record(
         logger.log_metrics({f"best_{k}": v for k, v in summary.items()}, step=trainer.global_step)
         log_artifacts(logger, files)
         finish(logger, system, "FINISHED")
+    where = f"MLflow run {logger.run_id} in {cfg.logger.tracking_uri}" if logger is not None else "no MLflow run"
+    print(
+        f"trained {trainer.current_epoch} epochs: best checkpoint {best_path or '-'}; "
+        f"val_loss {summary.get('val_loss', float('nan')):.6g}, val_mae {summary.get('val_mae', float('nan')):.6g}\n"
+        f"  outputs in {out_dir} (metrics.json, config.yaml, plots/); {where}",
+        flush=True,
+    )
     return summary
