@@ -33,8 +33,8 @@ from servonet.evaluation.ibvs import IBVSPolicy, teach_poses
 from servonet.evaluation.metrics import episode_metrics
 from servonet.evaluation.placements import Placement, draw_placements, read_placements, write_placements
 from servonet.evaluation.report import write_report
-from servonet.rig import open_rig
 from servonet.progress import open_progress
+from servonet.rig import open_rig
 from servonet.tracking import log_run, policy_tags, run_tags
 from servonet.workspace import Preflight, Target, WorkspaceConfig, check_targets
 
