@@ -14,6 +14,7 @@ from typing import Any, cast
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
+from servonet.apps.live import Recorders, ServoProgress, open_view
 from servonet.apps.video import VideoRecorder
 from servonet.config_utils import validate_config
 from servonet.control.config import ControlConfig
@@ -23,6 +24,7 @@ from servonet.control.record import write_record
 from servonet.control.targets import episode_targets
 from servonet.errors import ConfigError, InterruptedRunError, PolicyError
 from servonet.evaluation.events import EventsConfig, ScriptedEvents
+from servonet.kinematics import MECA500
 from servonet.workspace import WorkspaceConfig, check_targets
 
 __all__ = ["EXIT_NOT_REACHED", "claim_record_folder", "exit_code", "log_to_mlflow", "outcome_line", "servo"]
@@ -61,6 +63,7 @@ def _policy_info(policy: Any) -> dict:
         "input_hw": list(policy.input_hw),
         "run_id": training.get("run_id"),
         "dataset_hash": training.get("dataset_hash"),
+        "registered": policy.registered.as_dict() if policy.registered is not None else None,
     }
 
 
@@ -74,7 +77,7 @@ def log_to_mlflow(cfg: DictConfig, result: EpisodeResult, out: Path, status: str
         status: the MLflow run status (``FINISHED``, ``KILLED`` after Ctrl-C, ``FAILED`` after an error).
     """
     from servonet.config_utils import flatten_config
-    from servonet.tracking import log_run
+    from servonet.tracking import log_run, policy_tags, run_tags
 
     metrics = {k: float(v) for k, v in result.summary.items() if isinstance(v, (int, float)) and v is not None}
     return log_run(
@@ -83,7 +86,7 @@ def log_to_mlflow(cfg: DictConfig, result: EpisodeResult, out: Path, status: str
         params=flatten_config(cfg),
         metrics=metrics,
         artifacts_dir=out,
-        tags={"servonet.kind": "servo", "stop_reason": result.summary["stop_reason"]},
+        tags=run_tags("servo", stop_reason=result.summary["stop_reason"], **policy_tags(result.summary["policies"])),
         status=status,
     )
 
@@ -130,8 +133,9 @@ def servo(cfg: DictConfig) -> EpisodeResult:
     dies = ([] if cfg.die is None else [cfg.die[:2]]) + [m.die[:2] for m in events_cfg.die_moves]
     check_targets(episode_targets("", cfg.start, dies, control, workspace), workspace)
     threads = control.ort_threads
-    coarse = Policy.load(cfg.policy.coarse, threads=threads)
-    refine = Policy.load(cfg.policy.refine, threads=threads) if cfg.policy.refine else None
+    uri = cfg.record.tracking_uri  # the store of models:/ URIs too
+    coarse = Policy.load(cfg.policy.coarse, threads=threads, tracking_uri=uri)
+    refine = Policy.load(cfg.policy.refine, threads=threads, tracking_uri=uri) if cfg.policy.refine else None
     for slot, pol in (("coarse", coarse), ("refine", refine)):
         if pol is not None and pol.role != slot:
             raise PolicyError(
@@ -142,15 +146,19 @@ def servo(cfg: DictConfig) -> EpisodeResult:
     events = ScriptedEvents(events_cfg, control.admittance.sensor_to_ee)
     failure: BaseException | None = None
     with open_rig(cfg) as rig:
-        recorder = None
+        video = None
         if cfg.record.video or cfg.record.scene_video:
-            recorder = VideoRecorder(
+            video = VideoRecorder(
                 out,
                 fps=1.0 / control.dt_s,
                 endoscope=cfg.record.video,
                 scene=cfg.record.scene_video,
                 every=cfg.record.video_every,
+                overlay=cfg.record.overlay,
             )
+        view, rrd = open_view(cfg.viewer, out, MECA500.joint_speed_limits_deg_s)
+        progress = ServoProgress(cfg.progress_s) if cfg.progress_s else None
+        recorder = Recorders(video, view, progress)
         try:
             result = run_episode(
                 rig,
@@ -169,12 +177,12 @@ def servo(cfg: DictConfig) -> EpisodeResult:
                 raise
             failure, result = exc, episode
         finally:
-            if recorder is not None:
-                recorder.close()
+            recorder.close()
     result.summary["policies"] = {"coarse": _policy_info(coarse)} | (
         {"refine": _policy_info(refine)} if refine is not None else {}
     )
     result.summary["events"] = events.log
+    result.summary["rerun_recording"] = None if rrd is None else str(rrd)
     OmegaConf.save(cfg, out / "config.yaml", resolve=True)
     write_record(result, out, plots=cfg.record.plots)
     if cfg.record.mlflow:
@@ -189,6 +197,9 @@ def servo(cfg: DictConfig) -> EpisodeResult:
         f"safety {s.get('safety_events') or 'none'}; record in {out}\n  {outcome_line(s)}",
         flush=True,
     )
+    print(f"  MLflow run {s.get('mlflow_run_id') or '- (record.mlflow=false)'} in {cfg.record.tracking_uri}")
+    if rrd is not None:
+        print(f"  Rerun recording {rrd} (replay: rerun {rrd})")
     if isinstance(failure, KeyboardInterrupt):
         raise InterruptedRunError(f"stopped by Ctrl-C after {s['steps']} steps; the arm was stopped, record in {out}")
     if failure is not None:
