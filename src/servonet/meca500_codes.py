@@ -12,6 +12,7 @@ class Code:
     """Meca500 status codes (``MxRobotStatusCode`` in mecademicpy); 1xxx and 3005 are errors."""
 
     UNKNOWN_CMD = 1001
+    SYNTAX_ERR = 1002
     ARG_ERR = 1003
     NOT_ACTIVATED = 1005
     NOT_HOMED = 1006

@@ -14,17 +14,20 @@ from typing import Any, cast
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
+from servonet.apps.live import Recorders, ServoProgress, open_view
 from servonet.apps.video import VideoRecorder
+from servonet.config_utils import validate_config
 from servonet.control.config import ControlConfig
 from servonet.control.episode import EpisodeResult, run_episode
 from servonet.control.policies import PolicyPair
 from servonet.control.record import write_record
 from servonet.control.targets import episode_targets
-from servonet.errors import PolicyError
+from servonet.errors import ConfigError, InterruptedRunError, PolicyError
 from servonet.evaluation.events import EventsConfig, ScriptedEvents
+from servonet.kinematics import MECA500
 from servonet.workspace import WorkspaceConfig, check_targets
 
-__all__ = ["EXIT_NOT_REACHED", "exit_code", "log_to_mlflow", "outcome_line", "servo"]
+__all__ = ["EXIT_NOT_REACHED", "claim_record_folder", "exit_code", "log_to_mlflow", "outcome_line", "servo"]
 
 EXIT_NOT_REACHED = 3
 """``servonet-servo``'s exit code when the run ended without reaching the die (any stop but
@@ -48,6 +51,8 @@ def outcome_line(summary: dict) -> str:
         return f"stopped at z_a {far} (success needs <= {thr:g} mm): not reached"
     if reason == "arrived_unverified":
         return "stopped at z_a; xy error unknown (no world measures the die on hardware): check it by eye"
+    if reason in ("interrupted", "error"):
+        return f"stopped early ({s.get('error', reason)}): not reached"
     return "did not reach z_a: not reached"
 
 
@@ -58,13 +63,21 @@ def _policy_info(policy: Any) -> dict:
         "input_hw": list(policy.input_hw),
         "run_id": training.get("run_id"),
         "dataset_hash": training.get("dataset_hash"),
+        "registered": policy.registered.as_dict() if policy.registered is not None else None,
     }
 
 
-def log_to_mlflow(cfg: DictConfig, result: EpisodeResult, out: Path) -> str:
-    """Logs params (flattened config), numeric summary metrics and the record folder; returns the run id."""
+def log_to_mlflow(cfg: DictConfig, result: EpisodeResult, out: Path, status: str = "FINISHED") -> str:
+    """Logs params (flattened config), numeric summary metrics and the record folder; returns the run id.
+
+    Args:
+        cfg: the composed ``conf/servo.yaml`` (logged flattened, as params).
+        result: the episode (its numeric summary values become metrics).
+        out: the record folder (uploaded as the run's artifacts).
+        status: the MLflow run status (``FINISHED``, ``KILLED`` after Ctrl-C, ``FAILED`` after an error).
+    """
     from servonet.config_utils import flatten_config
-    from servonet.tracking import log_run
+    from servonet.tracking import log_run, policy_tags, run_tags
 
     metrics = {k: float(v) for k, v in result.summary.items() if isinstance(v, (int, float)) and v is not None}
     return log_run(
@@ -73,35 +86,56 @@ def log_to_mlflow(cfg: DictConfig, result: EpisodeResult, out: Path) -> str:
         params=flatten_config(cfg),
         metrics=metrics,
         artifacts_dir=out,
-        tags={"servonet.kind": "servo", "stop_reason": result.summary["stop_reason"]},
+        tags=run_tags("servo", stop_reason=result.summary["stop_reason"], **policy_tags(result.summary["policies"])),
+        status=status,
     )
+
+
+def claim_record_folder(out: Path) -> None:
+    """Refuses an ``out`` that already holds anything: a record is never overwritten.
+
+    Raises:
+        ConfigError: ``out`` exists and is not an empty folder (nothing was written).
+    """
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        held = sorted(p.name for p in out.iterdir())[:4] if out.is_dir() else ["a file"]
+        raise ConfigError(
+            f"out={out} already holds {', '.join(held)}: a servo record is never overwritten and nothing was "
+            "written. Give a new out= (the default is a fresh timestamped folder) or remove that one"
+        )
 
 
 def servo(cfg: DictConfig) -> EpisodeResult:
     """One recorded run from a composed ``conf/servo.yaml``.
 
-    Writes into ``cfg.out``: steps.csv/.parquet, summary.json, timing.json,
-    endoscope.mp4, scene.mp4 (sim), plots/, config.yaml; logs an MLflow run.
+    Writes into ``cfg.out`` (which must not exist yet, or be empty): steps.csv/.parquet,
+    summary.json, timing.json, endoscope.mp4, scene.mp4 (sim), plots/, config.yaml; logs
+    an MLflow run. A run stopped by Ctrl-C or an error is recorded the same way up to that
+    moment (stop reason ``interrupted`` / ``error``), then the error is raised.
 
     Raises:
+        ConfigError: a setting out of range, or ``out`` already holds files (before the arm moves).
         PolicyError: a policy cannot be loaded or does not fit the camera (before the arm moves).
         ReachabilityError: the start pose, the arrival over the die (or a scripted die move) or the
             line between is outside the workspace, or z_a is below the table floor (before the arm moves).
+        InterruptedRunError: Ctrl-C, once the arm is stopped and the record written.
+        ServonetError: whatever else stopped the run, once the arm is stopped and the record written.
     """
     from servonet.deploy.policy import Policy
     from servonet.rig import open_rig
 
     out = Path(cfg.out)
-    out.mkdir(parents=True, exist_ok=True)
-    OmegaConf.save(cfg, out / "config.yaml", resolve=True)
+    claim_record_folder(out)
+    validate_config(cfg)
     control = cast(ControlConfig, OmegaConf.to_object(cfg.control))
     events_cfg = cast(EventsConfig, OmegaConf.to_object(cfg.events))
     workspace = cast(WorkspaceConfig, OmegaConf.to_object(cfg.workspace))
     dies = ([] if cfg.die is None else [cfg.die[:2]]) + [m.die[:2] for m in events_cfg.die_moves]
     check_targets(episode_targets("", cfg.start, dies, control, workspace), workspace)
     threads = control.ort_threads
-    coarse = Policy.load(cfg.policy.coarse, threads=threads)
-    refine = Policy.load(cfg.policy.refine, threads=threads) if cfg.policy.refine else None
+    uri = cfg.record.tracking_uri  # the store of models:/ URIs too
+    coarse = Policy.load(cfg.policy.coarse, threads=threads, tracking_uri=uri)
+    refine = Policy.load(cfg.policy.refine, threads=threads, tracking_uri=uri) if cfg.policy.refine else None
     for slot, pol in (("coarse", coarse), ("refine", refine)):
         if pol is not None and pol.role != slot:
             raise PolicyError(
@@ -110,16 +144,21 @@ def servo(cfg: DictConfig) -> EpisodeResult:
             )
     policies = PolicyPair(coarse, refine)
     events = ScriptedEvents(events_cfg, control.admittance.sensor_to_ee)
+    failure: BaseException | None = None
     with open_rig(cfg) as rig:
-        recorder = None
+        video = None
         if cfg.record.video or cfg.record.scene_video:
-            recorder = VideoRecorder(
+            video = VideoRecorder(
                 out,
                 fps=1.0 / control.dt_s,
                 endoscope=cfg.record.video,
                 scene=cfg.record.scene_video,
                 every=cfg.record.video_every,
+                overlay=cfg.record.overlay,
             )
+        view, rrd = open_view(cfg.viewer, out, MECA500.joint_speed_limits_deg_s)
+        progress = ServoProgress(cfg.progress_s) if cfg.progress_s else None
+        recorder = Recorders(video, view, progress)
         try:
             result = run_episode(
                 rig,
@@ -132,22 +171,37 @@ def servo(cfg: DictConfig) -> EpisodeResult:
                 start_timeout_s=cfg.start_timeout_s,
                 workspace=workspace,
             )
+        except BaseException as exc:  # the arm is stopped; keep the record of what happened, then re-raise
+            episode: EpisodeResult | None = getattr(exc, "episode", None)
+            if episode is None:
+                raise
+            failure, result = exc, episode
         finally:
-            if recorder is not None:
-                recorder.close()
+            recorder.close()
     result.summary["policies"] = {"coarse": _policy_info(coarse)} | (
         {"refine": _policy_info(refine)} if refine is not None else {}
     )
     result.summary["events"] = events.log
+    result.summary["rerun_recording"] = None if rrd is None else str(rrd)
+    OmegaConf.save(cfg, out / "config.yaml", resolve=True)
     write_record(result, out, plots=cfg.record.plots)
     if cfg.record.mlflow:
-        result.summary["mlflow_run_id"] = log_to_mlflow(cfg, result, out)
+        status = "FINISHED" if failure is None else "KILLED" if isinstance(failure, KeyboardInterrupt) else "FAILED"
+        result.summary["mlflow_run_id"] = log_to_mlflow(cfg, result, out, status)
         (out / "summary.json").write_text(json.dumps(result.summary, indent=2, default=float))
     s = result.summary
     err = "n/a" if s.get("final_error_mm") is None else f"{s['final_error_mm']:.2f} mm"
     print(
         f"{s['stop_reason']}: reached={s['reached']} final xy error {err}, {s['steps']} steps, "
-        f"{s['duration_s']:.2f} s, max |qdot|/limit {s['max_joint_speed_ratio']:.3f}, "
-        f"safety {s['safety_events'] or 'none'}; record in {out}\n  {outcome_line(s)}"
+        f"{s.get('duration_s', 0.0):.2f} s, max |qdot|/limit {s.get('max_joint_speed_ratio', 0.0):.3f}, "
+        f"safety {s.get('safety_events') or 'none'}; record in {out}\n  {outcome_line(s)}",
+        flush=True,
     )
+    print(f"  MLflow run {s.get('mlflow_run_id') or '- (record.mlflow=false)'} in {cfg.record.tracking_uri}")
+    if rrd is not None:
+        print(f"  Rerun recording {rrd} (replay: rerun {rrd})")
+    if isinstance(failure, KeyboardInterrupt):
+        raise InterruptedRunError(f"stopped by Ctrl-C after {s['steps']} steps; the arm was stopped, record in {out}")
+    if failure is not None:
+        raise failure
     return result

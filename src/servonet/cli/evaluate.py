@@ -11,16 +11,12 @@ Examples::
 import sys
 from pathlib import Path
 
-import hydra
 from omegaconf import DictConfig
 
-from servonet.conf import CONFIG_PATH
-from servonet.schemas import register_all
-
-register_all()
+from servonet.cli.app import hydra_app
 
 
-@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="evaluate")
+@hydra_app("evaluate")
 def main(cfg: DictConfig) -> float:
     """Runs the evaluation, prints the summary table; returns the primary baseline's success rate."""
     from servonet.evaluation import evaluate, report_markdown
@@ -30,6 +26,9 @@ def main(cfg: DictConfig) -> float:
     print(
         f"report: {Path(cfg.out) / 'report.json'}  plots: {', '.join(str(Path(cfg.out) / p) for p in report['plots'])}"
     )
+    run_id = Path(cfg.out) / "mlflow_run_id.txt"
+    if run_id.is_file():
+        print(f"MLflow run {run_id.read_text().strip()} in {cfg.mlflow.tracking_uri}")
     return float(report["success_rate"])
 
 

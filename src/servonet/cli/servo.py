@@ -9,16 +9,12 @@ Examples::
 
 import sys
 
-import hydra
 from omegaconf import DictConfig
 
-from servonet.conf import CONFIG_PATH
-from servonet.schemas import register_all
-
-register_all()
+from servonet.cli.app import hydra_app
 
 
-@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="servo")
+@hydra_app("servo")
 def main(cfg: DictConfig) -> None:
     """Runs the episode, writes the record into ``cfg.out``, prints the summary; exits 3 unless it reached the die."""
     from servonet.apps.servo import exit_code, servo

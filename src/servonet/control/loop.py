@@ -18,7 +18,15 @@ from servonet.control.config import ControlConfig
 from servonet.control.policies import as_policy_pair
 from servonet.control.safety import SafetyStatus, SafetySupervisor, SafetyVerdict, all_finite
 from servonet.control.smoothing import EmaFilter
-from servonet.control.step import BRANCH_ADMITTANCE, BRANCH_ARRIVED, BRANCH_CNN, BRANCH_NONE, StepDecision, step_record
+from servonet.control.step import (
+    BRANCH_ADMITTANCE,
+    BRANCH_ARRIVED,
+    BRANCH_CNN,
+    BRANCH_NONE,
+    BRANCH_STOP,
+    StepDecision,
+    step_record,
+)
 from servonet.control.switching import REFINE, NetworkSwitch
 from servonet.control.timing import SectionTimer
 from servonet.devices import Frame, Wrench
@@ -215,6 +223,20 @@ class ServoController:
             self.last_twist = tcp_velocity(q, qdot_cmd, self.arm)
         decision = StepDecision(branch, network, v_pred, twist, qdot_raw, qdot_cmd, frame_age)
         return self._finish(decision, verdict, q, tcp, jac_uc, wrench_vec)
+
+    def stop_record(self, q_deg: np.ndarray) -> dict:
+        """The step-table row of the zero command sent when a run ends, at joints ``q_deg`` (deg, (6,)).
+
+        Runs that end between ticks (time limit, step limit, Ctrl-C, an error) get it as their
+        last row, so a record always ends on the stop that was actually sent.
+        """
+        q = np.asarray(q_deg, dtype=float)
+        tcp = jac_uc = None
+        if all_finite(q):
+            tcp = forward_kinematics(q, self.arm)
+            jac_uc = unit_consistent_jacobian(geometric_jacobian(q, self.arm), self.cfg.length_scale_mm)
+        verdict = SafetyVerdict(np.zeros(6), SafetyStatus.OK, True)
+        return step_record(StepDecision(BRANCH_STOP), verdict, q, tcp, jac_uc, np.full(6, np.nan), self.arm)
 
     def _finish(
         self,

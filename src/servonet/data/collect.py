@@ -29,7 +29,7 @@ from typing import Any, cast
 
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 import servonet
 from servonet.config_utils import as_schema
@@ -46,10 +46,12 @@ from servonet.data.format import (
     write_json_atomic,
 )
 from servonet.data.grid import Trajectory, arrival_pose, grid_targets, make_plan
+from servonet.data.guard import confirm_complete, folder_lock
 from servonet.data.image import PNG_FILTERS
 from servonet.data.recorders import open_recorder, resolve_workers
 from servonet.data.writer import commit_stage
 from servonet.errors import ConfigError, DatasetError
+from servonet.progress import open_progress
 from servonet.workspace import WorkspaceConfig, check_arrival_height, check_targets, table_floor
 
 __all__ = ["collect", "collection_config", "config_differences"]
@@ -206,7 +208,8 @@ def collect(cfg: DictConfig) -> Path:
         The dataset folder.
 
     Raises:
-        DatasetError: ``out`` holds something else (nothing touched), or collection failed.
+        DatasetError: ``out`` holds something else (nothing touched), another collection is
+            writing it, a complete dataset there lost or changed files, or collection failed.
         ReachabilityError: a cell's hover or arrival pose, the base pose or a MoveLin between
             them is outside the workspace (nothing touched, nothing moved).
     """
@@ -217,11 +220,18 @@ def collect(cfg: DictConfig) -> Path:
     if cfg.png_filter not in PNG_FILTERS:
         raise ConfigError(f"png_filter={cfg.png_filter!r}: choose one of {sorted(PNG_FILTERS)}")
     out = Path(cfg.out)
+    with folder_lock(out):
+        return _collect(cfg, grid, out)
+
+
+def _collect(cfg: DictConfig, grid: GridConfig, out: Path) -> Path:
+    """:func:`collect` once ``out`` is locked."""
     config = collection_config(cfg)
     state, meta = _prepare(out, config)
     if state == "done":
         assert meta is not None  # _prepare returns the meta.json of a complete folder
-        log.info("%s: already complete (%s frames); nothing to do", out, meta.get("n_frames"))
+        confirm_complete(out)
+        log.info("%s: already complete (%s frames, every file checked); nothing to do", out, meta.get("n_frames"))
         return out
     plan = make_plan(grid, cfg.seed, cfg.die_yaw_deg, cfg.die_yaw_jitter_deg, cfg.blank_fraction)
     progress = _read_progress(out)
@@ -258,7 +268,7 @@ def collect(cfg: DictConfig) -> Path:
             write_json_atomic(out / META_FILE, meta)
         assert meta is not None  # fresh: written above; resume: the folder's meta.json, read by _prepare
         log.info("%s: recording %d trajectories with %d worker(s)", out, len(plan) - done, workers)
-        with Progress(*columns, disable=not cfg.progress) as bar:
+        with open_progress(*columns, enabled=bool(cfg.progress)) as bar:
             cells = bar.add_task("trajectories", total=len(plan), completed=done)
             start_frames = sum(est[:done])
             frames = bar.add_task("frames (est.)", total=sum(est), completed=start_frames)

@@ -24,7 +24,7 @@ import servonet
 from servonet.data import decode_png
 from servonet.deploy.policy import ONNX_FILE, POLICY_FILE, POLICY_FORMAT, ROLES, TORCHSCRIPT_FILE, Policy
 from servonet.errors import ExportError
-from servonet.models import VelocityCNN
+from servonet.models import VelocityCNN, load_checkpoint
 
 __all__ = [
     "load_network",
@@ -55,12 +55,7 @@ def load_network(checkpoint: str | Path) -> tuple[VelocityCNN, dict]:
             ``model`` / ``input_hw`` hyper-parameters.
     """
     path = Path(checkpoint)
-    if not path.is_file():
-        raise ExportError(f"checkpoint={path}: no such file")
-    try:
-        ckpt = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as exc:  # noqa: BLE001 - torch raises several types
-        raise ExportError(f"checkpoint={path}: cannot be loaded weights-only ({exc})") from None
+    ckpt = load_checkpoint(path, ExportError)
     hp = ckpt.get("hyper_parameters") or {}
     if "model" not in hp or "input_hw" not in hp:
         raise ExportError(
@@ -165,7 +160,7 @@ def policy_metadata(
         frame_hw: camera frame size the network was trained on ``(H, W)`` px.
         model: the architecture (checkpoint ``hyper_parameters["model"]``).
         opset: ONNX opset of ``model.onnx``.
-        training: ``run_id``, ``dataset_hash``, ``dataset_kind``, ``checkpoint``, ``val_metrics``.
+        training: ``run_id``, ``dataset_hash``, ``dataset_kind``, ``dataset_paths``, ``checkpoint``, ``val_metrics``.
     """
     return {
         "format": POLICY_FORMAT,
@@ -241,6 +236,7 @@ def export_policy(
         "run_id": run_id or rec["run_id"],
         "dataset_hash": rec["dataset_hash"],
         "dataset_kind": rec["kind"],
+        "dataset_paths": [str(Path(p).resolve()) for p in rec["dataset_paths"]],
         "checkpoint": str(Path(checkpoint).resolve()),
         "val_metrics": rec["val_metrics"],
     }

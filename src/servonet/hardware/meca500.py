@@ -4,6 +4,8 @@ The adapter connects in mecademicpy's asynchronous mode (commands return once
 sent; the robot answers on its own time) with ``disconnect_on_exception=False``,
 so that this module, not the client, decides what happens after a failure:
 
+- connecting clears the motion queue before resuming: moves a previous client left
+  queued (the controller keeps them when a link drops) never run;
 - every exit path (``close``, leaving the ``with`` block, ``atexit``) sends zero
   joint velocity and ``PauseMotion``, then disconnects; a SIGINT handler sends the
   same two commands at once before the interrupt propagates. All idempotent.
@@ -36,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from servonet.devices import SETTING_RANGES
 from servonet.errors import HardwareError
 from servonet.hardware.config import Meca500Config
 from servonet.hardware.error_log import RobotErrorLog
@@ -129,8 +132,11 @@ class Meca500Robot:
             self._call("ActivateAndHome", lambda r: r.ActivateAndHome())
             self._call("WaitActivated", lambda r: r.WaitActivated(timeout=self._cfg.activate_timeout_s))
             self._call("WaitHomed", lambda r: r.WaitHomed(timeout=self._cfg.home_timeout_s))
-        self._resume()  # a dropped connection leaves the motion paused
-        self.set_vel_timeout(self._cfg.vel_timeout_s)
+        # A dropped connection leaves the motion paused with the previous client's queue in it:
+        # clear it first, or ResumeMotion would run those moves now.
+        self._clear_and_resume()
+        if self._cfg.vel_timeout_s is not None:
+            self.set_vel_timeout(self._cfg.vel_timeout_s)
         self.set_joint_vel_limit(self._cfg.joint_vel_limit_percent)
         self.set_cart_lin_vel(self._cfg.cart_lin_vel_mm_s)
         self._call(
@@ -142,8 +148,9 @@ class Meca500Robot:
 
     def set_vel_timeout(self, timeout_s: float) -> None:
         """SetVelTimeout, s (the robot accepts 0.001-1 s)."""
-        if not 0.001 <= timeout_s <= 1.0:
-            raise HardwareError(f"robot.vel_timeout_s={timeout_s}: the Meca500 accepts 0.001-1 s")
+        lo, hi = SETTING_RANGES["SetVelTimeout"]
+        if not lo <= timeout_s <= hi:
+            raise HardwareError(f"robot.vel_timeout_s={timeout_s}: the Meca500 accepts {lo:g}-{hi:g} s")
         self._call("SetVelTimeout", lambda r: r.SetVelTimeout(float(timeout_s)))
 
     def set_joint_vel_limit(self, percent: float) -> None:
@@ -233,9 +240,7 @@ class Meca500Robot:
             )
             return
         self._call("MoveJointsVel", lambda r: r.MoveJointsVel(*([0.0] * _N_JOINTS)))
-        self._call("ClearMotion", lambda r: r.ClearMotion())
-        self._call("WaitMotionCleared", lambda r: r.WaitMotionCleared(timeout=self._cfg.command_timeout_s))
-        self._resume()
+        self._clear_and_resume()
 
     def close(self) -> None:
         """Zero velocity, PauseMotion, Disconnect. Safe to call twice, never raises."""
@@ -261,6 +266,12 @@ class Meca500Robot:
         v = _vector(values, name)
         self._check_error(command)
         self._call(command, lambda r: getattr(r, command)(*v))
+
+    def _clear_and_resume(self) -> None:
+        """ClearMotion (decelerates, empties the motion queue), then ResumeMotion, each confirmed."""
+        self._call("ClearMotion", lambda r: r.ClearMotion())
+        self._call("WaitMotionCleared", lambda r: r.WaitMotionCleared(timeout=self._cfg.command_timeout_s))
+        self._resume()
 
     def _resume(self) -> None:
         self._call("ResumeMotion", lambda r: r.ResumeMotion())

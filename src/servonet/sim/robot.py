@@ -17,13 +17,13 @@ on the real controller, and the initial joints must lie inside them.
 Errors carry Meca500 codes (``RobotError.code``): 1016 pose out of reach,
 1007 joint over limit. In error the arm holds still and refuses motion until
 :meth:`reset_error`. Extra state for the protocol twin: :meth:`status`,
-:meth:`pause_motion`, :meth:`resume_motion`, :meth:`clear_motion`,
+:meth:`pause_motion`, :meth:`resume_motion`,
 :meth:`deactivate`, :meth:`reset_error`, :meth:`target_joints_deg`,
 :meth:`move_joints`.
 
 Longer than 300 lines because it is the whole Meca500 command surface the
 protocol twin drives (settings and joint ranges, queued and velocity motion,
-pause/resume/clear, errors, reads, status); the arm's state and its integration
+pause/resume, errors, reads, status); the arm's state and its integration
 on the clock are already :mod:`servonet.sim.integration`'s.
 """
 
@@ -33,6 +33,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from servonet.devices import SETTING_RANGES
 from servonet.errors import ConfigError, JointLimitError, RobotError, UnreachableError
 from servonet.kinematics import (
     MECA500,
@@ -51,6 +52,13 @@ from servonet.sim.world import SimWorld
 
 __all__ = ["RobotStatus", "SimRobot"]
 _IDLE_EPS_DEG_S = 1e-9
+
+
+def _check_setting(command: str, value: float, unit: str) -> None:
+    """RobotError unless ``value`` lies in the range the Meca500 accepts for ``command``."""
+    lo, hi = SETTING_RANGES[command]
+    if not lo <= float(value) <= hi:
+        raise RobotError(f"{command}({value}) outside {lo:g}-{hi:g} {unit}")
 
 
 @dataclass(frozen=True)
@@ -115,20 +123,17 @@ class SimRobot(ArmIntegrator):
 
     def set_vel_timeout(self, timeout_s: float) -> None:
         """SetVelTimeout, s; valid 0.001-1 s."""
-        if not 0.001 <= float(timeout_s) <= 1.0:
-            raise RobotError(f"SetVelTimeout({timeout_s}) outside 0.001-1 s")
+        _check_setting("SetVelTimeout", timeout_s, "s")
         self._vel_timeout_s = float(timeout_s)
 
     def set_joint_vel_limit(self, percent: float) -> None:
         """SetJointVelLimit: scales the Table 3.1 joint speeds, % in (0, 100]."""
-        if not 0.001 <= float(percent) <= 100.0:
-            raise RobotError(f"SetJointVelLimit({percent}) outside 0.001-100 %")
+        _check_setting("SetJointVelLimit", percent, "%")
         self._speed = self.arm.joint_speed_limits_deg_s * float(percent) / 100.0
 
     def set_cart_lin_vel(self, speed_mm_s: float) -> None:
         """SetCartLinVel, mm/s in (0, 1000]; used by moves queued afterwards."""
-        if not 0.001 <= float(speed_mm_s) <= 1000.0:
-            raise RobotError(f"SetCartLinVel({speed_mm_s}) outside 0.001-1000 mm/s")
+        _check_setting("SetCartLinVel", speed_mm_s, "mm/s")
         self._cart_lin_vel = float(speed_mm_s)
 
     def set_joint_limits(self, limits_deg: np.ndarray) -> None:
@@ -273,11 +278,6 @@ class SimRobot(ArmIntegrator):
         """ResumeMotion."""
         with self._lock:
             self._paused = False
-
-    def clear_motion(self) -> None:
-        """ClearMotion: clears the queue and pauses (as the Meca500)."""
-        self.stop()
-        self.pause_motion()
 
     def reset_error(self) -> None:
         """ResetError: leaves the error state."""

@@ -16,7 +16,14 @@ What the unmodified mecademicpy 3.0.3 client needs (read from its source):
 - status [2007] is never polled: it is pushed on every change.
 
 One control client at a time (a second one gets [3001] and is closed, as on the
-robot); when it disconnects, the motion pauses.
+robot); when it disconnects, the motion pauses and its motion queue stays (as the
+controller may keep it): the next client must ClearMotion before ResumeMotion.
+Whatever a client sends it gets an answer (:func:`~servonet.twin.protocol.decode`)
+or is refused, and a session releases the control slot on every path.
+
+Longer than 300 lines because the accept, control, monitoring and cycle loops and the
+command table share the world lock and the one control slot: apart, each would reach
+into the others' state.
 """
 
 from __future__ import annotations
@@ -28,11 +35,12 @@ import threading
 import time
 from collections.abc import Callable
 
+from servonet.devices import SETTING_RANGES
 from servonet.errors import ConfigError
 from servonet.meca500_codes import Code
 from servonet.sim import SimRobot
 from servonet.twin.arm import ArmDefaults, TwinArm
-from servonet.twin.protocol import Reply, csv, floats, parse_command, split_messages
+from servonet.twin.protocol import MessageFramer, Reply, csv, decode, floats
 from servonet.twin.session import Session, parse_version
 
 __all__ = ["TwinServer"]
@@ -42,6 +50,7 @@ log = logging.getLogger(__name__)
 _RECV_BYTES = 4096
 _SOCKET_TIMEOUT_S = 1.0  # a client that stops reading for this long is dropped (sends hold the world lock)
 _RT_CODES = "2200,2201,2210,2211,2214,2230"
+_BACKLOG = 64  # pending connections the kernel queues: a connect storm must not wait for SYN retries (1 s)
 
 
 class TwinServer:
@@ -79,8 +88,6 @@ class TwinServer:
                 f"twin firmware_version={firmware_version}: mecademicpy switches to "
                 "its JSON API from 11.1.5, which the twin does not speak; use <= 11.1.4"
             )
-        if not 0.001 <= monitoring_interval_s <= 1.0:
-            raise ConfigError(f"twin monitoring_interval_s={monitoring_interval_s}: use 0.001-1 s")
         self._version_text = firmware_version.strip()
         self._serial = serial
         self._interval_s = float(monitoring_interval_s)
@@ -111,7 +118,7 @@ class TwinServer:
                 f"twin {kind} port {host}:{port} is not free ({e}); pick another "
                 f"{'port' if kind == 'control' else 'monitor_port'}="
             ) from e
-        sock.listen(4)
+        sock.listen(_BACKLOG)
         self._listeners.append(sock)
         self._spawn(self._accept_loop, sock, kind)
         return sock.getsockname()[1]
@@ -152,6 +159,7 @@ class TwinServer:
 
     def _spawn(self, target: Callable[..., object], *args: object) -> None:
         t = threading.Thread(target=target, args=args, name=f"twin-{target.__name__}", daemon=True)
+        self._threads = [old for old in self._threads if old.is_alive()]  # sessions come and go
         self._threads.append(t)
         t.start()
 
@@ -193,32 +201,50 @@ class TwinServer:
             self._monitors.remove(session)
 
     def _control_loop(self, session: Session) -> None:
-        remainder = ""
-        while session.alive and not self._stop.is_set():
-            try:
-                data = session.sock.recv(_RECV_BYTES)
-            except TimeoutError:
-                continue
-            except OSError:
-                break
-            if not data:
-                break
-            messages, remainder = split_messages(remainder + data.decode("ascii", errors="replace"))
-            for text in messages:
-                name, args = parse_command(text)
-                if not name:
+        """Serves one control client; whatever it sends or however it leaves, its slot is released."""
+        framer = MessageFramer()
+        try:
+            while session.alive and not self._stop.is_set():
+                try:
+                    data = session.sock.recv(_RECV_BYTES)
+                except TimeoutError:
                     continue
-                with self._lock:
-                    replies = self._handle(session, name, args)
-                    replies += self.arm.drain()
-                    session.send(replies)
-        session.close()
+                except OSError:
+                    break
+                if not data:
+                    break
+                for raw in framer.feed(data):
+                    self._answer(session, raw)
+        except Exception:  # a twin bug must not keep the slot taken: log, drop this client
+            log.exception("twin: control session failed; closing it")
+        finally:
+            session.close()
+            with self._lock:
+                if self._control is session:
+                    self._control = None
+                    if not self._stop.is_set():
+                        log.info("twin: control client disconnected; motion paused")
+                        self.arm.connection_lost()
+
+    def _answer(self, session: Session, raw: bytes | None) -> None:
+        """Answers one framed message (``None``: one longer than MAX_MESSAGE_BYTES).
+
+        Replies go out under the world lock, so they and the cycle's events keep their order.
+        """
+        command = decode(raw)
+        if isinstance(command, Reply):
+            session.send([command])
+            return
+        name, args = command
+        if not name:
+            return
         with self._lock:
-            if self._control is session:
-                self._control = None
-                if not self._stop.is_set():
-                    log.info("twin: control client disconnected; motion paused")
-                    self.arm.connection_lost()
+            try:
+                replies = self._handle(session, name, args)
+            except Exception:  # answer and keep serving; the log keeps the trace
+                log.exception("twin: command %.80r failed", raw)
+                replies = [Reply(Code.ARG_ERR, f"Argument error: {name[:40]} could not be executed.")]
+            session.send(replies + self.arm.drain())
 
     # ----------------------------------------------------------- commands
     def _t_us(self) -> int:
@@ -240,7 +266,8 @@ class TwinServer:
             return []
         if name == "SetMonitoringInterval":
             vals = floats(args, 1)
-            if vals is None or not 0.001 <= vals[0] <= 1.0:
+            lo, hi = SETTING_RANGES["SetMonitoringInterval"]
+            if vals is None or not lo <= vals[0] <= hi:
                 return [Reply(Code.ARG_ERR, f"Argument error: SetMonitoringInterval({','.join(args)}).")]
             self._interval_s = vals[0]
             return []
