@@ -12,18 +12,19 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def _dev_pins() -> dict[str, str]:
+    """``{name: version}`` of the dev extras pinned exactly (``NAME==VERSION``)."""
     dev = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["optional-dependencies"]["dev"]
-    pins = {}
-    for spec in dev:
-        pinned = re.fullmatch(r"([A-Za-z0-9_.-]+)==(\S+)", spec)
-        assert pinned, f"pyproject.toml dev extra {spec!r} is not pinned as NAME==VERSION"
-        pins[pinned[1]] = pinned[2]
-    return pins
+    return {m[1]: m[2] for spec in dev if (m := re.fullmatch(r"([A-Za-z0-9_.-]+)==(\S+)", spec))}
 
 
-def test_the_gate_tools_are_pinned_in_the_dev_extras():
-    pins = _dev_pins()  # every dev requirement is NAME==VERSION (fullmatch fails otherwise)
-    assert {"ruff", "mypy"} <= set(pins)
+def test_the_gate_tools_are_pinned_exactly_and_constrained_alike():
+    pins = _dev_pins()  # a gate that moves with a new release would fail code that did not change
+    constraints = dict(
+        line.split("==", 1) for line in (REPO / "constraints.txt").read_text().splitlines() if "==" in line
+    )
+    for tool in ("ruff", "mypy"):
+        assert tool in pins, f"pyproject.toml dev extra {tool} is not pinned as {tool}==VERSION"
+        assert constraints[tool].strip() == pins[tool]
 
 
 def test_pre_commit_runs_ruff_format_nbstripout_and_mypy_at_the_pinned_versions():
