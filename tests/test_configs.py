@@ -107,15 +107,21 @@ def test_every_root_config_composes(root):
     assert {g: choices[g] for g in single} == single
 
 
+@pytest.mark.slow  # the exhaustive matrix: every option of every group under every root (~20 s CPU)
 @pytest.mark.parametrize(("root", "group", "option"), MATRIX)
 def test_every_group_option_composes(root, group, option):
-    choices, body = _choices_and_body(_compose(CONF, root, [f"{group}={option}"], with_hydra=True))
+    cfg = _compose(CONF, root, [f"{group}={option}"], with_hydra=True)
+    choices, body = _choices_and_body(cfg)
     _, plain = _plain(root)
     assert choices[group] == option
-    # the option lands: the config changes unless the option is what the defaults list selects already
+    # the option lands: the config changes unless the option is what the defaults list selects already;
+    # a sweep preset or a launcher may change only Hydra's sweeper or launcher node
     default = _group_defaults(root)[group]
     is_default = option == default or default == [option]
-    assert (body == plain) is is_default
+    plugins = OmegaConf.to_container(cfg.hydra.sweeper), OmegaConf.to_container(cfg.hydra.launcher)
+    base = _compose(CONF, root, [], with_hydra=True).hydra
+    same = body == plain and plugins == (OmegaConf.to_container(base.sweeper), OmegaConf.to_container(base.launcher))
+    assert same is is_default
 
 
 @pytest.mark.parametrize("root", _root_configs())
@@ -133,6 +139,7 @@ TYPED = [
 ]
 
 
+@pytest.mark.slow  # a typo injected into every typed group YAML (copies conf/ each time)
 @pytest.mark.parametrize(("group", "option", "root"), TYPED)
 def test_a_typo_in_a_group_yaml_fails_at_composition(tmp_path, group, option, root):
     conf = tmp_path / "conf"
