@@ -40,7 +40,8 @@ def _servo_cfg(tiny_policies, out, *overrides):
 
 def _video_frames(path) -> int:
     with imageio.get_reader(path) as reader:  # an mp4 left unfinished has no index and does not open
-        return reader.count_frames()
+        # the ffmpeg plugin's reader counts frames; get_reader is typed as the plugin-agnostic base
+        return reader.count_frames()  # type: ignore[attr-defined]
 
 
 def test_sigint_mid_run_records_everything_and_exits_130(tiny_policies, tmp_path):
