@@ -16,10 +16,11 @@ from omegaconf import OmegaConf
 from conftest import TINY_COARSE_OVERRIDES, collect_tiny, compose_app, file_digests
 from polling import wait_until
 from servonet.data.check import check_dataset, load_dataset
-from servonet.data.collect import STAGING_DIR, collect
+from servonet.data.collect import collect
 from servonet.data.format import FRAME_NAME_RE, FRAMES_DIR, HEADER, LABELS_FILE, content_hash, frame_name, read_meta
 from servonet.data.grid import arrival_pose
 from servonet.data.recorders import resolve_workers
+from servonet.data.resume import STAGING_DIR
 from servonet.data.writer import STAGE_ROWS_FILE, StageWriter, commit_stage
 from servonet.errors import ConfigError, DatasetError
 

@@ -64,3 +64,16 @@ def test_the_mlflow_uri_is_written_once():
 def test_a_mistyped_paths_key_fails_at_composition():
     with pytest.raises(ConfigCompositionException, match="root_dirr"):
         compose_app("train", ["paths.root_dirr=/x"])
+
+
+@pytest.mark.slow  # imports torch and Lightning (the DataModule)
+def test_group_nodes_that_interpolate_the_root_keep_their_values_when_typed(tmp_path):
+    """A group node merged onto its schema loses the root: ``${paths.*}`` must resolve before (demo defaults)."""
+    from servonet.config_utils import as_schema
+    from servonet.data import VelocityDataModule
+    from servonet.hardware.config import Meca500Config
+
+    robot = compose_app("servo", ["policy.coarse=x", "robot=meca500", f"paths.root_dir={tmp_path}"]).robot
+    assert as_schema(robot, Meca500Config).target_snapshot_dir == f"{tmp_path}/operator"
+    data = VelocityDataModule(compose_app("train", [f"paths.root_dir={tmp_path}"]).data).cfg
+    assert data.cache_dir == f"{tmp_path}/cache" and data.paths == [f"{tmp_path}/data/coarse"]

@@ -17,21 +17,33 @@ from omegaconf.errors import MissingMandatoryValue, OmegaConfBaseException
 
 from servonet.errors import ConfigError
 
-__all__ = ["as_schema", "flatten", "flatten_config", "validate_config"]
+__all__ = ["as_schema", "flatten", "flatten_config", "resolved", "validate_config"]
 
 T = TypeVar("T")
+
+
+def resolved(node: Any) -> Any:
+    """A DictConfig node as plain containers, its interpolations resolved where it sits.
+
+    A group node may interpolate the root (``${paths.cache_dir}``); merged onto a
+    schema it would lose that root, so its values are resolved first. Anything
+    that is not a DictConfig is returned as it is.
+    """
+    if isinstance(node, DictConfig):
+        return OmegaConf.to_container(node, resolve=True)
+    return node
 
 
 def as_schema(node: Any, schema: type[T]) -> T:
     """A config node (dataclass, dict or DictConfig) as a validated ``schema`` instance.
 
     Raises:
-        ConfigError: a key is unknown or a value has the wrong type.
+        ConfigError: a key is unknown, a value has the wrong type or an interpolation does not resolve.
     """
     if isinstance(node, schema):
         return node
     try:
-        merged = OmegaConf.merge(OmegaConf.structured(schema), node)
+        merged = OmegaConf.merge(OmegaConf.structured(schema), resolved(node))
         return cast(T, OmegaConf.to_object(merged))
     except ConfigError:  # a schema's own range check: already names the field and the range
         raise

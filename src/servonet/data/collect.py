@@ -18,14 +18,10 @@ dataset (or anything else) is refused before anything is touched.
 from __future__ import annotations
 
 import datetime as _dt
-import hashlib
-import json
 import logging
-import os
 import shutil
 import uuid
 from pathlib import Path
-from typing import Any, cast
 
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
@@ -33,140 +29,35 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 import servonet
 from servonet.config_utils import as_schema
-from servonet.data.check import check_dataset
 from servonet.data.config import GridConfig
 from servonet.data.format import (
     FORMAT_VERSION,
-    FRAME_NAME_RE,
-    FRAMES_DIR,
     LABELS_FILE,
     META_FILE,
     PROGRESS_FILE,
     content_hash,
-    read_meta,
     write_json_atomic,
 )
 from servonet.data.grid import Trajectory, arrival_pose, grid_targets, make_plan
 from servonet.data.image import PNG_FILTERS
 from servonet.data.lock import folder_lock
 from servonet.data.recorders import open_recorder, resolve_workers
+from servonet.data.resume import (
+    STAGING_DIR,
+    collection_config,
+    confirm_complete,
+    fingerprint,
+    prepare,
+    read_progress,
+    rollback,
+)
 from servonet.data.writer import commit_stage
-from servonet.errors import ConfigError, DatasetError
+from servonet.errors import ConfigError
 from servonet.workspace import WorkspaceConfig, check_arrival_height, check_targets, table_floor
 
-__all__ = ["collect", "collection_config", "config_differences"]
+__all__ = ["collect"]
 
 log = logging.getLogger(__name__)
-
-# Keys that change how a collection runs, not what it collects.
-_OPERATIONAL_KEYS = (
-    "out",
-    "progress",
-    "writer_queue",
-    "fsync",
-    "png_compression",
-    "png_filter",
-    "workers",
-    "move_timeout_s",
-    "workspace",  # what the plan is checked against; it does not change what is collected
-)
-STAGING_DIR = ".staging"
-
-
-def collection_config(cfg: DictConfig) -> dict:
-    """The resolved config that defines a dataset's content (operational keys and hydra removed)."""
-    plain = cast(dict[str, Any], OmegaConf.to_container(cfg, resolve=True))
-    for key in (*_OPERATIONAL_KEYS, "hydra"):
-        plain.pop(key, None)
-    return json.loads(json.dumps(plain))
-
-
-def _flatten(d: Any, prefix: str = "") -> dict[str, Any]:
-    if isinstance(d, dict):
-        out: dict[str, Any] = {}
-        for k, v in d.items():
-            out.update(_flatten(v, f"{prefix}{k}."))
-        return out
-    return {prefix[:-1]: d}
-
-
-def config_differences(old: dict, new: dict) -> list[str]:
-    """``key: old -> new`` for every leaf that differs between two configs."""
-    a, b = _flatten(old), _flatten(new)
-    return [
-        f"{k}: {a.get(k, '<absent>')!r} -> {b.get(k, '<absent>')!r}"
-        for k in sorted(set(a) | set(b))
-        if a.get(k, "<absent>") != b.get(k, "<absent>")
-    ]
-
-
-def _fingerprint(config: dict) -> str:
-    return hashlib.sha256(json.dumps(config, sort_keys=True).encode()).hexdigest()[:16]
-
-
-def _read_progress(out: Path) -> dict:
-    path = out / PROGRESS_FILE
-    if not path.exists():
-        return {"trajectories_done": 0, "frames_done": 0, "labels_bytes": 0, "trajectories": []}
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise DatasetError(f"{path}: not valid JSON ({exc}); the folder cannot be resumed") from None
-
-
-def _prepare(out: Path, config: dict) -> tuple[str, dict | None]:
-    """Decides fresh / resume / done for ``out``; raises before touching anything if foreign.
-
-    Returns:
-        ``("fresh" | "resume" | "done", meta or None)``.
-    """
-    if not out.exists() or (out.is_dir() and not any(out.iterdir())):
-        return "fresh", None
-    if not out.is_dir():
-        raise DatasetError(f"out={out} exists and is not a folder; choose another out")
-    if not (out / META_FILE).exists():
-        raise DatasetError(
-            f"out={out} is not empty and has no {META_FILE}: not a servonet dataset; nothing was touched. "
-            "Choose an empty or new folder."
-        )
-    meta = read_meta(out)
-    if meta.get("config_fingerprint") != _fingerprint(config):
-        diffs = config_differences(meta.get("config", {}), config)
-        raise DatasetError(
-            f"out={out} holds a dataset of another configuration; nothing was touched. "
-            f"Differences (existing -> requested): {'; '.join(diffs) or 'format/fingerprint'}. "
-            "Use another out, or rerun with the original settings to resume."
-        )
-    return ("done" if meta.get("complete") else "resume"), meta
-
-
-def _rollback(out: Path, progress: dict) -> int:
-    """Truncates labels.csv, deletes PNGs/temp files past the last committed trajectory and the stages.
-
-    Returns:
-        Number of files removed.
-    """
-    labels = out / LABELS_FILE
-    keep = int(progress["labels_bytes"])
-    if labels.exists() and labels.stat().st_size > keep:
-        with open(labels, "r+b") as fh:
-            fh.truncate(keep)
-            fh.flush()
-            os.fsync(fh.fileno())
-    removed = 0
-    frames = out / FRAMES_DIR
-    if frames.is_dir():
-        for entry in frames.iterdir():
-            m = FRAME_NAME_RE.match(entry.name)
-            stale_tmp = entry.name.startswith(".frame_") and entry.name.endswith(".tmp")
-            if stale_tmp or (m and int(m.group(1)) >= int(progress["frames_done"])):
-                entry.unlink()
-                removed += 1
-    staging = out / STAGING_DIR
-    if staging.exists():
-        removed += sum(1 for p in staging.rglob("*") if p.is_file())
-        shutil.rmtree(staging)
-    return removed
 
 
 def _meta(cfg: DictConfig, grid: GridConfig, rig_description: dict, plan: list[Trajectory], config: dict) -> dict:
@@ -186,7 +77,7 @@ def _meta(cfg: DictConfig, grid: GridConfig, rig_description: dict, plan: list[T
         "world": rig_description["world"],
         "trajectories": [t.as_dict() for t in plan],
         "config": config,
-        "config_fingerprint": _fingerprint(config),
+        "config_fingerprint": fingerprint(config),
         "complete": False,
     }
 
@@ -224,35 +115,19 @@ def collect(cfg: DictConfig) -> Path:
         return _collect(cfg, grid, out)
 
 
-def _confirm_complete(out: Path, meta: dict) -> None:
-    """A folder marked complete must still hold every file it lists: checked on the files.
-
-    Raises:
-        DatasetError: naming the first problems (a deleted or damaged frame, an edited labels.csv).
-    """
-    problems = check_dataset(out, decode=False)
-    if problems:
-        listed = "; ".join(str(p) for p in problems[:3])
-        raise DatasetError(
-            f"out={out} is marked complete but {len(problems)} problem(s) were found, e.g. {listed}. "
-            f"Nothing was touched; `servonet-data check {out}` lists them. Collect into a new out "
-            "(or delete this folder and rerun)"
-        )
-
-
 def _collect(cfg: DictConfig, grid: GridConfig, out: Path) -> Path:
     """:func:`collect` once ``out`` is locked."""
     config = collection_config(cfg)
-    state, meta = _prepare(out, config)
+    state, meta = prepare(out, config)
     if state == "done":
         assert meta is not None  # _prepare returns the meta.json of a complete folder
-        _confirm_complete(out, meta)
+        confirm_complete(out, meta)
         log.info("%s: already complete (%s frames, every file checked); nothing to do", out, meta.get("n_frames"))
         return out
     plan = make_plan(grid, cfg.seed, cfg.die_yaw_deg, cfg.die_yaw_jitter_deg, cfg.blank_fraction)
-    progress = _read_progress(out)
+    progress = read_progress(out)
     if state == "resume":
-        removed = _rollback(out, progress)
+        removed = rollback(out, progress)
         log.info(
             "%s: resuming at trajectory %d/%d (removed %d partial files)",
             out,

@@ -21,6 +21,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 from torch.utils.data import DataLoader, Dataset
 
+from servonet.config_utils import resolved
 from servonet.data.augment import augment_image
 from servonet.data.cache import open_cache
 from servonet.data.check import LabelTable, load_dataset
@@ -133,7 +134,7 @@ class VelocityDataModule(pl.LightningDataModule):
 
     def __init__(self, cfg: DataConfig | Mapping | DictConfig | None = None, **overrides: Any):
         super().__init__()
-        merged = OmegaConf.merge(OmegaConf.structured(DataConfig), cfg or {}, overrides)
+        merged = OmegaConf.merge(OmegaConf.structured(DataConfig), resolved(cfg or {}), overrides)
         self.cfg = cast(DataConfig, OmegaConf.to_object(merged))
         if not self.cfg.paths:
             raise ConfigError("data.paths is empty; give one or more dataset folders (data.paths=[DIR,...])")

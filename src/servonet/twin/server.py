@@ -22,6 +22,12 @@ Whatever a client sends, it gets an answer or is refused and the twin keeps
 serving: non-ASCII bytes get [1001], a message longer than ``MAX_MESSAGE_BYTES``
 gets [1002] and is dropped up to its terminator (memory stays bounded), and a
 session ends by releasing the control slot on every path.
+
+Longer than 300 lines because it is one server: its accept loops, control
+sessions and cyclic stream share the world lock and the control slot. The
+socket session is :mod:`servonet.twin.session`'s, the framing
+:mod:`servonet.twin.protocol`'s, the controller state machine
+:mod:`servonet.twin.arm`'s.
 """
 
 from __future__ import annotations
