@@ -14,6 +14,7 @@ defaults:
   - logger: mlflow
   - callbacks: default
   - hparams_search: null
+  - launcher: null        # joblib | submitit_local | submitit_slurm | ray (the cluster extra)
   - paths: default
   - hydra: default
 
@@ -21,7 +22,8 @@ seed: 0
 torch_threads: null     # CPU intra-op threads; null = torch default (one per core)
 ckpt_path: null
 out_dir: null
-tags: {}
+tags: {}                # extra MLflow run tags (servonet's own are servonet.*)
+system_metrics_s: 10.0  # MLflow system metrics (system/*) sampling period, s; null = off
 optim:
   lr: 1.0e-3            # Adam (thesis §4.2.4)
   plateau_factor: 0.5   # ReduceLROnPlateau on val_loss

@@ -42,7 +42,7 @@ from omegaconf import OmegaConf
 from servonet.conf import CONF_DIR
 from servonet.control import ControlConfig, SectionTimer, ServoController
 from servonet.deploy import Policy, export_onnx, load_network, policy_metadata
-from servonet.deploy.policy import ONNX_FILE, POLICY_FILE
+from servonet.deploy.files import ONNX_FILE, POLICY_FILE
 from servonet.devices import Frame
 from servonet.kinematics import inverse_kinematics
 from servonet.models import VelocityCNN

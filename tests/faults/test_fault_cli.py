@@ -16,7 +16,8 @@ import torch
 from faultlib import assert_one_line_error, run_cli
 
 from conftest import make_tiny_checkpoint
-from servonet.deploy.policy import ONNX_FILE, POLICY_FILE, Policy
+from servonet.deploy.files import ONNX_FILE, POLICY_FILE
+from servonet.deploy.policy import Policy
 from servonet.errors import ExportError, PolicyError, TrainingError
 from servonet.models import load_checkpoint
 

@@ -66,14 +66,16 @@ def test_sigint_mid_run_records_everything_and_exits_130(tiny_policies, tmp_path
     steps = assert_record_safe(out, "interrupted")
     assert steps["branch"].iloc[-1] == "stop" and len(steps) >= 3
     assert json.loads((out / "summary.json").read_text())["error"].startswith("KeyboardInterrupt")
-    ticks = len(steps) - 1
-    assert _video_frames(out / "endoscope.mp4") == ticks and _video_frames(out / "scene.mp4") == ticks
+    ticks = len(steps) - 1  # every tick's frame, but the interrupt may land before the last tick's scene render
+    assert _video_frames(out / "endoscope.mp4") == ticks and ticks - 1 <= _video_frames(out / "scene.mp4") <= ticks
     assert (out / "config.yaml").is_file() and (out / "plots" / "tcp_path.png").is_file()
-    assert stdout.strip().splitlines()[-1].startswith("interrupted: reached=False")
+    summary_line, outcome = stdout.strip().splitlines()[-2:]
+    assert summary_line.startswith("interrupted: reached=False") and summary_line.endswith(f"record in {out}")
+    assert outcome.strip() == "stopped early (KeyboardInterrupt): not reached"
 
 
 def test_dead_camera_stream_mid_run_is_recorded_then_raised(tiny_policies, tmp_path, monkeypatch):
-    from servonet.apps import servo
+    from servonet.apps.servo import servo
     from servonet.sim.camera import SimCamera
 
     read, reads = SimCamera.read, []
@@ -96,7 +98,7 @@ def test_dead_camera_stream_mid_run_is_recorded_then_raised(tiny_policies, tmp_p
 
 
 def test_any_exception_in_the_loop_is_recorded_then_raised(tiny_policies, tmp_path, monkeypatch):
-    from servonet.apps import servo
+    from servonet.apps.servo import servo
     from servonet.deploy.policy import Policy
 
     predict, calls = Policy.predict, []
@@ -120,7 +122,7 @@ def test_any_exception_in_the_loop_is_recorded_then_raised(tiny_policies, tmp_pa
     ("override", "stop_reason"), [("control.max_steps=8", "max_steps"), ("control.max_duration_s=0.3", "time_limit")]
 )
 def test_a_limit_ends_the_record_on_the_zero_command(tiny_policies, tmp_path, override, stop_reason):
-    from servonet.apps import servo
+    from servonet.apps.servo import servo
 
     out = tmp_path / "run"
     result = servo(_servo_cfg(tiny_policies, out, override))
@@ -130,7 +132,7 @@ def test_a_limit_ends_the_record_on_the_zero_command(tiny_policies, tmp_path, ov
 
 
 def test_out_holding_a_record_is_refused_and_left_untouched(tiny_policies, tmp_path):
-    from servonet.apps import servo
+    from servonet.apps.servo import servo
 
     out = tmp_path / "run"
     servo(_servo_cfg(tiny_policies, out, "control.max_steps=3"))

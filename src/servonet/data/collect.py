@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 import servonet
 from servonet.config_utils import as_schema
@@ -39,13 +39,12 @@ from servonet.data.format import (
     write_json_atomic,
 )
 from servonet.data.grid import Trajectory, arrival_pose, grid_targets, make_plan
+from servonet.data.guard import confirm_complete, folder_lock
 from servonet.data.image import PNG_FILTERS
-from servonet.data.lock import folder_lock
 from servonet.data.recorders import open_recorder, resolve_workers
 from servonet.data.resume import (
     STAGING_DIR,
     collection_config,
-    confirm_complete,
     fingerprint,
     prepare,
     read_progress,
@@ -53,6 +52,7 @@ from servonet.data.resume import (
 )
 from servonet.data.writer import commit_stage
 from servonet.errors import ConfigError
+from servonet.progress import open_progress
 from servonet.workspace import WorkspaceConfig, check_arrival_height, check_targets, table_floor
 
 __all__ = ["collect"]
@@ -121,7 +121,7 @@ def _collect(cfg: DictConfig, grid: GridConfig, out: Path) -> Path:
     state, meta = prepare(out, config)
     if state == "done":
         assert meta is not None  # _prepare returns the meta.json of a complete folder
-        confirm_complete(out, meta)
+        confirm_complete(out)
         log.info("%s: already complete (%s frames, every file checked); nothing to do", out, meta.get("n_frames"))
         return out
     plan = make_plan(grid, cfg.seed, cfg.die_yaw_deg, cfg.die_yaw_jitter_deg, cfg.blank_fraction)
@@ -159,7 +159,7 @@ def _collect(cfg: DictConfig, grid: GridConfig, out: Path) -> Path:
             write_json_atomic(out / META_FILE, meta)
         assert meta is not None  # fresh: written above; resume: the folder's meta.json, read by _prepare
         log.info("%s: recording %d trajectories with %d worker(s)", out, len(plan) - done, workers)
-        with Progress(*columns, disable=not cfg.progress) as bar:
+        with open_progress(*columns, enabled=bool(cfg.progress)) as bar:
             cells = bar.add_task("trajectories", total=len(plan), completed=done)
             start_frames = sum(est[:done])
             frames = bar.add_task("frames (est.)", total=sum(est), completed=start_frames)

@@ -5,7 +5,7 @@ everything but the operational keys); ``meta.json`` keeps it with its
 fingerprint. :func:`prepare` decides fresh / resume / done and refuses a
 folder of another configuration (naming the differences) before anything is
 touched; :func:`rollback` brings an interrupted folder back to its last
-committed trajectory; :func:`confirm_complete` checks a complete one on its files.
+committed trajectory (:mod:`servonet.data.guard` checks a complete one on its files).
 """
 
 from __future__ import annotations
@@ -20,7 +20,6 @@ from typing import Any, cast
 from omegaconf import DictConfig, OmegaConf
 
 from servonet.config_utils import flatten
-from servonet.data.check import check_dataset
 from servonet.data.format import FRAME_NAME_RE, FRAMES_DIR, LABELS_FILE, META_FILE, PROGRESS_FILE, read_meta
 from servonet.errors import DatasetError
 
@@ -28,7 +27,6 @@ __all__ = [
     "STAGING_DIR",
     "collection_config",
     "config_differences",
-    "confirm_complete",
     "fingerprint",
     "prepare",
     "read_progress",
@@ -137,19 +135,3 @@ def rollback(out: Path, progress: dict) -> int:
         removed += sum(1 for p in staging.rglob("*") if p.is_file())
         shutil.rmtree(staging)
     return removed
-
-
-def confirm_complete(out: Path, meta: dict) -> None:
-    """A folder marked complete must still hold every file it lists: checked on the files.
-
-    Raises:
-        DatasetError: naming the first problems (a deleted or damaged frame, an edited labels.csv).
-    """
-    problems = check_dataset(out, decode=False)
-    if problems:
-        listed = "; ".join(str(p) for p in problems[:3])
-        raise DatasetError(
-            f"out={out} is marked complete but {len(problems)} problem(s) were found, e.g. {listed}. "
-            f"Nothing was touched; `servonet-data check {out}` lists them. Collect into a new out "
-            "(or delete this folder and rerun)"
-        )

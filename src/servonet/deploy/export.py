@@ -22,7 +22,8 @@ import torch
 
 import servonet
 from servonet.data import decode_png
-from servonet.deploy.policy import ONNX_FILE, POLICY_FILE, POLICY_FORMAT, ROLES, TORCHSCRIPT_FILE, Policy
+from servonet.deploy.files import ONNX_FILE, POLICY_FILE, POLICY_FORMAT, TORCHSCRIPT_FILE
+from servonet.deploy.policy import ROLES, Policy
 from servonet.errors import ExportError
 from servonet.models import VelocityCNN, load_checkpoint
 
@@ -160,7 +161,7 @@ def policy_metadata(
         frame_hw: camera frame size the network was trained on ``(H, W)`` px.
         model: the architecture (checkpoint ``hyper_parameters["model"]``).
         opset: ONNX opset of ``model.onnx``.
-        training: ``run_id``, ``dataset_hash``, ``dataset_kind``, ``checkpoint``, ``val_metrics``.
+        training: ``run_id``, ``dataset_hash``, ``dataset_kind``, ``dataset_paths``, ``checkpoint``, ``val_metrics``.
     """
     return {
         "format": POLICY_FORMAT,
@@ -236,6 +237,7 @@ def export_policy(
         "run_id": run_id or rec["run_id"],
         "dataset_hash": rec["dataset_hash"],
         "dataset_kind": rec["kind"],
+        "dataset_paths": [str(Path(p).resolve()) for p in rec["dataset_paths"]],
         "checkpoint": str(Path(checkpoint).resolve()),
         "val_metrics": rec["val_metrics"],
     }

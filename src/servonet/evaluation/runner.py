@@ -21,9 +21,9 @@ from typing import Any, cast
 import numpy as np
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from servonet.config_utils import as_schema, flatten
+from servonet.config_utils import as_schema
 from servonet.control import ControlConfig, EpisodeResult, run_episode
 from servonet.control.targets import episode_floor_of, episode_targets
 from servonet.errors import ConfigError
@@ -31,10 +31,11 @@ from servonet.evaluation.config import BASELINE_KINDS, BaselineConfig, SamplingC
 from servonet.evaluation.events import DieMoveEvent, EventsConfig, ScriptedEvents
 from servonet.evaluation.ibvs import IBVSPolicy, teach_poses
 from servonet.evaluation.metrics import episode_metrics
+from servonet.evaluation.mlflow_run import log_evaluation
 from servonet.evaluation.placements import Placement, draw_placements, read_placements, write_placements
 from servonet.evaluation.report import write_report
+from servonet.progress import open_progress
 from servonet.rig import open_rig
-from servonet.tracking import log_run
 from servonet.workspace import Preflight, Target, WorkspaceConfig, check_targets
 
 __all__ = ["check_plan", "control_for", "evaluate", "scenario_events", "scenario_placements"]
@@ -81,9 +82,10 @@ def scenario_events(scenario: ScenarioConfig, placement: Placement, region: Any)
 class _Policies:
     """Loads exported policies once, on first use."""
 
-    def __init__(self, paths: DictConfig, ort_threads: int):
+    def __init__(self, paths: DictConfig, ort_threads: int, tracking_uri: str):
         self.paths = paths
         self.ort_threads = ort_threads
+        self.tracking_uri = tracking_uri  # the store of models:/ URIs
         self._loaded: dict[str, Any] = {}
 
     def get(self, role: str) -> Any:
@@ -93,13 +95,20 @@ class _Policies:
                 raise ConfigError(f"policy.{role} is not set; give policy.{role}=DIR (an exported policy folder)")
             from servonet.deploy import Policy
 
-            policy = Policy.load(str(path), threads=self.ort_threads)
+            policy = Policy.load(str(path), threads=self.ort_threads, tracking_uri=self.tracking_uri)
             if policy.role != role:
                 raise ConfigError(
                     f"policy.{role}={path} is a {policy.role} policy (policy.json role); pass the {role} policy"
                 )
             self._loaded[role] = policy
         return self._loaded[role]
+
+    def info(self) -> dict[str, dict]:
+        """Slot -> ``source`` and the resolved registry version (``registered``) of each loaded policy."""
+        return {
+            role: {"source": str(self.paths.get(role)), "registered": p.registered and p.registered.as_dict()}
+            for role, p in self._loaded.items()
+        }
 
 
 def _predictors(
@@ -170,15 +179,16 @@ def _baselines(cfg: DictConfig) -> list[tuple[str, BaselineConfig]]:
 
 
 @contextmanager
-def _progress(enabled: bool, total: int) -> Iterator[tuple[Progress, Any]]:
-    progress = Progress(
+def _progress(enabled: bool, total: int) -> Iterator[tuple[Any, Any]]:
+    """A rich bar on a terminal, a line every few seconds when piped (:func:`servonet.progress.open_progress`)."""
+    progress = open_progress(
         TextColumn("[bold]{task.description}"),
         BarColumn(),
         MofNCompleteColumn(),
         TextColumn("success {task.fields[ok]}/{task.completed}"),
         TimeElapsedColumn(),
         TimeRemainingColumn(),
-        disable=not enabled,
+        enabled=enabled,
     )
     with progress:
         yield progress, progress.add_task("evaluate", total=total, ok=0)
@@ -205,7 +215,7 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
         write_placements(out / f"placements_{n}.csv", pls)
     workspace = as_schema(cfg.workspace, WorkspaceConfig)
     check_plan(cfg, scenarios, plan, baselines)
-    policies = _Policies(cfg.policy, int(cfg.control.ort_threads))
+    policies = _Policies(cfg.policy, int(cfg.control.ort_threads), str(cfg.mlflow.tracking_uri))
     rows: list[dict] = []
     total = sum(len(p[: b.episodes]) for p in plan.values() for _, b in baselines)
     with _progress(bool(cfg.progress), total) as (progress, task):
@@ -241,55 +251,12 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
         "command": command,
         "success_threshold_mm": float(cfg.control.success_threshold_mm),
         "policies": {k: (str(v) if v else None) for k, v in cfg.policy.items()},
+        "policies_loaded": policies.info(),
         "scenarios": {n: s.description for n, s in scenarios.items()},
         "placements": cfg.placements or [f"placements_{n}.csv" for n in scenarios],
         "seed": int(cfg.seed),
     }
     report = write_report(frame, out, float(cfg.control.success_threshold_mm), extra)
     if cfg.mlflow.enabled:
-        _log_mlflow(cfg, report, out)
+        log_evaluation(cfg, report, out)
     return report
-
-
-_AGGREGATES = ("success_rate", "reached_rate", "max_joint_speed_ratio", "min_manipulability", "safety_events")
-_ERROR_STATS = ("final_error_mm", "handover_error_mm")
-
-
-def _numbers(agg: Mapping[str, Any]) -> dict[str, Any]:
-    """The metrics of one aggregate (``final_error_mm_p95``, ...); None where not defined."""
-    row = {k: agg.get(k) for k in _AGGREGATES}
-    return row | {f"{name}_{stat}": v for name in _ERROR_STATS for stat, v in agg[name].items()}
-
-
-def _flat_metrics(report: Mapping[str, Any]) -> dict[str, float]:
-    """The report's numbers as MLflow metrics: overall, ``<baseline>/...``, ``<baseline>/<scenario>/...``."""
-    nested = _numbers(report) | {b: _numbers(agg) for b, agg in report["by_baseline"].items()}
-    for g in report["groups"]:
-        nested[g["baseline"]][g["scenario"]] = _numbers(g)
-    return {k: float(v) for k, v in flatten(nested, sep="/").items() if v is not None}
-
-
-def _log_mlflow(cfg: DictConfig, report: Mapping[str, Any], out: Path) -> None:
-    params = {
-        "episodes": cfg.episodes,
-        "seed": cfg.seed,
-        "placements": cfg.placements or "drawn",
-        "baselines": ",".join(cfg.baselines),
-        "scenarios": ",".join(cfg.scenarios),
-        "policy.coarse": cfg.policy.coarse,
-        "policy.refine": cfg.policy.refine,
-        "control.success_threshold_mm": cfg.control.success_threshold_mm,
-        "control.gains.coarse.linear_mm_s": cfg.control.gains.coarse.linear_mm_s,
-        "control.gains.refine.linear_mm_s": cfg.control.gains.refine.linear_mm_s,
-        "control.dls": cfg.control.dls,
-    }
-    run_id = log_run(
-        cfg.mlflow.tracking_uri,
-        cfg.mlflow.experiment,
-        params=params,
-        metrics=_flat_metrics(report),
-        artifacts_dir=out,
-        tags={"servonet.kind": "evaluate"},
-        run_name=cfg.mlflow.run_name or None,
-    )
-    (out / "mlflow_run_id.txt").write_text(run_id + "\n")
