@@ -22,7 +22,8 @@ import torch
 
 import servonet
 from servonet.data import decode_png
-from servonet.deploy.policy import ONNX_FILE, POLICY_FILE, POLICY_FORMAT, ROLES, TORCHSCRIPT_FILE, Policy
+from servonet.deploy.files import ONNX_FILE, POLICY_FILE, POLICY_FORMAT, TORCHSCRIPT_FILE
+from servonet.deploy.policy import ROLES, Policy
 from servonet.errors import ExportError
 from servonet.models import VelocityCNN, load_checkpoint
 

@@ -16,15 +16,10 @@ from typing import Any
 import numpy as np
 
 from servonet.data import preprocess_image
+from servonet.deploy.files import ONNX_FILE, POLICY_FORMAT, policy_files
 from servonet.errors import ConfigError, PolicyError
 
-__all__ = ["POLICY_FILE", "ONNX_FILE", "TORCHSCRIPT_FILE", "POLICY_FORMAT", "Policy"]
-
-POLICY_FILE = "policy.json"
-ONNX_FILE = "model.onnx"
-TORCHSCRIPT_FILE = "model.ts"
-POLICY_FORMAT = 1
-"""Version of the policy.json layout."""
+__all__ = ["ROLES", "Policy"]
 
 _REQUIRED = ("format", "input_hw", "channel_order", "scale", "layout", "role", "input_name", "output_name")
 ROLES = ("coarse", "refine")
@@ -34,7 +29,7 @@ def _resolve(
     path_or_uri: str | Path, cache_dir: str | Path | None, tracking_uri: str | None
 ) -> tuple[Path, Path, Path, Any]:
     """(folder, model.onnx, policy.json, RegisteredPolicy or None) of a folder or a ``models:/`` URI."""
-    from servonet.deploy.registry import fetch_policy, policy_files
+    from servonet.deploy.fetch import fetch_policy
 
     text = str(path_or_uri)
     registered = None
@@ -62,7 +57,7 @@ class Policy:
 
     Use :meth:`load`. Attributes: ``folder``, ``meta`` (policy.json), ``role``,
     ``input_hw``, ``registered`` (the resolved
-    :class:`~servonet.deploy.registry.RegisteredPolicy` of a ``models:/`` URI, else None).
+    :class:`~servonet.deploy.fetch.RegisteredPolicy` of a ``models:/`` URI, else None).
     """
 
     def __init__(self, folder: Path, meta: dict, session: Any, registered: Any = None):

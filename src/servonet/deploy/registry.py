@@ -6,75 +6,28 @@ an input example made from a real dataset frame, ``policy.json`` beside the grap
 an extra file) into the training run when the store knows it, else into a run of
 the export experiment; the model carries the training record's validation metrics
 linked to its dataset. :func:`register_policy` registers it with
-``mlflow.register_model`` and points an alias at the new version; :func:`fetch_policy`
-resolves ``models:/name@alias`` (or ``models:/name/3``) against a given store and
-downloads it through MLflow, so the same URI also loads as
-``mlflow.pyfunc.load_model("models:/servonet-coarse@champion")``.
+``mlflow.register_model`` and points an alias at the new version;
+:func:`servonet.deploy.fetch.fetch_policy` brings it back, and the same URI also
+loads as ``mlflow.pyfunc.load_model("models:/servonet-coarse@champion")``.
 """
 
 from __future__ import annotations
 
 import json
-import tempfile
-from collections.abc import Iterator
-from contextlib import contextmanager
-from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from servonet.deploy.policy import ONNX_FILE, POLICY_FILE
-from servonet.errors import ConfigError, PolicyError
-from servonet.tracking import experiment_id, mlflow_dataset, require_store, run_tags, store_lock
+from servonet.deploy.fetch import RegisteredPolicy, mlflow_store
+from servonet.deploy.files import ONNX_FILE, POLICY_FILE
+from servonet.errors import ConfigError
+from servonet.tracking import experiment_id, mlflow_dataset, run_tags, store_lock
 
-__all__ = ["RegisteredPolicy", "registered_name", "log_policy", "register_policy", "fetch_policy", "policy_files"]
-
-_EXTRA = "extra_files"  # where the onnx flavor keeps extra_files inside the model folder
-_MODELS = "models:/"
-
-
-@dataclass(frozen=True)
-class RegisteredPolicy:
-    """A model version in the registry.
-
-    Attributes:
-        name: registered model name (``servonet-<role>``).
-        version: model version number.
-        uri: ``models:/<name>/<version>``.
-        run_id: the run the model was logged in (the training run when known).
-        model_id: the MLflow LoggedModel id.
-        alias: the alias that resolved to it (None for a version URI).
-    """
-
-    name: str
-    version: int
-    uri: str
-    run_id: str | None
-    model_id: str | None
-    alias: str | None = None
-
-    def as_dict(self) -> dict[str, Any]:
-        """The fields as a JSON-ready dict."""
-        return asdict(self)
+__all__ = ["log_policy", "register_policy", "registered_name"]
 
 
 def registered_name(role: str) -> str:
     """Registry name of a role: ``servonet-coarse`` / ``servonet-refine``."""
     return f"servonet-{role}"
-
-
-@contextmanager
-def _store(tracking_uri: str) -> Iterator[Any]:
-    """``mlflow`` with its tracking and registry URIs set to ``tracking_uri`` (restored after)."""
-    import mlflow
-
-    old_tracking, old_registry = mlflow.get_tracking_uri(), mlflow.get_registry_uri()
-    mlflow.set_tracking_uri(tracking_uri)
-    mlflow.set_registry_uri(tracking_uri)
-    try:
-        yield mlflow
-    finally:
-        mlflow.set_tracking_uri(old_tracking)
-        mlflow.set_registry_uri(old_registry)
 
 
 def _signature(meta: dict) -> Any:
@@ -117,7 +70,7 @@ def log_policy(folder: str | Path, tracking_uri: str, experiment: str, run_id: s
     meta = json.loads((folder / POLICY_FILE).read_text())
     run_id = run_id or meta["training"].get("run_id")
     role = meta["role"]
-    with _store(tracking_uri) as mlflow:
+    with mlflow_store(tracking_uri) as mlflow:
         client = mlflow.MlflowClient(tracking_uri, registry_uri=tracking_uri)
         run = None
         if run_id:
@@ -172,71 +125,10 @@ def register_policy(
         raise ConfigError(f"role={role}: {folder} holds a {meta['role']} policy (policy.json role)")
     model_id, run = log_policy(folder, tracking_uri, experiment, run_id)
     name = registered_name(role)
-    with _store(tracking_uri) as mlflow:
+    with mlflow_store(tracking_uri) as mlflow:
         version = mlflow.register_model(f"models:/{model_id}", name, tags={"servonet.role": role})
         mlflow.MlflowClient(tracking_uri, registry_uri=tracking_uri).set_registered_model_alias(
             name, alias, version.version
         )
     reg = RegisteredPolicy(name, int(version.version), f"models:/{name}/{version.version}", run, model_id, alias)
     return reg.as_dict() | {"alias_uri": f"models:/{name}@{alias}"}
-
-
-def _parse(uri: str) -> tuple[str, str | None, str | None]:
-    """``models:/name@alias`` -> (name, alias, None); ``models:/name/3`` -> (name, None, "3")."""
-    rest = uri[len(_MODELS) :]
-    if "@" in rest:
-        name, alias = rest.split("@", 1)
-        return name, alias, None
-    name, _, version = rest.partition("/")
-    if not name or not version.isdigit():
-        raise PolicyError(f"{uri}: give models:/<name>@<alias> or models:/<name>/<version>")
-    return name, None, version
-
-
-def fetch_policy(
-    uri: str, tracking_uri: str, cache_dir: str | Path | None = None, key: str = "paths.mlflow_uri"
-) -> tuple[Path, RegisteredPolicy]:
-    """Resolves a ``models:/`` URI in the store at ``tracking_uri`` and downloads the model folder.
-
-    Args:
-        uri: ``models:/name@alias`` or ``models:/name/version``.
-        tracking_uri: the store to look in (a ``sqlite:///`` file must exist: none is created).
-        cache_dir: destination (default: a new temp folder).
-        key: the config key that set ``tracking_uri``, for messages.
-
-    Returns:
-        ``(model folder, the resolved version)``.
-
-    Raises:
-        PolicyError: no store there, or the name, alias or version is not registered in it.
-    """
-    name, alias, version = _parse(uri)
-    try:
-        require_store(tracking_uri, key)
-    except ConfigError as exc:
-        raise PolicyError(f"{uri}: {exc}") from None
-    with _store(tracking_uri) as mlflow:
-        client = mlflow.MlflowClient(tracking_uri, registry_uri=tracking_uri)
-        try:
-            mv = client.get_model_version_by_alias(name, alias) if alias else client.get_model_version(name, version)
-        except Exception as exc:  # noqa: BLE001 - MLflow raises RestException / MlflowException variants
-            known = [m.name for m in client.search_registered_models()]
-            raise PolicyError(
-                f"{uri}: not in the registry at {tracking_uri} ({key}); registered models there: {known or 'none'} "
-                f"({type(exc).__name__}); register one with servonet-export ... register=true"
-            ) from None
-        dst = Path(cache_dir) if cache_dir else Path(tempfile.mkdtemp(prefix="servonet-policy-"))
-        dst.mkdir(parents=True, exist_ok=True)
-        local = Path(
-            mlflow.artifacts.download_artifacts(artifact_uri=f"models:/{name}/{mv.version}", dst_path=str(dst))
-        )
-    # the sqlite registry leaves ModelVersion.model_id empty; its source is the LoggedModel's models:/<model_id>
-    model_id = mv.model_id or (mv.source[len(_MODELS) :] if str(mv.source).startswith(_MODELS) else None)
-    return local, RegisteredPolicy(name, int(mv.version), f"models:/{name}/{mv.version}", mv.run_id, model_id, alias)
-
-
-def policy_files(folder: Path) -> tuple[Path, Path]:
-    """``(model.onnx, policy.json)`` of an exported folder or of a downloaded MLflow model folder."""
-    if (folder / "MLmodel").is_file():  # the onnx flavor's data file is model.onnx too
-        return folder / ONNX_FILE, folder / _EXTRA / POLICY_FILE
-    return folder / ONNX_FILE, folder / POLICY_FILE

@@ -23,7 +23,7 @@ import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from servonet.config_utils import as_schema, flatten
+from servonet.config_utils import as_schema
 from servonet.control import ControlConfig, EpisodeResult, run_episode
 from servonet.control.targets import episode_floor_of, episode_targets
 from servonet.errors import ConfigError
@@ -31,11 +31,11 @@ from servonet.evaluation.config import BASELINE_KINDS, BaselineConfig, SamplingC
 from servonet.evaluation.events import DieMoveEvent, EventsConfig, ScriptedEvents
 from servonet.evaluation.ibvs import IBVSPolicy, teach_poses
 from servonet.evaluation.metrics import episode_metrics
+from servonet.evaluation.mlflow_run import log_evaluation
 from servonet.evaluation.placements import Placement, draw_placements, read_placements, write_placements
 from servonet.evaluation.report import write_report
 from servonet.progress import open_progress
 from servonet.rig import open_rig
-from servonet.tracking import log_run, policy_tags, run_tags
 from servonet.workspace import Preflight, Target, WorkspaceConfig, check_targets
 
 __all__ = ["check_plan", "control_for", "evaluate", "scenario_events", "scenario_placements"]
@@ -258,49 +258,5 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
     }
     report = write_report(frame, out, float(cfg.control.success_threshold_mm), extra)
     if cfg.mlflow.enabled:
-        _log_mlflow(cfg, report, out)
+        log_evaluation(cfg, report, out)
     return report
-
-
-_AGGREGATES = ("success_rate", "reached_rate", "max_joint_speed_ratio", "min_manipulability", "safety_events")
-_ERROR_STATS = ("final_error_mm", "handover_error_mm")
-
-
-def _numbers(agg: Mapping[str, Any]) -> dict[str, Any]:
-    """The metrics of one aggregate (``final_error_mm_p95``, ...); None where not defined."""
-    row = {k: agg.get(k) for k in _AGGREGATES}
-    return row | {f"{name}_{stat}": v for name in _ERROR_STATS for stat, v in agg[name].items()}
-
-
-def _flat_metrics(report: Mapping[str, Any]) -> dict[str, float]:
-    """The report's numbers as MLflow metrics: overall, ``<baseline>/...``, ``<baseline>/<scenario>/...``."""
-    nested = _numbers(report) | {b: _numbers(agg) for b, agg in report["by_baseline"].items()}
-    for g in report["groups"]:
-        nested[g["baseline"]][g["scenario"]] = _numbers(g)
-    return {k: float(v) for k, v in flatten(nested, sep="/").items() if v is not None}
-
-
-def _log_mlflow(cfg: DictConfig, report: Mapping[str, Any], out: Path) -> None:
-    params = {
-        "episodes": cfg.episodes,
-        "seed": cfg.seed,
-        "placements": cfg.placements or "drawn",
-        "baselines": ",".join(cfg.baselines),
-        "scenarios": ",".join(cfg.scenarios),
-        "policy.coarse": cfg.policy.coarse,
-        "policy.refine": cfg.policy.refine,
-        "control.success_threshold_mm": cfg.control.success_threshold_mm,
-        "control.gains.coarse.linear_mm_s": cfg.control.gains.coarse.linear_mm_s,
-        "control.gains.refine.linear_mm_s": cfg.control.gains.refine.linear_mm_s,
-        "control.dls": cfg.control.dls,
-    }
-    run_id = log_run(
-        cfg.mlflow.tracking_uri,
-        cfg.mlflow.experiment,
-        params=params,
-        metrics=_flat_metrics(report),
-        artifacts_dir=out,
-        tags=run_tags("evaluate", **policy_tags(report["policies_loaded"])),
-        run_name=cfg.mlflow.run_name or None,
-    )
-    (out / "mlflow_run_id.txt").write_text(run_id + "\n")
