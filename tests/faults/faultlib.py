@@ -10,7 +10,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from typing import Self
+from typing import Any, Self
 
 import numpy as np
 import pandas as pd
@@ -18,10 +18,21 @@ import pandas as pd
 import servonet.errors
 from servonet.kinematics import MECA500
 
-__all__ = ["TwinSocket", "assert_one_line_error", "assert_record_safe", "cli", "run_cli"]
+__all__ = ["TwinSocket", "assert_one_line_error", "assert_record_safe", "cli", "run_cli", "servo_overrides"]
 
 BIN = Path(sys.executable).parent
 _ERROR_LINE = re.compile(r"^(servonet-[a-z]+): ([A-Za-z]+): (.+)$")
+
+
+def servo_overrides(policies: Any, out: Path) -> list[str]:
+    """``servonet-servo`` overrides for a quick sim run: the two policies, no MLflow, no scene video."""
+    return [
+        f"policy.coarse={policies.coarse}",
+        f"policy.refine={policies.refine}",
+        "record.mlflow=false",
+        "record.scene_video=false",
+        f"out={out}",
+    ]
 
 
 def cli(app: str, *args: str, tmp_path: Path, **popen) -> subprocess.Popen:

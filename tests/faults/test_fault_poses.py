@@ -9,7 +9,7 @@ command and the TCP never below the table plane plus its clearance.
 from __future__ import annotations
 
 import pytest
-from faultlib import assert_one_line_error, assert_record_safe, run_cli
+from faultlib import assert_one_line_error, assert_record_safe, run_cli, servo_overrides
 
 from servonet.apps.servo import EXIT_NOT_REACHED
 
@@ -19,16 +19,7 @@ TABLE_FLOOR_MM = 5.0  # conf/workspace/default.yaml: table.z_mm 0 + clearance_mm
 
 
 def _servo(tiny_policies, tmp_path, *overrides):
-    return run_cli(
-        "servo",
-        f"policy.coarse={tiny_policies.coarse}",
-        f"policy.refine={tiny_policies.refine}",
-        "record.mlflow=false",
-        "record.scene_video=false",
-        f"out={tmp_path / 'run'}",
-        *overrides,
-        tmp_path=tmp_path,
-    )
+    return run_cli("servo", *servo_overrides(tiny_policies, tmp_path / "run"), *overrides, tmp_path=tmp_path)
 
 
 @pytest.mark.parametrize(

@@ -15,7 +15,7 @@ import time
 
 import imageio.v2 as imageio
 import pytest
-from faultlib import assert_one_line_error, assert_record_safe, cli
+from faultlib import assert_one_line_error, assert_record_safe, cli, servo_overrides
 
 from conftest import compose_app, file_digests
 from servonet.errors import ConfigError, HardwareError
@@ -27,18 +27,14 @@ def _servo_cfg(tiny_policies, out, *overrides):
     return compose_app(
         "servo",
         [
-            f"policy.coarse={tiny_policies.coarse}",
-            f"policy.refine={tiny_policies.refine}",
-            "record.mlflow=false",
-            "record.scene_video=false",
+            *servo_overrides(tiny_policies, out),
             "record.plots=false",
-            f"out={out}",
             *overrides,
         ],
     )
 
 
-def _video_frames(path) -> int:
+def _video_frames(path):  # unannotated: imageio types its readers as the base class
     with imageio.get_reader(path) as reader:  # an mp4 left unfinished has no index and does not open
         return reader.count_frames()
 
