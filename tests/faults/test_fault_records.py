@@ -34,10 +34,9 @@ def _servo_cfg(tiny_policies, out, *overrides):
     )
 
 
-def _video_frames(path):  # unannotated: imageio types its readers as the base class
+def _video_frames(path):
     with imageio.get_reader(path) as reader:  # an mp4 left unfinished has no index and does not open
-        # the ffmpeg plugin's reader counts frames; get_reader is typed as the plugin-agnostic base
-        return reader.count_frames()  # type: ignore[attr-defined]
+        return reader.count_frames()
 
 
 def test_sigint_mid_run_records_everything_and_exits_130(tiny_policies, tmp_path):
