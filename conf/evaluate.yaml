@@ -29,6 +29,11 @@ max_duration_s: 60.0
 move_timeout_s: 60.0
 out: ${paths.root_dir}/evaluate/${now:%Y-%m-%d_%H-%M-%S}
 progress: true
+workers: 1            # episode processes (sim only; null = one per core): the same report as serial
+ray:
+  address: null       # local | auto | ray://head:10001: episodes on Ray actors (workers of them)
+  num_cpus: null      # cores of a local Ray (null: all)
+  cpus_per_worker: 1.0
 mlflow:
   enabled: true
   tracking_uri: ${paths.mlflow_uri}

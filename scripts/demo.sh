@@ -21,10 +21,10 @@ step() { echo; echo "== [$(( $(date +%s) - T0 )) s] $*"; }
 best_ckpt() { ls -t "$1"/checkpoints/best-*.ckpt | head -n 1; }
 
 step "1/7 collect the coarse datasets (conf/demo/collect_coarse.yaml, collect_coarse_low.yaml)"
-$B/servonet-collect grid=coarse +demo=collect_coarse progress=false out="$OUT/data/coarse"
-$B/servonet-collect grid=coarse +demo=collect_coarse_low progress=false out="$OUT/data/coarse_low"
+$B/servonet-collect grid=coarse +demo=collect_coarse out="$OUT/data/coarse"
+$B/servonet-collect grid=coarse +demo=collect_coarse_low out="$OUT/data/coarse_low"
 step "2/7 collect the refine dataset (conf/demo/collect_refine.yaml)"
-$B/servonet-collect grid=refine +demo=collect_refine progress=false out="$OUT/data/refine"
+$B/servonet-collect grid=refine +demo=collect_refine out="$OUT/data/refine"
 
 declare -A DATA=([coarse]="$OUT/data/coarse,$OUT/data/coarse_low" [refine]="$OUT/data/refine")
 for role in coarse refine; do
@@ -35,8 +35,8 @@ for role in coarse refine; do
 done
 
 for role in coarse refine; do
-  step "4/7 export the $role policy"
-  $B/servonet-export checkpoint="$(best_ckpt "$OUT/train/$role")" out="$OUT/policies/$role" role=$role
+  step "4/7 export the $role policy (an MLflow model of its training run, registered as servonet-$role@champion)"
+  $B/servonet-export checkpoint="$(best_ckpt "$OUT/train/$role")" out="$OUT/policies/$role" role=$role register=true
 done
 POLICIES=(policy.coarse="$OUT/policies/coarse" policy.refine="$OUT/policies/refine")
 
@@ -45,7 +45,7 @@ rm -rf "$OUT/servo"  # servonet-servo never overwrites a record
 $B/servonet-servo "${POLICIES[@]}" +demo=servo out="$OUT/servo"
 
 step "6/7 evaluate: coarse-only vs two-network vs IBVS on unseen placements (conf/demo/evaluate.yaml)"
-$B/servonet-evaluate "${POLICIES[@]}" +demo=evaluate progress=false out="$OUT/eval"
+$B/servonet-evaluate "${POLICIES[@]}" +demo=evaluate out="$OUT/eval"
 
 step "7/7 done"
 cat <<TXT
@@ -53,7 +53,9 @@ cat <<TXT
 Summary table:   $OUT/eval/report.md  (above), numbers in $OUT/eval/report.json
 Plots:           $OUT/eval/error_hist.png  $OUT/eval/final_positions.png  $OUT/eval/scenario_bars.png
 Servo video:     $OUT/servo/endoscope.mp4  $OUT/servo/scene.mp4  (record: $OUT/servo/)
+Rerun recording: $OUT/servo/servo.rrd  (replay: .venv/bin/rerun $OUT/servo/servo.rrd)
 Learning curves: $OUT/train/coarse/  $OUT/train/refine/  (and in MLflow)
-MLflow UI:       scripts/mlflow_ui.sh   (runs/mlflow.db; experiments servonet-coarse, -refine, -servo, -evaluate)
+MLflow UI:       scripts/mlflow_ui.sh   (runs/mlflow.db; experiments servonet-coarse, -refine, -servo, -evaluate;
+                 models servonet-coarse@champion, servonet-refine@champion)
 Elapsed:         $(( $(date +%s) - T0 )) s
 TXT

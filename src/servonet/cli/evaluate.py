@@ -6,6 +6,8 @@ Examples::
     servonet-evaluate ... baseline=all scenario=all episodes=20
     servonet-evaluate ... scenario=start_y episodes=200 seed=123
     servonet-evaluate ... placements=my_test_set.csv
+    servonet-evaluate ... workers=4                      # episodes in 4 processes (sim): the same report
+    servonet-evaluate ... ray.address=auto workers=16    # on a Ray cluster
 """
 
 import sys

@@ -35,7 +35,7 @@ from servonet.data.record import describe_rig, record_trajectory
 from servonet.errors import ConfigError, DatasetError
 from servonet.rig import open_rig
 
-__all__ = ["Recorded", "LocalRecorder", "PoolRecorder", "open_recorder", "resolve_workers"]
+__all__ = ["Recorded", "LocalRecorder", "PoolRecorder", "open_recorder", "resolve_workers", "simulated_rig"]
 
 _SIMULATED = {"robot": ("sim",), "camera": ("sim",), "force_sensor": ("none", "sim")}
 _POLL_S = 0.1  # coordinator: progress/liveness poll while waiting for results, s
@@ -58,7 +58,8 @@ class Recorded:
     randomization: dict | None
 
 
-def _simulated(cfg: DictConfig) -> bool:
+def simulated_rig(cfg: DictConfig) -> bool:
+    """True when the robot, camera and force sensor are all simulated (parallel workers are allowed)."""
     return all(str(OmegaConf.select(cfg, f"{key}.kind", default="none")) in kinds for key, kinds in _SIMULATED.items())
 
 
@@ -76,7 +77,7 @@ def resolve_workers(cfg: DictConfig, n_trajectories: int) -> int:
         ConfigError: ``workers`` < 1, or > 1 with a real robot, camera or force sensor.
     """
     requested = cfg.workers
-    simulated = _simulated(cfg)
+    simulated = simulated_rig(cfg)
     if requested is None:
         requested = _available_cores() if simulated else 1
     if requested < 1:

@@ -31,6 +31,7 @@ __all__ = [
     "PolicyPathsConfig",
     "SuccessConfig",
     "MlflowConfig",
+    "RayConfig",
     "EvaluateConfig",
     "BASELINE_KINDS",
     "register",
@@ -213,6 +214,22 @@ class MlflowConfig:
 
 
 @dataclass
+class RayConfig:
+    """A Ray cluster for the episodes (``servonet.evaluation.parallel``).
+
+    Attributes:
+        address: null = no Ray; ``local`` = start one on this machine; ``auto`` or
+            ``ray://head:10001`` = an existing cluster (every node needs servonet installed).
+        num_cpus: cores a ``local`` Ray may use (null: all).
+        cpus_per_worker: cores each episode actor reserves (``workers`` actors).
+    """
+
+    address: str | None = None
+    num_cpus: int | None = None
+    cpus_per_worker: float = 1.0
+
+
+@dataclass
 class EvaluateConfig:
     """Root of ``servonet-evaluate``.
 
@@ -230,7 +247,10 @@ class EvaluateConfig:
         max_duration_s: default episode time limit on the rig's clock, s.
         move_timeout_s: limit of each reset move (MovePose to the start), s.
         out: output folder (report.json, report.md, plots, episodes.csv).
-        progress: show the rich progress bar.
+        progress: show the progress (a bar on a terminal, lines when piped).
+        workers: processes running episodes in parallel (simulated rig only; null = one per core);
+            with ``ray.address`` the number of Ray actors. Same rows as serial.
+        ray: a Ray cluster for the episodes.
         mlflow: MLflow logging.
         robot, camera, force_sensor, world: rig nodes for
             :func:`servonet.rig.open_rig` (typed by their own groups).
@@ -252,6 +272,8 @@ class EvaluateConfig:
     move_timeout_s: float = 60.0
     out: str = MISSING
     progress: bool = True
+    workers: int | None = 1
+    ray: RayConfig = field(default_factory=RayConfig)
     mlflow: MlflowConfig = field(default_factory=MlflowConfig)
     robot: Any = MISSING
     camera: Any = MISSING

@@ -1,8 +1,9 @@
 """Runs the evaluation: scenarios × baselines × placements on one rig per scenario.
 
-For every scenario the rig is opened once; every baseline runs the same
-placements in that world (coarse-only, two-network, IBVS side by side).
-Each episode is :func:`servonet.control.run_episode` from the placement's
+Every baseline runs the same placements of every scenario (coarse-only,
+two-network, IBVS side by side), each episode on a freshly opened rig
+(:class:`EpisodePlan`), so episodes are independent and run the same in this
+process or in parallel. Each episode is :func:`servonet.control.run_episode` from the placement's
 start pose with the die placed (or the table cleared); scripted events of the
 scenario (die moves, pushes) are played by the
 :class:`~servonet.evaluation.events.ScriptedEvents` hook. Rows of
@@ -38,7 +39,7 @@ from servonet.rig import open_rig
 from servonet.tracking import log_run, policy_tags, run_tags
 from servonet.workspace import Preflight, Target, WorkspaceConfig, check_targets
 
-__all__ = ["check_plan", "control_for", "evaluate", "scenario_events", "scenario_placements"]
+__all__ = ["EpisodePlan", "check_plan", "control_for", "evaluate", "scenario_events", "scenario_placements"]
 
 
 def scenario_placements(cfg: DictConfig, name: str, scenario: ScenarioConfig) -> list[Placement]:
@@ -194,8 +195,80 @@ def _progress(enabled: bool, total: int) -> Iterator[tuple[Any, Any]]:
         yield progress, progress.add_task("evaluate", total=total, ok=0)
 
 
+class EpisodePlan:
+    """Everything one episode needs, built from the composed config alone.
+
+    The coordinator and every worker process (``workers=N``) or Ray actor
+    (``ray.address``) build the same plan from the same config, so an episode is
+    named by ``(scenario, baseline label, index)`` and runs the same wherever it runs:
+    each one on a fresh rig (IBVS taught on it), so its result depends on its
+    placement, not on the episodes before it.
+
+    Args:
+        cfg: the composed ``evaluate`` config.
+    """
+
+    def __init__(self, cfg: DictConfig):
+        self.cfg = cfg
+        self.baselines = dict(_baselines(cfg))
+        self.scenarios = {n: cast(ScenarioConfig, OmegaConf.to_object(s)) for n, s in cfg.scenarios.items()}
+        if not self.scenarios:
+            raise ConfigError("no scenario selected; use e.g. scenario=nominal or scenario=all")
+        self.placements = {n: scenario_placements(cfg, n, s) for n, s in self.scenarios.items()}
+        self.workspace = as_schema(cfg.workspace, WorkspaceConfig)
+        self.policies = _Policies(cfg.policy, int(cfg.control.ort_threads), str(cfg.mlflow.tracking_uri))
+
+    def tasks(self) -> list[tuple[str, str, int]]:
+        """``(scenario, baseline label, index)`` of every episode, in report order."""
+        return [
+            (sname, label, i)
+            for sname in self.scenarios
+            for label, baseline in self.baselines.items()
+            for i in range(len(self.placements[sname][: baseline.episodes]))
+        ]
+
+    def load_policies(self) -> None:
+        """Loads (and checks) every policy a selected baseline drives with, before anything moves."""
+        kinds = {b.kind for b in self.baselines.values()}
+        roles = (["coarse"] if kinds & {"two_network", "coarse_only"} else []) + (
+            ["refine"] if "two_network" in kinds else []
+        )
+        for role in roles:
+            self.policies.get(role)
+
+    def episode(self, task: tuple[str, str, int]) -> dict:
+        """Runs one episode on a fresh rig; returns its report row."""
+        sname, label, i = task
+        cfg, scenario, baseline = self.cfg, self.scenarios[sname], self.baselines[label]
+        pl = self.placements[sname][i]
+        control = control_for(cfg, scenario)
+        max_duration = scenario.max_duration_s if scenario.max_duration_s is not None else cfg.max_duration_s
+        with open_rig(cfg) as rig:
+            predictors = _predictors(baseline, self.policies, rig, cfg, control)
+            if not scenario.die:
+                rig.clear_target()
+            events = scenario_events(scenario, pl, cfg.sampling.region)
+            result: EpisodeResult = run_episode(
+                rig,
+                predictors,
+                control,
+                start_pose=np.array(pl.start_pose),
+                die=(pl.die_x_mm, pl.die_y_mm, pl.die_yaw_deg) if scenario.die else None,
+                on_tick=ScriptedEvents(events, control.admittance.sensor_to_ee),
+                max_duration_s=max_duration,
+                start_timeout_s=cfg.move_timeout_s,
+                workspace=self.workspace,
+            )
+        m = episode_metrics(result, cfg.success.blank_max_travel_mm, control.switching.refine_below_mm)
+        return {"baseline": label, "scenario": sname, "episode": i, **pl.as_row(), **m}
+
+
 def evaluate(cfg: DictConfig, command: str = "") -> dict:
     """Runs every selected scenario × baseline × placement; writes the report into ``cfg.out``.
+
+    Episodes run in this process (``workers=1``), in ``workers`` local processes, or on a
+    Ray cluster (``ray.address``) (:func:`servonet.evaluation.parallel.run_episodes`): the
+    same rows in the same order either way.
 
     Args:
         cfg: the composed ``evaluate`` config.
@@ -204,48 +277,26 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
     Returns:
         The report dict (as in ``report.json``).
     """
+    from servonet.evaluation.parallel import run_episodes
+
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
-    baselines = _baselines(cfg)
-    scenarios = {n: cast(ScenarioConfig, OmegaConf.to_object(s)) for n, s in cfg.scenarios.items()}
-    if not scenarios:
-        raise ConfigError("no scenario selected; use e.g. scenario=nominal or scenario=all")
-    plan = {n: scenario_placements(cfg, n, s) for n, s in scenarios.items()}
+    episodes = EpisodePlan(cfg)
+    scenarios, plan, policies = episodes.scenarios, episodes.placements, episodes.policies
     for n, pls in plan.items():
         write_placements(out / f"placements_{n}.csv", pls)
-    workspace = as_schema(cfg.workspace, WorkspaceConfig)
-    check_plan(cfg, scenarios, plan, baselines)
-    policies = _Policies(cfg.policy, int(cfg.control.ort_threads), str(cfg.mlflow.tracking_uri))
-    rows: list[dict] = []
-    total = sum(len(p[: b.episodes]) for p in plan.values() for _, b in baselines)
-    with _progress(bool(cfg.progress), total) as (progress, task):
+    check_plan(cfg, scenarios, plan, list(episodes.baselines.items()))
+    episodes.load_policies()
+    tasks = episodes.tasks()
+    with _progress(bool(cfg.progress), len(tasks)) as (progress, task):
         ok = 0
-        for sname, scenario in scenarios.items():
-            control = control_for(cfg, scenario)
-            max_duration = scenario.max_duration_s if scenario.max_duration_s is not None else cfg.max_duration_s
-            with open_rig(cfg) as rig:
-                for label, baseline in baselines:
-                    progress.update(task, description=f"{sname} · {label}")
-                    predictors = _predictors(baseline, policies, rig, cfg, control)
-                    for i, pl in enumerate(plan[sname][: baseline.episodes]):
-                        if not scenario.die:
-                            rig.clear_target()
-                        events = scenario_events(scenario, pl, cfg.sampling.region)
-                        result: EpisodeResult = run_episode(
-                            rig,
-                            predictors,
-                            control,
-                            start_pose=np.array(pl.start_pose),
-                            die=(pl.die_x_mm, pl.die_y_mm, pl.die_yaw_deg) if scenario.die else None,
-                            on_tick=ScriptedEvents(events, control.admittance.sensor_to_ee),
-                            max_duration_s=max_duration,
-                            start_timeout_s=cfg.move_timeout_s,
-                            workspace=workspace,
-                        )
-                        m = episode_metrics(result, cfg.success.blank_max_travel_mm, control.switching.refine_below_mm)
-                        rows.append({"baseline": label, "scenario": sname, "episode": i, **pl.as_row(), **m})
-                        ok += int(m["success"])
-                        progress.update(task, advance=1, ok=ok)
+
+        def done(row: dict) -> None:
+            nonlocal ok
+            ok += int(row["success"])
+            progress.update(task, advance=1, ok=ok, description=f"{row['scenario']} · {row['baseline']}")
+
+        rows = run_episodes(cfg, episodes, tasks, done)
     frame = pd.DataFrame(rows)
     extra = {
         "command": command,
