@@ -220,6 +220,36 @@ def tiny_train_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return collect_tiny(tmp_path_factory.mktemp("tiny_train") / "dataset", TINY_TRAIN_DATA_OVERRIDES)
 
 
+# Trainings of a second or two for the tests of what surrounds training (tracking, sweeps, launchers,
+# notebooks, the MLflow UI): tiny input, one thread, two batches, no bar, plots or system metrics.
+QUICK_TRAIN_OVERRIDES = [
+    "data.image_hw=[48,64]",
+    "torch_threads=1",
+    "~callbacks.progress_bar",
+    "trainer.enable_model_summary=false",
+    "plots.enabled=false",
+    "trainer.limit_train_batches=2",
+    "trainer.limit_val_batches=1",
+    "system_metrics_s=null",
+]
+
+
+def quick_train_args(checkpoint: Any, tracking_uri: str, *more: str) -> list[str]:
+    """``servonet-train`` overrides: ``checkpoint``'s dataset and cache, ``tracking_uri``, quick settings, ``more``."""
+    data = [f"data.paths=[{checkpoint.dataset_dir}]", f"data.cache_dir={checkpoint.cache_dir}"]
+    return [*data, f"logger.tracking_uri={tracking_uri}", *QUICK_TRAIN_OVERRIDES, *more]
+
+
+def run_train_cli(monkeypatch: pytest.MonkeyPatch, *args: str) -> None:
+    """Runs ``servonet-train ARGS`` in this process (Hydra's basic launcher runs ``-m`` jobs in sequence)."""
+    import sys
+
+    from servonet.cli.train import main
+
+    monkeypatch.setattr(sys, "argv", ["servonet-train", *args])
+    main()
+
+
 @pytest.fixture(scope="session")
 def tiny_checkpoint(tmp_path_factory, tiny_train_dataset):
     """The small CNN trained by ``servonet.training.train`` on ``tiny_train_dataset``, tracked in MLflow.

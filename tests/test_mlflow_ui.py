@@ -12,7 +12,6 @@ import os
 import shutil
 import signal
 import subprocess
-import sys
 import time
 import urllib.request
 from pathlib import Path
@@ -33,18 +32,6 @@ FLAGS = [
     "--disable-component-update",
     "--disable-sync",
     "--no-first-run",
-]
-SWEEP = [
-    "model=coarse",
-    "data.image_hw=[48,64]",
-    "torch_threads=1",
-    "~callbacks.progress_bar",
-    "trainer.enable_model_summary=false",
-    "plots.enabled=false",
-    "trainer.max_epochs=3",
-    "trainer.limit_train_batches=2",
-    "trainer.limit_val_batches=1",
-    "system_metrics_s=null",
 ]
 
 
@@ -77,38 +64,13 @@ def test_the_ui_shows_the_capacity_sweep_as_one_selection_with_val_mae_curves(
     _browser_or_skip()
     from playwright.sync_api import sync_playwright
 
-    from servonet.cli.train import main
+    from conftest import quick_train_args, run_train_cli
 
     uri = f"sqlite:///{tmp_path / 'store' / 'mlflow.db'}"
-    common = [f"data.paths=[{tiny_checkpoint.dataset_dir}]", f"data.cache_dir={tiny_checkpoint.cache_dir}"]
-    monkeypatch.setattr(
-        sys,
-        "argv",
-        [
-            "servonet-train",
-            "-m",
-            "model.dense_units=8",
-            *common,
-            f"logger.tracking_uri={uri}",
-            *SWEEP,
-            f"hydra.sweep.dir={tmp_path / 'other'}",
-        ],
-    )
-    main()  # another sweep in the same experiment: the selection must leave it out
-    monkeypatch.setattr(
-        sys,
-        "argv",
-        [
-            "servonet-train",
-            "-m",
-            "hparams_search=capacity",
-            *common,
-            f"logger.tracking_uri={uri}",
-            *SWEEP,
-            f"hydra.sweep.dir={tmp_path / 'cap'}",
-        ],
-    )
-    main()
+    common = quick_train_args(tiny_checkpoint, uri, "trainer.max_epochs=3")
+    # another sweep in the same experiment first: the selection must leave it out
+    run_train_cli(monkeypatch, "-m", "model.dense_units=8", *common, f"hydra.sweep.dir={tmp_path / 'other'}")
+    run_train_cli(monkeypatch, "-m", "hparams_search=capacity", *common, f"hydra.sweep.dir={tmp_path / 'cap'}")
     client = MlflowClient(uri)
     exp = client.get_experiment_by_name("servonet-coarse")
     assert exp is not None and exp.tags["mlflow.experimentKind"] == "custom_model_development"

@@ -62,32 +62,14 @@ def test_dataset_explorer_on_tiny_dataset(tiny_coarse_dataset, tmp_path):
 
 def test_compare_runs_selects_one_sweep_and_its_best_values(tiny_checkpoint, tmp_path, monkeypatch):
     """Two sweeps in one store: the notebook compares the newest one, its runs and best values only."""
-    import sys
-
     from mlflow import MlflowClient
 
-    from servonet.cli.train import main
+    from conftest import quick_train_args, run_train_cli
 
     uri = f"sqlite:///{tmp_path / 'store' / 'mlflow.db'}"
-    common = [
-        f"data.paths=[{tiny_checkpoint.dataset_dir}]",
-        f"data.cache_dir={tiny_checkpoint.cache_dir}",
-        f"logger.tracking_uri={uri}",
-        "model=small",
-        "data.image_hw=[48,64]",
-        "torch_threads=1",
-        "~callbacks.progress_bar",
-        "trainer.enable_model_summary=false",
-        "plots.enabled=false",
-        "trainer.max_epochs=2",
-        "trainer.limit_train_batches=2",
-        "trainer.limit_val_batches=1",
-        "system_metrics_s=null",
-    ]
+    common = quick_train_args(tiny_checkpoint, uri, "model=small", "trainer.max_epochs=2")
     for name, values in (("old", "8"), ("new", "16,32")):
-        argv = ["servonet-train", "-m", *common, f"model.dense_units={values}", f"hydra.sweep.dir={tmp_path / name}"]
-        monkeypatch.setattr(sys, "argv", argv)
-        main()
+        run_train_cli(monkeypatch, "-m", *common, f"model.dense_units={values}", f"hydra.sweep.dir={tmp_path / name}")
     client = MlflowClient(uri)
     runs = client.search_runs([client.get_experiment_by_name("servonet-coarse").experiment_id])
     new = [r for r in runs if r.data.params["model.dense_units"] in ("16", "32")]

@@ -78,6 +78,28 @@ def test_train_export_register_then_servo_names_the_version(tiny_checkpoint, tmp
     assert run.data.tags["servonet.policy.coarse"] == f"servonet-coarse/{version.version}"
     assert run.data.tags["servonet.policy.coarse.run_id"] == tiny_checkpoint.run_id
 
+    from conftest import compose_app
+    from servonet.evaluation import evaluate
+
+    cfg = compose_app(
+        "evaluate",
+        [
+            "policy.coarse=models:/servonet-coarse@champion",
+            "baseline=coarse_only",
+            "episodes=1",
+            "max_duration_s=2",
+            "progress=false",
+            f"paths.mlflow_uri={uri}",
+            f"out={tmp_path / 'eval'}",
+        ],
+    )
+    report = evaluate(cfg)
+    loaded = report["policies_loaded"]["coarse"]["registered"]
+    assert (loaded["name"], loaded["version"], loaded["run_id"]) == (reg["name"], reg["version"], reg["run_id"])
+    eval_run = client.get_run((tmp_path / "eval" / "mlflow_run_id.txt").read_text().strip())
+    assert eval_run.data.tags["servonet.app"] == "evaluate"
+    assert eval_run.data.tags["servonet.policy.coarse"] == f"servonet-coarse/{version.version}"
+
 
 def test_a_missing_model_or_store_fails_clearly_and_creates_nothing(tiny_checkpoint, tmp_path):
     from conftest import compose_app

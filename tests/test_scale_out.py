@@ -3,48 +3,24 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import pytest
 from mlflow import MlflowClient
 from omegaconf import OmegaConf
 
-from conftest import compose_app
+from conftest import compose_app, quick_train_args, run_train_cli
 
 pytestmark = pytest.mark.slow
 
-TINY = [
-    "model=small",
-    "data.image_hw=[48,64]",
-    "torch_threads=1",
-    "~callbacks.progress_bar",
-    "trainer.enable_model_summary=false",
-    "plots.enabled=false",
-    "trainer.max_epochs=1",
-    "trainer.limit_train_batches=2",
-    "trainer.limit_val_batches=1",
-    "system_metrics_s=null",
-]
+TINY = ["model=small", "trainer.max_epochs=1"]
 
 
 def _sweep(monkeypatch, tiny_checkpoint, tmp_path, launcher: str) -> tuple[list, str]:
-    from servonet.cli.train import main
-
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
     sweep_dir = tmp_path / "sweep"
-    args = [
-        "-m",
-        f"launcher={launcher}",
-        f"data.paths=[{tiny_checkpoint.dataset_dir}]",
-        f"data.cache_dir={tiny_checkpoint.cache_dir}",
-        f"logger.tracking_uri={uri}",
-        *TINY,
-        "model.dense_units=16,32",
-        f"hydra.sweep.dir={sweep_dir}",
-    ]
-    monkeypatch.setattr(sys, "argv", ["servonet-train", *args])
-    main()
+    args = quick_train_args(tiny_checkpoint, uri, *TINY, "model.dense_units=16,32", f"hydra.sweep.dir={sweep_dir}")
+    run_train_cli(monkeypatch, "-m", f"launcher={launcher}", *args)
     client = MlflowClient(uri)
     exp = client.get_experiment_by_name("servonet-coarse")
     assert exp is not None
@@ -96,16 +72,15 @@ def test_ddp_cpu_trains_with_two_processes(tiny_checkpoint, tmp_path):
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
     cfg = compose_app(
         "train",
-        [
+        quick_train_args(
+            tiny_checkpoint,
+            uri,
             "trainer=ddp_cpu",
-            f"data.paths=[{tiny_checkpoint.dataset_dir}]",
-            f"data.cache_dir={tiny_checkpoint.cache_dir}",
-            f"logger.tracking_uri={uri}",
             f"out_dir={tmp_path / 'run'}",
             *TINY,
-            "trainer.limit_train_batches=4",
+            "trainer.limit_train_batches=4",  # 2 batches per rank (the later override wins)
             "trainer.limit_val_batches=2",
-        ],
+        ),
     )
     best = train(cfg)
     record = json.loads((tmp_path / "run" / "metrics.json").read_text())

@@ -13,6 +13,7 @@ import torch
 from mlflow import MlflowClient
 from omegaconf import OmegaConf
 
+from conftest import quick_train_args, run_train_cli
 from servonet.data import VelocityDataModule
 from servonet.models import VelocityRegressor, linear_direction_angle_deg
 from servonet.training import predict_dataloader
@@ -28,14 +29,6 @@ FAST = [
     "plots.enabled=false",
     "trainer.limit_train_batches=5",
 ]
-
-
-def run_cli(monkeypatch, *args: str) -> None:
-    """Runs ``servonet-train ARGS`` in this process (Hydra's basic launcher runs -m jobs in sequence)."""
-    from servonet.cli.train import main
-
-    monkeypatch.setattr(sys, "argv", ["servonet-train", *args])
-    main()
 
 
 def test_run_is_tracked_with_params_metrics_and_artifacts(tiny_checkpoint, tmp_path):
@@ -102,10 +95,10 @@ def test_cli_run_and_two_point_sweep_create_mlflow_runs(tiny_checkpoint, tmp_pat
         f"logger.tracking_uri={uri}",
         *FAST,
     ]
-    run_cli(
+    run_train_cli(
         monkeypatch, *common, "trainer.max_epochs=2", "system_metrics_s=0.2", f"hydra.run.dir={tmp_path / 'single'}"
     )
-    run_cli(
+    run_train_cli(
         monkeypatch,
         "-m",
         *common,
@@ -163,21 +156,9 @@ def test_the_console_shows_each_lightning_line_once(tiny_checkpoint, tmp_path):
 @pytest.mark.slow
 def test_capacity_and_optuna_sweeps_run(tiny_checkpoint, tmp_path, monkeypatch):
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
-    common = [
-        f"data.paths=[{tiny_checkpoint.dataset_dir}]",
-        f"data.cache_dir={tiny_checkpoint.cache_dir}",
-        f"logger.tracking_uri={uri}",
-        "data.image_hw=[48,64]",
-        "torch_threads=1",
-        "~callbacks.progress_bar",
-        "trainer.enable_model_summary=false",
-        "plots.enabled=false",
-        "trainer.max_epochs=1",
-        "trainer.limit_train_batches=2",
-        "trainer.limit_val_batches=1",
-    ]
-    run_cli(monkeypatch, "-m", "hparams_search=capacity", *common, f"hydra.sweep.dir={tmp_path / 'cap'}")
-    run_cli(
+    common = quick_train_args(tiny_checkpoint, uri, "trainer.max_epochs=1")
+    run_train_cli(monkeypatch, "-m", "hparams_search=capacity", *common, f"hydra.sweep.dir={tmp_path / 'cap'}")
+    run_train_cli(
         monkeypatch,
         "-m",
         "hparams_search=optuna",
