@@ -16,11 +16,11 @@ pytestmark = pytest.mark.slow
 TINY = ["model=small", "trainer.max_epochs=1"]
 
 
-def _sweep(monkeypatch, tiny_checkpoint, tmp_path, launcher: str) -> tuple[list, str]:
+def _sweep(monkeypatch, tiny_checkpoint, tmp_path, launcher: str, *extra: str) -> tuple[list, str]:
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
     sweep_dir = tmp_path / "sweep"
     args = quick_train_args(tiny_checkpoint, uri, *TINY, "model.dense_units=16,32", f"hydra.sweep.dir={sweep_dir}")
-    run_train_cli(monkeypatch, "-m", f"launcher={launcher}", *args)
+    run_train_cli(monkeypatch, "-m", f"launcher={launcher}", *args, *extra)
     client = MlflowClient(uri)
     exp = client.get_experiment_by_name("servonet-coarse")
     assert exp is not None
@@ -50,6 +50,14 @@ def test_submitit_local_launcher_runs_the_sweep_as_submitit_jobs(tiny_checkpoint
     _check_sweep(runs, sweep_dir)
     logs = sorted(p.name for p in (tmp_path / "sweep" / ".submitit").rglob("*_log.out"))
     assert len(logs) == 2  # one submitit job per sweep point, each with its own log
+
+
+@pytest.mark.timeout(600)
+def test_ray_launcher_runs_the_sweep_on_a_local_ray(tiny_checkpoint, tmp_path, monkeypatch):
+    pytest.importorskip("ray", reason="ray is the cluster extra (scripts/test.sh installs it)")
+    runs, sweep_dir = _sweep(monkeypatch, tiny_checkpoint, tmp_path, "ray", "hydra.launcher.ray.init.num_cpus=2")
+    _check_sweep(runs, sweep_dir)
+    assert OmegaConf.load(f"{sweep_dir}/multirun.yaml").hydra.launcher._target_.endswith("RayLauncher")
 
 
 def test_every_launcher_option_composes():

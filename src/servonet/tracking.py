@@ -22,6 +22,7 @@ opens them on its model-training view.
 from __future__ import annotations
 
 import hashlib
+import warnings
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
@@ -200,7 +201,9 @@ def mlflow_dataset(folder: str | Path) -> Any:
     path = Path(folder).resolve()
     kind = read_meta(path).get("kind", "unknown")
     table = pd.read_csv(path / LABELS_FILE)
-    return from_pandas(table, source=str(path), name=f"{kind}/{path.name}", digest=content_hash(path))
+    with warnings.catch_warnings():  # its schema hint on integer columns (trajectory, cell) is about serving
+        warnings.simplefilter("ignore", UserWarning)
+        return from_pandas(table, source=str(path), name=f"{kind}/{path.name}", digest=content_hash(path))
 
 
 def dataset_input(folder: str | Path, context: str) -> Any:
