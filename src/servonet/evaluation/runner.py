@@ -1,14 +1,18 @@
-"""Runs the evaluation: scenarios × baselines × placements on one rig per scenario.
+"""Runs the evaluation: scenarios × baselines × placements, each episode on its own rig.
 
 Every baseline runs the same placements of every scenario (coarse-only,
 two-network, IBVS side by side), each episode on a freshly opened rig
 (:class:`EpisodePlan`), so episodes are independent and run the same in this
-process or in parallel. Each episode is :func:`servonet.control.run_episode` from the placement's
+process or in parallel (:mod:`servonet.evaluation.parallel`). Each episode is
+:func:`servonet.control.run_episode` from the placement's
 start pose with the die placed (or the table cleared); scripted events of the
 scenario (die moves, pushes) are played by the
 :class:`~servonet.evaluation.events.ScriptedEvents` hook. Rows of
 :func:`~servonet.evaluation.metrics.episode_metrics` go to
 :func:`~servonet.evaluation.report.write_report` and an MLflow run.
+
+(~360 lines: the episode plan sits beside the scenario helpers it composes while the
+per-episode world variation rework of this module is in flight; split them once it lands.)
 """
 
 from __future__ import annotations
