@@ -64,12 +64,15 @@ def test_train_export_register_then_servo_names_the_version(tiny_checkpoint, tmp
             servo,
             "policy.coarse=models:/servonet-coarse@champion",
             f"paths.mlflow_uri={uri}",
+            f"paths.cache_dir={tmp_path / 'cache'}",
             f"out={record}",
             *SERVO_FAST,
             f"hydra.run.dir={tmp_path / 'hydra_servo'}",
         )
     assert stopped.value.code in (None, 0, 3)
     summary = json.loads((record / "summary.json").read_text())
+    cached = list((tmp_path / "cache" / "models").glob(f"*/servonet-coarse/{version.version}/MLmodel"))
+    assert len(cached) == 1  # downloaded into paths.cache_dir, once per store and version
     reg = summary["policies"]["coarse"]["registered"]
     assert reg["name"] == "servonet-coarse" and reg["version"] == int(version.version) and reg["alias"] == "champion"
     assert reg["run_id"] == tiny_checkpoint.run_id
@@ -90,6 +93,7 @@ def test_train_export_register_then_servo_names_the_version(tiny_checkpoint, tmp
             "max_duration_s=2",
             "progress=false",
             f"paths.mlflow_uri={uri}",
+            f"paths.cache_dir={tmp_path / 'cache'}",
             f"out={tmp_path / 'eval'}",
         ],
     )
@@ -106,11 +110,16 @@ def test_a_missing_model_or_store_fails_clearly_and_creates_nothing(tiny_checkpo
     from servonet.apps.servo import servo
 
     uri = tiny_checkpoint.tracking_uri
-    cfg = compose_app("servo", ["policy.coarse=models:/servonet-coarse@nope", f"paths.mlflow_uri={uri}", *SERVO_FAST])
+    cfg = compose_app(
+        "servo",
+        ["policy.coarse=models:/servonet-coarse@nope", f"paths.mlflow_uri={uri}", f"out={tmp_path / 'r'}", *SERVO_FAST],
+    )
     with pytest.raises(PolicyError, match=r"not in the registry at sqlite:///.*registered models there"):
         servo(cfg)
     empty = tmp_path / "elsewhere"
-    cfg = compose_app("servo", ["policy.coarse=models:/servonet-coarse@champion", f"paths.root_dir={empty}"])
+    cfg = compose_app(
+        "servo", ["policy.coarse=models:/servonet-coarse@champion", f"paths.root_dir={empty}", *SERVO_FAST]
+    )
     with pytest.raises(PolicyError, match="no MLflow store there"):
         servo(cfg)
     assert not (empty / "mlflow.db").exists()

@@ -133,9 +133,9 @@ def servo(cfg: DictConfig) -> EpisodeResult:
     dies = ([] if cfg.die is None else [cfg.die[:2]]) + [m.die[:2] for m in events_cfg.die_moves]
     check_targets(episode_targets("", cfg.start, dies, control, workspace), workspace)
     threads = control.ort_threads
-    uri = cfg.record.tracking_uri  # the store of models:/ URIs too
-    coarse = Policy.load(cfg.policy.coarse, threads=threads, tracking_uri=uri)
-    refine = Policy.load(cfg.policy.refine, threads=threads, tracking_uri=uri) if cfg.policy.refine else None
+    where = {"tracking_uri": cfg.record.tracking_uri, "cache_dir": Path(cfg.paths.cache_dir) / "models"}  # models:/
+    coarse = Policy.load(cfg.policy.coarse, threads=threads, **where)
+    refine = Policy.load(cfg.policy.refine, threads=threads, **where) if cfg.policy.refine else None
     for slot, pol in (("coarse", coarse), ("refine", refine)):
         if pol is not None and pol.role != slot:
             raise PolicyError(

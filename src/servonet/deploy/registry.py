@@ -14,6 +14,7 @@ downloads it through MLflow, so the same URI also loads as
 
 from __future__ import annotations
 
+import hashlib
 import json
 import tempfile
 from collections.abc import Iterator
@@ -201,7 +202,8 @@ def fetch_policy(
     Args:
         uri: ``models:/name@alias`` or ``models:/name/version``.
         tracking_uri: the store to look in (a ``sqlite:///`` file must exist: none is created).
-        cache_dir: destination (default: a new temp folder).
+        cache_dir: downloads go to ``<cache_dir>/<store hash>/<name>/<version>`` and are reused
+            (default: a new temp folder).
         key: the config key that set ``tracking_uri``, for messages.
 
     Returns:
@@ -225,11 +227,12 @@ def fetch_policy(
                 f"{uri}: not in the registry at {tracking_uri} ({key}); registered models there: {known or 'none'} "
                 f"({type(exc).__name__}); register one with servonet-export ... register=true"
             ) from None
-        dst = Path(cache_dir) if cache_dir else Path(tempfile.mkdtemp(prefix="servonet-policy-"))
-        dst.mkdir(parents=True, exist_ok=True)
-        local = Path(
-            mlflow.artifacts.download_artifacts(artifact_uri=f"models:/{name}/{mv.version}", dst_path=str(dst))
-        )
+        root = Path(cache_dir) if cache_dir else Path(tempfile.mkdtemp(prefix="servonet-policy-"))
+        store = hashlib.sha1(tracking_uri.encode()).hexdigest()[:10]  # another store's v1 is another model
+        local = root / store / name / str(mv.version)  # a version never changes: downloaded once
+        if not (local / "MLmodel").is_file():
+            local.mkdir(parents=True, exist_ok=True)
+            mlflow.artifacts.download_artifacts(artifact_uri=f"models:/{name}/{mv.version}", dst_path=str(local))
     # the sqlite registry leaves ModelVersion.model_id empty; its source is the LoggedModel's models:/<model_id>
     model_id = mv.model_id or (mv.source[len(_MODELS) :] if str(mv.source).startswith(_MODELS) else None)
     return local, RegisteredPolicy(name, int(mv.version), f"models:/{name}/{mv.version}", mv.run_id, model_id, alias)

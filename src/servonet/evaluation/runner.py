@@ -87,10 +87,10 @@ def scenario_events(scenario: ScenarioConfig, placement: Placement, region: Any)
 class _Policies:
     """Loads exported policies once, on first use."""
 
-    def __init__(self, paths: DictConfig, ort_threads: int, tracking_uri: str):
+    def __init__(self, paths: DictConfig, ort_threads: int, tracking_uri: str, cache_dir: Path):
         self.paths = paths
         self.ort_threads = ort_threads
-        self.tracking_uri = tracking_uri  # the store of models:/ URIs
+        self.tracking_uri, self.cache_dir = tracking_uri, cache_dir  # where models:/ URIs resolve and download
         self._loaded: dict[str, Any] = {}
 
     def get(self, role: str) -> Any:
@@ -100,7 +100,9 @@ class _Policies:
                 raise ConfigError(f"policy.{role} is not set; give policy.{role}=DIR (an exported policy folder)")
             from servonet.deploy import Policy
 
-            policy = Policy.load(str(path), threads=self.ort_threads, tracking_uri=self.tracking_uri)
+            policy = Policy.load(
+                str(path), threads=self.ort_threads, tracking_uri=self.tracking_uri, cache_dir=self.cache_dir
+            )
             if policy.role != role:
                 raise ConfigError(
                     f"policy.{role}={path} is a {policy.role} policy (policy.json role); pass the {role} policy"
@@ -220,7 +222,8 @@ class EpisodePlan:
             raise ConfigError("no scenario selected; use e.g. scenario=nominal or scenario=all")
         self.placements = {n: scenario_placements(cfg, n, s) for n, s in self.scenarios.items()}
         self.workspace = as_schema(cfg.workspace, WorkspaceConfig)
-        self.policies = _Policies(cfg.policy, int(cfg.control.ort_threads), str(cfg.mlflow.tracking_uri))
+        models = Path(cfg.paths.cache_dir) / "models"
+        self.policies = _Policies(cfg.policy, int(cfg.control.ort_threads), str(cfg.mlflow.tracking_uri), models)
 
     def tasks(self) -> list[tuple[str, str, int]]:
         """``(scenario, baseline label, index)`` of every episode, in report order."""
