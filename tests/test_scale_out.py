@@ -3,48 +3,24 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import pytest
 from mlflow import MlflowClient
 from omegaconf import OmegaConf
 
-from conftest import compose_app
+from conftest import compose_app, quick_train_args, run_train_cli
 
 pytestmark = pytest.mark.slow
 
-TINY = [
-    "model=small",
-    "data.image_hw=[48,64]",
-    "torch_threads=1",
-    "~callbacks.progress_bar",
-    "trainer.enable_model_summary=false",
-    "plots.enabled=false",
-    "trainer.max_epochs=1",
-    "trainer.limit_train_batches=2",
-    "trainer.limit_val_batches=1",
-    "system_metrics_s=null",
-]
+TINY = ["model=small", "trainer.max_epochs=1"]
 
 
-def _sweep(monkeypatch, tiny_checkpoint, tmp_path, launcher: str) -> tuple[list, str]:
-    from servonet.cli.train import main
-
+def _sweep(monkeypatch, tiny_checkpoint, tmp_path, launcher: str, *extra: str) -> tuple[list, str]:
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
     sweep_dir = tmp_path / "sweep"
-    args = [
-        "-m",
-        f"launcher={launcher}",
-        f"data.paths=[{tiny_checkpoint.dataset_dir}]",
-        f"data.cache_dir={tiny_checkpoint.cache_dir}",
-        f"logger.tracking_uri={uri}",
-        *TINY,
-        "model.dense_units=16,32",
-        f"hydra.sweep.dir={sweep_dir}",
-    ]
-    monkeypatch.setattr(sys, "argv", ["servonet-train", *args])
-    main()
+    args = quick_train_args(tiny_checkpoint, uri, *TINY, "model.dense_units=16,32", f"hydra.sweep.dir={sweep_dir}")
+    run_train_cli(monkeypatch, "-m", f"launcher={launcher}", *args, *extra)
     client = MlflowClient(uri)
     exp = client.get_experiment_by_name("servonet-coarse")
     assert exp is not None
@@ -76,6 +52,14 @@ def test_submitit_local_launcher_runs_the_sweep_as_submitit_jobs(tiny_checkpoint
     assert len(logs) == 2  # one submitit job per sweep point, each with its own log
 
 
+@pytest.mark.timeout(600)
+def test_ray_launcher_runs_the_sweep_on_a_local_ray(tiny_checkpoint, tmp_path, monkeypatch):
+    pytest.importorskip("ray", reason="ray is the cluster extra (scripts/test.sh installs it)")
+    runs, sweep_dir = _sweep(monkeypatch, tiny_checkpoint, tmp_path, "ray", "hydra.launcher.ray.init.num_cpus=2")
+    _check_sweep(runs, sweep_dir)
+    assert OmegaConf.load(f"{sweep_dir}/multirun.yaml").hydra.launcher._target_.endswith("RayLauncher")
+
+
 def test_every_launcher_option_composes():
     for name in ("joblib", "submitit_local", "submitit_slurm", "ray"):
         from hydra import compose, initialize_config_dir
@@ -96,16 +80,15 @@ def test_ddp_cpu_trains_with_two_processes(tiny_checkpoint, tmp_path):
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
     cfg = compose_app(
         "train",
-        [
+        quick_train_args(
+            tiny_checkpoint,
+            uri,
             "trainer=ddp_cpu",
-            f"data.paths=[{tiny_checkpoint.dataset_dir}]",
-            f"data.cache_dir={tiny_checkpoint.cache_dir}",
-            f"logger.tracking_uri={uri}",
             f"out_dir={tmp_path / 'run'}",
             *TINY,
-            "trainer.limit_train_batches=4",
+            "trainer.limit_train_batches=4",  # 2 batches per rank (the later override wins)
             "trainer.limit_val_batches=2",
-        ],
+        ),
     )
     best = train(cfg)
     record = json.loads((tmp_path / "run" / "metrics.json").read_text())
