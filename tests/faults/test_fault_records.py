@@ -36,7 +36,7 @@ def _servo_cfg(tiny_policies, out, *overrides):
 
 def _video_frames(path):
     with imageio.get_reader(path) as reader:  # an mp4 left unfinished has no index and does not open
-        return reader.count_frames()  # type: ignore[attr-defined]  # the ffmpeg plugin's reader has it
+        return reader.count_frames()
 
 
 def test_sigint_mid_run_records_everything_and_exits_130(tiny_policies, tmp_path):
