@@ -1,4 +1,4 @@
-# servonet-collect: grid-scan dataset collection (thesis §4.1; issue 3).
+# servonet-collect: grid-scan dataset collection (thesis §4.1).
 #   servonet-collect grid=coarse out=runs/data/coarse
 #   servonet-collect grid=refine out=runs/data/refine
 #   servonet-collect grid=coarse grid.rows=2 grid.cols=2 grid.speed_mm_s=60 out=DIR
@@ -11,10 +11,12 @@ defaults:
   - camera: sim
   - force_sensor: none
   - world: sim
+  - paths: default
+  - workspace: default  # checked before anything moves (servonet.workspace)
   - hydra: default
   - _self_
 
-out: runs/data/${grid.kind}
+out: ${paths.data_dir}/${grid.kind}
 seed: 0
 die_yaw_deg: 0.0          # nominal die yaw at every cell, deg
 die_yaw_jitter_deg: 0.0   # uniform jitter half-width, deg (ch. 7)

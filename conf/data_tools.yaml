@@ -1,8 +1,9 @@
-# servonet-data: dataset tools (issue 3).
+# servonet-data: dataset tools.
 #   servonet-data check DIR      (= servonet-data cmd=check dir=DIR)
 #   servonet-data stats DIR      (= servonet-data cmd=stats dir=DIR)
 defaults:
   - data_tools_schema
+  - paths: default
   - hydra: default
   - _self_
 

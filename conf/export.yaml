@@ -3,6 +3,7 @@
 #   servonet-export checkpoint=... out=... role=refine parity.dataset=runs/data/refine register=true
 defaults:
   - export_schema
+  - paths: default
   - hydra: default
   - _self_
 
@@ -12,12 +13,13 @@ role: null          # coarse|refine; null = the training dataset's kind
 run_id: null        # training MLflow run id; null = from the run's metrics.json
 opset: 18           # >= 17 (18 is the torch.export-based exporter's native opset)
 threads: 1
-register: false     # true: MLflow registry servonet-<role>, alias below
+log_model: true     # log an MLflow onnx model in the training run (registry.tracking_uri)
+register: false     # true: also register it as servonet-<role>, alias below
 parity:
   dataset: null     # null = the training run's first data path (config.yaml)
   frames: 16
   tolerance: 1.0e-4
 registry:
   alias: champion
-  tracking_uri: sqlite:///runs/mlflow.db
+  tracking_uri: ${paths.mlflow_uri}
   experiment: servonet-export

@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Samples/s of the DataModule's memory-mapped cache vs decoding the PNG per item (issue 3).
+"""Samples/s of the DataModule's memory-mapped cache vs decoding the PNG per item.
 
 Both paths produce the same sample (3, H, W) float32 in [0, 1] plus its label,
 one process, same random item order; each is timed ``--repeats`` times and
@@ -17,6 +17,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
@@ -36,16 +37,16 @@ class PngItems:
         self.frames = Path(folder) / FRAMES_DIR
         self.image_hw = image_hw
 
-    def __getitem__(self, i: int):
+    def __getitem__(self, i: int) -> tuple[torch.Tensor, torch.Tensor]:
         path = self.frames / self.table.names[i]
         rgb = preprocess_image(decode_png(path.read_bytes(), str(path)), self.image_hw)
         return image_tensor(rgb), torch.from_numpy(self.table.labels[i])
 
 
-def _rate(items, order: np.ndarray) -> float:
+def _rate(items: Any, order: np.ndarray) -> float:  # any indexable dataset
     start = time.perf_counter()
     for i in order:
-        image, label = items[int(i)]
+        _ = items[int(i)]  # the access (decode, augment) is what is timed
     return len(order) / (time.perf_counter() - start)
 
 
@@ -57,6 +58,7 @@ def _tiny_dataset(out: Path) -> Path:
 
 
 def main() -> None:
+    """Parses the command line, runs the measurement and prints (writes) its results."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--dataset", type=Path, help="dataset folder (default: collect a tiny one)")
     parser.add_argument("--image-hw", type=int, nargs=2, default=[240, 320])

@@ -31,21 +31,22 @@ import json
 import os
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 import torch
 from omegaconf import OmegaConf
 
+from servonet.conf import CONF_DIR
 from servonet.control import ControlConfig, SectionTimer, ServoController
 from servonet.deploy import Policy, export_onnx, load_network, policy_metadata
-from servonet.deploy.policy import ONNX_FILE, POLICY_FILE
+from servonet.deploy.files import ONNX_FILE, POLICY_FILE
 from servonet.devices import Frame
 from servonet.kinematics import inverse_kinematics
 from servonet.models import VelocityCNN
 from servonet.twist import normalize_twist
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def sim_frames(n: int) -> list[np.ndarray]:
@@ -67,18 +68,20 @@ def sim_frames(n: int) -> list[np.ndarray]:
 
 
 def network(role: str, ckpt: str | None, input_hw: tuple[int, int]) -> VelocityCNN:
+    """The network of ``role``: loaded from ``ckpt``, else freshly initialised at ``input_hw``."""
     if ckpt:
         net, hp = load_network(ckpt)
         if tuple(hp["input_hw"]) != input_hw:
             raise SystemExit(f"{ckpt}: input_hw {hp['input_hw']}, the benchmark runs {list(input_hw)} (--input-hw)")
         return net
     torch.manual_seed(0)
-    arch = OmegaConf.to_container(OmegaConf.load(ROOT / "conf" / "model" / f"{role}.yaml"))
+    arch = cast(dict[str, Any], OmegaConf.to_container(OmegaConf.load(CONF_DIR / "model" / f"{role}.yaml")))
     arch.pop("defaults", None)
     return VelocityCNN(**arch, input_hw=input_hw).eval()
 
 
 def export_folder(net: VelocityCNN, role: str, folder: Path, input_hw: tuple[int, int]) -> None:
+    """Writes ``net`` as an ONNX policy folder (model.onnx + policy.json) into ``folder``."""
     folder.mkdir(parents=True, exist_ok=True)
     export_onnx(net, torch.zeros(2, 3, *input_hw), folder / ONNX_FILE, 18)
     model = {"conv_filters": [m.out_channels for m in net.features if isinstance(m, torch.nn.Conv2d)]}
@@ -89,10 +92,11 @@ def export_folder(net: VelocityCNN, role: str, folder: Path, input_hw: tuple[int
 class TorchEager:
     """PyTorch eager predictor with the runtime's own preprocessing."""
 
-    def __init__(self, net: VelocityCNN, preprocess):
+    def __init__(self, net: VelocityCNN, preprocess: Callable[[np.ndarray], np.ndarray]):
         self.net, self.preprocess = net, preprocess
 
     def predict(self, image: np.ndarray) -> np.ndarray:
+        """(6,) velocity for one RGB uint8 frame."""
         with torch.inference_mode():
             return self.net(torch.from_numpy(self.preprocess(image)))[0].numpy().astype(np.float64)
 
@@ -104,10 +108,12 @@ class FrameReader:
         self._it = iter([{name: b} for b in batches])
 
     def get_next(self):
+        """The next ``{input name: batch}``, None when done (onnxruntime's CalibrationDataReader)."""
         return next(self._it, None)
 
 
-def quantized(folder: Path, kind: str, calib: list[np.ndarray], preprocess) -> Path:
+def quantized(folder: Path, kind: str, calib: list[np.ndarray], preprocess: Callable[[np.ndarray], np.ndarray]) -> Path:
+    """A copy of the policy ``folder`` with its ONNX model quantized (``kind``: int8-dynamic or int8-static)."""
     from onnxruntime.quantization import QuantFormat, QuantType, quantize_dynamic, quantize_static
     from onnxruntime.quantization.shape_inference import quant_pre_process
 
@@ -154,6 +160,7 @@ def accuracy(candidate: Policy, reference: Policy, frames: list[np.ndarray], cfg
 
 
 def main() -> None:
+    """Parses the command line, runs the measurement and prints (writes) its results."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--iters", type=int, default=60, help="timed control steps per backend")
     ap.add_argument("--warmup", type=int, default=5)
@@ -232,7 +239,7 @@ def main() -> None:
                 "inference_p99_ms": float(np.percentile(inf, 99)),
             }
         base = rows["torch"]
-        for name, r in rows.items():
+        for r in rows.values():
             r["speedup_p50_vs_torch"] = base["step_p50_ms"] / r["step_p50_ms"]
             r["speedup_p99_vs_torch"] = base["step_p99_ms"] / r["step_p99_ms"]
         results["roles"][role] = {
@@ -260,7 +267,8 @@ def main() -> None:
                     f"error {c['error']}"
                     if "error" in c
                     else f"max |diff| {c['max_abs']:.4f}, max linear-direction angle {c['max_angle_deg']:.2f} deg -> "
-                    f"{'ACCEPTED' if c['accepted'] else 'REJECTED'} (tolerance {args.tol_angle_deg} deg, {args.tol_abs})"
+                    f"{'ACCEPTED' if c['accepted'] else 'REJECTED'} "
+                    f"(tolerance {args.tol_angle_deg} deg, {args.tol_abs})"
                 )
             )
     if "refine" in results["roles"]:

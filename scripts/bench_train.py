@@ -26,24 +26,23 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
-from pathlib import Path
 
 import torch
 import torch.nn.functional as F
 from hydra import compose, initialize_config_dir
 
+from servonet.conf import CONF_DIR
 from servonet.data import VelocityDataModule
 from servonet.models import VelocityRegressor
 from servonet.schemas import register_all
 
-CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
-
 
 def _median_rate(batch_sizes: list[int], seconds: list[float]) -> float:
-    return statistics.median(b / s for b, s in zip(batch_sizes, seconds))
+    return statistics.median(b / s for b, s in zip(batch_sizes, seconds, strict=True))
 
 
 def main() -> None:
+    """Parses the command line, runs the measurement and prints (writes) its results."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("overrides", nargs="*", help="servonet-train overrides, e.g. data.paths=[DIR]")
     parser.add_argument("--steps", type=int, default=10, help="timed batches per measurement")
@@ -84,7 +83,8 @@ def main() -> None:
         dt = time.perf_counter() - t
         batches.append((images, labels))
         if k >= args.warmup:
-            sizes.append(len(images)), secs.append(dt)
+            sizes.append(len(images))
+            secs.append(dt)
     data_sps = _median_rate(sizes, secs)
 
     model = VelocityRegressor(model=cfg.model, input_hw=cfg.data.image_hw, optim=cfg.optim)
@@ -101,7 +101,8 @@ def main() -> None:
         t = time.perf_counter()
         step(images, labels)
         if k >= args.warmup:
-            sizes.append(len(images)), secs.append(time.perf_counter() - t)
+            sizes.append(len(images))
+            secs.append(time.perf_counter() - t)
     train_sps = _median_rate(sizes, secs)
 
     net.eval()
@@ -111,7 +112,8 @@ def main() -> None:
             t = time.perf_counter()
             net(images)
             if k >= args.warmup:
-                sizes.append(len(images)), secs.append(time.perf_counter() - t)
+                sizes.append(len(images))
+                secs.append(time.perf_counter() - t)
     eval_sps = _median_rate(sizes, secs)
 
     net.train()
@@ -122,7 +124,8 @@ def main() -> None:
         images, labels = next(it)
         step(images, labels)
         if k >= args.warmup:
-            sizes.append(len(images)), secs.append(time.perf_counter() - t)
+            sizes.append(len(images))
+            secs.append(time.perf_counter() - t)
     e2e_sps = _median_rate(sizes, secs)
 
     print(f"data pipeline (cache -> batches): {data_sps:10.1f} samples/s")

@@ -37,7 +37,7 @@ def _frame_ms(cfg: WorldConfig, repeats: int) -> float:
     world = SimWorld(cfg)
     clock = SimClock(world.lock, cfg.substep_s)
     try:
-        world.set_joints(inverse_kinematics([250.0, 3.0, 100.0, 0.0, 90.0, 0.0], np.zeros(6)))
+        world.set_joints(inverse_kinematics(np.array([250.0, 3.0, 100.0, 0.0, 90.0, 0.0]), np.zeros(6)))
         world.place_die(255.0, 0.0)
         if cfg.randomize.enabled_factors():
             world.vary(3)
@@ -53,13 +53,14 @@ def _frame_ms(cfg: WorldConfig, repeats: int) -> float:
 
 
 def frame_costs(repeats: int) -> dict[str, float]:
+    """Median ms per endoscope frame, nominal world against each factor on (and all at once)."""
     nominal = WorldConfig()
     varied = WorldConfig()
     for f in FACTORS:
         getattr(varied.randomize, f).enabled = True
     world = SimWorld(nominal)
     try:
-        world.set_joints(inverse_kinematics([250.0, 3.0, 100.0, 0.0, 90.0, 0.0], np.zeros(6)))
+        world.set_joints(inverse_kinematics(np.array([250.0, 3.0, 100.0, 0.0, 90.0, 0.0]), np.zeros(6)))
         world.place_die(255.0, 0.0)
         image = world.render_endoscope()
     finally:
@@ -77,6 +78,7 @@ def frame_costs(repeats: int) -> dict[str, float]:
 
 
 def main() -> None:
+    """Prints the frame-cost table and the collection-time comparison."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--rounds", type=int, default=2, help="alternated collections of each kind (part 2)")

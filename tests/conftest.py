@@ -1,17 +1,29 @@
 """Session-wide fixtures shared by every test area.
 
-Datasets (issue 3): ``tiny_coarse_dataset`` and ``tiny_refine_dataset`` are
+Datasets: ``tiny_coarse_dataset`` and ``tiny_refine_dataset`` are
 real sim collections (2 x 2 cells, fast MoveLin), made once per session.
+
+Test lanes: a test that uses one of ``HEAVY_FIXTURES`` (real collections, a trained
+or exported CNN, an MLflow store, the protocol twin moving in real time) is marked
+``slow`` here, at collection; tests that are slow for another reason carry
+``@pytest.mark.slow`` themselves (longer than ~2 s, or an exhaustive config-composition matrix:
+the fast lane keeps one composition and one typo check per app). ``scripts/test.sh --fast`` runs
+``-m "not slow"``; CI runs everything.
 """
 
 from __future__ import annotations
 
 import hashlib
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import pytest
+from omegaconf import DictConfig
 
-CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
+from servonet.conf import CONF_DIR
+
+if TYPE_CHECKING:
+    from servonet.twin import Twin
 
 # 2 x 2 cells; fast MoveLin so each trajectory is ~1.5 s of sim time (~45 frames); two recording
 # processes (the refine fixture leaves workers on auto).
@@ -35,7 +47,49 @@ TINY_REFINE_OVERRIDES = [
 ]
 
 
-def compose_app(config_name: str, overrides: list[str]):
+# Session fixtures that cost seconds (collections, training, export, MLflow store) or that run
+# in real time (the twin): every test using one, directly or through another fixture, is slow.
+HEAVY_FIXTURES = frozenset(
+    {
+        "tiny_coarse_dataset",
+        "tiny_refine_dataset",
+        "tiny_train_dataset",
+        "tiny_checkpoint",
+        "tiny_policies",
+        "deploy_mlflow_uri",
+        "start_twin",
+    }
+)
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Marks ``slow`` every test whose fixture closure holds a heavy fixture."""
+    for item in items:
+        if HEAVY_FIXTURES.intersection(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.slow)
+
+
+# A test not marked slow whose call takes longer than this is listed at the end of the run,
+# so the fast lane (scripts/test.sh --fast, under 60 s) stays fast as tests are added.
+FAST_LANE_CALL_BUDGET_S = 3.0
+_over_budget: list[tuple[float, str]] = []
+
+
+def pytest_runtest_logreport(report: pytest.TestReport) -> None:
+    """Remembers fast-lane tests whose call went over ``FAST_LANE_CALL_BUDGET_S``."""
+    if report.when == "call" and "slow" not in report.keywords and report.duration > FAST_LANE_CALL_BUDGET_S:
+        _over_budget.append((report.duration, report.nodeid))
+
+
+def pytest_terminal_summary(terminalreporter: pytest.TerminalReporter) -> None:
+    """Lists them (mark them ``@pytest.mark.slow`` or make them faster)."""
+    if _over_budget:
+        terminalreporter.section(f"not marked slow, call over {FAST_LANE_CALL_BUDGET_S:g} s (fast-lane budget)")
+        for duration, nodeid in sorted(_over_budget, reverse=True):
+            terminalreporter.write_line(f"{duration:6.2f} s  {nodeid}")
+
+
+def compose_app(config_name: str, overrides: list[str]) -> DictConfig:
     """Composes ``conf/<config_name>.yaml`` with overrides (schemas registered)."""
     from hydra import compose, initialize_config_dir
 
@@ -59,42 +113,46 @@ def collect_tiny(out: Path, overrides: list[str]) -> Path:
 
 
 @pytest.fixture(scope="session")
-def tiny_coarse_dataset(tmp_path_factory) -> Path:
+def tiny_coarse_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A complete coarse dataset folder: 2 x 2 cells, 120 mm/s, 640x480 frames (~180 frames)."""
     return collect_tiny(tmp_path_factory.mktemp("tiny_coarse") / "dataset", TINY_COARSE_OVERRIDES)
 
 
 @pytest.fixture(scope="session")
-def tiny_refine_dataset(tmp_path_factory) -> Path:
+def tiny_refine_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A complete refine dataset folder: 2 x 2 cells from z 40 at 20 mm/s (~140 frames)."""
     return collect_tiny(tmp_path_factory.mktemp("tiny_refine") / "dataset", TINY_REFINE_OVERRIDES)
 
 
 @pytest.fixture
 def start_twin():
-    """``start_twin(*overrides) -> servonet.twin.Twin``: an in-process protocol twin on free
-    loopback ports (``port=0``, no MJPEG unless ``mjpeg_port=0`` is passed); closed at teardown."""
+    """``start_twin(*overrides) -> servonet.twin.Twin``: an in-process protocol twin.
+
+    On free loopback ports (``port=0``, no MJPEG unless ``mjpeg_port=0`` is passed); closed at teardown.
+    """
     from contextlib import ExitStack
 
     from servonet.twin import open_twin
 
     with ExitStack() as stack:
 
-        def start(*overrides: str):
+        def start(*overrides: str) -> Twin:
             cfg = compose_app("twin", ["port=0", "mjpeg_port=null", *overrides])
             return stack.enter_context(open_twin(cfg))
 
         yield start
 
 
-# ---------------------------------------------------------------- control / deploy (issue 5)
+# ---------------------------------------------------------------- control / deploy
 TINY_POLICY_HW = [48, 64]
 
 
 def make_tiny_checkpoint(path: Path, down_bias: float, seed: int) -> Path:
-    """A VelocityRegressor-format checkpoint of a tiny CNN whose output is a small
-    image-dependent term plus a constant bias ``[0, 0, -down_bias, 0, 0, 0]``
-    (so a servo run with it descends whatever it sees), next to a metrics.json."""
+    """A VelocityRegressor-format checkpoint of a tiny CNN, next to a metrics.json.
+
+    Its output is a small image-dependent term plus a constant bias ``[0, 0, -down_bias, 0, 0, 0]``
+    (so a servo run with it descends whatever it sees).
+    """
     import json
 
     import torch
@@ -102,7 +160,7 @@ def make_tiny_checkpoint(path: Path, down_bias: float, seed: int) -> Path:
     from servonet.models import VelocityCNN
 
     torch.manual_seed(seed)
-    hp = {
+    hp: dict[str, Any] = {
         "model": {"conv_filters": [4, 8, 8], "kernel_size": 3, "dense_units": 16, "dropout": 0.0},
         "input_hw": TINY_POLICY_HW,
         "optim": {"lr": 1e-3},
@@ -140,7 +198,7 @@ def tiny_policies(tmp_path_factory, tiny_coarse_dataset):
     return SimpleNamespace(coarse=folders["coarse"], refine=folders["refine"], checkpoints=ckpts)
 
 
-# ---------------------------------------------------------------- training (issue 4)
+# ---------------------------------------------------------------- training
 # A 2 x 2 coarse collection with 40 mm cells: its four linear directions lie ~13° apart
 # (10 mm cells: ~3°, below what a seconds-long CPU training resolves).
 TINY_TRAIN_DATA_OVERRIDES = [*TINY_COARSE_OVERRIDES, "grid.step_mm=40"]
@@ -157,9 +215,39 @@ TINY_TRAIN_OVERRIDES = [
 
 
 @pytest.fixture(scope="session")
-def tiny_train_dataset(tmp_path_factory) -> Path:
+def tiny_train_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A complete coarse dataset folder: 2 x 2 cells 40 mm apart, 120 mm/s (~240 frames)."""
     return collect_tiny(tmp_path_factory.mktemp("tiny_train") / "dataset", TINY_TRAIN_DATA_OVERRIDES)
+
+
+# Trainings of a second or two for the tests of what surrounds training (tracking, sweeps, launchers,
+# notebooks, the MLflow UI): tiny input, one thread, two batches, no bar, plots or system metrics.
+QUICK_TRAIN_OVERRIDES = [
+    "data.image_hw=[48,64]",
+    "torch_threads=1",
+    "~callbacks.progress_bar",
+    "trainer.enable_model_summary=false",
+    "plots.enabled=false",
+    "trainer.limit_train_batches=2",
+    "trainer.limit_val_batches=1",
+    "system_metrics_s=null",
+]
+
+
+def quick_train_args(checkpoint: Any, tracking_uri: str, *more: str) -> list[str]:
+    """``servonet-train`` overrides: ``checkpoint``'s dataset and cache, ``tracking_uri``, quick settings, ``more``."""
+    data = [f"data.paths=[{checkpoint.dataset_dir}]", f"data.cache_dir={checkpoint.cache_dir}"]
+    return [*data, f"logger.tracking_uri={tracking_uri}", *QUICK_TRAIN_OVERRIDES, *more]
+
+
+def run_train_cli(monkeypatch: pytest.MonkeyPatch, *args: str) -> None:
+    """Runs ``servonet-train ARGS`` in this process (Hydra's basic launcher runs ``-m`` jobs in sequence)."""
+    import sys
+
+    from servonet.cli.train import main
+
+    monkeypatch.setattr(sys, "argv", ["servonet-train", *args])
+    main()
 
 
 @pytest.fixture(scope="session")
@@ -216,6 +304,6 @@ def free_port():
 
 
 @pytest.fixture(scope="session")
-def deploy_mlflow_uri(tmp_path_factory) -> str:
+def deploy_mlflow_uri(tmp_path_factory: pytest.TempPathFactory) -> str:
     """One sqlite MLflow store for the control/deploy tests (creating a store costs seconds)."""
     return f"sqlite:///{tmp_path_factory.mktemp('deploy_mlflow') / 'mlflow.db'}"

@@ -57,7 +57,7 @@ def test_ibvs_teach_and_closed_loop_episode():
     from conftest import compose_app
     from servonet.control import run_episode
     from servonet.evaluation.config import ScenarioConfig
-    from servonet.evaluation.runner import control_for
+    from servonet.evaluation.plan import control_for
     from servonet.rig import open_rig
 
     cfg = compose_app("evaluate", ["baseline=ibvs", "out=unused", "control.gains.coarse.linear_mm_s=40"])

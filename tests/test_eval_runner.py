@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -14,10 +13,12 @@ from hydra.errors import ConfigCompositionException
 from omegaconf import OmegaConf
 
 from conftest import compose_app
+from servonet.conf import CONF_DIR
 from servonet.errors import ConfigError
-from servonet.evaluation.runner import control_for, evaluate
+from servonet.evaluation.plan import control_for
+from servonet.evaluation.runner import evaluate
 
-CONF = Path(__file__).resolve().parents[1] / "conf"
+CONF = CONF_DIR
 SCENARIOS = sorted(p.stem for p in (CONF / "scenario").glob("*.yaml"))
 # options that select several scenarios (their defaults list)
 GROUPS = {
@@ -28,6 +29,7 @@ BASELINES = sorted(p.stem for p in (CONF / "baseline").glob("*.yaml"))
 FAST = ["control.gains.coarse.linear_mm_s=40", "progress=false"]
 
 
+@pytest.mark.slow  # composes every scenario with every baseline
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_every_scenario_and_baseline_composes(scenario):
     cfg = compose_app("evaluate", [f"scenario={scenario}", "baseline=all", "out=x"])
@@ -67,6 +69,7 @@ def test_scenario_control_overrides_are_typed():
         control_for(cfg, nodls)
 
 
+@pytest.mark.slow  # closed-loop episodes and an MLflow store
 def test_evaluate_ibvs_scenarios_report_and_mlflow(tmp_path):
     out = tmp_path / "eval"
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
@@ -134,8 +137,10 @@ def test_evaluate_ibvs_scenarios_report_and_mlflow(tmp_path):
 
 
 def test_each_episode_draws_its_world_from_the_placement_seed(tmp_path):
-    """IBVS under the light and mount factors: every row's world replays from its placement's seed,
-    only the scenario's factor is drawn, and the report has a row per scenario with IBVS's failures."""
+    """IBVS under the light and mount factors: every row's world replays from its placement's seed.
+
+    Only the scenario's factor is drawn, and the report has a row per scenario with IBVS's failures.
+    """
     from servonet.sim.variation import draw_variation
     from servonet.sim.variation_config import RandomizeConfig
 
@@ -204,6 +209,7 @@ def test_cli_compares_networks_and_rejects_bad_placements(tiny_policies, tmp_pat
     assert res.returncode != 0 and "missing columns ['start_z']" in res.stderr
 
 
+@pytest.mark.slow  # composes every demo preset onto its app
 @pytest.mark.parametrize(
     ("app", "preset", "extra"),
     [

@@ -7,8 +7,11 @@ import numpy as np
 import pytest
 from hydra import compose, initialize_config_dir
 from hydra.core.config_store import ConfigStore
+from hydra.errors import ConfigCompositionException
+from omegaconf.errors import ConfigAttributeError
 
-from servonet.cli import CONF_DIR
+from polling import holds_for, wait_until
+from servonet.conf import CONF_DIR
 from servonet.devices import Camera, Clock, ForceSensor
 from servonet.errors import ConfigError
 from servonet.rig import open_rig
@@ -59,7 +62,7 @@ def test_realtime_sleep_waits_wall_time_and_background_runs_at_wall_rate():
     bg.start_background()
     try:
         t0, w0 = bg.now(), time.monotonic()
-        time.sleep(0.2)
+        time.sleep(0.2)  # the wall-clock window the simulated time is measured against, not a wait
         sim_dt, wall_dt = bg.now() - t0, time.monotonic() - w0
     finally:
         bg.stop_background()
@@ -120,7 +123,7 @@ def test_force_noise_statistics():
 
 def _rig_cfg(overrides):
     sim_config.register(ConfigStore.instance())
-    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         return compose(overrides=["+world=sim", "+robot=sim", "+camera=sim", "+force_sensor=sim", *overrides])
 
 
@@ -145,24 +148,29 @@ def test_open_rig_from_composed_config_and_closing_stops_the_robot():
 
 def test_open_rig_stops_on_exception_and_rejects_unknown_kinds():
     cfg = {"robot": {"kind": "sim"}, "camera": {"kind": "sim"}, "world": {}}
-    with pytest.raises(RuntimeError):
-        with open_rig(cfg) as rig:
-            rig.robot.set_vel_timeout(1.0)
-            rig.robot.move_joints_vel([10.0, 0, 0, 0, 0, 0])
-            robot = rig.robot
-            raise RuntimeError("boom")
+    with pytest.raises(RuntimeError), open_rig(cfg) as rig:
+        rig.robot.set_vel_timeout(1.0)
+        rig.robot.move_joints_vel([10.0, 0, 0, 0, 0, 0])
+        robot = rig.robot
+        raise RuntimeError("boom")
     assert robot.is_idle()
-    with pytest.raises(ConfigError, match="robot.kind"):
-        with open_rig({"robot": {"kind": "ur5"}, "camera": {"kind": "sim"}}):
-            pass
-    with pytest.raises(ConfigError, match="bogus"):
-        with open_rig({"robot": {"kind": "sim", "bogus": 1}, "camera": {"kind": "sim"}}):
-            pass
+    with (
+        pytest.raises(ConfigError, match=r"robot\.kind"),
+        open_rig({"robot": {"kind": "ur5"}, "camera": {"kind": "sim"}}),
+    ):
+        pass
+    with (
+        pytest.raises(ConfigError, match="bogus"),
+        open_rig({"robot": {"kind": "sim", "bogus": 1}, "camera": {"kind": "sim"}}),
+    ):
+        pass
 
 
 def test_mistyped_key_fails_at_composition():
-    with pytest.raises(Exception, match="bogus"):
+    with pytest.raises(ConfigCompositionException, match=r"^Could not override 'robot\.bogus'") as failed:
         _rig_cfg(["robot.bogus=1"])
+    assert isinstance(failed.value.__cause__, ConfigAttributeError)
+    assert str(failed.value.__cause__).startswith("Key 'bogus' not in 'SimRobotConfig'")
 
 
 def test_background_clock_drives_robot_and_camera_from_other_threads():
@@ -175,12 +183,16 @@ def test_background_clock_drives_robot_and_camera_from_other_threads():
         frames = []
         reader = threading.Thread(target=lambda: frames.extend(rig.camera.read() for _ in range(5)))
         reader.start()
-        time.sleep(0.3)
-        reader.join()
-        time.sleep(0.05)
-        sim_s, wall_s = rig.clock.now(), time.monotonic() - wall0
+        reader.join(timeout=10.0)
+
+        def lag_s() -> float:
+            return abs(rig.clock.now() - (time.monotonic() - wall0))
+
+        # a render holds the world's lock (on a loaded machine five held the clock back for most of a
+        # second); then the clock catches up on the wall time it missed and keeps to it
+        wait_until(lambda: lag_s() < 0.1, 2.0, "the simulated time to catch up with the wall time")
+        holds_for(lambda: lag_s() < 0.1, 0.3, "the simulated time keeps to the wall time")
         q1 = rig.robot.joints_deg()[0]
         rig.clock.stop_background()
-    assert sim_s == pytest.approx(wall_s, abs=0.1)
     assert q1 > 1.0  # ~20 deg/s for >= 0.3 s (minus the ramp)
     assert len(frames) == 5 and all(f.image.shape == (480, 640, 3) for f in frames)

@@ -6,13 +6,15 @@ import numpy as np
 import pytest
 from hydra import compose, initialize_config_dir
 from hydra.core.config_store import ConfigStore
+from hydra.errors import ConfigCompositionException
+from omegaconf.errors import ConfigAttributeError
 
-from servonet.cli import CONF_DIR
+from servonet.conf import CONF_DIR
 from servonet.errors import ConfigError
 from servonet.kinematics import inverse_kinematics
 from servonet.sim import SimWorld, WorldConfig
 from servonet.sim import config as sim_config
-from servonet.sim.model import ARM_GEOM_GROUP, ENDOSCOPE_CAMERA, SCENE_CAMERA
+from servonet.sim.mjcf import ARM_GEOM_GROUP, ENDOSCOPE_CAMERA, SCENE_CAMERA
 
 BASE = [255.0, 0.0, 190.0, 0.0, 90.0, 0.0]
 
@@ -68,7 +70,7 @@ def test_arrival_close_up_is_centred_between_fingertips(world, x_mm, y_mm):
     x, y, w, h = blob["bbox"]
     face = image[y : y + h, x : x + w]
     pips = (face.max(axis=2) < 80).astype(np.uint8)
-    n, _, stats, _ = cv2.connectedComponentsWithStats(pips)
+    _n, _, stats, _ = cv2.connectedComponentsWithStats(pips)
     assert sum(stats[1:, cv2.CC_STAT_AREA] > 200) == 5
     # Fingertips (blue) at the top and bottom edges, not over the face.
     blue = image[..., 2].astype(int) - image[..., 0] > 40
@@ -91,7 +93,7 @@ def test_intrinsics_project_the_die_where_it_renders(world):
 
 
 def test_no_die_no_blob(world):
-    """(Seeded world variation: tests/test_sim_variation.py.)"""
+    """No die, no blob (seeded world variation: tests/test_sim_variation.py)."""
     _at(world, BASE)
     world.remove_die()
     assert white_blob(world.render_endoscope()) is None
@@ -129,7 +131,7 @@ def test_scene_camera_shows_the_arm(world):
 
 def _render_cfg(overrides):
     sim_config.register(ConfigStore.instance())  # the render app's schemas only (fast)
-    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         return compose(config_name="render", overrides=overrides)
 
 
@@ -149,8 +151,10 @@ def test_render_cli_errors(tmp_path):
 
     with pytest.raises(ConfigError, match="cannot be rendered"):
         render(_render_cfg([f"out={tmp_path}/x.png", "pose=[600,0,190,0,90,0]", "die=null"]))
-    with pytest.raises(Exception, match="bogus"):
+    with pytest.raises(ConfigCompositionException, match=r"^Could not override 'world\.bogus'") as failed:
         _render_cfg(["world.bogus=1"])
+    assert isinstance(failed.value.__cause__, ConfigAttributeError)
+    assert str(failed.value.__cause__).startswith("Key 'bogus' not in 'WorldConfig'")
 
 
 def test_untextured_table_option_keeps_the_die_visible():

@@ -13,10 +13,10 @@ from hydra.errors import ConfigCompositionException
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
+from servonet.conf import CONF_DIR
 from servonet.models import VelocityCNN
 from servonet.schemas import register_all
 
-CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 GROUPS = ["model", "trainer", "logger", "callbacks", "hparams_search"]
 
 
@@ -30,6 +30,7 @@ def _options(group: str) -> list[str]:
     return sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml"))
 
 
+@pytest.mark.slow  # an exhaustive composition matrix
 @pytest.mark.parametrize("group,option", [(g, o) for g in GROUPS for o in _options(g)])
 def test_every_group_option_composes(group, option):
     cfg = _compose([f"{group}={option}", "data.paths=[some/dir]"], hydra_node=True)

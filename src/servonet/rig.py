@@ -31,6 +31,7 @@ from typing import Any
 
 from omegaconf import DictConfig
 
+from servonet.config_utils import validate_config
 from servonet.devices import Camera, Clock, ForceSensor, Robot, WallClock
 from servonet.errors import ConfigError
 from servonet.factory import Factory, RigContext, config_node
@@ -105,7 +106,7 @@ FORCE_SENSOR_FACTORIES: dict[str, Factory] = {
 }
 
 
-def _build(factories: dict, cfg: Any, key: str, ctx: RigContext, default: str | None = None):
+def _build(factories: dict, cfg: Any, key: str, ctx: RigContext, default: str | None = None) -> Any:
     kind = _kind(cfg, key, default)
     if kind not in factories:
         raise ConfigError(f"{key}.kind={kind!r} is not one of {sorted(factories)}")
@@ -122,7 +123,11 @@ def open_rig(cfg: Any) -> Iterator[Rig]:
 
     Yields:
         The :class:`Rig`. On exit the robot is stopped and everything closed.
+
+    Raises:
+        ConfigError: a device setting out of range, before any device is opened.
     """
+    validate_config(cfg, ("robot", "camera", "force_sensor", "world"))
     with ExitStack() as stack:
         ctx = RigContext(cfg=cfg, stack=stack)
         robot = _build(ROBOT_FACTORIES, cfg, "robot", ctx)

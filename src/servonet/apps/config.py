@@ -9,13 +9,16 @@ start, what to record).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from servonet.control.config import ControlConfig
 from servonet.evaluation.config import EventsConfig
+from servonet.paths import PathsConfig
+from servonet.validation import check_range
+from servonet.workspace.config import WorkspaceConfig
 
 __all__ = ["PolicyPathsConfig", "ServoConfig", "ServoRecordConfig", "register"]
 
@@ -25,7 +28,7 @@ class PolicyPathsConfig:
     """Exported policy folders or ``models:/servonet-<role>@<alias>`` URIs (refine optional)."""
 
     coarse: str = MISSING
-    refine: Optional[str] = None
+    refine: str | None = None
 
 
 @dataclass
@@ -36,19 +39,25 @@ class ServoRecordConfig:
         video: endoscope video (``endoscope.mp4``).
         scene_video: external view (``scene.mp4``, sim only).
         video_every: keep one tick in this many in the videos.
+        overlay: draw the predicted velocity and the loop's state on the endoscope video
+            (:func:`servonet.apps.overlay.draw_overlay`).
         plots: PNG plots.
         mlflow: log the run (params, summary metrics, the record folder).
-        tracking_uri: MLflow tracking URI.
+        tracking_uri: MLflow tracking URI (``${paths.mlflow_uri}``).
         experiment: MLflow experiment name.
     """
 
     video: bool = True
     scene_video: bool = True
     video_every: int = 1
+    overlay: bool = True
     plots: bool = True
     mlflow: bool = True
-    tracking_uri: str = "sqlite:///runs/mlflow.db"
+    tracking_uri: str = MISSING
     experiment: str = "servonet-servo"
+
+    def __post_init__(self) -> None:
+        check_range(self, "video_every", 1)
 
 
 @dataclass
@@ -58,6 +67,8 @@ class ServoConfig:
     Attributes:
         robot, camera, force_sensor, world: device groups (sim or hardware options).
         control: the loop (``conf/control``).
+        workspace: what the start, the die placement and the approach are checked against
+            before anything moves, and the table plane of the safety floor (``conf/workspace``).
         events: scripted events (``conf/events``).
         policy: coarse and optional refine policies.
         die: die placement ``[x_mm, y_mm, yaw_deg]`` (null: leave the scene as is).
@@ -66,6 +77,10 @@ class ServoConfig:
         dls: damped least squares (false: plain inverse, §6.3.3); sets ``control.dls``.
         start_timeout_s: time allowed for the move to the start pose, s.
         record: recording options.
+        viewer: Rerun view of the run (:mod:`servonet.apps.live`): null = none, ``rerun`` = stream
+            to a spawned viewer, ``rrd`` = save ``<out>/servo.rrd``, a path ending in ``.rrd`` = save there.
+        progress_s: print a progress line every this many seconds of wall time; null/0 = quiet.
+        paths: where servonet writes (``conf/paths``).
     """
 
     robot: Any = MISSING
@@ -73,14 +88,21 @@ class ServoConfig:
     force_sensor: Any = MISSING
     world: Any = None
     control: ControlConfig = MISSING
+    workspace: WorkspaceConfig = MISSING
     events: EventsConfig = MISSING
     policy: PolicyPathsConfig = field(default_factory=PolicyPathsConfig)
-    die: Optional[list[float]] = field(default_factory=lambda: [255.0, 0.0, 0.0])
-    start: Optional[list[float]] = field(default_factory=lambda: [255.0, 0.0, 190.0, 0.0, 90.0, 0.0])
+    die: list[float] | None = field(default_factory=lambda: [255.0, 0.0, 0.0])
+    start: list[float] | None = field(default_factory=lambda: [255.0, 0.0, 190.0, 0.0, 90.0, 0.0])
     out: str = MISSING
     dls: bool = True
     start_timeout_s: float = 60.0
     record: ServoRecordConfig = field(default_factory=ServoRecordConfig)
+    viewer: str | None = None
+    progress_s: float | None = 2.0
+    paths: PathsConfig = MISSING
+
+    def __post_init__(self) -> None:
+        check_range(self, "start_timeout_s", 0.0, lo_open=True)
 
 
 def register(cs: ConfigStore) -> None:

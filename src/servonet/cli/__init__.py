@@ -1,11 +1,7 @@
-"""Command-line apps (Hydra): ``servonet-render``, ``-collect``, ``-data``, ``-train``,
-``-export``, ``-servo``, ``-evaluate``, ``-twin``; each module has a ``main()``.
+"""Command-line apps (Hydra), one module with a ``main()`` each.
 
-:data:`CONF_DIR` is the repository's ``conf/`` folder every app composes from.
+``servonet-render``, ``-collect``, ``-data``, ``-train``, ``-export``, ``-servo``,
+``-evaluate``, ``-twin``, ``-workspace``.
+
+Every app composes from :data:`servonet.conf.CONFIG_PATH`.
 """
-
-from pathlib import Path
-
-__all__ = ["CONF_DIR"]
-
-CONF_DIR = str(Path(__file__).resolve().parents[3] / "conf")

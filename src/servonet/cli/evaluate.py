@@ -6,22 +6,19 @@ Examples::
     servonet-evaluate ... baseline=all scenario=all episodes=20
     servonet-evaluate ... scenario=start_y episodes=200 seed=123
     servonet-evaluate ... placements=my_test_set.csv
+    servonet-evaluate ... workers=4                      # episodes in 4 processes (sim): the same report
+    servonet-evaluate ... ray.address=auto workers=16    # on a Ray cluster
 """
 
 import sys
 from pathlib import Path
 
-import hydra
 from omegaconf import DictConfig
 
-from servonet.schemas import register_all
-
-CONF_DIR = str(Path(__file__).resolve().parents[3] / "conf")
-
-register_all()
+from servonet.cli.app import hydra_app
 
 
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="evaluate")
+@hydra_app("evaluate")
 def main(cfg: DictConfig) -> float:
     """Runs the evaluation, prints the summary table; returns the primary baseline's success rate."""
     from servonet.evaluation import evaluate, report_markdown
@@ -31,6 +28,9 @@ def main(cfg: DictConfig) -> float:
     print(
         f"report: {Path(cfg.out) / 'report.json'}  plots: {', '.join(str(Path(cfg.out) / p) for p in report['plots'])}"
     )
+    run_id = Path(cfg.out) / "mlflow_run_id.txt"
+    if run_id.is_file():
+        print(f"MLflow run {run_id.read_text().strip()} in {cfg.mlflow.tracking_uri}")
     return float(report["success_rate"])
 
 

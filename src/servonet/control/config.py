@@ -7,10 +7,15 @@ lives here, with its unit. The defaults are the thesis's (§4.3-4.5, ch. 5,
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
-from typing import Optional
 
+import numpy as np
 from hydra.core.config_store import ConfigStore
+
+from servonet.devices import SETTING_RANGES, TCP_ANGULAR_SPEED_LIMIT_DEG_S, TCP_SPEED_LIMIT_MM_S
+from servonet.errors import ConfigError
+from servonet.validation import check_each_in_range, check_length, check_range
 
 __all__ = [
     "GainConfig",
@@ -35,6 +40,10 @@ class GainConfig:
     linear_mm_s: float = 15.0
     angular_deg_s: float = 2.0
 
+    def __post_init__(self) -> None:
+        check_range(self, "linear_mm_s", 0.0, TCP_SPEED_LIMIT_MM_S)
+        check_range(self, "angular_deg_s", 0.0, TCP_ANGULAR_SPEED_LIMIT_DEG_S)
+
 
 @dataclass
 class GainsConfig:
@@ -56,6 +65,10 @@ class SwitchingConfig:
     refine_below_mm: float = 40.0
     hysteresis_mm: float = 5.0
 
+    def __post_init__(self) -> None:
+        check_range(self, "refine_below_mm")
+        check_range(self, "hysteresis_mm", 0.0)
+
 
 @dataclass
 class SafetyConfig:
@@ -73,7 +86,8 @@ class SafetyConfig:
             (dimensionless, on the unit-consistent Jacobian, damped as the
             inverse in use sees it, see ``servonet.control.safety``).
         kappa_hard_stop: condition number where the command toward the
-            singularity becomes zero.
+            singularity becomes zero (> kappa_decelerate; ``.inf``: never; both
+            ``.inf``: the singularity rule is off, the speed limits still hold).
         stale_frame_periods: a frame older than this many loop periods gives a
             zero command (4 x 50 ms: a USB endoscope delivers frames 1-3 camera
             periods late, up to ~133 ms at 30 fps, which 2 periods would halt).
@@ -87,6 +101,16 @@ class SafetyConfig:
     kappa_hard_stop: float = 200.0
     stale_frame_periods: float = 4.0
     z_floor_margin_mm: float = 3.0
+
+    def __post_init__(self) -> None:
+        check_range(self, "speed_limit_fraction", 0.0, 1.0, lo_open=True)  # never past Table 3.1
+        check_range(self, "joint_margin_deg", 0.0, 10.0)
+        if not self.kappa_decelerate == self.kappa_hard_stop == math.inf:  # both inf: the rule is off
+            check_range(self, "kappa_decelerate", 1.0)  # a condition number is >= 1
+            if self.kappa_hard_stop != math.inf:  # inf: decelerate, never stop
+                check_range(self, "kappa_hard_stop", self.kappa_decelerate, lo_open=True)
+        check_range(self, "stale_frame_periods", 0.0, 10.0, lo_open=True)
+        check_range(self, "z_floor_margin_mm", 0.0)
 
 
 @dataclass
@@ -118,13 +142,27 @@ class AdmittanceConfig:
     torque_eps_nm: float = 0.5
     velocity_deadband: float = 1e-4
     switch_force_n: float = 1.0
-    switch_torque_nm: Optional[float] = None
+    switch_torque_nm: float | None = None
     max_linear_mm_s: float = 30.0
     max_angular_deg_s: float = 15.0
     sensor_to_ee: list[list[float]] = field(
         default_factory=lambda: [[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]]
     )
     handback_ramp_s: float = 0.25
+
+    def __post_init__(self) -> None:
+        for name in ("mass", "damping"):
+            check_length(self, name, 6)
+        check_each_in_range(self, "mass", 0.0)
+        check_each_in_range(self, "damping", 0.0, lo_open=True)  # backward Euler divides by D + M/dt
+        for name in ("force_eps_n", "torque_eps_nm", "velocity_deadband", "switch_force_n", "handback_ramp_s"):
+            check_range(self, name, 0.0)
+        check_range(self, "switch_torque_nm", 0.0, allow_none=True)
+        check_range(self, "max_linear_mm_s", 0.0, TCP_SPEED_LIMIT_MM_S)
+        check_range(self, "max_angular_deg_s", 0.0, TCP_ANGULAR_SPEED_LIMIT_DEG_S)
+        rot = np.asarray(self.sensor_to_ee, dtype=float)
+        if rot.shape != (3, 3) or not np.allclose(rot @ rot.T, np.eye(3), atol=1e-6) or np.linalg.det(rot) < 0:
+            raise ConfigError(f"AdmittanceConfig.sensor_to_ee={self.sensor_to_ee} must be a 3x3 rotation (det +1)")
 
 
 @dataclass
@@ -133,7 +171,12 @@ class ControlConfig:
 
     Attributes:
         dt_s: loop period on the rig's clock, s.
-        arrival_z_mm: z_a; zero velocity and done once TCP z <= z_a, mm.
+        arrival_z_mm: z_a; zero velocity and done once TCP z <= z_a, mm. Never
+            below the workspace's table plane plus clearance (refused before motion).
+        success_threshold_mm: the success rule, the one home of its threshold
+            (``servonet-servo`` and evaluation): an episode that stops at z_a has
+            ``reached`` the die when the TCP-die xy distance is at most this, mm;
+            farther, it stops ``arrived_off_target``.
         eta_linear: renormalize threshold on the network's linear part.
         eta_angular: renormalize threshold on the network's angular part.
         presence_threshold: "no target, no motion" gate (thesis ch. 7): when the
@@ -150,8 +193,11 @@ class ControlConfig:
         length_scale_mm: characteristic length L of the unit-consistent
             Jacobian, mm.
         ema_alpha: EMA smoothing coefficient (eq. 4.10), after saturation.
-        vel_timeout_periods: the robot's velocity watchdog is set to this many
-            loop periods at start (2-3).
+        vel_timeout_periods: the robot's velocity watchdog (SetVelTimeout), in
+            loop periods: ``run_episode`` sets it to ``vel_timeout_periods * dt_s``
+            before the first command (2-3: one late tick does not stop the arm,
+            a dead loop stops it within 3 periods). The one source of the
+            watchdog of a servo run; the robot groups only hold its value at activation.
         max_steps: the episode ends after this many ticks.
         max_duration_s: ... or after this much time on the rig's clock, s.
         ort_threads: onnxruntime intra-op threads for the policies.
@@ -159,6 +205,7 @@ class ControlConfig:
 
     dt_s: float = 0.05
     arrival_z_mm: float = 17.0
+    success_threshold_mm: float = 1.0
     eta_linear: float = 0.01
     eta_angular: float = 0.1
     presence_threshold: float = 0.25
@@ -174,6 +221,25 @@ class ControlConfig:
     switching: SwitchingConfig = field(default_factory=SwitchingConfig)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     admittance: AdmittanceConfig = field(default_factory=AdmittanceConfig)
+
+    def __post_init__(self) -> None:
+        check_range(self, "dt_s", 0.001, 0.5)  # the Meca500's 1 ms cycle .. a loop that still servos
+        for name in ("eta_linear", "eta_angular", "presence_threshold"):
+            check_range(self, name, 0.0, 1.0)  # on unit-norm network outputs
+        check_range(self, "damping", 0.0)
+        check_range(self, "length_scale_mm", 0.0, lo_open=True)
+        check_range(self, "ema_alpha", 0.0, 1.0, lo_open=True)
+        check_range(self, "vel_timeout_periods", 1.0, lo_open=True)  # the watchdog outlasts one tick
+        lo, hi = SETTING_RANGES["SetVelTimeout"]
+        timeout_s = self.vel_timeout_periods * self.dt_s
+        if not lo <= timeout_s <= hi:
+            raise ConfigError(
+                f"ControlConfig.vel_timeout_periods * dt_s = {self.vel_timeout_periods} * {self.dt_s} = "
+                f"{timeout_s:g} s: the Meca500 accepts a velocity timeout in [{lo:g}, {hi:g}] s"
+            )
+        check_range(self, "max_steps", 1)
+        check_range(self, "max_duration_s", 0.0, lo_open=True)
+        check_range(self, "ort_threads", 1)
 
 
 def register(cs: ConfigStore) -> None:

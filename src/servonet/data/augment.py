@@ -11,6 +11,8 @@ busy CPU (measured 10-26 ms an item with two threads under load, against
 
 from __future__ import annotations
 
+from typing import Any
+
 import cv2
 import numpy as np
 import torch
@@ -39,7 +41,7 @@ def augment_image(image: torch.Tensor, cfg: AugmentConfig, generator: torch.Gene
     rng = np.random.default_rng(int(torch.randint(0, 2**31 - 1, (), generator=generator)))
     out = np.ascontiguousarray(image.numpy().transpose(1, 2, 0), dtype=np.float32)  # (H, W, 3)
 
-    def uniform(half_width: float, size=None):
+    def uniform(half_width: float, size: int | None = None) -> Any:
         return rng.uniform(-half_width, half_width, size)
 
     if cfg.contrast > 0:
@@ -52,7 +54,7 @@ def augment_image(image: torch.Tensor, cfg: AugmentConfig, generator: torch.Gene
     if cfg.blur_sigma_px > 0:
         sigma = float(rng.uniform(0.0, cfg.blur_sigma_px))
         if sigma >= 0.1:
-            out = cv2.GaussianBlur(out, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE)
+            out = np.asarray(cv2.GaussianBlur(out, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE), np.float32)
     if cfg.shift_px > 0:
         s = int(cfg.shift_px)
         dy, dx = (int(v) for v in rng.integers(-s, s + 1, 2))

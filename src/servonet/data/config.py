@@ -13,12 +13,14 @@ Registered by :func:`register` (called from :func:`servonet.schemas.register_all
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
-from servonet.validation import check_range
+from servonet.devices import SETTING_RANGES
+from servonet.paths import PathsConfig
+from servonet.validation import check_length, check_range
 
 __all__ = [
     "GridConfig",
@@ -67,6 +69,16 @@ class GridConfig:
     eta_linear_mm_s: float = MISSING
     eta_angular_deg_s: float = MISSING
 
+    def __post_init__(self) -> None:
+        check_range(self, "rows", 1)
+        check_range(self, "cols", 1)
+        check_range(self, "step_mm", 0.0, lo_open=True)
+        check_length(self, "base_pose", 6)
+        check_range(self, "speed_mm_s", *SETTING_RANGES["SetCartLinVel"])  # the MoveLin speed the arm is sent
+        check_range(self, "log_period_s", 0.001, 1.0)
+        check_range(self, "eta_linear_mm_s", 0.0)
+        check_range(self, "eta_angular_deg_s", 0.0)
+
 
 @dataclass
 class CollectConfig:
@@ -76,6 +88,8 @@ class CollectConfig:
         grid: the scan.
         robot, camera, force_sensor, world: rig nodes (owned and typed by the
             sim/hardware groups), handed to :func:`servonet.rig.open_rig`.
+        workspace: what every cell, the base pose and each MoveLin are checked
+            against before anything moves (typed by the ``workspace`` group).
         out: dataset folder to create or resume.
         seed: seed of every random choice (yaw jitter, blanks, each trajectory's world seed).
         die_yaw_deg: nominal die yaw at every cell, deg.
@@ -92,6 +106,7 @@ class CollectConfig:
             simulated rig, 1 on hardware). More than 1 needs a simulated rig.
         move_timeout_s: limit for each MovePose/MoveLin to finish, s.
         progress: show the rich progress bar.
+        paths: where servonet writes (``conf/paths``).
     """
 
     grid: GridConfig = MISSING
@@ -99,6 +114,7 @@ class CollectConfig:
     camera: Any = MISSING
     force_sensor: Any = None
     world: Any = None
+    workspace: Any = MISSING
     out: str = MISSING
     seed: int = 0
     die_yaw_deg: float = 0.0
@@ -108,9 +124,18 @@ class CollectConfig:
     png_filter: str = "none"
     writer_queue: int = 64
     fsync: bool = True
-    workers: Optional[int] = None
+    workers: int | None = None
     move_timeout_s: float = 120.0
     progress: bool = True
+    paths: PathsConfig = MISSING
+
+    def __post_init__(self) -> None:
+        check_range(self, "die_yaw_jitter_deg", 0.0, 180.0)
+        check_range(self, "blank_fraction", 0.0)
+        check_range(self, "png_compression", 0, 9)
+        check_range(self, "writer_queue", 1)
+        check_range(self, "workers", 1, allow_none=True)
+        check_range(self, "move_timeout_s", 0.0, lo_open=True)
 
 
 @dataclass
@@ -202,12 +227,14 @@ class DataToolsConfig:
         dir: dataset folder.
         decode: ``check`` decodes every PNG and verifies its CRC (false: headers only).
         stats: ``stats`` outputs.
+        paths: where servonet writes (``conf/paths``).
     """
 
     cmd: str = MISSING
     dir: str = MISSING
     decode: bool = True
     stats: StatsConfig = field(default_factory=StatsConfig)
+    paths: PathsConfig = MISSING
 
 
 def register(cs: ConfigStore) -> None:

@@ -14,8 +14,9 @@ robot plugs in unchanged.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 from omegaconf import DictConfig
@@ -27,10 +28,13 @@ from servonet.data.writer import StageWriter
 from servonet.errors import DatasetError
 from servonet.twist import normalize_twist
 
+if TYPE_CHECKING:
+    from servonet.rig import Rig
+
 __all__ = ["record_trajectory", "describe_rig"]
 
 
-def describe_rig(rig) -> dict:
+def describe_rig(rig: Rig) -> dict:
     """What meta.json records about the rig: frame size, intrinsics, sim or real."""
     world = rig.world
     intrinsics = world.intrinsics if world is not None else getattr(rig.camera, "intrinsics", None)
@@ -43,7 +47,7 @@ def describe_rig(rig) -> dict:
 
 
 def record_trajectory(
-    rig, cfg: DictConfig, grid: GridConfig, traj: Trajectory, stage: Path, on_frame: Callable[[], None]
+    rig: Rig, cfg: DictConfig, grid: GridConfig, traj: Trajectory, stage: Path, on_frame: Callable[[], None]
 ) -> tuple[int, dict | None]:
     """Drives one approach and writes its frames and rows into ``stage``.
 
@@ -104,7 +108,7 @@ def record_trajectory(
                 blank=int(traj.blank),
             )
             for names, vec in ((POSE_COLUMNS, pose), (TWIST_COLUMNS, twist), (JOINT_COLUMNS, q)):
-                values.update(zip(names, vec))
+                values.update(zip(names, vec, strict=True))
             writer.put(frame.image, values)
             on_frame()
         n = writer.close()

@@ -20,10 +20,11 @@ import multiprocessing as mp
 import os
 import queue
 import signal
+from collections.abc import Callable, Iterator
 from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterator
+from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
@@ -34,7 +35,7 @@ from servonet.data.record import describe_rig, record_trajectory
 from servonet.errors import ConfigError, DatasetError
 from servonet.rig import open_rig
 
-__all__ = ["Recorded", "LocalRecorder", "PoolRecorder", "open_recorder", "resolve_workers"]
+__all__ = ["Recorded", "LocalRecorder", "PoolRecorder", "open_recorder", "resolve_workers", "simulated_rig"]
 
 _SIMULATED = {"robot": ("sim",), "camera": ("sim",), "force_sensor": ("none", "sim")}
 _POLL_S = 0.1  # coordinator: progress/liveness poll while waiting for results, s
@@ -57,7 +58,8 @@ class Recorded:
     variation: dict | None
 
 
-def _simulated(cfg: DictConfig) -> bool:
+def simulated_rig(cfg: DictConfig) -> bool:
+    """True when the robot, camera and force sensor are all simulated (parallel workers are allowed)."""
     return all(str(OmegaConf.select(cfg, f"{key}.kind", default="none")) in kinds for key, kinds in _SIMULATED.items())
 
 
@@ -75,7 +77,7 @@ def resolve_workers(cfg: DictConfig, n_trajectories: int) -> int:
         ConfigError: ``workers`` < 1, or > 1 with a real robot, camera or force sensor.
     """
     requested = cfg.workers
-    simulated = _simulated(cfg)
+    simulated = simulated_rig(cfg)
     if requested is None:
         requested = _available_cores() if simulated else 1
     if requested < 1:
@@ -127,7 +129,9 @@ class LocalRecorder:
         self._stack.close()
 
 
-def _worker_main(container: dict, tasks, results, frames, parent_pid: int, render_threads: int) -> None:
+def _worker_main(
+    container: dict, tasks: Any, results: Any, frames: Any, parent_pid: int, render_threads: int
+) -> None:  # multiprocessing queues and a shared counter
     """A recording process: opens its rig, then records trajectories until told to stop."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     os.environ.setdefault("LP_NUM_THREADS", str(render_threads))  # Mesa llvmpipe threads per worker
@@ -161,7 +165,7 @@ def _worker_main(container: dict, tasks, results, frames, parent_pid: int, rende
                 n, variation = record_trajectory(rig, cfg, grid, current, Path(stage), tick)
                 results.put(("done", current.trajectory, n, variation))
                 current = None
-    except BaseException as exc:  # reported to the coordinator, which stops the pool
+    except BaseException as exc:  # noqa: BLE001 - reported to the coordinator, which stops the pool
         where = "opening the rig" if current is None else f"trajectory {current.trajectory}"
         results.put(("error", name, where, f"{type(exc).__name__}: {exc}"))
 
@@ -262,6 +266,8 @@ class PoolRecorder:
         self._results.close()
 
 
-def open_recorder(cfg: DictConfig, stage_of: Callable[[Trajectory], Path], workers: int):
+def open_recorder(
+    cfg: DictConfig, stage_of: Callable[[Trajectory], Path], workers: int
+) -> LocalRecorder | PoolRecorder:
     """:class:`LocalRecorder` for one worker, else :class:`PoolRecorder` (close it when done)."""
     return LocalRecorder(cfg, stage_of) if workers == 1 else PoolRecorder(cfg, stage_of, workers)

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Optional
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
+
+from servonet.paths import PathsConfig
 
 __all__ = ["ParityConfig", "RegistryConfig", "ExportConfig", "register"]
 
@@ -22,7 +23,7 @@ class ParityConfig:
         tolerance: largest accepted max-abs difference of the raw outputs.
     """
 
-    dataset: Optional[str] = None
+    dataset: str | None = None
     frames: int = 16
     tolerance: float = 1e-4
 
@@ -33,12 +34,12 @@ class RegistryConfig:
 
     Attributes:
         alias: alias set on the new version (``models:/servonet-<role>@<alias>``).
-        tracking_uri: MLflow tracking URI.
-        experiment: experiment of the export run when the training run id is unknown.
+        tracking_uri: MLflow tracking URI (``${paths.mlflow_uri}``).
+        experiment: experiment of the export run when the training run is not in this store.
     """
 
     alias: str = "champion"
-    tracking_uri: str = "sqlite:///runs/mlflow.db"
+    tracking_uri: str = MISSING
     experiment: str = "servonet-export"
 
 
@@ -53,21 +54,27 @@ class ExportConfig:
         run_id: training MLflow run id; null = from the run's ``metrics.json``.
         opset: ONNX opset (>= 17; 18 is the exporter's native one).
         threads: onnxruntime intra-op threads for the parity run.
-        register: register the folder in the MLflow model registry as
-            ``servonet-<role>`` with ``registry.alias``.
+        log_model: log the policy as an MLflow ``onnx`` model of its training run
+            (signature, input example, policy.json, metrics and dataset linked) in
+            ``registry.tracking_uri``.
+        register: also register that model as a new version of ``servonet-<role>``
+            with ``registry.alias`` (implies ``log_model``).
         parity: the parity check.
         registry: MLflow registry settings.
+        paths: where servonet writes (``conf/paths``).
     """
 
     checkpoint: str = MISSING
     out: str = MISSING
-    role: Optional[str] = None
-    run_id: Optional[str] = None
+    role: str | None = None
+    run_id: str | None = None
     opset: int = 18
     threads: int = 1
+    log_model: bool = True
     register: bool = False
     parity: ParityConfig = field(default_factory=ParityConfig)
     registry: RegistryConfig = field(default_factory=RegistryConfig)
+    paths: PathsConfig = MISSING
 
 
 def register(cs: ConfigStore) -> None:

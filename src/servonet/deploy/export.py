@@ -15,15 +15,17 @@ import json
 import logging
 import warnings
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
 
 import servonet
 from servonet.data import decode_png
-from servonet.deploy.policy import ONNX_FILE, POLICY_FILE, POLICY_FORMAT, ROLES, TORCHSCRIPT_FILE, Policy
+from servonet.deploy.files import ONNX_FILE, POLICY_FILE, POLICY_FORMAT, TORCHSCRIPT_FILE
+from servonet.deploy.policy import ROLES, Policy
 from servonet.errors import ExportError
-from servonet.models import VelocityCNN
+from servonet.models import VelocityCNN, load_checkpoint
 
 __all__ = [
     "load_network",
@@ -54,12 +56,7 @@ def load_network(checkpoint: str | Path) -> tuple[VelocityCNN, dict]:
             ``model`` / ``input_hw`` hyper-parameters.
     """
     path = Path(checkpoint)
-    if not path.is_file():
-        raise ExportError(f"checkpoint={path}: no such file")
-    try:
-        ckpt = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as exc:  # noqa: BLE001 - torch raises several types
-        raise ExportError(f"checkpoint={path}: cannot be loaded weights-only ({exc})") from None
+    ckpt = load_checkpoint(path, ExportError)
     hp = ckpt.get("hyper_parameters") or {}
     if "model" not in hp or "input_hw" not in hp:
         raise ExportError(
@@ -82,7 +79,7 @@ def training_record(checkpoint: str | Path) -> dict:
         ``{"run_id", "dataset_hash", "kind", "val_metrics", "dataset_paths"}`` with None where unknown.
     """
     run_dir = Path(checkpoint).resolve().parent.parent
-    rec = {"run_id": None, "dataset_hash": None, "kind": None, "val_metrics": {}, "dataset_paths": []}
+    rec: dict[str, Any] = {"run_id": None, "dataset_hash": None, "kind": None, "val_metrics": {}, "dataset_paths": []}
     metrics = run_dir / "metrics.json"
     if metrics.is_file():
         data = json.loads(metrics.read_text())
@@ -164,7 +161,7 @@ def policy_metadata(
         frame_hw: camera frame size the network was trained on ``(H, W)`` px.
         model: the architecture (checkpoint ``hyper_parameters["model"]``).
         opset: ONNX opset of ``model.onnx``.
-        training: ``run_id``, ``dataset_hash``, ``dataset_kind``, ``checkpoint``, ``val_metrics``.
+        training: ``run_id``, ``dataset_hash``, ``dataset_kind``, ``dataset_paths``, ``checkpoint``, ``val_metrics``.
     """
     return {
         "format": POLICY_FORMAT,
@@ -184,7 +181,7 @@ def policy_metadata(
         "training": training,
         "servonet_version": servonet.__version__,
         "torch_version": torch.__version__,
-        "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "created_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
     }
 
 
@@ -240,6 +237,7 @@ def export_policy(
         "run_id": run_id or rec["run_id"],
         "dataset_hash": rec["dataset_hash"],
         "dataset_kind": rec["kind"],
+        "dataset_paths": [str(Path(p).resolve()) for p in rec["dataset_paths"]],
         "checkpoint": str(Path(checkpoint).resolve()),
         "val_metrics": rec["val_metrics"],
     }
@@ -249,7 +247,7 @@ def export_policy(
         export_torchscript(net, example, out / TORCHSCRIPT_FILE)
     except ExportError:
         raise
-    except Exception as exc:  # noqa: BLE001 - exporter/checker errors of many types
+    except Exception as exc:
         raise ExportError(f"exporting {checkpoint} to {out} failed: {exc}") from exc
     (out / POLICY_FILE).write_text(json.dumps(meta, indent=2))
     policy = Policy.load(out, threads=threads)

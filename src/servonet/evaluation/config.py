@@ -1,4 +1,4 @@
-"""Typed Hydra schemas of ``servonet-evaluate`` (issue 6, thesis §6.3).
+"""Typed Hydra schemas of ``servonet-evaluate`` (thesis §6.3).
 
 Registered by :func:`register` (called from :func:`servonet.schemas.register_all`):
 
@@ -19,6 +19,7 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from servonet.evaluation.events import EventsConfig, PushEvent
+from servonet.paths import PathsConfig
 from servonet.sim.variation_config import FACTORS
 from servonet.validation import check_each_choice
 
@@ -32,6 +33,7 @@ __all__ = [
     "PolicyPathsConfig",
     "SuccessConfig",
     "MlflowConfig",
+    "RayConfig",
     "EvaluateConfig",
     "BASELINE_KINDS",
     "register",
@@ -190,15 +192,17 @@ class PolicyPathsConfig:
 
 @dataclass
 class SuccessConfig:
-    """What counts as a success.
+    """What counts as a success besides the episode's own rule.
+
+    A die episode succeeds when it ``reached`` the die: stopped at z_a within
+    ``control.success_threshold_mm`` (the one home of that threshold, shared
+    with ``servonet-servo``).
 
     Attributes:
-        threshold_mm: final TCP–die xy distance at z_a, mm.
         blank_max_travel_mm: blank table: largest TCP displacement from the
             start allowed, mm.
     """
 
-    threshold_mm: float = 1.0
     blank_max_travel_mm: float = 5.0
 
 
@@ -208,15 +212,31 @@ class MlflowConfig:
 
     Attributes:
         enabled: log an MLflow run.
-        tracking_uri: MLflow tracking URI.
+        tracking_uri: MLflow tracking URI (``${paths.mlflow_uri}``).
         experiment: experiment name.
         run_name: run name (empty: MLflow picks one).
     """
 
     enabled: bool = True
-    tracking_uri: str = "sqlite:///runs/mlflow.db"
+    tracking_uri: str = MISSING
     experiment: str = "servonet-evaluate"
     run_name: str = ""
+
+
+@dataclass
+class RayConfig:
+    """A Ray cluster for the episodes (``servonet.evaluation.parallel``).
+
+    Attributes:
+        address: null = no Ray; ``local`` = start one on this machine; ``auto`` or
+            ``ray://head:10001`` = an existing cluster (every node needs servonet installed).
+        num_cpus: cores a ``local`` Ray may use (null: all).
+        cpus_per_worker: cores each episode actor reserves (``workers`` actors).
+    """
+
+    address: str | None = None
+    num_cpus: int | None = None
+    cpus_per_worker: float = 1.0
 
 
 @dataclass
@@ -231,16 +251,23 @@ class EvaluateConfig:
         seed: seed of the drawn placements and of each episode's events.
         placements: CSV file of placements (``die_x, die_y, die_yaw, start_x,
             start_y, start_z``, optional ``seed``); null = draw by ``seed``.
-        sampling: how placements are drawn.
-        success: success criteria.
+        sampling: how placements are drawn (group ``sampling``, shared with
+            ``servonet-workspace``, which draws its region).
+        success: success criteria besides ``control.success_threshold_mm``.
         max_duration_s: default episode time limit on the rig's clock, s.
         move_timeout_s: limit of each reset move (MovePose to the start), s.
         out: output folder (report.json, report.md, plots, episodes.csv).
-        progress: show the rich progress bar.
+        progress: show the progress (a bar on a terminal, lines when piped).
+        workers: processes running episodes in parallel (simulated rig only; null = one per core);
+            with ``ray.address`` the number of Ray actors. Same rows as serial.
+        ray: a Ray cluster for the episodes.
         mlflow: MLflow logging.
         robot, camera, force_sensor, world: rig nodes for
             :func:`servonet.rig.open_rig` (typed by their own groups).
         control: servo-loop settings (typed by the control group).
+        paths: where servonet writes (``conf/paths``).
+        workspace: what every placement, start pose and die move is checked against
+            before the first episode moves the arm (typed by the workspace group).
     """
 
     policy: PolicyPathsConfig = field(default_factory=PolicyPathsConfig)
@@ -249,21 +276,26 @@ class EvaluateConfig:
     episodes: int = 50
     seed: int = 0
     placements: str | None = None
-    sampling: SamplingConfig = field(default_factory=SamplingConfig)
+    sampling: SamplingConfig = MISSING
     success: SuccessConfig = field(default_factory=SuccessConfig)
     max_duration_s: float = 60.0
     move_timeout_s: float = 60.0
     out: str = MISSING
     progress: bool = True
+    workers: int | None = 1
+    ray: RayConfig = field(default_factory=RayConfig)
     mlflow: MlflowConfig = field(default_factory=MlflowConfig)
     robot: Any = MISSING
     camera: Any = MISSING
     force_sensor: Any = None
     world: Any = None
     control: Any = MISSING
+    paths: PathsConfig = MISSING
+    workspace: Any = MISSING
 
 
 def register(cs: ConfigStore) -> None:
-    """Stores ``evaluate_schema`` and ``events/schema`` in Hydra's ConfigStore."""
+    """Stores ``evaluate_schema``, ``sampling/default_schema`` and ``events/schema`` in Hydra's ConfigStore."""
     cs.store(name="evaluate_schema", node=EvaluateConfig)
+    cs.store(group="sampling", name="default_schema", node=SamplingConfig)
     cs.store(group="events", name="schema", node=EventsConfig)

@@ -22,6 +22,7 @@ it as a 6-vector like the networks' output, fed through the same control chain.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import cv2
 import numpy as np
@@ -29,7 +30,10 @@ import numpy as np
 from servonet.errors import PolicyError
 from servonet.evaluation.config import IBVSConfig
 
-__all__ = ["DieFeatures", "detect_die", "adaptive_gain", "IBVSPolicy"]
+if TYPE_CHECKING:
+    from servonet.rig import Rig
+
+__all__ = ["DieFeatures", "IBVSPolicy", "adaptive_gain", "detect_die", "teach_poses"]
 
 
 @dataclass(frozen=True)
@@ -78,6 +82,19 @@ def adaptive_gain(error_norm: float, cfg: IBVSConfig) -> float:
     if span <= 0:
         return cfg.gain_zero
     return span * float(np.exp(-cfg.gain_slope * error_norm / span)) + cfg.gain_inf
+
+
+def teach_poses(goal_pose: np.ndarray, step_mm: float) -> list[np.ndarray]:
+    """The poses :meth:`IBVSPolicy.teach` moves to (MoveLin from the goal), mm and deg.
+
+    The goal plus ``step_mm`` along base x, y and z.
+    """
+    out = []
+    for axis in range(3):
+        pose = np.asarray(goal_pose, dtype=float).copy()
+        pose[axis] += step_mm
+        out.append(pose)
+    return out
 
 
 class IBVSPolicy:
@@ -145,7 +162,7 @@ class IBVSPolicy:
         return out
 
     @classmethod
-    def teach(cls, rig, cfg: IBVSConfig, goal_pose: np.ndarray, settle_s: float) -> IBVSPolicy:
+    def teach(cls, rig: Rig, cfg: IBVSConfig, goal_pose: np.ndarray, settle_s: float) -> IBVSPolicy:
         """Records the goal view and measures ``B*`` and ``Z*`` on the rig.
 
         Moves the TCP to ``goal_pose``, places the die under it (sim: at the
@@ -181,14 +198,11 @@ class IBVSPolicy:
         rig.place_target(float(goal_pose[0]), float(goal_pose[1]), 0.0)
         goal = view_at(goal_pose, "goal")
         d = cfg.teach_step_mm
+        step_x, step_y, up = teach_poses(goal_pose, d)
         cols = []
-        for axis in (0, 1):
-            step = goal_pose.copy()
-            step[axis] += d
+        for axis, step in ((0, step_x), (1, step_y)):
             f = view_at(step, f"+{'xy'[axis]}")
             cols.append([(f.u_px - goal.u_px) / d, (f.v_px - goal.v_px) / d])
-        up = goal_pose.copy()
-        up[2] += d
         f_up = view_at(up, "+z")
         ratio = np.sqrt(goal.area_px / f_up.area_px)
         if ratio <= 1.0:

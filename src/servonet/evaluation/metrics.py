@@ -10,10 +10,9 @@ target; path length; max joint-speed ratio; min manipulability; safety events).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import numpy as np
 import pandas as pd
+from numpy.typing import ArrayLike
 
 from servonet.control import EpisodeResult
 
@@ -22,23 +21,23 @@ __all__ = ["episode_metrics", "aggregate", "error_stats"]
 _NAN = float("nan")
 
 
-def _num(v: object) -> float:
+def _num(v: float | None) -> float:
     return _NAN if v is None else float(v)
 
 
 def episode_metrics(
-    result: EpisodeResult, success_threshold_mm: float, blank_max_travel_mm: float, handover_z_mm: float = 40.0
+    result: EpisodeResult, blank_max_travel_mm: float, handover_z_mm: float = 40.0
 ) -> dict[str, float | int | bool | str]:
     """Flat metrics of one episode.
 
-    A die episode succeeds when the loop stopped at z_a (``reached``) with the
-    final TCP–die xy distance at most ``success_threshold_mm``; a blank-table
-    episode (no die at the end) succeeds when the TCP never got farther than
-    ``blank_max_travel_mm`` from its start.
+    A die episode succeeds when it ``reached`` the die: the episode's own
+    success rule (stopped at z_a with the final TCP–die xy distance at most
+    ``ControlConfig.success_threshold_mm``, :func:`servonet.control.summary.summarize`);
+    a blank-table episode (no die at the end) succeeds when the TCP never got
+    farther than ``blank_max_travel_mm`` from its start.
 
     Args:
         result: the episode (``summary`` and ``steps`` of ``run_episode``).
-        success_threshold_mm: success radius, mm.
         blank_max_travel_mm: blank table: largest TCP travel, mm.
         handover_z_mm: height h of the coarse -> refine hand-over, mm.
 
@@ -54,21 +53,18 @@ def episode_metrics(
     """
     s = result.summary
     steps = result.steps
-    if steps.empty:
-        tcp = np.full((1, 3), np.nan)
-    else:
-        tcp = steps[["tcp_x_mm", "tcp_y_mm", "tcp_z_mm"]].to_numpy(dtype=float)
+    tcp = np.full((1, 3), np.nan) if steps.empty else steps[["tcp_x_mm", "tcp_y_mm", "tcp_z_mm"]].to_numpy(dtype=float)
     final = tcp[-1]
     travel = float(np.nanmax(np.linalg.norm(tcp - tcp[0], axis=1))) if not steps.empty else _NAN
     target = s.get("target_xy_mm")
-    reached = bool(s.get("reached", False))
+    reached = s.get("stop_reason") == "reached"
     if target is None:
         dx = dy = err = _NAN
         success = bool(travel <= blank_max_travel_mm)
     else:
         dx, dy = (final[:2] - np.asarray(target, dtype=float)).tolist()
         err = _num(s.get("final_error_mm"))
-        success = bool(reached and err <= success_threshold_mm)
+        success = reached
     below = np.flatnonzero(tcp[:, 2] <= handover_z_mm)
     handover = (
         _NAN if target is None or below.size == 0 else float(np.hypot(*(tcp[below[0], :2] - np.asarray(target, float))))
@@ -102,7 +98,7 @@ def episode_metrics(
     }
 
 
-def error_stats(errors_mm: Sequence[float]) -> dict[str, float]:
+def error_stats(errors_mm: ArrayLike) -> dict[str, float]:
     """Median, p95 and max of the finite final errors (NaN when there are none), mm."""
     e = np.asarray(errors_mm, dtype=float)
     e = e[np.isfinite(e)]
@@ -132,7 +128,7 @@ def aggregate(rows: pd.DataFrame) -> dict[str, object]:
         _finite(rows[c]) for c in ("time_to_target_s", "path_length_mm", "max_joint_speed_ratio", "min_manipulability")
     )
     return {
-        "episodes": int(len(rows)),
+        "episodes": len(rows),
         "success_rate": float(rows["success"].astype(float).mean()),
         "reached_rate": float(rows["reached"].astype(float).mean()),
         "final_error_mm": error_stats(rows["final_error_mm"]),

@@ -1,158 +1,45 @@
-"""Runs the evaluation: scenarios × baselines × placements on one rig per scenario.
+"""Runs the evaluation: scenarios × baselines × placements, each episode on its own rig.
 
-For every scenario the rig is opened once; every baseline runs the same
-placements in that world (coarse-only, two-network, IBVS side by side).
-Each episode is :func:`servonet.control.run_episode` from the placement's
-start pose with the die placed (or the table cleared), in the world drawn
-from the placement's seed (the scenario's ``vary`` factors; nominal, with the
-camera's noise reseeded, when none); scripted events of the
-scenario (die moves, pushes) are played by the
-:class:`~servonet.evaluation.events.ScriptedEvents` hook. Rows of
+Every baseline runs the same placements of every scenario (coarse-only,
+two-network, IBVS side by side); the episodes are those of
+:class:`~servonet.evaluation.plan.EpisodePlan`, run in this process or in
+parallel (:mod:`servonet.evaluation.parallel`). Rows of
 :func:`~servonet.evaluation.metrics.episode_metrics` go to
 :func:`~servonet.evaluation.report.write_report` and an MLflow run.
 """
 
 from __future__ import annotations
 
-import json
-import zlib
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pandas as pd
-from omegaconf import DictConfig, OmegaConf
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from omegaconf import DictConfig
+from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from servonet.config_utils import as_schema
-from servonet.control import ControlConfig, EpisodeResult, run_episode
-from servonet.errors import ConfigError
-from servonet.evaluation.config import BASELINE_KINDS, BaselineConfig, ScenarioConfig
-from servonet.evaluation.events import DieMoveEvent, EventsConfig, ScriptedEvents
-from servonet.evaluation.ibvs import IBVSPolicy
-from servonet.evaluation.metrics import episode_metrics
-from servonet.evaluation.placements import Placement, draw_placements, read_placements, write_placements
+from servonet.evaluation.mlflow_run import log_evaluation
+from servonet.evaluation.parallel import run_episodes
+from servonet.evaluation.placements import write_placements
+from servonet.evaluation.plan import EpisodePlan, check_plan
 from servonet.evaluation.report import write_report
-from servonet.rig import open_rig
-from servonet.sim.variation_config import FACTORS
+from servonet.progress import open_progress
 
-__all__ = ["evaluate", "scenario_placements", "scenario_events", "control_for", "rig_config_for"]
-
-
-def scenario_placements(cfg: DictConfig, name: str, scenario: ScenarioConfig) -> list[Placement]:
-    """The placements of one scenario: the ``placements`` file, or drawn by ``seed`` and the scenario name."""
-    if cfg.placements:
-        return read_placements(cfg.placements, orientation_deg=scenario.start_poses[0][3:])
-    n = scenario.episodes if scenario.episodes is not None else cfg.episodes
-    sampling = OmegaConf.to_object(cfg.sampling)
-    return draw_placements(n, sampling, scenario.start_poses, seed=[int(cfg.seed), zlib.crc32(name.encode())])
-
-
-def control_for(cfg: DictConfig, scenario: ScenarioConfig) -> ControlConfig:
-    """The control settings with the scenario's overrides merged (typed: a bad key is a ConfigError)."""
-    try:
-        node = OmegaConf.merge(cfg.control, scenario.control) if scenario.control else cfg.control
-    except Exception as exc:  # omegaconf raises several error types
-        raise ConfigError(
-            f"scenario control overrides {scenario.control} do not fit the control config: {exc}"
-        ) from exc
-    return as_schema(node, ControlConfig)
-
-
-def rig_config_for(cfg: DictConfig, scenario: ScenarioConfig) -> DictConfig:
-    """The rig config of a scenario: ``world.randomize``'s switches set to the scenario's ``vary``.
-
-    Raises:
-        ConfigError: the scenario varies the world but the rig has no simulated world.
-    """
-    if scenario.vary is None:
-        return cfg
-    factors = FACTORS if "all" in scenario.vary else tuple(scenario.vary)
-    if factors and cfg.get("world") is None:
-        raise ConfigError(f"scenario vary={list(scenario.vary)} needs the simulated world (world=sim)")
-    switches = {f: {"enabled": f in factors} for f in FACTORS}
-    return OmegaConf.merge(cfg, {"world": {"randomize": switches}})
-
-
-def scenario_events(scenario: ScenarioConfig, placement: Placement, region: Any) -> EventsConfig:
-    """The scripted events of one episode (played by :class:`servonet.evaluation.events.ScriptedEvents`).
-
-    Each ``die_moves`` entry becomes a move to the placement's die position plus
-    an offset of uniform length in ``distance_mm`` and uniform direction (drawn
-    from the placement's seed), clipped into ``region``; pushes pass through.
-    """
-    rng = np.random.default_rng(placement.seed)
-    moves = []
-    x, y = placement.die_x_mm, placement.die_y_mm
-    for move in scenario.die_moves if scenario.die else []:
-        length, angle = rng.uniform(*move.distance_mm), rng.uniform(0.0, 2 * np.pi)
-        x = float(np.clip(x + length * np.cos(angle), *region.x_mm))
-        y = float(np.clip(y + length * np.sin(angle), *region.y_mm))
-        moves.append(DieMoveEvent(t_s=move.t_s, die=[x, y, placement.die_yaw_deg]))
-    return EventsConfig(name="evaluate", die_moves=moves, pushes=list(scenario.pushes))
-
-
-class _Policies:
-    """Loads exported policies once, on first use."""
-
-    def __init__(self, paths: DictConfig, ort_threads: int):
-        self.paths = paths
-        self.ort_threads = ort_threads
-        self._loaded: dict[str, Any] = {}
-
-    def get(self, role: str) -> Any:
-        if role not in self._loaded:
-            path = self.paths.get(role)
-            if not path:
-                raise ConfigError(f"policy.{role} is not set; give policy.{role}=DIR (an exported policy folder)")
-            from servonet.deploy import Policy
-
-            policy = Policy.load(str(path), threads=self.ort_threads)
-            if policy.role != role:
-                raise ConfigError(
-                    f"policy.{role}={path} is a {policy.role} policy (policy.json role); pass the {role} policy"
-                )
-            self._loaded[role] = policy
-        return self._loaded[role]
-
-
-def _predictors(
-    baseline: BaselineConfig, policies: _Policies, rig: Any, cfg: DictConfig, control: ControlConfig
-) -> Any:
-    """What ``run_episode`` drives with: the networks, or the IBVS peer taught on this rig."""
-    if baseline.kind == "two_network":
-        return {"coarse": policies.get("coarse"), "refine": policies.get("refine")}
-    if baseline.kind == "coarse_only":
-        return {"coarse": policies.get("coarse")}
-    region = cfg.sampling.region
-    goal = [float(np.mean(region.x_mm)), float(np.mean(region.y_mm)), control.arrival_z_mm, 0.0, 90.0, 0.0]
-    return IBVSPolicy.teach(rig, baseline.ibvs, np.array(goal), settle_s=control.dt_s)
-
-
-def _baselines(cfg: DictConfig) -> list[tuple[str, BaselineConfig]]:
-    out = []
-    for name, node in cfg.baselines.items():
-        b: BaselineConfig = OmegaConf.to_object(node)
-        if b.kind not in BASELINE_KINDS:
-            raise ConfigError(f"baselines.{name}.kind={b.kind!r} is not one of {list(BASELINE_KINDS)}")
-        out.append((b.label or name, b))
-    if not out:
-        raise ConfigError("no baseline selected; use e.g. baseline=two_network or baseline=all")
-    return out
+__all__ = ["evaluate"]
 
 
 @contextmanager
-def _progress(enabled: bool, total: int) -> Iterator[tuple[Progress, Any]]:
-    progress = Progress(
+def _progress(enabled: bool, total: int) -> Iterator[tuple[Any, Any]]:
+    """A rich bar on a terminal, a line every few seconds when piped (:func:`servonet.progress.open_progress`)."""
+    progress = open_progress(
         TextColumn("[bold]{task.description}"),
         BarColumn(),
         MofNCompleteColumn(),
         TextColumn("success {task.fields[ok]}/{task.completed}"),
         TimeElapsedColumn(),
         TimeRemainingColumn(),
-        disable=not enabled,
+        enabled=enabled,
     )
     with progress:
         yield progress, progress.add_task("evaluate", total=total, ok=0)
@@ -160,6 +47,10 @@ def _progress(enabled: bool, total: int) -> Iterator[tuple[Progress, Any]]:
 
 def evaluate(cfg: DictConfig, command: str = "") -> dict:
     """Runs every selected scenario × baseline × placement; writes the report into ``cfg.out``.
+
+    Episodes run in this process (``workers=1``), in ``workers`` local processes, or on a
+    Ray cluster (``ray.address``) (:func:`servonet.evaluation.parallel.run_episodes`): the
+    same rows in the same order either way.
 
     Args:
         cfg: the composed ``evaluate`` config.
@@ -170,116 +61,33 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
     """
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
-    baselines = _baselines(cfg)
-    scenarios: dict[str, ScenarioConfig] = {n: OmegaConf.to_object(s) for n, s in cfg.scenarios.items()}
-    if not scenarios:
-        raise ConfigError("no scenario selected; use e.g. scenario=nominal or scenario=all")
-    plan = {n: scenario_placements(cfg, n, s) for n, s in scenarios.items()}
+    episodes = EpisodePlan(cfg)
+    scenarios, plan, policies = episodes.scenarios, episodes.placements, episodes.policies
     for n, pls in plan.items():
         write_placements(out / f"placements_{n}.csv", pls)
-    policies = _Policies(cfg.policy, int(cfg.control.ort_threads))
-    rows: list[dict] = []
-    total = sum(len(p[: b.episodes]) for p in plan.values() for _, b in baselines)
-    with _progress(bool(cfg.progress), total) as (progress, task):
+    check_plan(cfg, scenarios, plan, list(episodes.baselines.items()))
+    episodes.load_policies()
+    tasks = episodes.tasks()
+    with _progress(bool(cfg.progress), len(tasks)) as (progress, task):
         ok = 0
-        for sname, scenario in scenarios.items():
-            control = control_for(cfg, scenario)
-            max_duration = scenario.max_duration_s if scenario.max_duration_s is not None else cfg.max_duration_s
-            with open_rig(rig_config_for(cfg, scenario)) as rig:
-                for label, baseline in baselines:
-                    progress.update(task, description=f"{sname} · {label}")
-                    if rig.world is not None:
-                        rig.world.reset_variation()  # IBVS is taught once, in the nominal world
-                    predictors = _predictors(baseline, policies, rig, cfg, control)
-                    for i, pl in enumerate(plan[sname][: baseline.episodes]):
-                        world = None  # this episode's world, drawn from the placement's seed (sim)
-                        if rig.world is not None:
-                            world = rig.world.vary(pl.seed, anchor_xy_mm=(pl.die_x_mm, pl.die_y_mm))
-                        if not scenario.die:
-                            rig.clear_target()
-                        events = scenario_events(scenario, pl, cfg.sampling.region)
-                        result: EpisodeResult = run_episode(
-                            rig,
-                            predictors,
-                            control,
-                            start_pose=np.array(pl.start_pose),
-                            die=(pl.die_x_mm, pl.die_y_mm, pl.die_yaw_deg) if scenario.die else None,
-                            on_tick=ScriptedEvents(events, control.admittance.sensor_to_ee),
-                            max_duration_s=max_duration,
-                            start_timeout_s=cfg.move_timeout_s,
-                        )
-                        m = episode_metrics(
-                            result,
-                            cfg.success.threshold_mm,
-                            cfg.success.blank_max_travel_mm,
-                            control.switching.refine_below_mm,
-                        )
-                        rows.append(
-                            {"baseline": label, "scenario": sname, "episode": i, **pl.as_row(), **m}
-                            | {"world": json.dumps(world)}
-                        )
-                        ok += int(m["success"])
-                        progress.update(task, advance=1, ok=ok)
+
+        def done(row: dict) -> None:
+            nonlocal ok
+            ok += int(row["success"])
+            progress.update(task, advance=1, ok=ok, description=f"{row['scenario']} · {row['baseline']}")
+
+        rows = run_episodes(cfg, episodes, tasks, done)
     frame = pd.DataFrame(rows)
     extra = {
         "command": command,
-        "success_threshold_mm": float(cfg.success.threshold_mm),
+        "success_threshold_mm": float(cfg.control.success_threshold_mm),
         "policies": {k: (str(v) if v else None) for k, v in cfg.policy.items()},
+        "policies_loaded": policies.info(),
         "scenarios": {n: s.description for n, s in scenarios.items()},
         "placements": cfg.placements or [f"placements_{n}.csv" for n in scenarios],
         "seed": int(cfg.seed),
     }
-    report = write_report(frame, out, float(cfg.success.threshold_mm), extra)
+    report = write_report(frame, out, float(cfg.control.success_threshold_mm), extra)
     if cfg.mlflow.enabled:
-        _log_mlflow(cfg, report, out)
+        log_evaluation(cfg, report, out)
     return report
-
-
-def _flat_metrics(report: Mapping[str, Any]) -> dict[str, float]:
-    out: dict[str, float] = {}
-
-    def put(prefix: str, agg: Mapping[str, Any]) -> None:
-        for k in ("success_rate", "reached_rate", "max_joint_speed_ratio", "min_manipulability", "safety_events"):
-            if agg.get(k) is not None:
-                out[f"{prefix}{k}"] = float(agg[k])
-        for name in ("final_error_mm", "handover_error_mm"):
-            for k, v in agg[name].items():
-                if v is not None:
-                    out[f"{prefix}{name}_{k}"] = float(v)
-
-    put("", report)
-    for b, agg in report["by_baseline"].items():
-        put(f"{b}/", agg)
-    for g in report["groups"]:
-        put(f"{g['baseline']}/{g['scenario']}/", g)
-    return out
-
-
-def _log_mlflow(cfg: DictConfig, report: Mapping[str, Any], out: Path) -> None:
-    import mlflow
-
-    from servonet.tracking import experiment_id
-
-    mlflow.set_tracking_uri(cfg.mlflow.tracking_uri)
-    exp = experiment_id(mlflow.MlflowClient(cfg.mlflow.tracking_uri), cfg.mlflow.experiment, cfg.mlflow.tracking_uri)
-    with mlflow.start_run(experiment_id=exp, run_name=cfg.mlflow.run_name or None) as run:
-        mlflow.log_params(
-            {
-                "episodes": cfg.episodes,
-                "seed": cfg.seed,
-                "placements": cfg.placements or "drawn",
-                "baselines": ",".join(cfg.baselines),
-                "scenarios": ",".join(cfg.scenarios),
-                "policy.coarse": cfg.policy.coarse,
-                "policy.refine": cfg.policy.refine,
-                "success.threshold_mm": cfg.success.threshold_mm,
-                "control.gains.coarse.linear_mm_s": cfg.control.gains.coarse.linear_mm_s,
-                "control.gains.refine.linear_mm_s": cfg.control.gains.refine.linear_mm_s,
-                "control.dls": cfg.control.dls,
-            }
-        )
-        mlflow.log_metrics({k.replace(" ", "_"): v for k, v in _flat_metrics(report).items()})
-        mlflow.log_artifacts(str(out))
-        mlflow.set_tag("kind", "evaluate")
-        report_run = run.info.run_id
-    (out / "mlflow_run_id.txt").write_text(report_run + "\n")

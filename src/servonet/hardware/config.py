@@ -11,6 +11,9 @@ from dataclasses import dataclass
 
 from hydra.core.config_store import ConfigStore
 
+from servonet.devices import SETTING_RANGES
+from servonet.validation import check_range
+
 __all__ = ["Meca500Config", "UsbCameraConfig", "BotaConfig", "register"]
 
 
@@ -26,8 +29,10 @@ class Meca500Config:
         activate_timeout_s: ActivateRobot completion timeout, s.
         home_timeout_s: Home completion timeout, s.
         command_timeout_s: timeout of every synchronous request (GetRt*, waits), s.
-        vel_timeout_s: SetVelTimeout after every activation, s (2-3 control periods;
-            the robot accepts 0.001-1 s).
+        vel_timeout_s: SetVelTimeout after every activation, s (the robot accepts
+            0.001-1 s); None keeps the controller's own default (0.05 s). Not the
+            servo loop's watchdog: every servo run sets that at its start from
+            ``control.vel_timeout_periods`` x ``control.dt_s``.
         joint_vel_limit_percent: SetJointVelLimit after every activation, % of the
             nominal joint speeds (firmware >= 9.3 only; ignored with a warning before).
         cart_lin_vel_mm_s: SetCartLinVel after every activation, mm/s.
@@ -47,13 +52,20 @@ class Meca500Config:
     activate_timeout_s: float = 30.0
     home_timeout_s: float = 40.0
     command_timeout_s: float = 5.0
-    vel_timeout_s: float = 0.125
+    vel_timeout_s: float | None = None
     joint_vel_limit_percent: float = 100.0
     cart_lin_vel_mm_s: float = 150.0
     synchronous_reads: bool = True
     handle_sigint: bool = True
     confirm_target_placement: bool = True
     target_snapshot_dir: str = "runs/operator"
+
+    def __post_init__(self) -> None:
+        for name in ("connect_timeout_s", "activate_timeout_s", "home_timeout_s", "command_timeout_s"):
+            check_range(self, name, 0.0, 600.0, lo_open=True)
+        check_range(self, "vel_timeout_s", *SETTING_RANGES["SetVelTimeout"], allow_none=True)
+        check_range(self, "joint_vel_limit_percent", *SETTING_RANGES["SetJointVelLimit"])  # R3: <= Table 3.1
+        check_range(self, "cart_lin_vel_mm_s", *SETTING_RANGES["SetCartLinVel"])
 
 
 @dataclass
@@ -84,6 +96,13 @@ class UsbCameraConfig:
     max_frame_age_s: float = 2.0
     stream_timeout_s: float = 3.0
 
+    def __post_init__(self) -> None:
+        for name in ("width", "height"):
+            check_range(self, name, 1, 10000)
+        for name in ("fps", "read_timeout_s", "max_frame_age_s", "stream_timeout_s"):
+            check_range(self, name, 0.0, 600.0, lo_open=True)
+        check_range(self, "reconnect_delay_s", 0.0, 600.0)
+
 
 @dataclass
 class BotaConfig:
@@ -107,6 +126,10 @@ class BotaConfig:
     read_timeout_s: float = 1.0
     max_frame_age_s: float = 0.5
     poll_period_s: float = 0.005
+
+    def __post_init__(self) -> None:
+        for name in ("read_timeout_s", "max_frame_age_s", "poll_period_s"):
+            check_range(self, name, 0.0, 600.0, lo_open=True)
 
 
 def register(cs: ConfigStore) -> None:

@@ -8,6 +8,7 @@ from typing import Any
 import lightning as L
 import torch
 import torch.nn.functional as F
+from lightning.pytorch.utilities.types import OptimizerLRSchedulerConfig
 from omegaconf import DictConfig, ListConfig, OmegaConf
 from torchmetrics import MeanMetric
 
@@ -67,14 +68,16 @@ class VelocityRegressor(L.LightningModule):
         abs_err = (pred - labels).abs().mean(dim=0)
         metrics = {f"{stage}_loss": loss, f"{stage}_mae": abs_err.mean()}
         metrics |= {f"{stage}_mae_v{k + 1}": abs_err[k] for k in range(OUTPUT_DIM)}
-        self.log_dict(
-            metrics,
-            on_step=False,
-            on_epoch=True,
-            batch_size=images.shape[0],
-            sync_dist=True,
-            prog_bar=False,
-        )
+        shown = (f"{stage}_loss", f"{stage}_mae")  # on the progress bar; the per-component MAEs only logged
+        for prog_bar in (True, False):
+            self.log_dict(
+                {k: v for k, v in metrics.items() if (k in shown) == prog_bar},
+                on_step=False,
+                on_epoch=True,
+                batch_size=images.shape[0],
+                sync_dist=True,
+                prog_bar=prog_bar,
+            )
         return loss, pred
 
     def training_step(self, batch: tuple[torch.Tensor, torch.Tensor], batch_idx: int) -> torch.Tensor:
@@ -96,7 +99,7 @@ class VelocityRegressor(L.LightningModule):
         images, labels = batch
         return self(images), labels
 
-    def configure_optimizers(self) -> dict[str, Any]:
+    def configure_optimizers(self) -> OptimizerLRSchedulerConfig:
         """Adam (thesis: lr 1e-3) and ReduceLROnPlateau on ``val_loss``."""
         optim = self.hparams["optim"]
         optimizer = torch.optim.Adam(self.parameters(), lr=float(optim["lr"]))

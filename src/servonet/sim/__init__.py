@@ -13,43 +13,33 @@ Typical use goes through :func:`servonet.rig.open_rig`; directly::
 A varied world (``world.randomize``: die, light, table, camera, latency, mount,
 clutter) is drawn from a seed: ``world.vary(seed)``; ``world.reset_variation()``
 goes back to the nominal one.
+
+Names are imported on first use, so ``servonet.sim.config`` (read by every CLI's schema
+registration) does not load MuJoCo.
 """
 
-from servonet.sim.camera import SimCamera
-from servonet.sim.clock import SimClock
-from servonet.sim.config import (
-    SimCameraConfig,
-    SimForceSensorConfig,
-    SimRobotConfig,
-    WorldConfig,
-    WrenchSegment,
-)
-from servonet.sim.force import SimForceSensor
-from servonet.sim.model import build_mjcf, endoscope_intrinsics
-from servonet.sim.robot import RobotStatus, SimRobot
-from servonet.sim.sensor import SensorEffects
-from servonet.sim.variation import Variation, draw_variation
-from servonet.sim.variation_config import FACTORS, RandomizeConfig
-from servonet.sim.world import SimWorld, WorldState
+from servonet._lazy import lazy_exports
 
-__all__ = [
-    "FACTORS",
-    "RandomizeConfig",
-    "RobotStatus",
-    "SensorEffects",
-    "SimCamera",
-    "SimCameraConfig",
-    "SimClock",
-    "SimForceSensor",
-    "SimForceSensorConfig",
-    "SimRobot",
-    "SimRobotConfig",
-    "SimWorld",
-    "Variation",
-    "WorldConfig",
-    "WorldState",
-    "WrenchSegment",
-    "build_mjcf",
-    "draw_variation",
-    "endoscope_intrinsics",
-]
+_EXPORTS = {
+    "SimCamera": "servonet.sim.camera",
+    "SimClock": "servonet.sim.clock",
+    "SimCameraConfig": "servonet.sim.config",
+    "SimForceSensorConfig": "servonet.sim.config",
+    "SimRobotConfig": "servonet.sim.config",
+    "WorldConfig": "servonet.sim.world_config",
+    "WrenchSegment": "servonet.sim.config",
+    "SimForceSensor": "servonet.sim.force",
+    "build_mjcf": "servonet.sim.model",
+    "endoscope_intrinsics": "servonet.sim.model",
+    "RobotStatus": "servonet.sim.robot",
+    "SimRobot": "servonet.sim.robot",
+    "SimWorld": "servonet.sim.world",
+    "WorldState": "servonet.sim.world",
+    "SensorEffects": "servonet.sim.sensor",
+    "Variation": "servonet.sim.variation",
+    "draw_variation": "servonet.sim.variation",
+    "FACTORS": "servonet.sim.variation_config",
+    "RandomizeConfig": "servonet.sim.variation_config",
+}
+
+__all__, __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -24,9 +24,9 @@ import math
 
 import mujoco
 import numpy as np
+from numpy.typing import ArrayLike
 
-from servonet.sim.config import WorldConfig
-from servonet.sim.model import (
+from servonet.sim.mjcf import (
     AMBIENT_LIGHT,
     CLUTTER_SLOTS,
     DIE_BODY,
@@ -34,13 +34,12 @@ from servonet.sim.model import (
     HIDDEN_Z_MM,
     LED_LIGHT,
     TABLE_GEOM,
-    clutter_geom_name,
     mm_to_m,
-    pip_centres_mm,
-    table_variant_name,
 )
+from servonet.sim.parts import clutter_geom_name, pip_centres_mm, table_variant_name
 from servonet.sim.textures import table_texture
 from servonet.sim.variation import ClutterObject, Variation, factor_rng
+from servonet.sim.world_config import WorldConfig
 
 __all__ = ["Appearance"]
 
@@ -52,7 +51,7 @@ _GEOM_TYPES = {
 }
 
 
-def _axis_quat(axis, angle_rad: float) -> np.ndarray:
+def _axis_quat(axis: ArrayLike, angle_rad: float) -> np.ndarray:
     quat = np.empty(4)
     mujoco.mju_axisAngle2Quat(quat, np.asarray(axis, dtype=float), float(angle_rad))
     return quat
@@ -128,8 +127,8 @@ class Appearance:
                 t.patterns[i % len(t.patterns)],
                 t.texture_px,
                 t.texture_mm,
-                float(rng.uniform(*t.specks_per_dm2)),
-                float(rng.uniform(*t.scratches_per_dm2)),
+                float(rng.uniform(t.specks_per_dm2[0], t.specks_per_dm2[1])),
+                float(rng.uniform(t.scratches_per_dm2[0], t.scratches_per_dm2[1])),
                 rng,
             )
             adr = int(m.tex_adr[tex])

@@ -7,10 +7,11 @@ from collections import deque
 import numpy as np
 
 from servonet.devices import Frame
+from servonet.errors import SimError
 from servonet.sim.clock import SimClock
 from servonet.sim.config import SimCameraConfig
 from servonet.sim.sensor import SensorEffects, apply_sensor
-from servonet.sim.variation import Variation
+from servonet.sim.variation import LatencyDraw, Variation
 from servonet.sim.world import SimWorld, WorldState
 
 __all__ = ["SimCamera"]
@@ -77,21 +78,28 @@ class SimCamera:
         if self._latency is not None:
             self._schedule(self._chain, self.clock.now() + self._latency.phase_s, 0)
 
+    @property
+    def _latency_draw(self) -> LatencyDraw:
+        """The frame latency in force (the capture chain runs only while one is)."""
+        if self._latency is None:
+            raise SimError("the capture chain ran without a latency factor drawn")
+        return self._latency
+
     def _schedule(self, chain: int, t0_s: float, k: int) -> None:
-        self.clock.call_at(t0_s + k * self._latency.period_s, lambda: self._capture(chain, t0_s, k))
+        self.clock.call_at(t0_s + k * self._latency_draw.period_s, lambda: self._capture(chain, t0_s, k))
 
     def _capture(self, chain: int, t0_s: float, k: int) -> None:
         """Clock event (world lock held): snapshot the world at capture ``k``, schedule the next."""
         if chain != self._chain:
             return
-        self._captures.append((t0_s + k * self._latency.period_s, self.clock.now(), self.world.snapshot()))
-        while len(self._captures) > self._latency.periods + _HISTORY_SPARE:
+        self._captures.append((t0_s + k * self._latency_draw.period_s, self.clock.now(), self.world.snapshot()))
+        while len(self._captures) > self._latency_draw.periods + _HISTORY_SPARE:
             self._captures.popleft()
         self._schedule(chain, t0_s, k + 1)
 
     def _delivered(self, now_s: float) -> tuple[float, WorldState | None]:
         """(capture time, snapshot) of the newest capture delivered by ``now_s``; (now, None) before any."""
-        due = now_s - self._latency.periods * self._latency.period_s + 1e-9
+        due = now_s - self._latency_draw.periods * self._latency_draw.period_s + 1e-9
         delivered = [c for c in self._captures if c[0] <= due]
         if delivered:
             _, t_s, state = delivered[-1]

@@ -48,7 +48,10 @@ def jpeg_roundtrip(image_rgb: np.ndarray, quality: int) -> np.ndarray:
     ok, buf = cv2.imencode(".jpg", cv2.cvtColor(image_rgb, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, int(quality)])
     if not ok:
         raise SimError("JPEG encoding of a rendered frame failed")
-    return cv2.cvtColor(cv2.imdecode(buf, cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
+    decoded = cv2.imdecode(buf, cv2.IMREAD_COLOR)
+    if decoded is None:
+        raise SimError("JPEG decoding of an encoded frame failed")
+    return cv2.cvtColor(decoded, cv2.COLOR_BGR2RGB)
 
 
 def apply_sensor(image: np.ndarray, effects: SensorEffects, rng: np.random.Generator) -> np.ndarray:
@@ -74,7 +77,7 @@ def apply_sensor(image: np.ndarray, effects: SensorEffects, rng: np.random.Gener
         if effects.noise_std > 0:
             noise = np.empty((values.shape[0], values[0].size), np.float32)  # one channel: randn fills it all
             cv2.setRNGSeed(int(rng.integers(2**31 - 1)))
-            cv2.randn(noise, 0.0, float(effects.noise_std))
+            cv2.randn(noise, np.zeros(1), np.full(1, float(effects.noise_std)))  # scalar mean, std
             values += noise.reshape(values.shape)
         values += np.float32(0.5)  # round to nearest on the cast below
         np.clip(values, 0.0, 255.0, out=values)

@@ -100,7 +100,8 @@ def table_texture(
         pattern: one of :data:`servonet.sim.variation_config.TABLE_PATTERNS`.
         px: side length, px.
         texture_mm: table length the texture covers, mm.
-        specks_per_dm2, scratches_per_dm2: mark densities per square decimetre.
+        specks_per_dm2: speck density, per square decimetre.
+        scratches_per_dm2: scratch density, per square decimetre.
         rng: generator (seeded by the caller).
 
     Returns:

@@ -13,12 +13,24 @@ from __future__ import annotations
 import functools
 import math
 import zlib
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 
 from servonet.errors import ConfigError
-from servonet.sim.variation_config import FACTORS, RandomizeConfig
+from servonet.sim.variation_config import (
+    FACTORS,
+    CameraVariation,
+    ClutterVariation,
+    DieVariation,
+    LatencyVariation,
+    LightVariation,
+    MountVariation,
+    RandomizeConfig,
+    TableVariation,
+)
 
 __all__ = [
     "CameraDraw",
@@ -99,8 +111,11 @@ class MountDraw:
 
 @dataclass(frozen=True)
 class ClutterObject:
-    """One distractor: shape, centre offset from the die (2,) mm, yaw deg, footprint radius and height mm,
-    box aspect (short/long side), rgb."""
+    """One distractor object on the table.
+
+    Shape, centre offset from the die (2,) mm, yaw deg, footprint radius and height mm,
+    box aspect (short/long side), rgb.
+    """
 
     shape: str
     offset_mm: tuple[float, float]
@@ -151,19 +166,20 @@ def factor_rng(seed: int, factor: str) -> np.random.Generator:
     return np.random.default_rng([int(seed), zlib.crc32(factor.encode())])
 
 
-def _uniform(rng: np.random.Generator, pair) -> float:
+def _uniform(rng: np.random.Generator, pair: Sequence[float]) -> float:
     return float(rng.uniform(float(pair[0]), float(pair[1])))
 
 
-def _integer(rng: np.random.Generator, pair) -> int:
+def _integer(rng: np.random.Generator, pair: Sequence[int]) -> int:
     return int(rng.integers(int(pair[0]), int(pair[1]) + 1))
 
 
-def _triple(values) -> tuple[float, float, float]:
-    return tuple(float(v) for v in values)  # type: ignore[return-value]
+def _triple(values: Iterable[float]) -> tuple[float, float, float]:
+    a, b, c = (float(v) for v in values)
+    return (a, b, c)
 
 
-def _die(cfg, rng: np.random.Generator) -> DieDraw:
+def _die(cfg: DieVariation, rng: np.random.Generator) -> DieDraw:
     return DieDraw(
         yaw_deg=_uniform(rng, cfg.yaw_deg),
         size_scale=_uniform(rng, cfg.size_scale),
@@ -173,7 +189,7 @@ def _die(cfg, rng: np.random.Generator) -> DieDraw:
     )
 
 
-def _light(cfg, rng: np.random.Generator) -> LightDraw:
+def _light(cfg: LightVariation, rng: np.random.Generator) -> LightDraw:
     return LightDraw(
         intensity=_uniform(rng, cfg.intensity),
         colour=_triple(1.0 + rng.uniform(-cfg.colour_jitter, cfg.colour_jitter, 3)),
@@ -194,7 +210,7 @@ def _hsv_to_rgb(h_deg: float, s: float, v: float) -> tuple[float, float, float]:
     return (r + m, g + m, b + m)
 
 
-def _table(cfg, rng: np.random.Generator) -> TableDraw:
+def _table(cfg: TableVariation, rng: np.random.Generator) -> TableDraw:
     rgb = _hsv_to_rgb(_uniform(rng, cfg.hue_deg), _uniform(rng, cfg.saturation), _uniform(rng, cfg.value))
     return TableDraw(
         texture=int(rng.integers(cfg.textures)),
@@ -204,7 +220,7 @@ def _table(cfg, rng: np.random.Generator) -> TableDraw:
     )
 
 
-def _camera(cfg, rng: np.random.Generator) -> CameraDraw:
+def _camera(cfg: CameraVariation, rng: np.random.Generator) -> CameraDraw:
     return CameraDraw(
         blur_sigma_px=_uniform(rng, cfg.blur_sigma_px),
         gain=_uniform(rng, cfg.gain),
@@ -213,12 +229,12 @@ def _camera(cfg, rng: np.random.Generator) -> CameraDraw:
     )
 
 
-def _latency(cfg, rng: np.random.Generator) -> LatencyDraw:
+def _latency(cfg: LatencyVariation, rng: np.random.Generator) -> LatencyDraw:
     period = 1.0 / float(cfg.fps)
     return LatencyDraw(periods=_integer(rng, cfg.periods), period_s=period, phase_s=float(rng.uniform(0.0, period)))
 
 
-def _mount(cfg, rng: np.random.Generator) -> MountDraw:
+def _mount(cfg: MountVariation, rng: np.random.Generator) -> MountDraw:
     return MountDraw(
         tilt_deg=float(rng.uniform(0.0, cfg.tilt_deg)),
         tilt_axis_deg=float(rng.uniform(0.0, 360.0)),
@@ -229,7 +245,7 @@ def _mount(cfg, rng: np.random.Generator) -> MountDraw:
 _PLACEMENT_TRIES = 50
 
 
-def _clutter(cfg, rng: np.random.Generator, die_radius_mm: float) -> ClutterDraw:
+def _clutter(cfg: ClutterVariation, rng: np.random.Generator, die_radius_mm: float) -> ClutterDraw:
     objects: list[ClutterObject] = []
     for _ in range(_integer(rng, cfg.count)):
         radius = _uniform(rng, cfg.radius_mm)
@@ -269,7 +285,7 @@ def draw_variation(cfg: RandomizeConfig, seed: int, die_size_mm: float = 16.0) -
     """
     drawn: dict = {}
     die_radius = die_size_mm * math.sqrt(0.5) * (float(cfg.die.size_scale[1]) if cfg.die.enabled else 1.0)
-    makers = {
+    makers: dict[str, Callable[[Any, np.random.Generator], Any]] = {
         "die": _die,
         "light": _light,
         "table": _table,

@@ -172,8 +172,10 @@ class CameraVariation:
 
 @dataclass
 class LatencyVariation:
-    """Frames delivered late: the camera captures at ``fps`` on the rig's clock and
-    delivers each capture ``periods`` camera periods later (the loop keeps its own rate).
+    """Frames delivered late.
+
+    The camera captures at ``fps`` on the rig's clock and delivers each capture
+    ``periods`` camera periods later (the loop keeps its own rate).
 
     Attributes:
         enabled: draw this factor.

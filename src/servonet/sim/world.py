@@ -30,20 +30,19 @@ import numpy as np
 from servonet.errors import SimError
 from servonet.kinematics import matrix_to_pose
 from servonet.sim.appearance import Appearance
-from servonet.sim.config import WorldConfig
-from servonet.sim.model import (
+from servonet.sim.mjcf import (
     ARM_GEOM_GROUP,
     DIE_BODY,
     ENDOSCOPE_CAMERA,
     HIDDEN_Z_MM,
     SCENE_CAMERA,
     TCP_SITE,
-    build_mjcf,
-    endoscope_intrinsics,
     m_to_mm,
     mm_to_m,
 )
+from servonet.sim.model import build_mjcf, endoscope_intrinsics
 from servonet.sim.variation import Variation, draw_variation
+from servonet.sim.world_config import WorldConfig
 
 __all__ = ["SimWorld", "WorldState"]
 
@@ -110,7 +109,7 @@ class SimWorld:
             self.vary(cfg.randomize.seed)
 
     # ----------------------------------------------------------------- state
-    def add_sync_hook(self, fn) -> None:
+    def add_sync_hook(self, fn: Callable[[], None]) -> None:
         """Registers ``fn()`` to run before the world is read or rendered.
 
         The simulated robot evaluates its queued motion lazily; its hook brings
@@ -118,7 +117,7 @@ class SimWorld:
         """
         self._sync_hooks.append(fn)
 
-    def remove_sync_hook(self, fn) -> None:
+    def remove_sync_hook(self, fn: Callable[[], None]) -> None:
         """Unregisters a sync hook (no-op when absent)."""
         if fn in self._sync_hooks:
             self._sync_hooks.remove(fn)
@@ -320,7 +319,8 @@ class SimWorld:
             die = self._die_xy_yaw
             if anchor_xy_mm is None and die is not None:
                 anchor_xy_mm = die[:2]
-            self._appearance.apply(variation, None if anchor_xy_mm is None else tuple(map(float, anchor_xy_mm)))
+            anchor = None if anchor_xy_mm is None else (float(anchor_xy_mm[0]), float(anchor_xy_mm[1]))
+            self._appearance.apply(variation, anchor)
             if die is not None:
                 self.place_die(*die)
             self._update_frames()

@@ -9,13 +9,14 @@ composition.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from servonet.data.config import DataConfig
 from servonet.models.config import ModelConfig
+from servonet.paths import PathsConfig
 
 __all__ = ["OptimConfig", "PlotConfig", "TrainConfig", "register"]
 
@@ -70,8 +71,12 @@ class TrainConfig:
         ckpt_path: a ``.ckpt`` to resume from (epoch, optimizer, schedule, callbacks); null = fresh.
         out_dir: folder for checkpoints, plots and the resolved config; null = the
             Hydra job's output folder (``runs/hydra/...``).
-        tags: MLflow run tags (sweeps set e.g. ``sweep: capacity``).
+        tags: extra MLflow run tags, logged as given (servonet's own are ``servonet.*``,
+            :func:`servonet.tracking.run_tags`).
+        system_metrics_s: sampling period of MLflow's system metrics (CPU, memory, disk,
+            network; ``system/*``) on the training run, s; null = off.
         plots: artefact plot settings.
+        paths: where servonet writes (``conf/paths``).
     """
 
     data: DataConfig = MISSING
@@ -81,11 +86,13 @@ class TrainConfig:
     logger: Any = None
     callbacks: dict[str, Any] = field(default_factory=dict)
     seed: int = MISSING
-    torch_threads: Optional[int] = None
-    ckpt_path: Optional[str] = None
-    out_dir: Optional[str] = None
+    torch_threads: int | None = None
+    ckpt_path: str | None = None
+    out_dir: str | None = None
     tags: dict[str, str] = field(default_factory=dict)
+    system_metrics_s: float | None = 10.0
     plots: PlotConfig = field(default_factory=PlotConfig)
+    paths: PathsConfig = MISSING
 
 
 def register(cs: ConfigStore) -> None:

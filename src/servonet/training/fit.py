@@ -16,9 +16,9 @@ from lightning.pytorch.callbacks import EarlyStopping, LearningRateMonitor, Mode
 from omegaconf import DictConfig, OmegaConf
 
 from servonet.errors import ConfigError, TrainingError
-from servonet.models import OUTPUT_DIM, VelocityRegressor, linear_direction_angle_deg
+from servonet.models import OUTPUT_DIM, VelocityRegressor, linear_direction_angle_deg, load_checkpoint
 from servonet.training.history import EpochHistory
-from servonet.training.mlflow_logging import build_logger, log_artifacts
+from servonet.training.mlflow_logging import build_logger, finish, log_artifacts, start_system_metrics
 from servonet.training.plots import plot_learning_curves, plot_predictions
 
 log = logging.getLogger(__name__)
@@ -41,14 +41,15 @@ def resolve_out_dir(cfg: DictConfig) -> Path:
 def _build_callbacks(nodes: DictConfig, out_dir: Path, has_logger: bool) -> list[L.Callback]:
     callbacks = []
     for name, node in nodes.items():
+        key = str(name)  # DictConfig keys are typed str | bytes | int | ...; these are YAML strings
         if node is None:
             continue
         extra = {"dirpath": str(out_dir / "checkpoints")} if "dirpath" in node and node.dirpath is None else {}
         callback = instantiate(node, **extra)
         if not isinstance(callback, L.Callback):
-            raise ConfigError(f"callbacks.{name}: {node._target_} is not a lightning Callback")
+            raise ConfigError(f"callbacks.{key}: {node._target_} is not a lightning Callback")
         if isinstance(callback, LearningRateMonitor) and not has_logger:
-            log.info("callbacks.%s (LearningRateMonitor) left out: logger is null", name)
+            log.info("callbacks.%s (LearningRateMonitor) left out: logger is null", key)
             continue
         callbacks.append(callback)
     return callbacks
@@ -60,10 +61,7 @@ def load_best_weights(model: L.LightningModule, ckpt_path: str | Path) -> dict[s
     Raises:
         TrainingError: the checkpoint holds objects other than tensors and plain containers.
     """
-    try:
-        ckpt = torch.load(ckpt_path, map_location="cpu", weights_only=True)
-    except Exception as exc:  # torch raises UnpicklingError with the offending global
-        raise TrainingError(f"{ckpt_path}: does not load with torch.load(weights_only=True): {exc}") from exc
+    ckpt = load_checkpoint(ckpt_path, TrainingError)
     model.load_state_dict(ckpt["state_dict"])
     return ckpt
 
@@ -110,7 +108,9 @@ def train(cfg: DictConfig, datamodule: L.LightningDataModule | None = None) -> f
             ``dataset_hash`` attributes); default: built from ``cfg.data``.
 
     Returns:
-        The best monitored value (``val_loss`` by default), for Hydra sweepers.
+        The best monitored value (``val_loss`` by default), for Hydra sweepers: the restored
+        best model's value over the whole validation split, the ``best_<monitor>`` metric
+        of the MLflow run (the checkpoint's score when that metric is not computed there).
 
     Raises:
         ConfigError: bad ``ckpt_path``, ``out_dir`` or callback node.
@@ -125,11 +125,13 @@ def train(cfg: DictConfig, datamodule: L.LightningDataModule | None = None) -> f
         torch.set_num_threads(threads)
 
 
-def _train(cfg: DictConfig, datamodule: L.LightningDataModule | None) -> float:
+def _train(cfg: DictConfig, datamodule: Any) -> float:  # a VelocityDataModule (meta, dataset_hash) or None
     L.seed_everything(int(cfg.seed), workers=True)
     out_dir = resolve_out_dir(cfg)
-    if cfg.ckpt_path is not None and not Path(cfg.ckpt_path).is_file():
-        raise ConfigError(f"ckpt_path={cfg.ckpt_path}: no such checkpoint file")
+    if cfg.ckpt_path is not None:
+        if not Path(cfg.ckpt_path).is_file():
+            raise ConfigError(f"ckpt_path={cfg.ckpt_path}: no such checkpoint file")
+        load_checkpoint(cfg.ckpt_path, TrainingError, "ckpt_path")  # refused here, not inside Lightning
     if datamodule is None:
         from servonet.data import VelocityDataModule
 
@@ -139,28 +141,37 @@ def _train(cfg: DictConfig, datamodule: L.LightningDataModule | None) -> float:
     model = VelocityRegressor(model=cfg.model, input_hw=cfg.data.image_hw, optim=cfg.optim)
     callbacks = _build_callbacks(cfg.callbacks, out_dir, has_logger=cfg.logger is not None)
     history = EpochHistory()
-    logger = build_logger(cfg, kind, dataset_hash) if cfg.logger is not None else None
+    paths = [str(p) for p in cfg.data.paths]
+    logger = build_logger(cfg, kind, dataset_hash, paths) if cfg.logger is not None else None
+    system = None
+    if logger is not None:
+        system = start_system_metrics(logger, str(cfg.logger.tracking_uri), cfg.system_metrics_s)
     trainer: L.Trainer = instantiate(
         cfg.trainer, callbacks=[*callbacks, history], logger=logger or False, default_root_dir=str(out_dir)
     )
-    ckpt_cb = next((c for c in trainer.callbacks if isinstance(c, ModelCheckpoint)), None)
-    early = next((c for c in trainer.callbacks if isinstance(c, EarlyStopping)), None)
+    # Trainer.callbacks is set by its callback connector, not declared in the class
+    callbacks_in_use: list[L.Callback] = trainer.callbacks  # type: ignore[attr-defined]
+    ckpt_cb = next((c for c in callbacks_in_use if isinstance(c, ModelCheckpoint)), None)
+    early = next((c for c in callbacks_in_use if isinstance(c, EarlyStopping)), None)
     monitor = ckpt_cb.monitor if ckpt_cb is not None and ckpt_cb.monitor else "val_loss"
     try:
         trainer.fit(model, datamodule=datamodule, ckpt_path=cfg.ckpt_path)
+        best_score = ckpt_cb.best_model_score if ckpt_cb is not None else None
         best_path = ckpt_cb.best_model_path if ckpt_cb is not None else ""
-        if best_path:
+        if best_path and best_score is not None:
             load_best_weights(model, best_path)
-            best = float(ckpt_cb.best_model_score)
+            best = float(best_score)
         elif monitor in trainer.callback_metrics:
             best = float(trainer.callback_metrics[monitor])
         else:
             raise TrainingError(f"no '{monitor}' was logged: does the validation split hold samples?")
         if trainer.is_global_zero:
-            _record(cfg, trainer, model, datamodule, history, logger, out_dir, best_path, early)
+            summary = _record(cfg, trainer, model, datamodule, history, (logger, system), out_dir, best_path, early)
+            # what sweepers optimise is what MLflow shows as best_<monitor> (the restored model, whole split)
+            best = summary.get(monitor, best)
     except BaseException:
         if logger is not None:
-            logger.finalize("failed")
+            finish(logger, system, "FAILED")
         raise
     return best
 
@@ -169,14 +180,15 @@ def _record(
     cfg: DictConfig,
     trainer: L.Trainer,
     model: VelocityRegressor,
-    datamodule: L.LightningDataModule,
+    datamodule: Any,  # a VelocityDataModule: val_dataloader() and meta
     history: EpochHistory,
-    logger: Any,
+    tracking: tuple[Any, Any],  # (MLFlowLogger or None, its system-metrics monitor or None)
     out_dir: Path,
     best_path: str,
     early: EarlyStopping | None,
-) -> None:
-    """Writes and uploads the run's artefacts (rank 0 only)."""
+) -> dict[str, float]:
+    """Writes and uploads the run's artefacts (rank 0 only); returns the restored model's ``val_*`` metrics."""
+    logger, system = tracking
     plots = out_dir / "plots"
     plots.mkdir(exist_ok=True)
     config_yaml = out_dir / "config.yaml"
@@ -201,6 +213,7 @@ def _record(
         "best_checkpoint": best_path or None,
         "epochs_run": trainer.current_epoch,
         "global_step": trainer.global_step,
+        "world_size": trainer.world_size,
         "early_stopped_epoch": stopped,
         "val": summary,
         "meta": {k: v for k, v in datamodule.meta.items() if k != "datasets"},
@@ -213,4 +226,12 @@ def _record(
     if logger is not None:
         logger.log_metrics({f"best_{k}": v for k, v in summary.items()}, step=trainer.global_step)
         log_artifacts(logger, files)
-        logger.experiment.set_terminated(logger.run_id, "FINISHED")
+        finish(logger, system, "FINISHED")
+    where = f"MLflow run {logger.run_id} in {cfg.logger.tracking_uri}" if logger is not None else "no MLflow run"
+    print(
+        f"trained {trainer.current_epoch} epochs: best checkpoint {best_path or '-'}; "
+        f"val_loss {summary.get('val_loss', float('nan')):.6g}, val_mae {summary.get('val_mae', float('nan')):.6g}\n"
+        f"  outputs in {out_dir} (metrics.json, config.yaml, plots/); {where}",
+        flush=True,
+    )
+    return summary

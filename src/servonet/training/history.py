@@ -1,4 +1,4 @@
-"""Per-epoch metric history, for the learning-curve plot and the best-epoch summary."""
+"""Per-epoch metric history, for the learning-curve plot."""
 
 from __future__ import annotations
 
@@ -19,16 +19,8 @@ class EpochHistory(L.Callback):
 
     def on_train_epoch_end(self, trainer: L.Trainer, pl_module: L.LightningModule) -> None:
         """Stores the epoch's aggregated metrics (validation ran inside the epoch)."""
-        row = {"epoch": trainer.current_epoch}
+        row: dict[str, float] = {"epoch": trainer.current_epoch}
         for key, value in trainer.callback_metrics.items():
             if key.startswith(("train_", "val_")):
                 row[key] = float(value)
         self.rows.append(row)
-
-    def best_row(self, monitor: str, mode: str = "min") -> dict[str, float] | None:
-        """The recorded epoch with the best ``monitor`` value, or None if never logged."""
-        rows = [r for r in self.rows if monitor in r]
-        if not rows:
-            return None
-        pick = min if mode == "min" else max
-        return pick(rows, key=lambda r: r[monitor])

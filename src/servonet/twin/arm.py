@@ -25,9 +25,12 @@ import logging
 from collections import deque
 from dataclasses import dataclass
 
+from servonet.devices import SETTING_RANGES
 from servonet.errors import JointLimitError, RobotError, ServonetError, UnreachableError
+from servonet.meca500_codes import Code
 from servonet.sim import SimRobot
-from servonet.twin.protocol import Code, Reply, csv, floats
+from servonet.twin import limits
+from servonet.twin.protocol import Reply, csv, floats
 
 __all__ = ["TwinArm", "ArmDefaults", "error_code_of"]
 
@@ -35,8 +38,6 @@ log = logging.getLogger(__name__)
 
 _MOVES = {"MovePose", "MoveLin", "MoveJoints", "MoveJointsVel"}
 _QUEUED_SETTINGS = {"SetVelTimeout", "SetJointVelLimit", "SetCartLinVel"}
-# Argument ranges the controller accepts (Meca500 programming manual).
-_SETTING_RANGES = {"SetVelTimeout": (0.001, 1.0), "SetJointVelLimit": (0.001, 100.0), "SetCartLinVel": (0.001, 1000.0)}
 _ERROR_TEXT = {
     Code.OUT_OF_REACH: "Pose out of reach.",
     Code.JOINT_OVER_LIMIT: "Joint over limit.",
@@ -100,6 +101,7 @@ class TwinArm:
         self._current: _Item | None = None
         self._events: list[Reply] = []
         self._last_status: str | None = None
+        self._limits = limits.JointLimits(robot)
 
     # -------------------------------------------------------------- status
     def status(self) -> Reply:
@@ -182,6 +184,8 @@ class TwinArm:
             self._queue.append(_Item(name, vals))
             self.advance()
             return []
+        if name in limits.COMMANDS:
+            return self._limits.command(name, args, self.activated)
         if name in _MOVES or name in _QUEUED_SETTINGS:
             return self._enqueue(name, args)
         return [Reply(Code.UNKNOWN_CMD, f"Unknown command: {name}.")]
@@ -207,8 +211,8 @@ class TwinArm:
         vals = floats(args, 1 if name in _QUEUED_SETTINGS else 6)
         if vals is None:
             return [Reply(Code.ARG_ERR, f"Argument error: {name}({','.join(args)}).")]
-        if name in _SETTING_RANGES:
-            lo, hi = _SETTING_RANGES[name]
+        if name in SETTING_RANGES:
+            lo, hi = SETTING_RANGES[name]
             if not lo <= vals[0] <= hi:
                 return [Reply(Code.ARG_ERR, f"Argument error: {name}({args[0]}) outside [{lo}, {hi}].")]
         self._queue.append(_Item(name, vals))

@@ -1,58 +1,23 @@
-"""Meca500 TCP text protocol: framing, parsing and the status codes the twin uses.
+r"""Meca500 TCP text protocol: framing and parsing (the codes are :class:`servonet.meca500_codes.Code`).
 
-Facts from ``shared/meca500-protocol.md``, checked against mecademicpy 3.0.3's
-source (``_robot_base.py``, ``mx_robot_def.py``): plain ASCII, every message ends
-with ``\\0``; client -> robot ``Command(a,b,...)``, robot -> client ``[code][data]``;
+Facts read from mecademicpy 3.0.3's source (``_robot_base.py``,
+``mx_robot_def.py``) and tried against a loopback server: plain ASCII, every message ends
+with ``\0``; client -> robot ``Command(a,b,...)``, robot -> client ``[code][data]``;
 from firmware 9.2 housekeeping commands come prefixed with ``-`` (silent).
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 
-__all__ = ["Reply", "Code", "parse_command", "encode", "split_messages", "floats", "csv"]
+from servonet.meca500_codes import Code
 
+__all__ = ["MAX_MESSAGE_BYTES", "MessageFramer", "Reply", "csv", "decode", "encode", "floats", "parse_command"]
 
-class Code:
-    """Meca500 status codes (``MxRobotStatusCode`` in mecademicpy)."""
-
-    UNKNOWN_CMD = 1001
-    ARG_ERR = 1003
-    NOT_ACTIVATED = 1005
-    NOT_HOMED = 1006
-    JOINT_OVER_LIMIT = 1007
-    ALREADY_ERR = 1011
-    SINGULARITY_ERR = 1012
-    OUT_OF_REACH = 1016
-    ACTIVATED = 2000
-    ALREADY_ACTIVATED = 2001
-    HOME_DONE = 2002
-    HOME_ALREADY = 2003
-    DEACTIVATED = 2004
-    ERROR_RESET = 2005
-    NO_ERROR_RESET = 2006
-    STATUS_ROBOT = 2007
-    GET_JOINTS = 2026
-    GET_POSE = 2027
-    PAUSE_MOTION = 2042
-    RESUME_MOTION = 2043
-    CLEAR_MOTION = 2044
-    FW_VERSION_FULL = 2082
-    ROBOT_SERIAL = 2083
-    SYNC_CMD_QUEUE = 2097
-    MONITORING_INTERVAL = 2116
-    REAL_TIME_MONITORING = 2117
-    RT_TARGET_JOINT_POS = 2200
-    RT_TARGET_CART_POS = 2201
-    RT_JOINT_POS = 2210
-    RT_CART_POS = 2211
-    RT_CART_VEL = 2214
-    RT_CYCLE_END = 2230
-    CONNECTED = 3000
-    USER_ALREADY = 3001
-    ERROR_MOTION = 3005
-    CHECKPOINT_REACHED = 3030
-    CHECKPOINT_DISCARDED = 3040
+MAX_MESSAGE_BYTES = 4096
+"""Longest client message the twin accepts, terminator excluded (a MoveJointsVel is ~100 bytes)."""
 
 
 @dataclass(frozen=True)
@@ -64,14 +29,44 @@ class Reply:
 
 
 def encode(reply: Reply) -> bytes:
-    """``[code][data]\\0`` in ASCII."""
-    return f"[{reply.code}][{reply.data}]\0".encode("ascii")
+    r"""``[code][data]\0`` in ASCII (anything else in ``data`` is backslash-escaped, never an error)."""
+    return f"[{reply.code}][{reply.data}]\0".encode("ascii", errors="backslashreplace")
 
 
-def split_messages(buffer: str) -> tuple[list[str], str]:
-    """Splits received text at ``\\0``: (complete messages, remainder)."""
-    parts = buffer.split("\0")
-    return parts[:-1], parts[-1]
+class MessageFramer:
+    r"""Splits a received byte stream at ``\0`` into messages, in bounded memory.
+
+    A message longer than ``max_bytes`` is reported once, as ``None``, when it crosses
+    the limit; its bytes are dropped up to its terminator, and framing resumes after it.
+
+    Args:
+        max_bytes: longest message kept, terminator excluded.
+    """
+
+    def __init__(self, max_bytes: int = MAX_MESSAGE_BYTES):
+        self.max_bytes = max_bytes
+        self._buf = bytearray()
+        self._discarding = False
+
+    def feed(self, data: bytes) -> list[bytes | None]:
+        """The messages completed by ``data`` (bytes, terminator stripped), ``None`` for an overlong one."""
+        out: list[bytes | None] = []
+        start = 0
+        while True:
+            end = data.find(b"\0", start)
+            if not self._discarding:
+                self._buf += data[start:] if end < 0 else data[start:end]
+                if len(self._buf) > self.max_bytes:
+                    out.append(None)
+                    self._buf.clear()
+                    self._discarding = True
+            if end < 0:
+                return out
+            if not self._discarding:
+                out.append(bytes(self._buf))
+            self._buf.clear()
+            self._discarding = False
+            start = end + 1
 
 
 def parse_command(text: str) -> tuple[str, list[str]]:
@@ -84,17 +79,37 @@ def parse_command(text: str) -> tuple[str, list[str]]:
     return name.strip(), ([a.strip() for a in body.split(",")] if body else [])
 
 
+def decode(raw: bytes | None) -> tuple[str, list[str]] | Reply:
+    """One framed message as ``(name, args)``, or the error reply the robot gives to it.
+
+    Args:
+        raw: a message from :meth:`MessageFramer.feed` (``None``: one past ``MAX_MESSAGE_BYTES``).
+
+    Returns:
+        The parsed command (empty name: a keep-alive), or [1002] for an overlong message and
+        [1001] for non-ASCII bytes: the session goes on after either.
+    """
+    if raw is None:
+        return Reply(Code.SYNTAX_ERR, f"Syntax error: command longer than {MAX_MESSAGE_BYTES} bytes.")
+    try:
+        text = raw.decode("ascii")
+    except UnicodeDecodeError:
+        return Reply(Code.UNKNOWN_CMD, f"Unknown command: non-ASCII bytes {raw[:40]!r}.")
+    return parse_command(text)
+
+
 def floats(args: list[str], n: int | tuple[int, ...]) -> list[float] | None:
-    """The arguments as floats when their count is ``n`` (or one of ``n``) and all parse; else None."""
+    """The arguments as finite floats when their count is ``n`` (or one of ``n``) and all parse; else None."""
     counts = (n,) if isinstance(n, int) else n
     if len(args) not in counts:
         return None
     try:
-        return [float(a) for a in args]
+        values = [float(a) for a in args]
     except ValueError:
         return None
+    return values if all(math.isfinite(v) for v in values) else None
 
 
-def csv(values: object) -> str:
+def csv(values: Iterable[float]) -> str:
     """Comma-separated numbers with 6 decimals (the robot's own precision)."""
-    return ",".join(f"{float(v):.6f}" for v in values)  # type: ignore[union-attr]
+    return ",".join(f"{float(v):.6f}" for v in values)
