@@ -47,7 +47,9 @@ def test_thesis_architectures_and_defaults():
     assert list(cfg.model.conv_filters) == [10, 50, 100, 180, 250] and cfg.model.dense_units == 500
     assert list(cfg.data.image_hw) == [240, 320] and cfg.data.batch_size == 10
     assert cfg.optim.lr == pytest.approx(1e-3) and cfg.trainer.max_epochs == 100
-    assert cfg.logger.tracking_uri == "sqlite:///runs/mlflow.db"
+    # one store, resolved once from the absolute root whatever the working directory
+    assert cfg.logger.tracking_uri == f"sqlite:///{cfg.paths.root_dir}/mlflow.db"
+    assert cfg.paths.root_dir.startswith("/")
     coarse = VelocityCNN(**cfg.model, input_hw=cfg.data.image_hw)
     # 240×320 after five 2×2 pools: 7×10 px × 250 channels feed the 500-unit layer
     assert coarse.head[1].in_features == 7 * 10 * 250 and coarse.head[1].out_features == 500
@@ -59,7 +61,7 @@ def test_thesis_architectures_and_defaults():
 
 def test_capacity_ladder_rungs_parse_and_end_at_the_coarse_net():
     cfg = _compose(["hparams_search=capacity"], hydra_node=True)
-    assert cfg.tags.sweep == "capacity"
+    assert cfg.hydra.runtime.choices.hparams_search == "capacity"  # what servonet.tracking.sweep_tags tags
     (override,) = OverridesParser.create().parse_overrides([f"model={cfg.hydra.sweeper.params.model}"])
     rungs = list(override.sweep_iterator())
     assert len(rungs) == 4
