@@ -106,9 +106,8 @@ class ScenarioConfig:
         control: overrides merged into the control config (e.g. ``{dls: false}``).
         episodes: episodes of this scenario (null: the root ``episodes``).
         max_duration_s: episode time limit on the rig's clock (null: root value).
-        vary: the world factors drawn per episode from the placement's seed (names of
-            ``world.randomize``'s factors, or ``all``); they replace the ``enabled``
-            switches of ``world.randomize`` for this scenario; null: those switches as set.
+        vary: the ``world.randomize`` factors (or ``all``) drawn per episode from the placement's
+            seed, in place of those ``enabled`` switches; null: the switches as set.
     """
 
     description: str = ""

@@ -5,23 +5,23 @@ the frames (``mj_kinematics``), nothing is integrated here. Time and motion
 belong to :class:`servonet.sim.clock.SimClock` and
 :class:`servonet.sim.robot.SimRobot`. Rendering happens only on request.
 
-A GL context is current in one thread only, so all rendering runs on one
-private worker thread of the world: ``render_*`` may be called from any thread
-(servo loop, twin MJPEG server, ...).
+All rendering runs on the world's :class:`servonet.sim.render.RenderThread`:
+``render_*`` may be called from any thread (servo loop, twin MJPEG server, ...).
 
 The world's variation (``cfg.randomize``) is drawn with :meth:`SimWorld.vary`
 (:mod:`servonet.sim.variation`) and applied to the model by
 :class:`servonet.sim.appearance.Appearance`; the camera's part (sensor, latency)
 reaches :class:`servonet.sim.camera.SimCamera` through a variation hook.
+
+Longer than 300 lines because it is the one facade over the model and data that
+every simulated device shares (state, die, renders, variation); the parts behind it
+are render.py, appearance.py and variation.py.
 """
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
 import threading
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import mujoco
@@ -41,6 +41,7 @@ from servonet.sim.mjcf import (
     mm_to_m,
 )
 from servonet.sim.model import build_mjcf, endoscope_intrinsics
+from servonet.sim.render import RenderThread
 from servonet.sim.variation import Variation, draw_variation
 from servonet.sim.world_config import WorldConfig
 
@@ -61,18 +62,6 @@ class WorldState:
     die_quat: np.ndarray
 
 
-def _load_triton_before_gl() -> None:
-    """Loads triton's bundled LLVM before the first GL context is made.
-
-    With software EGL (Mesa llvmpipe, CPU machines) importing triton (which
-    ``import torch`` / torchvision do lazily) *after* a MuJoCo renderer exists
-    crashes the process (two LLVMs); loaded first, both work and renders are
-    bit-identical. No-op when triton is not installed.
-    """
-    if importlib.util.find_spec("triton") is not None:
-        importlib.import_module("triton._C.libtriton")
-
-
 class SimWorld:
     """The simulated Meca500 cell.
 
@@ -91,8 +80,7 @@ class SimWorld:
         self.model = mujoco.MjModel.from_xml_string(self.xml)
         self.data = mujoco.MjData(self.model)
         self.lock = threading.RLock()
-        self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}  # owned by the render thread
-        self._render_pool: ThreadPoolExecutor | None = None
+        self._renders = RenderThread(self.model)
         # The arm is behind the endoscope, never in its view: not drawn there (same pixels).
         self._endoscope_option = mujoco.MjvOption()
         self._endoscope_option.geomgroup[ARM_GEOM_GROUP] = 0
@@ -223,32 +211,15 @@ class SimWorld:
         """Endoscope intrinsics ``{fx, fy, cx, cy, width, height, fovy_deg, ...}`` in px."""
         return endoscope_intrinsics(self.cfg)
 
-    def _make_renderer(self, height: int, width: int) -> None:
-        """Runs on the render thread: creates the (height, width) renderer once."""
-        if (height, width) not in self._renderers:
-            _load_triton_before_gl()
-            self._renderers[(height, width)] = mujoco.Renderer(self.model, height, width)
-
-    def _render_on_worker(self, camera: str, height: int, width: int, option: mujoco.MjvOption | None) -> np.ndarray:
-        """Runs on the render thread only (the caller holds ``lock``)."""
-        renderer = self._renderers[(height, width)]
-        renderer.update_scene(self.data, camera=camera, scene_option=option)
-        return renderer.render().copy()
-
     def _render(
         self, camera: str, height: int, width: int, option: mujoco.MjvOption | None = None, sync: bool = True
     ) -> np.ndarray:
         """RGB uint8 view of a camera; ``option`` picks what is drawn (None: MuJoCo's defaults)."""
-        if self._render_pool is None:
-            self._render_pool = ThreadPoolExecutor(1, thread_name_prefix="SimWorld-render")
-        if (height, width) not in self._renderers:
-            # GL setup takes ~0.5 s: done without the world lock so the clock keeps running.
-            self._render_pool.submit(self._make_renderer, height, width).result()
+        self._renders.prepare(height, width)  # GL setup without the world lock: the clock keeps running
         with self.lock:
             if sync:
                 self.sync()
-            job = self._render_pool.submit(self._render_on_worker, camera, height, width, option)
-            return job.result()
+            return self._renders.render(self.data, camera, height, width, option)
 
     def render_endoscope(self, state: WorldState | None = None) -> np.ndarray:
         """Endoscope view, RGB uint8 (H, W, 3) (480, 640, 3 by default).
@@ -344,14 +315,5 @@ class SimWorld:
 
     def close(self) -> None:
         """Frees the renderers and the render thread; safe to call twice."""
-
-        def _close_renderers() -> None:
-            for renderer in self._renderers.values():
-                renderer.close()
-            self._renderers.clear()
-
         with self.lock:
-            if self._render_pool is not None:
-                self._render_pool.submit(_close_renderers).result()
-                self._render_pool.shutdown()
-                self._render_pool = None
+            self._renders.close()
