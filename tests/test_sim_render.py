@@ -4,16 +4,13 @@ import cv2
 import mujoco
 import numpy as np
 import pytest
-from hydra import compose, initialize_config_dir
-from hydra.core.config_store import ConfigStore
 from hydra.errors import ConfigCompositionException
 from omegaconf.errors import ConfigAttributeError
 
-from servonet.conf import CONF_DIR
+from conftest import compose_app
 from servonet.errors import ConfigError
 from servonet.kinematics import inverse_kinematics
 from servonet.sim import SimWorld, WorldConfig
-from servonet.sim import config as sim_config
 from servonet.sim.mjcf import ARM_GEOM_GROUP, ENDOSCOPE_CAMERA, SCENE_CAMERA
 
 BASE = [255.0, 0.0, 190.0, 0.0, 90.0, 0.0]
@@ -139,9 +136,7 @@ def test_scene_camera_shows_the_arm(world):
 
 
 def _render_cfg(overrides):
-    sim_config.register(ConfigStore.instance())  # the render app's schemas only (fast)
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        return compose(config_name="render", overrides=overrides)
+    return compose_app("render", overrides)  # every schema the root's defaults name (paths too)
 
 
 def test_render_cli_writes_png(tmp_path):
