@@ -136,6 +136,7 @@ def test_evaluate_ibvs_scenarios_report_and_mlflow(tmp_path):
     assert "report.json" in [f.path for f in client.list_artifacts(run.info.run_id)]
 
 
+@pytest.mark.slow  # IBVS episodes under two factors on the sim rig
 def test_each_episode_draws_its_world_from_the_placement_seed(tmp_path):
     """IBVS under the light and mount factors: every row's world replays from its placement's seed.
 
