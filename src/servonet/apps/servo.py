@@ -194,12 +194,12 @@ def servo(cfg: DictConfig) -> EpisodeResult:
     print(
         f"{s['stop_reason']}: reached={s['reached']} final xy error {err}, {s['steps']} steps, "
         f"{s.get('duration_s', 0.0):.2f} s, max |qdot|/limit {s.get('max_joint_speed_ratio', 0.0):.3f}, "
-        f"safety {s.get('safety_events') or 'none'}; record in {out}\n  {outcome_line(s)}",
-        flush=True,
+        f"safety {s.get('safety_events') or 'none'}; record in {out}",
     )
     print(f"  MLflow run {s.get('mlflow_run_id') or '- (record.mlflow=false)'} in {cfg.record.tracking_uri}")
     if rrd is not None:
         print(f"  Rerun recording {rrd} (replay: rerun {rrd})")
+    print(f"  {outcome_line(s)}", flush=True)  # the verdict last: what a person reads first
     if isinstance(failure, KeyboardInterrupt):
         raise InterruptedRunError(f"stopped by Ctrl-C after {s['steps']} steps; the arm was stopped, record in {out}")
     if failure is not None:
