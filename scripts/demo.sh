@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The main job, from a fresh clone, all in the simulated world on this CPU:
-# collect the coarse and refine datasets, train both networks, export them,
-# servo once with video, evaluate >= 50 unseen placements, print the summary.
+# collect the coarse and refine datasets in a varied world (world=varied: every
+# trajectory its own die, light, table, camera, latency, mount and clutter), train
+# both networks with augmentation, export them, servo once with video, evaluate
+# >= 50 unseen placements and every variation factor, print the summary.
 # Sizes live in conf/demo/*.yaml (the +demo=... presets), not here.
 #   scripts/demo.sh            # outputs under runs/demo (override: DEMO_OUT=DIR)
 # Rerunning resumes the collections (same config) and retrains.
@@ -20,11 +22,11 @@ B=.venv/bin
 step() { echo; echo "== [$(( $(date +%s) - T0 )) s] $*"; }
 best_ckpt() { ls -t "$1"/checkpoints/best-*.ckpt | head -n 1; }
 
-step "1/7 collect the coarse datasets (conf/demo/collect_coarse.yaml, collect_coarse_low.yaml)"
-$B/servonet-collect grid=coarse +demo=collect_coarse out="$OUT/data/coarse"
-$B/servonet-collect grid=coarse +demo=collect_coarse_low out="$OUT/data/coarse_low"
-step "2/7 collect the refine dataset (conf/demo/collect_refine.yaml)"
-$B/servonet-collect grid=refine +demo=collect_refine out="$OUT/data/refine"
+step "1/7 collect the coarse datasets in the varied world (conf/demo/collect_coarse.yaml, collect_coarse_low.yaml)"
+$B/servonet-collect grid=coarse world=varied +demo=collect_coarse out="$OUT/data/coarse"
+$B/servonet-collect grid=coarse world=varied +demo=collect_coarse_low out="$OUT/data/coarse_low"
+step "2/7 collect the refine dataset in the varied world (conf/demo/collect_refine.yaml)"
+$B/servonet-collect grid=refine world=varied +demo=collect_refine out="$OUT/data/refine"
 
 declare -A DATA=([coarse]="$OUT/data/coarse,$OUT/data/coarse_low" [refine]="$OUT/data/refine")
 for role in coarse refine; do
@@ -42,15 +44,24 @@ POLICIES=(policy.coarse="$OUT/policies/coarse" policy.refine="$OUT/policies/refi
 
 step "5/7 servo once with video (die at an unseen spot)"
 rm -rf "$OUT/servo"  # servonet-servo never overwrites a record
-$B/servonet-servo "${POLICIES[@]}" +demo=servo out="$OUT/servo"
+rc=0
+$B/servonet-servo "${POLICIES[@]}" +demo=servo out="$OUT/servo" || rc=$?
+if [ "$rc" -eq 3 ]; then  # exit 3: the run ended without reaching the die; its record is complete
+  echo "servo did not reach the die (exit 3): see $OUT/servo/summary.json; the evaluation goes on"
+elif [ "$rc" -ne 0 ]; then
+  exit "$rc"
+fi
 
-step "6/7 evaluate: coarse-only vs two-network vs IBVS on unseen placements (conf/demo/evaluate.yaml)"
+step "6/7 evaluate: coarse-only vs two-network vs IBVS on unseen placements (conf/demo/evaluate.yaml),"
+echo "    then the two-network scheme vs IBVS under each variation factor (conf/demo/evaluate_robustness.yaml)"
 $B/servonet-evaluate "${POLICIES[@]}" +demo=evaluate out="$OUT/eval"
+$B/servonet-evaluate "${POLICIES[@]}" +demo=evaluate_robustness out="$OUT/eval_robustness"
 
 step "7/7 done"
 cat <<TXT
 
 Summary table:   $OUT/eval/report.md  (above), numbers in $OUT/eval/report.json
+Robustness:      $OUT/eval_robustness/report.md  (a row per variation factor, IBVS beside)
 Plots:           $OUT/eval/error_hist.png  $OUT/eval/final_positions.png  $OUT/eval/scenario_bars.png
 Servo video:     $OUT/servo/endoscope.mp4  $OUT/servo/scene.mp4  (record: $OUT/servo/)
 Rerun recording: $OUT/servo/servo.rrd  (replay: .venv/bin/rerun $OUT/servo/servo.rrd)

@@ -93,13 +93,17 @@ def test_the_ui_shows_the_capacity_sweep_as_one_selection_with_val_mae_curves(
         url = f"{base}/#/experiments/{exp.experiment_id}/runs?searchFilter={search}&compareRunsMode=CHART"
         with sync_playwright() as pw:
             browser = pw.chromium.launch(executable_path=CHROMIUM, args=FLAGS, headless=True)
-            page = browser.new_page(viewport={"width": 1600, "height": 1000})
+            page = browser.new_page(viewport={"width": 1600, "height": 4000})  # every lazy chart in view
             page.goto(url)
             page.get_by_text("4 matching runs").wait_for(timeout=120_000)  # the sweep, and only it
             assert "Training runs" in page.inner_text("body")  # the experiment opened on its training view
             page.get_by_placeholder("Search metric charts").fill("val_mae")
-            for name in names:  # each run's val_mae curve is in the chart's legend
-                page.get_by_text(f"{name} (val_mae)", exact=True).first.wait_for(timeout=60_000)
+            try:
+                for name in names:  # each run's val_mae curve is in the chart's legend
+                    page.get_by_text(f"{name} (val_mae)", exact=True).first.wait_for(timeout=60_000)
+            except Exception:
+                page.screenshot(path=str(tmp_path / "mlflow_ui_failed.png"), full_page=True)  # what was shown
+                raise
             body = page.inner_text("body")
             assert "capacity" in body and "-d8" not in body  # the other sweep's run is not selected
             shot = tmp_path / "mlflow_ui_capacity.png"

@@ -65,9 +65,10 @@ def test_sigint_mid_run_records_everything_and_exits_130(tiny_policies, tmp_path
     ticks = len(steps) - 1  # every tick's frame, but the interrupt may land before the last tick's scene render
     assert _video_frames(out / "endoscope.mp4") == ticks and ticks - 1 <= _video_frames(out / "scene.mp4") <= ticks
     assert (out / "config.yaml").is_file() and (out / "plots" / "tcp_path.png").is_file()
-    summary_line, outcome = stdout.strip().splitlines()[-2:]
+    lines = stdout.strip().splitlines()
+    (summary_line,) = [line for line in lines if line.startswith("interrupted: ")]
     assert summary_line.startswith("interrupted: reached=False") and summary_line.endswith(f"record in {out}")
-    assert outcome.strip() == "stopped early (KeyboardInterrupt): not reached"
+    assert lines[-1].strip() == "stopped early (KeyboardInterrupt): not reached"  # the verdict last
 
 
 def test_dead_camera_stream_mid_run_is_recorded_then_raised(tiny_policies, tmp_path, monkeypatch):

@@ -183,6 +183,7 @@ def servo(cfg: DictConfig) -> EpisodeResult:
     )
     result.summary["events"] = events.log
     result.summary["rerun_recording"] = None if rrd is None else str(rrd)
+    out.mkdir(parents=True, exist_ok=True)  # without video or viewer nothing has made it yet
     OmegaConf.save(cfg, out / "config.yaml", resolve=True)
     write_record(result, out, plots=cfg.record.plots)
     if cfg.record.mlflow:
