@@ -140,7 +140,8 @@ def test_die_factor_changes_pixels_only_around_the_die(varied):
         assert changed.any()
         # the die's half diagonal (11.9 mm at the largest size) plus a pixel of antialiasing
         assert _distance_map(changed.shape, centre)[changed].max() < 11.9 * px_per_mm + 2.0
-    assert varied.die_placement()[2] == pytest.approx(DIE[2] + v.die.yaw_deg)
+    w, _, _, z = varied.data.mocap_quat[varied.model.body("die").mocapid[0]]  # the die as it lies
+    assert np.rad2deg(2 * np.arctan2(z, w)) == pytest.approx(DIE[2] + v.die.yaw_deg)
 
 
 def test_table_factor_leaves_the_die_and_clutter_factor_leaves_the_die_cell(varied):

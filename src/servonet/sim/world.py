@@ -191,13 +191,6 @@ class SimWorld:
         """Die centre (x, y) in mm, or None when absent."""
         return None if self._die_xy_yaw is None else np.array(self._die_xy_yaw[:2])
 
-    def die_placement(self) -> tuple[float, float, float] | None:
-        """``(x_mm, y_mm, yaw_deg)`` of the die as it lies (drawn yaw included), or None when absent."""
-        if self._die_xy_yaw is None:
-            return None
-        x, y, yaw = self._die_xy_yaw
-        return (x, y, yaw + self._appearance.die_yaw_offset_deg())
-
     def tcp_die_error_mm(self) -> float | None:
         """Horizontal distance TCP - die centre, mm (None without a die)."""
         die = self.die_xy_mm()
