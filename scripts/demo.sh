@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The main job, from a fresh clone, all in the simulated world on this CPU:
 # collect the coarse and refine datasets in a varied world (world=varied: every
-# trajectory its own die, light, table, camera, latency, mount and clutter), train
-# both networks with augmentation, export them, servo once with video, evaluate
-# >= 50 unseen placements and every variation factor, print the summary.
+# trajectory its own die, light, table, camera, latency and clutter; the mount error
+# is left out of the data, see NOMOUNT below) plus one coarse set in the nominal
+# world, train both networks with augmentation, export them, servo once with video,
+# evaluate >= 50 unseen placements and every variation factor (the mount's too),
+# print the summary.
 # Sizes live in conf/demo/*.yaml (the +demo=... presets), not here.
 #   scripts/demo.sh            # outputs under runs/demo (override: DEMO_OUT=DIR)
 # Rerunning resumes the collections (same config) and retrains.
@@ -22,11 +24,15 @@ B=.venv/bin
 step() { echo; echo "== [$(( $(date +%s) - T0 )) s] $*"; }
 best_ckpt() { ls -t "$1"/checkpoints/best-*.ckpt | head -n 1; }
 
-step "1/7 collect the coarse datasets in the varied world (conf/demo/collect_coarse.yaml, collect_coarse_low.yaml)"
-$B/servonet-collect grid=coarse world=varied +demo=collect_coarse out="$OUT/data/coarse"
-$B/servonet-collect grid=coarse world=varied +demo=collect_coarse_low out="$OUT/data/coarse_low"
+# NOMOUNT: an unknown mount error shifts the image by up to ~2 mm against the TCP label
+# (README, A varied world), so frames of one cell disagree at the refine net's scale:
+# with it in the data the refine net reached 96 % / p95 0.70 mm nominal, without 100 % / 0.29.
+VARIED=(world=varied world.randomize.mount.enabled=false)
+step "1/7 collect the coarse datasets: varied world, and nominal from a lower base pose (conf/demo/collect_coarse*.yaml)"
+$B/servonet-collect grid=coarse "${VARIED[@]}" +demo=collect_coarse out="$OUT/data/coarse"
+$B/servonet-collect grid=coarse +demo=collect_coarse_low out="$OUT/data/coarse_low"
 step "2/7 collect the refine dataset in the varied world (conf/demo/collect_refine.yaml)"
-$B/servonet-collect grid=refine world=varied +demo=collect_refine out="$OUT/data/refine"
+$B/servonet-collect grid=refine "${VARIED[@]}" +demo=collect_refine out="$OUT/data/refine"
 
 declare -A DATA=([coarse]="$OUT/data/coarse,$OUT/data/coarse_low" [refine]="$OUT/data/refine")
 for role in coarse refine; do

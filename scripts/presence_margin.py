@@ -33,16 +33,19 @@ def main() -> None:
     """Parses the command line, runs the measurement and prints (writes) its results."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("policy", help="exported policy folder (or models:/ URI)")
-    parser.add_argument("--heights-mm", type=float, nargs="+", default=[310.0, 250.0, 190.0, 100.0])
+    parser.add_argument("--heights-mm", type=float, nargs="+", default=[300.0, 250.0, 190.0, 100.0])
     parser.add_argument("--placements", type=int, default=30, help="per height")
-    parser.add_argument("--x-mm", type=float, nargs=2, default=[210.0, 250.0], help="die x range")
-    parser.add_argument("--y-mm", type=float, nargs=2, default=[-60.0, 60.0], help="die y range")
+    parser.add_argument("--x-mm", type=float, nargs=2, help="die x range (default: the sampling region's)")
+    parser.add_argument("--y-mm", type=float, nargs=2, help="die y range (default: the sampling region's)")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
 
     register_all()
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
         cfg = compose("collect")
+        region = compose("evaluate", ["policy.coarse=unused"]).sampling.region
+    x_range = args.x_mm or [float(v) for v in region.x_mm]
+    y_range = args.y_mm or [float(v) for v in region.y_mm]
     world = SimWorld(as_schema(cfg.world, WorldConfig))
     policy = Policy.load(args.policy)
     rng = np.random.default_rng(args.seed)
@@ -51,7 +54,7 @@ def main() -> None:
         for z in args.heights_mm:
             die, blank = [], []
             for _ in range(args.placements):
-                x, y = rng.uniform(*args.x_mm), rng.uniform(*args.y_mm)
+                x, y = rng.uniform(*x_range), rng.uniform(*y_range)
                 world.set_joints(inverse_kinematics(np.array([*base[:2], z, *base[3:]]), np.zeros(6)))
                 world.place_die(x, y)
                 die.append(np.linalg.norm(policy.predict(world.render_endoscope())[:3]))
