@@ -23,3 +23,15 @@ registry:
   alias: champion
   tracking_uri: ${paths.mlflow_uri}
   experiment: servonet-export
+reference_view:     # the die's image with the TCP over it, from the training data (for servonet-calibrate)
+  enabled: true
+  heights_above_arrival_mm: [0.0, 8.0, 16.0]   # z_a and two heights above it (the calibration views)
+  band_mm: 1.0      # frames within this TCP height of each
+  radius_mm: 3.0    # ... and within this xy distance of their die
+  min_frames: 10
+  trim_mads: 3.0
+  detect:           # the IBVS detector's thresholds (baselines.ibvs.ibvs)
+    value_min: 170
+    saturation_max: 60
+    min_area_px: 30
+    morph_kernel_px: 3

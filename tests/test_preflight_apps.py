@@ -205,3 +205,78 @@ def test_servo_exit_code_and_outcome_line():
     assert exit_code({"stop_reason": "reached"}) == 0 and exit_code({"stop_reason": "arrived_unverified"}) == 0
     assert "unknown" in outcome_line({"stop_reason": "arrived_unverified", "success_threshold_mm": 1.0})
     assert exit_code({"stop_reason": "safety"}) == 3
+
+
+# ------------------------------------------------------------------ mount calibration (issue 11)
+def test_evaluate_refuses_unreachable_mount_calibration_views():
+    cfg = compose_app("evaluate", ["scenario=vary_mount", "baseline=two_network", "episodes=2", "out=x"])
+    scenarios = {n: OmegaConf.to_object(s) for n, s in cfg.scenarios.items()}
+    plan = {n: scenario_placements(cfg, n, s) for n, s in scenarios.items()}
+    baselines = [(n, OmegaConf.to_object(b)) for n, b in cfg.baselines.items()]
+    check_plan(cfg, scenarios, plan, baselines, (17.0, 25.0, 33.0))  # the demo reference's heights
+    with pytest.raises(ReachabilityError, match=r"^mount calibration view \[255.0, 0.0, 500.0\]"):
+        check_plan(cfg, scenarios, plan, baselines, (17.0, 25.0, 500.0))
+
+
+def _with_reference(policy: Path, tmp_path: Path) -> Path:
+    """A copy of ``policy`` whose policy.json has a reference view (the nominal sim's goal view)."""
+    import json
+    import shutil
+
+    out = tmp_path / "with_reference"
+    shutil.copytree(policy, out)
+    meta = json.loads((out / "policy.json").read_text())
+    meta["reference_view"] = {
+        "heights_mm": [17.0, 25.0, 33.0],
+        "u_px": [319.5, 319.5, 319.5],
+        "v_px": [239.5, 239.5, 239.5],
+        "area_px": [1.0e5, 7.0e4, 5.0e4],
+        "count": [100, 100, 100],
+        "spread_px": [0.5, 0.5, 0.5],
+        "image_hw": [480, 640],
+        "detect": {"value_min": 170, "saturation_max": 60, "min_area_px": 30, "morph_kernel_px": 3},
+    }
+    (out / "policy.json").write_text(json.dumps(meta))
+    return out
+
+
+@pytest.mark.slow  # tiny_policies
+def test_mount_calibration_refusals_before_any_motion(tiny_policies, tmp_path, motions):
+    from servonet.apps.calibrate import calibrate
+    from servonet.apps.servo import servo
+    from servonet.errors import ConfigError, PolicyError
+    from servonet.vision.mount import MountCorrection
+
+    pols = [f"policy.coarse={tiny_policies.coarse}", f"policy.refine={tiny_policies.refine}"]
+    cfg = compose_app("evaluate", ["scenario=vary_mount", "baseline=two_network", "episodes=1", *pols, "out=x"])
+    cfg.out = str(tmp_path / "eval")
+    with pytest.raises(PolicyError, match=r"the refine policy in .* has no reference_view in policy.json"):
+        evaluate(cfg)
+    out = tmp_path / "mount.json"
+    refine = _with_reference(tiny_policies.refine, tmp_path)
+    far = compose_app("calibrate", [f"policy={refine}", "die_xy_mm=[225,0]", f"out={out}"])
+    with pytest.raises(ReachabilityError, match=r"^mount calibration goal \[225.0, 0.0, 17.0\] needs J5"):
+        calibrate(far)
+    MountCorrection((1.0, 2.0), (30.0, 40.0), 10.0, (17.0, 25.0), 0.1, (240, 320)).save(out)
+    run = ["policy.coarse=" + str(tiny_policies.coarse), f"out={tmp_path / 'run'}", f"control.mount_correction={out}"]
+    with pytest.raises(ConfigError, match=r"measured on 320x240 frames, the camera gives 640x480"):
+        servo(compose_app("servo", run))
+    with pytest.raises(ConfigError, match=r"no such file"):
+        servo(compose_app("servo", [*run[:2], f"control.mount_correction={tmp_path / 'none.json'}"]))
+    assert motions == []
+
+
+@pytest.mark.slow  # tiny_policies, a calibration on the sim rig
+def test_calibrate_app_writes_a_correction_that_vanishes_for_the_nominal_mount(tiny_policies, tmp_path, capsys):
+    from servonet.apps.calibrate import calibrate
+    from servonet.vision.mount import MountCorrection
+
+    out = tmp_path / "cal" / "mount.json"
+    refine = _with_reference(tiny_policies.refine, tmp_path)
+    calibrate(compose_app("calibrate", [f"policy={refine}", f"out={out}"]))
+    c = MountCorrection.load(out)
+    assert "mount correction: shift = a + b / (z + " in capsys.readouterr().out
+    # the nominal mount sees the die at the centre, like the reference: no shift at any height
+    for z in (17.0, 40.0, 190.0):
+        assert np.abs(c.shift_px(z)).max() < 0.6
+    assert 17.0 + c.depth_offset_mm == pytest.approx(27.0, abs=1.5)  # lens 26 mm above the TCP, die top 16 mm

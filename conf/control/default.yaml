@@ -20,6 +20,7 @@ vel_timeout_periods: 2.5 # SetVelTimeout = vel_timeout_periods x dt_s at the sta
 max_steps: 3000
 max_duration_s: 150.0    # rig clock
 ort_threads: 1           # onnxruntime intra-op threads per policy
+mount_correction: null   # servonet-calibrate's JSON: frames shifted by it before the networks (after every (re)mount)
 
 gains:                   # speed of a unit network direction
   coarse: {linear_mm_s: 15.0, angular_deg_s: 2.0}   # coarse data was collected at 15 mm/s

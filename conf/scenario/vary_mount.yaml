@@ -7,3 +7,4 @@ start_poses:
   - [255.0, 0.0, 195.0, 0.0, 90.0, 0.0]
   - [255.0, 30.0, 195.0, 0.0, 90.0, 0.0]
 vary: [mount]
+calibrate_mount: true    # the network baselines calibrate the mount per episode (servonet-calibrate), as a user does after mounting

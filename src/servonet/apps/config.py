@@ -17,10 +17,10 @@ from omegaconf import MISSING
 from servonet.control.config import ControlConfig
 from servonet.evaluation.config import EventsConfig
 from servonet.paths import PathsConfig
-from servonet.validation import check_range
+from servonet.validation import check_length, check_range
 from servonet.workspace.config import WorkspaceConfig
 
-__all__ = ["PolicyPathsConfig", "ServoConfig", "ServoRecordConfig", "register"]
+__all__ = ["CalibrateConfig", "PolicyPathsConfig", "ServoConfig", "ServoRecordConfig", "register"]
 
 
 @dataclass
@@ -105,6 +105,43 @@ class ServoConfig:
         check_range(self, "start_timeout_s", 0.0, lo_open=True)
 
 
+@dataclass
+class CalibrateConfig:
+    """Root of ``servonet-calibrate``: the mount calibration, written as JSON for ``control.mount_correction``.
+
+    Attributes:
+        robot, camera, force_sensor, world: device groups (sim or hardware options).
+        control: the loop's settings (z_a, the settle time ``dt_s``; ``conf/control``).
+        workspace: what the calibration's poses are checked against before anything moves.
+        policy: the exported policy whose reference view is matched (the refine policy of a
+            two-network pair: it ends the approach); folder or ``models:/`` URI.
+        die_xy_mm: where the die is placed for the calibration (under the TCP), ``[x, y]`` mm.
+        orientation_deg: the TCP orientation of every view, ``[a, b, g]`` deg.
+        move_timeout_s: limit of each move, s.
+        out: the JSON file written.
+        paths: where servonet writes (``conf/paths``).
+    """
+
+    robot: Any = MISSING
+    camera: Any = MISSING
+    force_sensor: Any = None
+    world: Any = None
+    control: ControlConfig = MISSING
+    workspace: WorkspaceConfig = MISSING
+    policy: str = MISSING
+    die_xy_mm: list[float] = field(default_factory=lambda: [255.0, 0.0])
+    orientation_deg: list[float] = field(default_factory=lambda: [0.0, 90.0, 0.0])
+    move_timeout_s: float = 30.0
+    out: str = MISSING
+    paths: PathsConfig = MISSING
+
+    def __post_init__(self) -> None:
+        check_length(self, "die_xy_mm", 2)
+        check_length(self, "orientation_deg", 3)
+        check_range(self, "move_timeout_s", 0.0, lo_open=True)
+
+
 def register(cs: ConfigStore) -> None:
-    """Stores ``servo_schema``."""
+    """Stores ``servo_schema`` and ``calibrate_schema``."""
     cs.store(name="servo_schema", node=ServoConfig)
+    cs.store(name="calibrate_schema", node=CalibrateConfig)

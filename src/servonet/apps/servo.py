@@ -123,6 +123,7 @@ def servo(cfg: DictConfig) -> EpisodeResult:
     """
     from servonet.deploy.policy import Policy
     from servonet.rig import open_rig
+    from servonet.vision.mount import MountCorrection
 
     out = Path(cfg.out)
     claim_record_folder(out)
@@ -143,9 +144,12 @@ def servo(cfg: DictConfig) -> EpisodeResult:
                 f"pass it as policy.{pol.role}= or re-export it with role={slot}"
             )
     policies = PolicyPair(coarse, refine)
+    correction = MountCorrection.load(control.mount_correction) if control.mount_correction else None
     events = ScriptedEvents(events_cfg, control.admittance.sensor_to_ee)
     failure: BaseException | None = None
     with open_rig(cfg) as rig:
+        if correction is not None:
+            correction.check_camera(rig.camera.size_hw, f"control.mount_correction={control.mount_correction}")
         video = None
         if cfg.record.video or cfg.record.scene_video:
             video = VideoRecorder(
@@ -170,6 +174,7 @@ def servo(cfg: DictConfig) -> EpisodeResult:
                 recorder=recorder,
                 start_timeout_s=cfg.start_timeout_s,
                 workspace=workspace,
+                image_correction=None if correction is None else correction.apply,
             )
         except BaseException as exc:  # the arm is stopped; keep the record of what happened, then re-raise
             episode: EpisodeResult | None = getattr(exc, "episode", None)
@@ -181,6 +186,7 @@ def servo(cfg: DictConfig) -> EpisodeResult:
     result.summary["policies"] = {"coarse": _policy_info(coarse)} | (
         {"refine": _policy_info(refine)} if refine is not None else {}
     )
+    result.summary["mount_correction"] = control.mount_correction
     result.summary["events"] = events.log
     result.summary["rerun_recording"] = None if rrd is None else str(rrd)
     out.mkdir(parents=True, exist_ok=True)  # without video or viewer nothing has made it yet

@@ -16,8 +16,10 @@ from servonet.cli.app import hydra_app
 @hydra_app("export")
 def main(cfg: DictConfig) -> None:
     """Exports, checks parity, optionally registers; prints where the policy is."""
+    from servonet.config_utils import as_schema
     from servonet.deploy.export import export_policy
     from servonet.deploy.registry import log_policy, register_policy
+    from servonet.vision.reference import ReferenceViewConfig
 
     meta = export_policy(
         cfg.checkpoint,
@@ -29,6 +31,7 @@ def main(cfg: DictConfig) -> None:
         tolerance=cfg.parity.tolerance,
         opset=cfg.opset,
         threads=cfg.threads,
+        reference=as_schema(cfg.reference_view, ReferenceViewConfig),
     )
     print(f"policy ({meta['role']}, input {meta['input_hw']}) written to {cfg.out}")
     reg = cfg.registry

@@ -201,6 +201,9 @@ class ControlConfig:
         max_steps: the episode ends after this many ticks.
         max_duration_s: ... or after this much time on the rig's clock, s.
         ort_threads: onnxruntime intra-op threads for the policies.
+        mount_correction: a ``servonet-calibrate`` JSON file: every frame is shifted by its
+            correction at the TCP's height before the networks see it (the record keeps the
+            camera's frame); null: none. Checked (file, frame size) before the arm moves.
     """
 
     dt_s: float = 0.05
@@ -217,6 +220,7 @@ class ControlConfig:
     max_steps: int = 3000
     max_duration_s: float = 150.0
     ort_threads: int = 1
+    mount_correction: str | None = None
     gains: GainsConfig = field(default_factory=GainsConfig)
     switching: SwitchingConfig = field(default_factory=SwitchingConfig)
     safety: SafetyConfig = field(default_factory=SafetyConfig)

@@ -26,7 +26,7 @@ import pandas as pd
 
 from servonet.control.config import ControlConfig
 from servonet.control.loop import ServoController
-from servonet.control.policies import PolicyPair, as_policy_pair
+from servonet.control.policies import ImageCorrection, PolicyPair, as_policy_pair
 from servonet.control.safety import SafetyStatus
 from servonet.control.summary import ARRIVED, summarize
 from servonet.control.targets import episode_targets
@@ -87,6 +87,7 @@ def run_episode(
     start_timeout_s: float = 60.0,
     arm: ArmModel = MECA500,
     workspace: WorkspaceConfig | None = None,
+    image_correction: ImageCorrection | None = None,
 ) -> EpisodeResult:
     """Servos from ``start_pose`` until the TCP reaches z_a (or a limit/safety stop).
 
@@ -111,6 +112,8 @@ def run_episode(
         workspace: table plane, margins and singularity threshold the start, the
             arrival over the die and the line between are checked against before
             anything moves (default ``WorkspaceConfig()``); also the safety floor.
+        image_correction: applied to each frame before the policies see it (the mount
+            correction); the recorder gets the camera's frame.
 
     Returns:
         The per-step table, the summary and the timing report.
@@ -134,7 +137,7 @@ def run_episode(
     current = matrix_to_pose(forward_kinematics(q_now, arm))
     targets = episode_targets("", start_pose, [] if target is None else [target], cfg, ws, current_pose=current)
     check_targets(targets, ws, arm, seed_deg=q_now)
-    controller = ServoController(pair, cfg, arm, ws)
+    controller = ServoController(pair, cfg, arm, ws, image_correction)
     timer = SectionTimer(cfg.dt_s)
     rows: list[dict] = []
     stop_reason = "max_steps"

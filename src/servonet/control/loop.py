@@ -15,7 +15,7 @@ import numpy as np
 
 from servonet.control.admittance import AdmittanceBranch
 from servonet.control.config import ControlConfig
-from servonet.control.policies import as_policy_pair
+from servonet.control.policies import ImageCorrection, as_policy_pair
 from servonet.control.safety import SafetyStatus, SafetySupervisor, SafetyVerdict, all_finite
 from servonet.control.smoothing import EmaFilter
 from servonet.control.step import (
@@ -101,12 +101,21 @@ class ServoController:
         cfg: the control settings.
         arm: the arm model.
         workspace: the table plane and clearance of the safety floor (default: ``WorkspaceConfig()``).
+        image_correction: ``(image, tcp z mm) -> image`` applied to every frame before the network
+            sees it (e.g. :meth:`servonet.vision.MountCorrection.apply`); the frame itself, as
+            recorded, is untouched. None: the camera's frames as they are.
     """
 
     def __init__(
-        self, policies: Any, cfg: ControlConfig, arm: ArmModel = MECA500, workspace: WorkspaceConfig | None = None
+        self,
+        policies: Any,
+        cfg: ControlConfig,
+        arm: ArmModel = MECA500,
+        workspace: WorkspaceConfig | None = None,
+        image_correction: ImageCorrection | None = None,
     ):
         self.policies = as_policy_pair(policies)
+        self.image_correction = image_correction
         self.cfg = cfg
         self.arm = arm
         self.switch = NetworkSwitch(cfg.switching)
@@ -197,7 +206,8 @@ class ServoController:
             else:
                 frame_age = now_s - frame.t_s
                 with timer.section("inference"):
-                    v_pred = np.asarray(policy.predict(frame.image), dtype=float).reshape(-1)
+                    image = frame.image if self.image_correction is None else self.image_correction(frame.image, z_mm)
+                    v_pred = np.asarray(policy.predict(image), dtype=float).reshape(-1)
                 if v_pred.shape != (6,):
                     raise PolicyError(f"the {network} policy returned shape {v_pred.shape}, expected (6,)")
                 lin, ang = self._gain(network)

@@ -6,7 +6,7 @@ Anything with ``predict(image) -> (6,)`` is a predictor: an exported policy
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -15,7 +15,10 @@ import numpy as np
 from servonet.control.switching import COARSE, REFINE
 from servonet.errors import ConfigError
 
-__all__ = ["PolicyPair", "Predictor", "as_policy_pair"]
+__all__ = ["ImageCorrection", "PolicyPair", "Predictor", "as_policy_pair"]
+
+ImageCorrection = Callable[[np.ndarray, float], np.ndarray]
+"""``(image (H, W, 3) uint8, TCP z mm) -> image`` the predictors see (the mount correction)."""
 
 
 class Predictor(Protocol):

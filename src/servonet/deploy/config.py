@@ -8,6 +8,7 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from servonet.paths import PathsConfig
+from servonet.vision.reference import ReferenceViewConfig
 
 __all__ = ["ParityConfig", "RegistryConfig", "ExportConfig", "register"]
 
@@ -61,6 +62,8 @@ class ExportConfig:
             with ``registry.alias`` (implies ``log_model``).
         parity: the parity check.
         registry: MLflow registry settings.
+        reference_view: the die's goal view measured on the training data (policy.json ``reference_view``,
+            needed by the mount calibration, ``servonet-calibrate``).
         paths: where servonet writes (``conf/paths``).
     """
 
@@ -74,6 +77,7 @@ class ExportConfig:
     register: bool = False
     parity: ParityConfig = field(default_factory=ParityConfig)
     registry: RegistryConfig = field(default_factory=RegistryConfig)
+    reference_view: ReferenceViewConfig = field(default_factory=ReferenceViewConfig)
     paths: PathsConfig = MISSING
 
 

@@ -196,6 +196,7 @@ def export_policy(
     tolerance: float = 1e-4,
     opset: int = 18,
     threads: int = 1,
+    reference: Any = None,
 ) -> dict:
     """Exports a checkpoint to a policy folder and checks parity.
 
@@ -209,6 +210,9 @@ def export_policy(
         tolerance: largest accepted max-abs output difference.
         opset: ONNX opset (>= 17).
         threads: onnxruntime threads.
+        reference: a :class:`servonet.vision.ReferenceViewConfig`: measure the die's goal view on the
+            training datasets (the parity dataset when none is recorded) into policy.json
+            ``reference_view`` (for the mount calibration); None or ``enabled=false``: none.
 
     Returns:
         The policy.json contents.
@@ -242,6 +246,18 @@ def export_policy(
         "val_metrics": rec["val_metrics"],
     }
     meta = policy_metadata(role, (h, w), images[0].shape[:2], hp["model"], opset, training)
+    if reference is not None and reference.enabled:
+        from servonet.vision.reference import reference_view
+
+        view = reference_view(training["dataset_paths"] or [str(dataset)], reference)
+        meta["reference_view"] = view.as_dict()
+        print(
+            "reference view (die under the TCP) at z = "
+            + ", ".join(
+                f"{z:.1f} mm: ({u:.1f}, {v:.1f}) px over {n} frames"
+                for z, u, v, n in zip(view.heights_mm, view.u_px, view.v_px, view.count, strict=True)
+            )
+        )
     try:
         export_onnx(net, example, out / ONNX_FILE, opset)
         export_torchscript(net, example, out / TORCHSCRIPT_FILE)

@@ -169,6 +169,24 @@ class Policy:
         except ConfigError as exc:
             raise PolicyError(f"camera frames {size[1]}x{size[0]} do not fit the {self.role} policy: {exc}") from None
 
+    def reference_view(self) -> Any:
+        """The die's goal view measured on the training data (:class:`servonet.vision.ReferenceView`).
+
+        Raises:
+            PolicyError: policy.json has none (exported before it existed, or with
+                ``reference_view.enabled=false``): the mount calibration cannot run with this policy.
+        """
+        from servonet.vision.reference import ReferenceView
+
+        data = self.meta.get("reference_view")
+        if data is None:
+            raise PolicyError(
+                f"the {self.role} policy in {self.folder} has no reference_view in policy.json (exported without it), "
+                "so the mount calibration has nothing to match; re-export it with servonet-export "
+                "(reference_view.enabled=true) or run without the mount calibration"
+            )
+        return ReferenceView.from_dict(data, str(self.folder / "policy.json"))
+
     def preprocess(self, image: np.ndarray) -> np.ndarray:
         """(H, W, 3) uint8 RGB -> (1, 3, h, w) float32 in [0, 1] (the training pipeline's pixels)."""
         img = np.asarray(image)

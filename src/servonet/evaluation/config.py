@@ -22,6 +22,7 @@ from servonet.evaluation.events import EventsConfig, PushEvent
 from servonet.paths import PathsConfig
 from servonet.sim.variation_config import FACTORS
 from servonet.validation import check_each_choice
+from servonet.vision.config import DieDetectConfig
 
 __all__ = [
     "RegionConfig",
@@ -108,6 +109,9 @@ class ScenarioConfig:
         max_duration_s: episode time limit on the rig's clock (null: root value).
         vary: the ``world.randomize`` factors (or ``all``) drawn per episode from the placement's
             seed, in place of those ``enabled`` switches; null: the switches as set.
+        calibrate_mount: the network baselines run the mount calibration on each episode's
+            rig before servoing (as :attr:`BaselineConfig.calibrate_mount`), as a user does after
+            mounting the endoscope.
     """
 
     description: str = ""
@@ -119,6 +123,7 @@ class ScenarioConfig:
     episodes: int | None = None
     max_duration_s: float | None = None
     vary: list[str] | None = None
+    calibrate_mount: bool = False
 
     def __post_init__(self) -> None:
         if self.vary:
@@ -126,8 +131,8 @@ class ScenarioConfig:
 
 
 @dataclass
-class IBVSConfig:
-    """Classical image-based visual servoing peer (OpenCV die detection).
+class IBVSConfig(DieDetectConfig):
+    """Classical image-based visual servoing peer (OpenCV die detection, :class:`DieDetectConfig`'s thresholds).
 
     Features: centroid ``(x, y)`` in normalized image coordinates and the area
     feature ``a_n = Z* sqrt(a*/a)`` (mm), whose interaction matrix for a
@@ -135,10 +140,6 @@ class IBVSConfig:
     ``[[-1/Z, 0, x/Z], [0, -1/Z, y/Z], [0, 0, -1]]`` with ``Z = a_n``.
 
     Attributes:
-        value_min: HSV V threshold of die pixels (0–255).
-        saturation_max: HSV S upper bound of die pixels (0–255).
-        min_area_px: smallest blob counted as the die, px (smaller: no target).
-        morph_kernel_px: opening kernel removing speckle, px (odd, 1 = none).
         teach_step_mm: TCP displacement of the teach/calibration moves, mm.
         gain_zero: adaptive gain λ(0) at zero error, 1/s.
         gain_inf: adaptive gain λ(∞) at large error, 1/s.
@@ -146,10 +147,6 @@ class IBVSConfig:
         move_timeout_s: limit of each teach move, s.
     """
 
-    value_min: int = 170
-    saturation_max: int = 60
-    min_area_px: int = 30
-    morph_kernel_px: int = 3
     teach_step_mm: float = 3.0
     gain_zero: float = 4.0
     gain_inf: float = 0.5
@@ -167,13 +164,18 @@ class BaselineConfig:
         label: name in the report's tables and plots.
         episodes: run only the first this many placements of each scenario
             (null: all), so a slow peer can share the same world on fewer episodes.
-        ibvs: settings of the ``ibvs`` kind.
+        ibvs: settings of the ``ibvs`` kind (its detector and move timeout also serve the mount calibration).
+        calibrate_mount: network kinds: run the mount calibration
+            (:func:`servonet.evaluation.mount_calibration.calibrate_mount`) on each episode's rig, in
+            its world, before servoing, and shift every frame by the correction; the policy that
+            ends the approach (refine, else coarse) must carry a ``reference_view``.
     """
 
     kind: str = MISSING
     label: str = ""
     episodes: int | None = None
     ibvs: IBVSConfig = field(default_factory=IBVSConfig)
+    calibrate_mount: bool = False
 
 
 @dataclass

@@ -21,59 +21,19 @@ it as a 6-vector like the networks' output, fed through the same control chain.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-import cv2
 import numpy as np
 
 from servonet.errors import PolicyError
 from servonet.evaluation.config import IBVSConfig
+from servonet.vision.config import DieDetectConfig
+from servonet.vision.die import DieFeatures, detect_die
 
 if TYPE_CHECKING:
     from servonet.rig import Rig
 
-__all__ = ["DieFeatures", "IBVSPolicy", "adaptive_gain", "detect_die", "teach_poses"]
-
-
-@dataclass(frozen=True)
-class DieFeatures:
-    """The die blob in one image.
-
-    Attributes:
-        u_px: centroid column, px.
-        v_px: centroid row, px.
-        area_px: blob area (holes filled), px².
-    """
-
-    u_px: float
-    v_px: float
-    area_px: float
-
-
-def detect_die(image_rgb: np.ndarray, cfg: IBVSConfig) -> DieFeatures | None:
-    """Finds the die: largest bright, unsaturated blob.
-
-    Args:
-        image_rgb: (H, W, 3) uint8 RGB.
-        cfg: thresholds (``value_min``, ``saturation_max``, ``min_area_px``, ``morph_kernel_px``).
-
-    Returns:
-        The blob's features, or None when no blob reaches ``min_area_px``.
-    """
-    hsv = cv2.cvtColor(np.ascontiguousarray(image_rgb), cv2.COLOR_RGB2HSV)
-    mask = cv2.inRange(hsv, (0, 0, cfg.value_min), (180, cfg.saturation_max, 255))
-    if cfg.morph_kernel_px > 1:
-        kernel = np.ones((cfg.morph_kernel_px, cfg.morph_kernel_px), np.uint8)
-        mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, kernel)
-    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
-    if not contours:
-        return None
-    blob = max(contours, key=cv2.contourArea)
-    m = cv2.moments(blob)
-    if m["m00"] < cfg.min_area_px:
-        return None
-    return DieFeatures(m["m10"] / m["m00"], m["m01"] / m["m00"], m["m00"])
+__all__ = ["DieFeatures", "IBVSPolicy", "adaptive_gain", "detect_die", "die_view_at", "teach_poses"]
 
 
 def adaptive_gain(error_norm: float, cfg: IBVSConfig) -> float:
@@ -82,6 +42,34 @@ def adaptive_gain(error_norm: float, cfg: IBVSConfig) -> float:
     if span <= 0:
         return cfg.gain_zero
     return span * float(np.exp(-cfg.gain_slope * error_norm / span)) + cfg.gain_inf
+
+
+def die_view_at(
+    rig: Rig, pose: np.ndarray, cfg: DieDetectConfig, settle_s: float, timeout_s: float, what: str
+) -> DieFeatures:
+    """MoveLin to ``pose``, wait ``settle_s``, read a frame and find the die in it.
+
+    Args:
+        rig: an open :class:`servonet.rig.Rig`.
+        pose: (6,) TCP pose, mm/deg.
+        cfg: the detector's thresholds.
+        settle_s: time waited after the move before reading a frame, s.
+        timeout_s: limit of the move, s.
+        what: the view's name in the error message.
+
+    Raises:
+        PolicyError: the die is not seen.
+    """
+    rig.robot.move_lin(pose)
+    rig.robot.wait_idle(timeout_s)
+    rig.clock.sleep(settle_s)
+    f = detect_die(rig.camera.read().image, cfg)
+    if f is None:
+        raise PolicyError(
+            f"{what}: no die seen at {np.asarray(pose)[:3].tolist()}; "
+            "check the detector thresholds (baselines.<name>.ibvs.value_min / saturation_max)"
+        )
+    return f
 
 
 def teach_poses(goal_pose: np.ndarray, step_mm: float) -> list[np.ndarray]:
@@ -182,16 +170,7 @@ class IBVSPolicy:
         goal_pose = np.asarray(goal_pose, dtype=float)
 
         def view_at(pose: np.ndarray, what: str) -> DieFeatures:
-            rig.robot.move_lin(pose)
-            rig.robot.wait_idle(cfg.move_timeout_s)
-            rig.clock.sleep(settle_s)
-            f = detect_die(rig.camera.read().image, cfg)
-            if f is None:
-                raise PolicyError(
-                    f"IBVS teach: no die seen at the {what} view {pose[:3].tolist()}; "
-                    "check baselines.ibvs.ibvs.value_min / saturation_max"
-                )
-            return f
+            return die_view_at(rig, pose, cfg, settle_s, cfg.move_timeout_s, f"IBVS teach: the {what} view")
 
         rig.robot.move_pose(goal_pose)
         rig.robot.wait_idle(cfg.move_timeout_s)

@@ -29,9 +29,11 @@ from servonet.evaluation.config import BASELINE_KINDS, BaselineConfig, SamplingC
 from servonet.evaluation.events import DieMoveEvent, EventsConfig, ScriptedEvents
 from servonet.evaluation.ibvs import IBVSPolicy, teach_poses
 from servonet.evaluation.metrics import episode_metrics
+from servonet.evaluation.mount_calibration import calibrate_mount, calibration_targets
 from servonet.evaluation.placements import Placement, draw_placements, read_placements
 from servonet.rig import open_rig
 from servonet.sim.variation_config import FACTORS
+from servonet.vision.mount import MountCorrection
 from servonet.workspace import Preflight, Target, WorkspaceConfig, check_targets
 
 __all__ = [
@@ -144,6 +146,38 @@ def _predictors(
     return IBVSPolicy.teach(rig, baseline.ibvs, ibvs_goal(cfg, control), settle_s=control.dt_s)
 
 
+def _reference_role(baseline: BaselineConfig) -> str:
+    """The policy whose reference view the mount calibration matches: the one that ends the approach."""
+    return "refine" if baseline.kind == "two_network" else "coarse"
+
+
+def _calibrates(baseline: BaselineConfig, scenario: ScenarioConfig) -> bool:
+    """Whether this baseline runs the mount calibration in this scenario's episodes (network kinds only)."""
+    return baseline.kind != "ibvs" and (baseline.calibrate_mount or scenario.calibrate_mount)
+
+
+def _mount_correction(
+    baseline: BaselineConfig,
+    scenario: ScenarioConfig,
+    policies: _Policies,
+    rig: Any,
+    cfg: DictConfig,
+    control: ControlConfig,
+) -> MountCorrection | None:
+    """The frames' correction: calibrated on this rig (``calibrate_mount``), ``control.mount_correction``, or None."""
+    if baseline.kind == "ibvs":
+        return None
+    if _calibrates(baseline, scenario):
+        reference = policies.get(_reference_role(baseline)).reference_view()
+        timeout_s = baseline.ibvs.move_timeout_s
+        return calibrate_mount(rig, reference, ibvs_goal(cfg, control), control.dt_s, timeout_s)
+    if control.mount_correction:
+        correction = MountCorrection.load(control.mount_correction)
+        correction.check_camera(rig.camera.size_hw, f"control.mount_correction={control.mount_correction}")
+        return correction
+    return None
+
+
 def ibvs_goal(cfg: DictConfig, control: ControlConfig) -> np.ndarray:
     """(6,) where the IBVS peer is taught: the sampling region's centre at z_a, orientation [0, 90, 0]."""
     region = cfg.sampling.region
@@ -155,12 +189,16 @@ def check_plan(
     scenarios: Mapping[str, ScenarioConfig],
     plan: Mapping[str, list[Placement]],
     baselines: list[tuple[str, BaselineConfig]],
+    calibration_heights_mm: tuple[float, ...] | None = None,
 ) -> Preflight:
     """Checks every placement of every scenario before the first episode moves the arm.
 
     Each placement's start pose, the arrival over its die and over every scripted
-    die move, the lines from the start to them, and the IBVS teach poses (when an
-    IBVS baseline runs) go through :func:`servonet.workspace.check_targets`.
+    die move, the lines from the start to them, the IBVS teach poses (when an
+    IBVS baseline runs) and the mount calibration's views at ``calibration_heights_mm``
+    (:meth:`EpisodePlan.calibration_heights_mm`; None: no calibration) in the scenarios
+    that calibrate go through
+    :func:`servonet.workspace.check_targets`.
 
     Raises:
         ReachabilityError: naming the placements file and row (or the scenario and
@@ -185,6 +223,9 @@ def check_plan(
                 Target("IBVS teach pose", tuple(p), approach_from=tuple(goal), floor=floor)
                 for p in teach_poses(goal, step)
             ]
+        if calibration_heights_mm is not None and any(_calibrates(b, scenario) for _, b in baselines):
+            floor = episode_floor_of(control, workspace)
+            targets += calibration_targets(ibvs_goal(cfg, control), calibration_heights_mm, floor)
     return check_targets(targets, workspace)
 
 
@@ -235,13 +276,29 @@ class EpisodePlan:
         ]
 
     def load_policies(self) -> None:
-        """Loads (and checks) every policy a selected baseline drives with, before anything moves."""
+        """Loads (and checks) every policy a selected baseline drives with, before anything moves.
+
+        Raises:
+            PolicyError: a policy does not load, or a ``calibrate_mount`` baseline's policy has no reference view.
+        """
         kinds = {b.kind for b in self.baselines.values()}
         roles = (["coarse"] if kinds & {"two_network", "coarse_only"} else []) + (
             ["refine"] if "two_network" in kinds else []
         )
         for role in roles:
             self.policies.get(role)
+        self.calibration_heights_mm()
+
+    def calibration_heights_mm(self) -> tuple[float, ...] | None:
+        """TCP heights of the mount calibration's views (the reference of every baseline that calibrates), mm.
+
+        None when no baseline calibrates. Raises PolicyError when a reference view is missing.
+        """
+        heights: set[float] = set()
+        for b in self.baselines.values():
+            if any(_calibrates(b, s) for s in self.scenarios.values()):
+                heights.update(self.policies.get(_reference_role(b)).reference_view().heights_mm)
+        return tuple(sorted(heights)) if heights else None
 
     def episode(self, task: tuple[str, str, int]) -> dict:
         """Runs one episode on a fresh rig; returns its report row."""
@@ -257,6 +314,9 @@ class EpisodePlan:
             predictors = _predictors(baseline, self.policies, rig, cfg, control)
             if rig.world is not None:
                 world = rig.world.vary(pl.seed, anchor_xy_mm=(pl.die_x_mm, pl.die_y_mm))
+            correction = _mount_correction(
+                baseline, scenario, self.policies, rig, cfg, control
+            )  # in this episode's world
             if not scenario.die:
                 rig.clear_target()
             events = scenario_events(scenario, pl, cfg.sampling.region)
@@ -270,6 +330,7 @@ class EpisodePlan:
                 max_duration_s=max_duration,
                 start_timeout_s=cfg.move_timeout_s,
                 workspace=self.workspace,
+                image_correction=None if correction is None else correction.apply,
             )
         m = episode_metrics(result, cfg.success.blank_max_travel_mm, control.switching.refine_below_mm)
         return {"baseline": label, "scenario": sname, "episode": i, **pl.as_row(), **m, "world": json.dumps(world)}

@@ -65,8 +65,8 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
     scenarios, plan, policies = episodes.scenarios, episodes.placements, episodes.policies
     for n, pls in plan.items():
         write_placements(out / f"placements_{n}.csv", pls)
-    check_plan(cfg, scenarios, plan, list(episodes.baselines.items()))
     episodes.load_policies()
+    check_plan(cfg, scenarios, plan, list(episodes.baselines.items()), episodes.calibration_heights_mm())
     tasks = episodes.tasks()
     with _progress(bool(cfg.progress), len(tasks)) as (progress, task):
         ok = 0
