@@ -169,6 +169,7 @@ def test_export_cli(tiny_policies, tiny_coarse_dataset, tmp_path, monkeypatch, c
             "parity.frames=2",
             f"hydra.run.dir={tmp_path / 'hydra'}",
             "log_model=false",
+            "reference_view.min_frames=3",  # the tiny 2 x 2 scan passes each reference height in 3-6 frames
         ],
     )
     cli.main()
@@ -177,6 +178,12 @@ def test_export_cli(tiny_policies, tiny_coarse_dataset, tmp_path, monkeypatch, c
     meta = json.loads((out / "policy.json").read_text())
     assert meta["role"] == "coarse"  # from the training record's kind
     assert max(meta["parity"]["max_abs_diff"].values()) <= 1e-4
+    # the goal view of the nominal mount: the lens sits on the TCP's axis, so the die under the TCP is
+    # at the image centre (319.5, 239.5) at every height; the die shrinks as the TCP rises
+    view = meta["reference_view"]
+    assert view["heights_mm"] == [17.0, 25.0, 33.0] and min(view["count"]) >= 3
+    assert np.allclose(view["u_px"], 319.5, atol=1.5) and np.allclose(view["v_px"], 239.5, atol=1.5)
+    assert view["area_px"][0] > view["area_px"][1] > view["area_px"][2]
 
 
 @pytest.mark.slow

@@ -91,3 +91,23 @@ def test_calibration_recovers_the_nominal_mount_view(rig, reference, mount):
         # the blob's edges are whole pixels (no anti-aliasing): the centroid of an axis-aligned square moves in
         # 0.5 px steps, so 0.71 px is one step on both axes (measured at z_a: <= 0.46 px)
         assert after < (0.5 if z == 17.0 else 0.75), f"z = {z}: {before:.2f} px off before, {after:.2f} px after"
+
+
+@pytest.mark.slow  # builds the varied world's table textures
+def test_an_episode_calibrates_under_its_own_mount_only_and_gets_its_world_back(reference):
+    from conftest import compose_app
+    from servonet.control import ControlConfig
+    from servonet.evaluation.mount_calibration import episode_mount_correction
+    from servonet.rig import open_rig
+
+    with open_rig(compose_app("evaluate", ["world=varied", "baseline=two_network", "out=unused"])) as rig:
+        rig.world.vary(11, anchor_xy_mm=(245.0, 20.0))
+        episode_world = rig.world.variation
+        assert set(episode_world.factors()) >= {"light", "table", "mount", "clutter"}
+        c = episode_mount_correction(rig, ControlConfig(), GOAL, 30.0, reference, (245.0, 20.0))
+        assert rig.world.variation == episode_world  # the episode runs in its whole world again
+        rig.world.set_variation(Variation(seed=episode_world.seed, mount=episode_world.mount))
+        alone = calibrate_mount(rig, reference, GOAL, 0.05, 30.0)
+    for z in (17.0, 40.0):
+        assert np.linalg.norm(c.shift_px(z) - alone.shift_px(z)) < 0.05
+    assert np.linalg.norm(c.shift_px(17.0)) > 5.0  # the drawn mount is corrected

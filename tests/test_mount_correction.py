@@ -66,7 +66,7 @@ def test_file_round_trip_and_clear_errors(tmp_path):
     c.save(path)
     assert MountCorrection.load(path) == c
     assert json.loads(path.read_text())["depth_offset_mm"] == 10.5
-    with pytest.raises(ConfigError, match="no such file.*servonet-calibrate"):
+    with pytest.raises(ConfigError, match=r"no such file.*servonet-calibrate"):
         MountCorrection.load(tmp_path / "missing.json")
     (tmp_path / "bad.json").write_text(json.dumps({"format": "other"}))
     with pytest.raises(ConfigError, match="not a servonet-calibrate file"):
@@ -86,6 +86,6 @@ def test_reference_view_round_trip_and_a_policy_without_one_is_refused(tmp_path)
         ReferenceView.from_dict({"heights_mm": [17.0]}, "x")
     meta = {"role": "refine", "input_hw": [48, 64], "input_name": "images", "scale": 1 / 255}
     old = Policy(tmp_path, meta, session=None)
-    with pytest.raises(PolicyError, match="has no reference_view in policy.json.*re-export"):
+    with pytest.raises(PolicyError, match=r"has no reference_view in policy\.json.*re-export"):
         old.reference_view()
     assert Policy(tmp_path, {**meta, "reference_view": view.as_dict()}, session=None).reference_view() == view

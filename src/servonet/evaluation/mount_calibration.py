@@ -20,11 +20,12 @@ from servonet.evaluation.ibvs import die_view_at
 from servonet.vision.mount import MountCorrection, depth_offset_mm, fit_mount_correction
 
 if TYPE_CHECKING:
+    from servonet.control.config import ControlConfig
     from servonet.rig import Rig
     from servonet.vision.reference import ReferenceView
     from servonet.workspace import Floor, Target
 
-__all__ = ["calibrate_mount", "calibration_poses", "calibration_targets"]
+__all__ = ["calibrate_mount", "calibration_poses", "calibration_targets", "episode_mount_correction"]
 
 
 def calibration_poses(goal_pose: np.ndarray, heights_mm: tuple[float, ...] | list[float]) -> list[np.ndarray]:
@@ -89,3 +90,37 @@ def calibrate_mount(
     offset = depth_offset_mm(heights, np.array([f.area_px for f in views]))
     measured = np.array([[f.u_px, f.v_px] for f in views])
     return fit_mount_correction(heights, measured, reference.uv_px(), offset, rig.camera.size_hw)
+
+
+def episode_mount_correction(
+    rig: Rig,
+    control: ControlConfig,
+    goal_pose: np.ndarray,
+    timeout_s: float,
+    reference: ReferenceView | None,
+    anchor_xy_mm: tuple[float, float] | None = None,
+) -> MountCorrection | None:
+    """The correction an evaluation episode's frames get.
+
+    Calibrated on ``rig`` against ``reference`` when one is given (the baseline calibrates),
+    else ``control.mount_correction``'s file (checked against the camera), else None. On the
+    simulated rig the calibration sees only the episode's mount (room light, table, die,
+    camera and clutter nominal: a user calibrates in a lit, clear cell right after mounting);
+    the episode's whole world is set again afterwards, its clutter around ``anchor_xy_mm``.
+    """
+    if reference is None:
+        if not control.mount_correction:
+            return None
+        correction = MountCorrection.load(control.mount_correction)
+        correction.check_camera(rig.camera.size_hw, f"control.mount_correction={control.mount_correction}")
+        return correction
+    if rig.world is None:
+        return calibrate_mount(rig, reference, goal_pose, control.dt_s, timeout_s)
+    from servonet.sim.variation import Variation
+
+    episode_world = rig.world.variation
+    rig.world.set_variation(Variation(seed=episode_world.seed, mount=episode_world.mount))
+    try:
+        return calibrate_mount(rig, reference, goal_pose, control.dt_s, timeout_s)
+    finally:
+        rig.world.set_variation(episode_world, anchor_xy_mm)

@@ -8,6 +8,8 @@ world drawn from the placement's seed (the scenario's ``vary`` factors; nominal,
 with the camera's noise reseeded, when none), scripted events (die moves, pushes)
 played by :class:`~servonet.evaluation.events.ScriptedEvents`.
 :func:`check_plan` checks every placement against the workspace before anything moves.
+(A little over 300 lines: the episode, its preflight and what it drives with, the IBVS teach
+and the mount calibration included, are one plan and read together.)
 """
 
 from __future__ import annotations
@@ -29,11 +31,10 @@ from servonet.evaluation.config import BASELINE_KINDS, BaselineConfig, SamplingC
 from servonet.evaluation.events import DieMoveEvent, EventsConfig, ScriptedEvents
 from servonet.evaluation.ibvs import IBVSPolicy, teach_poses
 from servonet.evaluation.metrics import episode_metrics
-from servonet.evaluation.mount_calibration import calibrate_mount, calibration_targets
+from servonet.evaluation.mount_calibration import calibration_targets, episode_mount_correction
 from servonet.evaluation.placements import Placement, draw_placements, read_placements
 from servonet.rig import open_rig
 from servonet.sim.variation_config import FACTORS
-from servonet.vision.mount import MountCorrection
 from servonet.workspace import Preflight, Target, WorkspaceConfig, check_targets
 
 __all__ = [
@@ -154,28 +155,6 @@ def _reference_role(baseline: BaselineConfig) -> str:
 def _calibrates(baseline: BaselineConfig, scenario: ScenarioConfig) -> bool:
     """Whether this baseline runs the mount calibration in this scenario's episodes (network kinds only)."""
     return baseline.kind != "ibvs" and (baseline.calibrate_mount or scenario.calibrate_mount)
-
-
-def _mount_correction(
-    baseline: BaselineConfig,
-    scenario: ScenarioConfig,
-    policies: _Policies,
-    rig: Any,
-    cfg: DictConfig,
-    control: ControlConfig,
-) -> MountCorrection | None:
-    """The frames' correction: calibrated on this rig (``calibrate_mount``), ``control.mount_correction``, or None."""
-    if baseline.kind == "ibvs":
-        return None
-    if _calibrates(baseline, scenario):
-        reference = policies.get(_reference_role(baseline)).reference_view()
-        timeout_s = baseline.ibvs.move_timeout_s
-        return calibrate_mount(rig, reference, ibvs_goal(cfg, control), control.dt_s, timeout_s)
-    if control.mount_correction:
-        correction = MountCorrection.load(control.mount_correction)
-        correction.check_camera(rig.camera.size_hw, f"control.mount_correction={control.mount_correction}")
-        return correction
-    return None
 
 
 def ibvs_goal(cfg: DictConfig, control: ControlConfig) -> np.ndarray:
@@ -314,9 +293,13 @@ class EpisodePlan:
             predictors = _predictors(baseline, self.policies, rig, cfg, control)
             if rig.world is not None:
                 world = rig.world.vary(pl.seed, anchor_xy_mm=(pl.die_x_mm, pl.die_y_mm))
-            correction = _mount_correction(
-                baseline, scenario, self.policies, rig, cfg, control
-            )  # in this episode's world
+            correction = None  # the frames' mount correction, in this episode's world (network kinds)
+            if baseline.kind != "ibvs":
+                calibrates = _calibrates(baseline, scenario)
+                reference = self.policies.get(_reference_role(baseline)).reference_view() if calibrates else None
+                goal, timeout_s = ibvs_goal(cfg, control), baseline.ibvs.move_timeout_s
+                anchor = (pl.die_x_mm, pl.die_y_mm)
+                correction = episode_mount_correction(rig, control, goal, timeout_s, reference, anchor)
             if not scenario.die:
                 rig.clear_target()
             events = scenario_events(scenario, pl, cfg.sampling.region)
