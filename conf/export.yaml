@@ -19,6 +19,12 @@ parity:
   dataset: null     # null = the training run's first data path (config.yaml)
   frames: 16
   tolerance: 1.0e-4
+presence:           # the "no target, no motion" gate measured on the training data (policy.json presence)
+  enabled: true
+  frames: 300       # at most this many blank and this many die frames
+  die_above_z_mm: 40.0  # a coarse policy's range: control.switching.refine_below_mm
+  die_quantile: 0.01    # threshold = (blank max + this quantile of the die norms) / 2
+  seed: 0
 registry:
   alias: champion
   tracking_uri: ${paths.mlflow_uri}

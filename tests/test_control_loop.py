@@ -200,3 +200,25 @@ def test_presence_gate_holds_still_when_the_network_sees_no_target(raw, moves):
     linear = np.linalg.norm([rec["twist_vx_mm_s"], rec["twist_vy_mm_s"], rec["twist_vz_mm_s"]])
     # Above the gate the direction is renormalized to the full coarse gain; below it, nothing.
     assert linear == pytest.approx(cfg.gains.coarse.linear_mm_s if moves else 0.0)
+
+
+class Gated(Scripted):
+    """A scripted predictor carrying its own measured gate (as an exported policy does)."""
+
+    def __init__(self, v, presence_threshold):
+        super().__init__(v)
+        self.presence_threshold = presence_threshold
+
+
+@pytest.mark.parametrize(
+    ("own", "from_policy", "moves"),
+    [(0.5, True, False), (0.5, False, True), (None, True, True), (0.2, True, True)],
+)
+def test_presence_gate_is_the_policys_own_where_it_has_one(own, from_policy, moves):
+    """Raw norm 0.4: the policy's measured 0.5 holds still, the configured 0.25 (or its own 0.2) moves."""
+    cfg = ControlConfig(presence_threshold=0.25, presence_from_policy=from_policy)
+    ctl = ServoController({"coarse": Gated([0.0, 0.0, -0.4, 0, 0, 0], own)}, cfg)
+    assert ctl.presence["coarse"] == (own if from_policy and own is not None else 0.25)
+    q = inverse_kinematics(np.array([255.0, 0.0, 190.0, 0.0, 90.0, 0.0]), np.zeros(6))
+    rec = ctl.tick(q, Frame(IMG, 0.0, 0), None, 0.0).record
+    assert abs(rec["twist_vz_mm_s"]) == pytest.approx(cfg.gains.coarse.linear_mm_s if moves else 0.0)

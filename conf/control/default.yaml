@@ -10,6 +10,7 @@ success_threshold_mm: 1.0 # reached = stopped at z_a with the TCP-die xy error <
 eta_linear: 0.01         # renormalize thresholds on the network output (eta_1, eta_2)
 eta_angular: 0.1
 presence_threshold: 0.25 # ||raw linear output|| below this -> zero twist: no target, no motion (ch. 7, blank frames)
+presence_from_policy: true # a policy's own gate, measured on its data at export, replaces the line above
 dls: true                # false: plain inverse J^-1 (the §6.3.3 comparison)
 # DLS lambda, dimensionless: it damps the unit-consistent Jacobian (linear rows / length_scale_mm),
 # whose singular values are rad-like; joint-rate gain <= 1/(2*lambda) ~ 16.7 rad/s per scaled twist unit.

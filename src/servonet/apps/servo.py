@@ -63,6 +63,7 @@ def _policy_info(policy: Any) -> dict:
         "input_hw": list(policy.input_hw),
         "run_id": training.get("run_id"),
         "dataset_hash": training.get("dataset_hash"),
+        "presence_threshold": policy.presence_threshold,  # measured at export; None: control.presence_threshold
         "registered": policy.registered.as_dict() if policy.registered is not None else None,
     }
 

@@ -16,6 +16,8 @@ from servonet.cli.app import hydra_app
 @hydra_app("export")
 def main(cfg: DictConfig) -> None:
     """Exports, checks parity, optionally registers; prints where the policy is."""
+    from servonet.config_utils import as_schema
+    from servonet.deploy.config import PresenceConfig
     from servonet.deploy.export import export_policy
     from servonet.deploy.registry import log_policy, register_policy
 
@@ -29,6 +31,7 @@ def main(cfg: DictConfig) -> None:
         tolerance=cfg.parity.tolerance,
         opset=cfg.opset,
         threads=cfg.threads,
+        presence=as_schema(cfg.presence, PresenceConfig),
     )
     print(f"policy ({meta['role']}, input {meta['input_hw']}) written to {cfg.out}")
     reg = cfg.registry

@@ -184,7 +184,12 @@ class ControlConfig:
             zero. Unitless (labels are unit vectors; blank-frame labels are 0);
             0 disables the gate. 0.25 lies in the gap measured on the demo's
             coarse net: blank tables give at most 0.13, a die in view at least
-            0.48 (from z = 310, the highest start; 0.67 from z <= 250).
+            0.48 (from z = 310, the highest start; 0.67 from z <= 250). The
+            fallback of a policy without a measured gate (next key).
+        presence_from_policy: use each exported policy's own gate, measured on
+            its data at export (policy.json ``presence``,
+            :mod:`servonet.deploy.presence`), where it has one; false = always
+            ``presence_threshold``.
         dls: damped least squares (true) or the plain inverse (false, §6.3.3).
         damping: DLS lambda, dimensionless: it acts on the unit-consistent
             Jacobian (linear rows divided by ``length_scale_mm``), whose
@@ -209,6 +214,7 @@ class ControlConfig:
     eta_linear: float = 0.01
     eta_angular: float = 0.1
     presence_threshold: float = 0.25
+    presence_from_policy: bool = True
     dls: bool = True
     damping: float = 0.03
     length_scale_mm: float = 100.0

@@ -122,6 +122,7 @@ class ServoController:
             arm=arm,
         )
         self._ramp_steps = max(1, round(cfg.admittance.handback_ramp_s / cfg.dt_s))
+        self.presence = self.policies.presence_thresholds(cfg.presence_threshold, cfg.presence_from_policy)
         self.reset()
 
     def reset(self) -> None:
@@ -202,7 +203,7 @@ class ServoController:
                     raise PolicyError(f"the {network} policy returned shape {v_pred.shape}, expected (6,)")
                 lin, ang = self._gain(network)
                 finite = np.nan_to_num(v_pred)
-                if np.linalg.norm(finite[:3]) < cfg.presence_threshold:
+                if np.linalg.norm(finite[:3]) < self.presence[network]:
                     twist = np.zeros(6)  # no target in view: hold still (ch. 7)
                 else:
                     twist = normalize_twist(finite, cfg.eta_linear, cfg.eta_angular)

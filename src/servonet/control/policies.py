@@ -1,7 +1,9 @@
 """What the loop drives with: predictors and the coarse/refine pair.
 
 Anything with ``predict(image) -> (6,)`` is a predictor: an exported policy
-(:class:`servonet.deploy.Policy`), the IBVS peer, a script in a test.
+(:class:`servonet.deploy.Policy`), the IBVS peer, a script in a test. A
+predictor may carry its own "no target, no motion" gate as a
+``presence_threshold`` attribute (float, or None: none measured).
 """
 
 from __future__ import annotations
@@ -42,6 +44,17 @@ class PolicyPair:
     def all(self) -> list[Predictor]:
         """The predictors present."""
         return [p for p in (self.coarse, self.refine) if p is not None]
+
+    def presence_thresholds(self, fallback: float, from_policy: bool) -> dict[str, float]:
+        """Role -> the gate on ``||raw linear output||``.
+
+        The predictor's own (``presence_threshold``) where it has one and ``from_policy``, else ``fallback``.
+        """
+        out = {}
+        for role, p in ((COARSE, self.coarse), (REFINE, self.refine)):
+            own = getattr(p, "presence_threshold", None) if from_policy else None
+            out[role] = fallback if own is None else float(own)
+        return out
 
 
 def as_policy_pair(policies: Any) -> PolicyPair:

@@ -8,8 +8,9 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from servonet.paths import PathsConfig
+from servonet.validation import check_range
 
-__all__ = ["ParityConfig", "RegistryConfig", "ExportConfig", "register"]
+__all__ = ["ParityConfig", "PresenceConfig", "RegistryConfig", "ExportConfig", "register"]
 
 
 @dataclass
@@ -26,6 +27,31 @@ class ParityConfig:
     dataset: str | None = None
     frames: int = 16
     tolerance: float = 1e-4
+
+
+@dataclass
+class PresenceConfig:
+    """The measured "no target, no motion" gate (:mod:`servonet.deploy.presence`).
+
+    Attributes:
+        enabled: measure it (on the training run's datasets, or ``parity.dataset``).
+        frames: at most this many blank and this many die frames.
+        die_above_z_mm: a coarse policy's die frames count above this TCP height, mm:
+            the coarse net's range, ``control.switching.refine_below_mm`` (a refine
+            policy counts all its frames).
+        die_quantile: the quantile of the die-frame norms the gate keeps clear of.
+        seed: frame sampling seed.
+    """
+
+    enabled: bool = True
+    frames: int = 300
+    die_above_z_mm: float = 40.0
+    die_quantile: float = 0.01
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        check_range(self, "frames", 1)
+        check_range(self, "die_quantile", 0.0, 0.5, lo_open=True)
 
 
 @dataclass
@@ -60,6 +86,7 @@ class ExportConfig:
         register: also register that model as a new version of ``servonet-<role>``
             with ``registry.alias`` (implies ``log_model``).
         parity: the parity check.
+        presence: the measured presence gate.
         registry: MLflow registry settings.
         paths: where servonet writes (``conf/paths``).
     """
@@ -73,6 +100,7 @@ class ExportConfig:
     log_model: bool = True
     register: bool = False
     parity: ParityConfig = field(default_factory=ParityConfig)
+    presence: PresenceConfig = field(default_factory=PresenceConfig)
     registry: RegistryConfig = field(default_factory=RegistryConfig)
     paths: PathsConfig = MISSING
 

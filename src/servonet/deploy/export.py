@@ -22,8 +22,10 @@ import torch
 
 import servonet
 from servonet.data import decode_png
+from servonet.deploy.config import PresenceConfig
 from servonet.deploy.files import ONNX_FILE, POLICY_FILE, POLICY_FORMAT, TORCHSCRIPT_FILE
 from servonet.deploy.policy import ROLES, Policy
+from servonet.deploy.presence import PresenceGate, measure_presence
 from servonet.errors import ExportError
 from servonet.models import VelocityCNN, load_checkpoint
 
@@ -185,6 +187,16 @@ def policy_metadata(
     }
 
 
+def _presence_line(gate: PresenceGate) -> str:
+    if gate.blank_max is None:
+        return "presence gate: no blank frames in the data, not measured (control.presence_threshold applies)"
+    head = f"presence gate: blank max {gate.blank_max:.3f} over {gate.n_blank} frames, "
+    head += f"die q{gate.die_quantile:g} {gate.die_q:.3f} over {gate.n_die}"
+    if gate.threshold is None:
+        return head + ": they overlap, no gate stored (control.presence_threshold applies)"
+    return head + f" -> threshold {gate.threshold:.3f}"
+
+
 def export_policy(
     checkpoint: str | Path,
     out: str | Path,
@@ -196,8 +208,9 @@ def export_policy(
     tolerance: float = 1e-4,
     opset: int = 18,
     threads: int = 1,
+    presence: PresenceConfig | None = None,
 ) -> dict:
-    """Exports a checkpoint to a policy folder and checks parity.
+    """Exports a checkpoint to a policy folder, checks parity and measures the presence gate.
 
     Args:
         checkpoint: VelocityRegressor ``.ckpt``.
@@ -209,6 +222,8 @@ def export_policy(
         tolerance: largest accepted max-abs output difference.
         opset: ONNX opset (>= 17).
         threads: onnxruntime threads.
+        presence: measure the "no target, no motion" gate on the training datasets
+            (``dataset`` when given) into policy.json ``presence``; None = not measured.
 
     Returns:
         The policy.json contents.
@@ -223,6 +238,7 @@ def export_policy(
     role = role or rec["kind"]
     if role not in ROLES:
         raise ExportError(f"role={role!r}: give role=coarse|refine (the training record has kind={rec['kind']!r})")
+    explicit_dataset = dataset is not None
     dataset = dataset or (rec["dataset_paths"][0] if rec["dataset_paths"] else None)
     if dataset is None:
         raise ExportError(
@@ -270,6 +286,17 @@ def export_policy(
         "max_abs_diff": diffs,
         "output_abs_max": float(np.abs(ref).max()),
     }
+    if presence is not None and presence.enabled:
+        gate = measure_presence(
+            lambda image: float(np.linalg.norm(policy.predict(image)[:3])),
+            [dataset] if explicit_dataset else rec["dataset_paths"] or [dataset],
+            presence.frames,
+            presence.die_above_z_mm if role == "coarse" else -np.inf,
+            presence.die_quantile,
+            presence.seed,
+        )
+        meta["presence"] = gate.as_dict()
+        print(_presence_line(gate))
     (out / POLICY_FILE).write_text(json.dumps(meta, indent=2))
     print(
         f"parity on {len(images)} frames of {dataset}: max |torch - onnxruntime| = {diffs['onnxruntime']:.2e}, "

@@ -56,7 +56,8 @@ class Policy:
     """An exported network ready to predict from camera frames.
 
     Use :meth:`load`. Attributes: ``folder``, ``meta`` (policy.json), ``role``,
-    ``input_hw``, ``registered`` (the resolved
+    ``input_hw``, ``presence_threshold`` (the gate measured at export,
+    :mod:`servonet.deploy.presence`; None when not measured), ``registered`` (the resolved
     :class:`~servonet.deploy.fetch.RegisteredPolicy` of a ``models:/`` URI, else None).
     """
 
@@ -69,6 +70,8 @@ class Policy:
         self._session = session
         self._input = meta["input_name"]
         self._scale = np.float32(meta["scale"])
+        gate = meta.get("presence") or {}
+        self.presence_threshold: float | None = gate.get("threshold")
 
     @classmethod
     def load(

@@ -126,9 +126,17 @@ class _Policies:
         return self._loaded[role]
 
     def info(self) -> dict[str, dict]:
-        """Slot -> ``source`` and the resolved registry version (``registered``) of each loaded policy."""
+        """Slot -> what was loaded.
+
+        Each: ``source``, the resolved registry version (``registered``) and the measured presence gate
+        (``presence_threshold``).
+        """
         return {
-            role: {"source": str(self.paths.get(role)), "registered": p.registered and p.registered.as_dict()}
+            role: {
+                "source": str(self.paths.get(role)),
+                "registered": p.registered and p.registered.as_dict(),
+                "presence_threshold": p.presence_threshold,
+            }
             for role, p in self._loaded.items()
         }
 
