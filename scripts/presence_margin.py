@@ -5,8 +5,9 @@ Renders the endoscope over random die placements in the evaluation region from
 several heights above the grid's base xy, with the die, and then the blank table
 from above each placement (or from the base xy where the arm does not reach),
 and prints percentiles of the norm of the policy's raw linear output.
-``control.presence_threshold`` belongs between the blank maximum and the die
-minimum (the default 0.25 was chosen from the demo's coarse net this way).
+A policy's gate belongs between the blank maximum and the die minimum: the
+export measures it on the training data (policy.json ``presence``,
+:mod:`servonet.deploy.presence`); this script checks it on unseen renders.
 
     MUJOCO_GL=egl .venv/bin/python scripts/presence_margin.py runs/demo/policies/coarse
 """
