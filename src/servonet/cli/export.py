@@ -17,6 +17,7 @@ from servonet.cli.app import hydra_app
 def main(cfg: DictConfig) -> None:
     """Exports, checks parity, optionally registers; prints where the policy is."""
     from servonet.config_utils import as_schema
+    from servonet.deploy.config import PresenceConfig
     from servonet.deploy.export import export_policy
     from servonet.deploy.registry import log_policy, register_policy
     from servonet.vision.reference import ReferenceViewConfig
@@ -32,6 +33,7 @@ def main(cfg: DictConfig) -> None:
         opset=cfg.opset,
         threads=cfg.threads,
         reference=as_schema(cfg.reference_view, ReferenceViewConfig),
+        presence=as_schema(cfg.presence, PresenceConfig),
     )
     print(f"policy ({meta['role']}, input {meta['input_hw']}) written to {cfg.out}")
     reg = cfg.registry

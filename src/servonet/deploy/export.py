@@ -22,10 +22,13 @@ import torch
 
 import servonet
 from servonet.data import decode_png
+from servonet.deploy.config import PresenceConfig
 from servonet.deploy.files import ONNX_FILE, POLICY_FILE, POLICY_FORMAT, TORCHSCRIPT_FILE
 from servonet.deploy.policy import ROLES, Policy
+from servonet.deploy.presence import PresenceGate, measure_presence
 from servonet.errors import ExportError
 from servonet.models import VelocityCNN, load_checkpoint
+from servonet.vision.reference import ReferenceViewConfig, reference_view
 
 __all__ = [
     "load_network",
@@ -185,6 +188,16 @@ def policy_metadata(
     }
 
 
+def _presence_line(gate: PresenceGate) -> str:
+    if gate.blank_max is None:
+        return "presence gate: no blank frames in the data, not measured (control.presence_threshold applies)"
+    head = f"presence gate: blank max {gate.blank_max:.3f} over {gate.n_blank} frames, "
+    head += f"die q{gate.die_quantile:g} {gate.die_q:.3f} over {gate.n_die}"
+    if gate.threshold is None:
+        return head + ": they overlap, no gate stored (control.presence_threshold applies)"
+    return head + f" -> threshold {gate.threshold:.3f}"
+
+
 def export_policy(
     checkpoint: str | Path,
     out: str | Path,
@@ -196,9 +209,10 @@ def export_policy(
     tolerance: float = 1e-4,
     opset: int = 18,
     threads: int = 1,
-    reference: Any = None,
+    presence: PresenceConfig | None = None,
+    reference: ReferenceViewConfig | None = None,
 ) -> dict:
-    """Exports a checkpoint to a policy folder and checks parity.
+    """Exports a checkpoint to a policy folder, checks parity and measures the presence gate.
 
     Args:
         checkpoint: VelocityRegressor ``.ckpt``.
@@ -210,9 +224,11 @@ def export_policy(
         tolerance: largest accepted max-abs output difference.
         opset: ONNX opset (>= 17).
         threads: onnxruntime threads.
-        reference: a :class:`servonet.vision.ReferenceViewConfig`: measure the die's goal view on the
-            training datasets (the parity dataset when none is recorded) into policy.json
-            ``reference_view`` (for the mount calibration); None or ``enabled=false``: none.
+        presence: measure the "no target, no motion" gate on the training datasets
+            (``dataset`` when given) into policy.json ``presence``; None = not measured.
+        reference: measure the die's goal view on the same datasets as ``presence`` into policy.json
+            ``reference_view`` (for the mount calibration, :mod:`servonet.vision.reference`);
+            None or ``enabled=false``: none.
 
     Returns:
         The policy.json contents.
@@ -227,6 +243,7 @@ def export_policy(
     role = role or rec["kind"]
     if role not in ROLES:
         raise ExportError(f"role={role!r}: give role=coarse|refine (the training record has kind={rec['kind']!r})")
+    explicit_dataset = dataset is not None
     dataset = dataset or (rec["dataset_paths"][0] if rec["dataset_paths"] else None)
     if dataset is None:
         raise ExportError(
@@ -246,10 +263,9 @@ def export_policy(
         "val_metrics": rec["val_metrics"],
     }
     meta = policy_metadata(role, (h, w), images[0].shape[:2], hp["model"], opset, training)
+    measured_on = [dataset] if explicit_dataset else rec["dataset_paths"] or [dataset]  # presence, reference view
     if reference is not None and reference.enabled:
-        from servonet.vision.reference import reference_view
-
-        view = reference_view(training["dataset_paths"] or [str(dataset)], reference)
+        view = reference_view(measured_on, reference)
         meta["reference_view"] = view.as_dict()
         print(
             "reference view (die under the TCP) at z = "
@@ -286,6 +302,17 @@ def export_policy(
         "max_abs_diff": diffs,
         "output_abs_max": float(np.abs(ref).max()),
     }
+    if presence is not None and presence.enabled:
+        gate = measure_presence(
+            lambda image: float(np.linalg.norm(policy.predict(image)[:3])),
+            measured_on,
+            presence.frames,
+            presence.die_above_z_mm if role == "coarse" else -np.inf,
+            presence.die_quantile,
+            presence.seed,
+        )
+        meta["presence"] = gate.as_dict()
+        print(_presence_line(gate))
     (out / POLICY_FILE).write_text(json.dumps(meta, indent=2))
     print(
         f"parity on {len(images)} frames of {dataset}: max |torch - onnxruntime| = {diffs['onnxruntime']:.2e}, "
