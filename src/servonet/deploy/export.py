@@ -6,6 +6,9 @@ exporter, dynamic batch, ``onnx.checker`` full check) and TorchScript, and
 checked on real dataset frames, preprocessed by the runtime's own
 :meth:`Policy.preprocess`: PyTorch vs onnxruntime vs TorchScript, max abs
 difference within the tolerance, printed and stored in policy.json.
+
+Longer than 300 lines because the export, its parity check and what is measured on the
+training data for the runtime (the presence gate, the reference view) are one pass.
 """
 
 from __future__ import annotations
@@ -267,13 +270,7 @@ def export_policy(
     if reference is not None and reference.enabled:
         view = reference_view(measured_on, reference)
         meta["reference_view"] = view.as_dict()
-        print(
-            "reference view (die under the TCP) at z = "
-            + ", ".join(
-                f"{z:.1f} mm: ({u:.1f}, {v:.1f}) px over {n} frames"
-                for z, u, v, n in zip(view.heights_mm, view.u_px, view.v_px, view.count, strict=True)
-            )
-        )
+        print(view.describe())
     try:
         export_onnx(net, example, out / ONNX_FILE, opset)
         export_torchscript(net, example, out / TORCHSCRIPT_FILE)

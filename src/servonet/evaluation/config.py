@@ -109,9 +109,7 @@ class ScenarioConfig:
         max_duration_s: episode time limit on the rig's clock (null: root value).
         vary: the ``world.randomize`` factors (or ``all``) drawn per episode from the placement's
             seed, in place of those ``enabled`` switches; null: the switches as set.
-        calibrate_mount: the network baselines run the mount calibration on each episode's
-            rig before servoing (as :attr:`BaselineConfig.calibrate_mount`), as a user does after
-            mounting the endoscope.
+        calibrate_mount: the network baselines calibrate the mount per episode (:attr:`BaselineConfig.calibrate_mount`).
     """
 
     description: str = ""

@@ -8,8 +8,8 @@ world drawn from the placement's seed (the scenario's ``vary`` factors; nominal,
 with the camera's noise reseeded, when none), scripted events (die moves, pushes)
 played by :class:`~servonet.evaluation.events.ScriptedEvents`.
 :func:`check_plan` checks every placement against the workspace before anything moves.
-(A little over 300 lines: the episode, its preflight and what it drives with, the IBVS teach
-and the mount calibration included, are one plan and read together.)
+Longer than 300 lines because the episode, its preflight and what it drives with (the IBVS
+teach and the mount calibration included) are one plan and read together.
 """
 
 from __future__ import annotations

@@ -65,8 +65,12 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
     scenarios, plan, policies = episodes.scenarios, episodes.placements, episodes.policies
     for n, pls in plan.items():
         write_placements(out / f"placements_{n}.csv", pls)
+    baselines = list(episodes.baselines.items())
+    check_plan(cfg, scenarios, plan, baselines)
     episodes.load_policies()
-    check_plan(cfg, scenarios, plan, list(episodes.baselines.items()), episodes.calibration_heights_mm())
+    heights = episodes.calibration_heights_mm()  # the policies' reference heights
+    if heights is not None:  # the mount calibration's views, before anything moves
+        check_plan(cfg, scenarios, {n: [] for n in plan}, baselines, heights)
     tasks = episodes.tasks()
     with _progress(bool(cfg.progress), len(tasks)) as (progress, task):
         ok = 0

@@ -90,6 +90,13 @@ class ReferenceView:
         """(K, 2) die centroids ``(u, v)``, px."""
         return np.column_stack([self.u_px, self.v_px])
 
+    def describe(self) -> str:
+        """One line: the die's image per height and the frames it comes from."""
+        views = zip(self.heights_mm, self.u_px, self.v_px, self.count, strict=True)
+        return "reference view (die under the TCP) at z = " + ", ".join(
+            f"{z:.1f} mm: ({u:.1f}, {v:.1f}) px over {n} frames" for z, u, v, n in views
+        )
+
     def as_dict(self) -> dict:
         """Plain JSON-ready dict (policy.json ``reference_view``), units in the keys."""
         return {k: (v if isinstance(v, dict) else list(v)) for k, v in asdict(self).items()}
