@@ -2,7 +2,8 @@
 # Demo preset of `servonet-evaluate +demo=evaluate_robustness policy.coarse=... policy.refine=...`:
 # one scenario per world variation factor and one with all at once (scenario=robustness;
 # each episode's world drawn from its placement's seed), the two-network scheme and
-# IBVS side by side, at the demo's gains. The demo runs 6 unseen placements per
+# IBVS side by side, at the demo's gains; in vary_mount and vary_all the networks run the
+# mount calibration per episode (the scenarios' calibrate_mount). The demo runs 6 unseen placements per
 # scenario; the issue-11 check runs 50 (episodes=50), in two processes.
 defaults:
   - override /scenario: robustness
