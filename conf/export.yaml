@@ -31,6 +31,7 @@ registry:
   experiment: servonet-export
 reference_view:     # the die's image with the TCP over it, from the training data (for servonet-calibrate)
   enabled: true
+  required: false   # true: fail the export when the data cannot give it (false: exported without, said so)
   heights_above_arrival_mm: [0.0, 8.0, 16.0]   # z_a and two heights above it (the calibration views)
   band_mm: 1.0      # frames within this TCP height of each
   radius_mm: 3.0    # ... and within this xy distance of their die

@@ -23,6 +23,7 @@ def _overrides(root: str) -> list[str]:
     return {
         "servo": ["policy.coarse=x"],
         "export": ["checkpoint=a", "out=b"],
+        "calibrate": ["policy=p"],
         "data_tools": ["cmd=check", "dir=d"],
     }.get(root, [])
 
@@ -32,7 +33,18 @@ REPO_RUNS = str(CONF_DIR.parent / "runs")
 
 @pytest.mark.slow  # composes every root config
 def test_every_root_takes_the_paths_group():
-    assert ROOTS == ["collect", "data_tools", "evaluate", "export", "render", "servo", "train", "twin", "workspace"]
+    assert ROOTS == [
+        "calibrate",
+        "collect",
+        "data_tools",
+        "evaluate",
+        "export",
+        "render",
+        "servo",
+        "train",
+        "twin",
+        "workspace",
+    ]
     for root in ROOTS:
         assert compose_app(root, _overrides(root)).paths.root_dir == REPO_RUNS  # absolute: the checkout's runs/
 

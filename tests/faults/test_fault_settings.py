@@ -119,6 +119,7 @@ def _every_shipped_config() -> list[tuple[str, list[str]]]:
         "servo": SERVO,
         "evaluate": SERVO,
         "export": ["checkpoint=x.ckpt", "out=x"],
+        "calibrate": ["policy=x"],
         "data_tools": ["cmd=check", "dir=x"],
     }
     out = []

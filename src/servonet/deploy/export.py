@@ -268,9 +268,14 @@ def export_policy(
     meta = policy_metadata(role, (h, w), images[0].shape[:2], hp["model"], opset, training)
     measured_on = [dataset] if explicit_dataset else rec["dataset_paths"] or [dataset]  # presence, reference view
     if reference is not None and reference.enabled:
-        view = reference_view(measured_on, reference)
-        meta["reference_view"] = view.as_dict()
-        print(view.describe())
+        try:
+            view = reference_view(measured_on, reference)
+            meta["reference_view"] = view.as_dict()
+            print(view.describe())
+        except ExportError as exc:
+            if reference.required:
+                raise
+            print(f"no reference view (the mount calibration will refuse this policy): {exc}")
     try:
         export_onnx(net, example, out / ONNX_FILE, opset)
         export_torchscript(net, example, out / TORCHSCRIPT_FILE)

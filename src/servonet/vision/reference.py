@@ -37,6 +37,9 @@ class ReferenceViewConfig:
 
     Attributes:
         enabled: measure it (false: policy.json without ``reference_view``; no mount calibration).
+        required: a dataset that cannot give it (too few frames showing the die at a height) fails
+            the export; false: the policy is exported without it, saying so (the mount
+            calibration then refuses it).
         heights_above_arrival_mm: reference heights above the dataset's z_a (``grid.z_arrival_mm``), mm;
             the mount calibration views the die at the same TCP heights.
         band_mm: frames within this TCP height of a reference height are used, mm.
@@ -47,6 +50,7 @@ class ReferenceViewConfig:
     """
 
     enabled: bool = True
+    required: bool = False
     heights_above_arrival_mm: list[float] = field(default_factory=lambda: [0.0, 8.0, 16.0])
     band_mm: float = 1.0
     radius_mm: float = 3.0
