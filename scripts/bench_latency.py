@@ -44,6 +44,7 @@ from servonet.control import ControlConfig, SectionTimer, ServoController
 from servonet.deploy import Policy, export_onnx, load_network, policy_metadata
 from servonet.deploy.files import ONNX_FILE, POLICY_FILE
 from servonet.devices import Frame
+from servonet.heads import HeadSpec
 from servonet.kinematics import inverse_kinematics
 from servonet.models import VelocityCNN
 from servonet.twist import normalize_twist
@@ -85,7 +86,7 @@ def export_folder(net: VelocityCNN, role: str, folder: Path, input_hw: tuple[int
     folder.mkdir(parents=True, exist_ok=True)
     export_onnx(net, torch.zeros(2, 3, *input_hw), folder / ONNX_FILE, 18)
     model = {"conv_filters": [m.out_channels for m in net.features if isinstance(m, torch.nn.Conv2d)]}
-    meta = policy_metadata(role, input_hw, (480, 640), model, 18, {"run_id": None})
+    meta = policy_metadata(role, input_hw, (480, 640), model, HeadSpec(), 18, {"run_id": None})
     (folder / POLICY_FILE).write_text(json.dumps(meta))
 
 

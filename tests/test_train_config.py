@@ -14,6 +14,7 @@ from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
 from servonet.conf import CONF_DIR
+from servonet.heads import split_model
 from servonet.models import VelocityCNN
 from servonet.schemas import register_all
 
@@ -50,12 +51,12 @@ def test_thesis_architectures_and_defaults():
     # one store, resolved once from the absolute root whatever the working directory
     assert cfg.logger.tracking_uri == f"sqlite:///{cfg.paths.root_dir}/mlflow.db"
     assert cfg.paths.root_dir.startswith("/")
-    coarse = VelocityCNN(**cfg.model, input_hw=cfg.data.image_hw)
+    coarse = VelocityCNN(**split_model(cfg.model)[0], input_hw=cfg.data.image_hw)
     # 240×320 after five 2×2 pools: 7×10 px × 250 channels feed the 500-unit layer
     assert coarse.head[1].in_features == 7 * 10 * 250 and coarse.head[1].out_features == 500
     refine = _compose(["model=refine"]).model
     assert list(refine.conv_filters) == [10, 50, 100, 200, 500, 1000] and refine.dense_units == 2000
-    net = VelocityCNN(**refine, input_hw=[240, 320])
+    net = VelocityCNN(**split_model(refine)[0], input_hw=[240, 320])
     assert net.head[1].in_features == 3 * 5 * 1000 and net.head[-1].out_features == 6
 
 
@@ -69,7 +70,10 @@ def test_capacity_ladder_rungs_parse_and_end_at_the_coarse_net():
     assert rungs[-1] == {"conv_filters": list(cfg.model.conv_filters), "dense_units": cfg.model.dense_units}
     # conv weights do not depend on the input size: count them at 32×32
     sizes = [
-        sum(p.numel() for p in VelocityCNN(**{**cfg.model, **r}, input_hw=[32, 32]).features.parameters())
+        sum(
+            p.numel()
+            for p in VelocityCNN(**{**split_model(cfg.model)[0], **r}, input_hw=[32, 32]).features.parameters()
+        )
         for r in rungs
     ]
     assert sizes == sorted(sizes)  # conv capacity grows rung by rung

@@ -14,6 +14,7 @@ from torch.utils.data import DataLoader, TensorDataset
 
 from servonet.conf import CONF_DIR
 from servonet.errors import ConfigError
+from servonet.heads import split_model
 from servonet.models import VelocityCNN, VelocityRegressor, linear_direction_angle_deg
 from servonet.schemas import register_all
 from servonet.training import train
@@ -131,7 +132,7 @@ def test_best_weights_are_restored_and_checkpoint_is_weights_only(tmp_path):
     assert record["best_checkpoint"] == str(ckpt_file)
     hp = ckpt["hyper_parameters"]
     assert hp == {"model": dict(cfg.model), "input_hw": [32, 32], "optim": dict(cfg.optim)}
-    net = VelocityCNN(**hp["model"], input_hw=hp["input_hw"]).eval()
+    net = VelocityCNN(**split_model(hp["model"])[0], input_hw=hp["input_hw"]).eval()
     net.load_state_dict({k[len("net.") :]: v for k, v in ckpt["state_dict"].items() if k.startswith("net.")})
     module = VelocityRegressor.load_from_checkpoint(ckpt_file, map_location="cpu").eval()
     x = torch.rand(2, 3, 32, 32)

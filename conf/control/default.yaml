@@ -25,6 +25,14 @@ gains:                   # speed of a unit network direction
   coarse: {linear_mm_s: 15.0, angular_deg_s: 2.0}   # coarse data was collected at 15 mm/s
   refine: {linear_mm_s: 5.0, angular_deg_s: 1.0}    # refine data at 5 mm/s
 
+offset:                  # the offset head's proportional law (policy.json head=offset; direction policies use gains)
+  gain_per_s: 2.0        # K: v = K * (offset - aim), the offset decays as exp(-K t) below the caps
+  max_linear_mm_s: 80.0  # speed cap far from the target (the supervisor's joint limits hold too)
+  max_angular_deg_s: 10.0
+  aim_below_mm: 0.5      # aim under z_a so the exponential crosses it in finite time (< safety.z_floor_margin_mm)
+  presence_fraction: 0.5 # zero twist while the predicted descent < this x the FK height above z_a (blank table)
+  presence_above_mm: 5.0 #   only that high above z_a
+
 switching:               # coarse while z > h, refine once z <= h; back to coarse above h + hysteresis
   refine_below_mm: 40.0
   hysteresis_mm: 5.0

@@ -19,7 +19,7 @@ from servonet.apps.video import VideoRecorder
 from servonet.config_utils import validate_config
 from servonet.control.config import ControlConfig
 from servonet.control.episode import EpisodeResult, run_episode
-from servonet.control.policies import PolicyPair
+from servonet.control.policies import PolicyPair, check_heads
 from servonet.control.record import write_record
 from servonet.control.targets import episode_targets
 from servonet.errors import ConfigError, InterruptedRunError, PolicyError
@@ -143,6 +143,7 @@ def servo(cfg: DictConfig) -> EpisodeResult:
                 f"pass it as policy.{pol.role}= or re-export it with role={slot}"
             )
     policies = PolicyPair(coarse, refine)
+    check_heads(policies, control)  # before the rig opens
     events = ScriptedEvents(events_cfg, control.admittance.sensor_to_ee)
     failure: BaseException | None = None
     with open_rig(cfg) as rig:

@@ -2,6 +2,11 @@
 
 frame -> network (by TCP z) -> renormalize -> gains -> twist -> DLS on the
 unit-consistent Jacobian -> joint rates -> safety -> EMA -> command (deg/s).
+A network with the offset head (:mod:`servonet.heads`) replaces renormalize and
+gains by the proportional law (:mod:`servonet.control.offset_law`) and skips the
+EMA: the law is smooth by itself, and the EMA's lag would make its closed loop
+second order, decaying faster than K and overshooting (K = 2/s, α = 0.5 at 50 ms:
+a 2.4/s slow pole instead of 2/s). The law follows the head of the network that runs.
 The admittance branch replaces the network twist while a push is felt.
 :func:`servonet.control.episode.run_episode` feeds it from a rig.
 """
@@ -15,7 +20,8 @@ import numpy as np
 
 from servonet.control.admittance import AdmittanceBranch
 from servonet.control.config import ControlConfig
-from servonet.control.policies import as_policy_pair
+from servonet.control.offset_law import offset_twist
+from servonet.control.policies import as_policy_pair, check_heads
 from servonet.control.safety import SafetyStatus, SafetySupervisor, SafetyVerdict, all_finite
 from servonet.control.smoothing import EmaFilter
 from servonet.control.step import (
@@ -31,6 +37,7 @@ from servonet.control.switching import REFINE, NetworkSwitch
 from servonet.control.timing import SectionTimer
 from servonet.devices import Frame, Wrench
 from servonet.errors import KinematicsError, PolicyError
+from servonet.heads import OFFSET, head_of
 from servonet.kinematics import (
     MECA500,
     ArmModel,
@@ -101,12 +108,16 @@ class ServoController:
         cfg: the control settings.
         arm: the arm model.
         workspace: the table plane and clearance of the safety floor (default: ``WorkspaceConfig()``).
+
+    Raises:
+        PolicyError: a policy's head cannot be driven with ``cfg`` (:func:`check_heads`).
     """
 
     def __init__(
         self, policies: Any, cfg: ControlConfig, arm: ArmModel = MECA500, workspace: WorkspaceConfig | None = None
     ):
         self.policies = as_policy_pair(policies)
+        check_heads(self.policies, cfg)
         self.cfg = cfg
         self.arm = arm
         self.switch = NetworkSwitch(cfg.switching)
@@ -176,7 +187,7 @@ class ServoController:
             verdict = SafetyVerdict(np.zeros(6), SafetyStatus.OK, True)
             jac_uc = unit_consistent_jacobian(geometric_jacobian(q, self.arm), cfg.length_scale_mm)
             return self._finish(StepDecision(BRANCH_ARRIVED), verdict, q, tcp, jac_uc, wrench_vec, arrived=True)
-        adm_engaged = False
+        adm_engaged, proportional = False, False
         if wrench is not None:
             adm = self.admittance.update(wrench_vec, tcp[:3, :3], self.last_twist)
             adm_engaged = adm.engaged
@@ -192,6 +203,7 @@ class ServoController:
         else:
             branch = BRANCH_CNN
             network, policy = self.policies.for_role(self.switch.select(z_mm))
+            proportional = head_of(policy).kind == OFFSET
             if frame is None:
                 frame_age, twist = float("inf"), np.zeros(6)
             else:
@@ -200,11 +212,13 @@ class ServoController:
                     v_pred = np.asarray(policy.predict(frame.image), dtype=float).reshape(-1)
                 if v_pred.shape != (6,):
                     raise PolicyError(f"the {network} policy returned shape {v_pred.shape}, expected (6,)")
-                lin, ang = self._gain(network)
                 finite = np.nan_to_num(v_pred)
-                if np.linalg.norm(finite[:3]) < cfg.presence_threshold:
+                if proportional:
+                    twist = offset_twist(v_pred, z_mm - cfg.arrival_z_mm, cfg.offset)
+                elif np.linalg.norm(finite[:3]) < cfg.presence_threshold:
                     twist = np.zeros(6)  # no target in view: hold still (ch. 7)
                 else:
+                    lin, ang = self._gain(network)
                     twist = normalize_twist(finite, cfg.eta_linear, cfg.eta_angular)
                     twist = twist * np.array([lin] * 3 + [ang] * 3)
             if self._handback_left > 0:
@@ -218,6 +232,9 @@ class ServoController:
             if verdict.halted:
                 self.ema.reset()
                 qdot_cmd = np.zeros(6)
+            elif proportional:  # the offset law is not smoothed (module docstring)
+                self.ema.reset()
+                qdot_cmd = verdict.qdot_deg_s
             else:
                 qdot_cmd = self.ema.update(verdict.qdot_deg_s)
             self.last_twist = tcp_velocity(q, qdot_cmd, self.arm)

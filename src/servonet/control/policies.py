@@ -1,7 +1,11 @@
 """What the loop drives with: predictors and the coarse/refine pair.
 
 Anything with ``predict(image) -> (6,)`` is a predictor: an exported policy
-(:class:`servonet.deploy.Policy`), the IBVS peer, a script in a test.
+(:class:`servonet.deploy.Policy`), the IBVS peer, a script in a test. A predictor
+with a ``head`` (:class:`servonet.heads.HeadSpec`) of kind ``offset`` predicts the
+offset to the arrival pose and is driven by the proportional law; any other is a
+direction predictor. The two heads may be paired (each network drives with its own
+law); :func:`check_heads` refuses a head the control settings cannot drive.
 """
 
 from __future__ import annotations
@@ -13,16 +17,19 @@ from typing import Any, Protocol
 import numpy as np
 
 from servonet.control.switching import COARSE, REFINE
-from servonet.errors import ConfigError
+from servonet.errors import ConfigError, PolicyError
+from servonet.heads import OFFSET, head_of
 
-__all__ = ["PolicyPair", "Predictor", "as_policy_pair"]
+__all__ = ["PolicyPair", "Predictor", "as_policy_pair", "check_heads"]
+
+_Z_TOLERANCE_MM = 1e-3
 
 
 class Predictor(Protocol):
     """Anything that maps a camera frame to a raw 6-vector (a policy, a script, IBVS)."""
 
     def predict(self, image: np.ndarray) -> np.ndarray:
-        """(H, W, 3) uint8 RGB -> (6,) raw twist direction."""
+        """(H, W, 3) uint8 RGB -> (6,) raw twist direction, or the offset ``[mm, deg]`` (offset head)."""
         ...
 
 
@@ -61,3 +68,32 @@ def as_policy_pair(policies: Any) -> PolicyPair:
     if hasattr(policies, "predict"):
         return PolicyPair(policies)
     raise ConfigError(f"cannot use {type(policies).__name__} as policies: give coarse (and refine) predictors")
+
+
+def check_heads(pair: PolicyPair, control: Any) -> None:
+    """Refuses a policy whose head the loop cannot drive with ``control``, before anything moves.
+
+    An offset policy servoes to the arrival height of its training data (policy.json
+    ``head.arrival_z_mm``): under another ``control.arrival_z_mm`` its law converges above
+    the arrival rule (never arriving) or stops short of its own target.
+
+    Args:
+        pair: the policies.
+        control: the :class:`~servonet.control.config.ControlConfig`.
+
+    Raises:
+        PolicyError: naming the policy's files and both heights.
+    """
+    for role, predictor in (("coarse", pair.coarse), ("refine", pair.refine)):
+        head = head_of(predictor)
+        if predictor is None or head.kind != OFFSET or head.arrival_z_mm is None:
+            continue
+        if abs(head.arrival_z_mm - control.arrival_z_mm) > _Z_TOLERANCE_MM:
+            where = getattr(predictor, "folder", None)
+            files = f"{where}/policy.json + model.onnx" if where is not None else repr(predictor)
+            raise PolicyError(
+                f"the {role} policy ({files}) has an offset head that servoes to z_a = {head.arrival_z_mm:g} mm "
+                f"(its training data's grid.z_arrival_mm), but control.arrival_z_mm = {control.arrival_z_mm:g}: "
+                f"its proportional law cannot end at the arrival rule; set control.arrival_z_mm="
+                f"{head.arrival_z_mm:g} or retrain on data collected at z_a = {control.arrival_z_mm:g} mm"
+            )

@@ -1,7 +1,9 @@
 """The training data: :class:`VelocityDataModule` over one or more dataset folders.
 
 Batches are ``(images, labels)``: images float32 (B, 3, H, W) RGB in [0, 1]
-at ``image_hw``, labels float32 (B, 6) normalized twists. Every folder is
+at ``image_hw``, labels float32 (B, 6): the head's targets (:mod:`servonet.heads`):
+normalized twists (``direction``) or the offset to the arrival pose over the head's
+scales (``offset``, :mod:`servonet.data.offset`). Every folder is
 validated as ``servonet-data check`` does (PNG headers and tails; decoding and
 CRCs are checked while the cache is built) and the DataModule fails fast with
 a DatasetError. Frames come from the memory-mapped caches of
@@ -27,7 +29,9 @@ from servonet.data.check import LabelTable, load_dataset
 from servonet.data.config import AugmentConfig, DataConfig
 from servonet.data.format import content_hash
 from servonet.data.image import check_aspect
+from servonet.data.offset import offset_labels
 from servonet.errors import ConfigError, DatasetError
+from servonet.heads import DIRECTION, HeadSpec
 
 __all__ = ["FrameDataset", "VelocityDataModule", "image_tensor", "split_indices"]
 
@@ -121,18 +125,23 @@ class VelocityDataModule(pl.LightningDataModule):
     Args:
         cfg: a :class:`DataConfig`, the ``data`` node of a composed config, or a
             mapping of its keys; merged onto the schema, so unknown keys fail.
+        head: which labels the batches carry (default: the direction head's).
         **overrides: individual keys (e.g. ``paths=[...]``) applied on top.
 
     Attributes (after :meth:`setup`, or lazily for the first three):
         meta: merged meta dicts (``kind``, ``dataset_hash``, ``image_hw``,
             ``source_image_hw``, ``n_frames``, ``n_trajectories``, ``split``,
+            ``head``, ``arrival_z_mm`` (offset head: the one z_a of every folder),
             ``datasets``: each folder's meta.json plus ``path``).
         dataset_hash: content hash over all folders (one folder: its own hash).
         train_indices, val_indices: sorted global sample indices.
     """
 
-    def __init__(self, cfg: DataConfig | Mapping | DictConfig | None = None, **overrides: Any):
+    def __init__(
+        self, cfg: DataConfig | Mapping | DictConfig | None = None, *, head: HeadSpec | None = None, **overrides: Any
+    ):
         super().__init__()
+        self.head = head or HeadSpec()
         if isinstance(cfg, DictConfig):  # resolve ${paths.cache_dir} against the whole config, where it sits
             cfg = cast(dict[str, Any], OmegaConf.to_container(cfg, resolve=True))
         merged = OmegaConf.merge(OmegaConf.structured(DataConfig), cfg or {}, overrides)
@@ -163,7 +172,7 @@ class VelocityDataModule(pl.LightningDataModule):
         self._folders = [Path(p) for p in self.cfg.paths]
         self._tables: list[LabelTable] = tables
         self._hashes = hashes
-        self.labels = np.concatenate([t.labels for t in tables]).astype(np.float32)
+        self.labels = self._targets(metas, tables).astype(np.float32)
         groups = np.concatenate([t.ints["trajectory"] + (k << 32) for k, t in enumerate(tables)])
         self.groups = groups
         self.train_indices, self.val_indices = split_indices(
@@ -189,9 +198,30 @@ class VelocityDataModule(pl.LightningDataModule):
                 "n_train": len(self.train_indices),
                 "n_val": len(self.val_indices),
             },
+            "head": self.head.kind,
             "datasets": metas,
         }
+        if self.head.kind != DIRECTION:
+            self.meta["arrival_z_mm"] = self._arrival_z_mm(metas)
         self._loaded = True
+
+    def _targets(self, metas: list[dict], tables: list[LabelTable]) -> np.ndarray:
+        """(N, 6) network targets of every folder's rows, for this head."""
+        if self.head.kind == DIRECTION:
+            return np.concatenate([t.labels for t in tables])
+        return np.concatenate(
+            [self.head.to_target(offset_labels(m, t, Path(m["path"]))) for m, t in zip(metas, tables, strict=True)]
+        )
+
+    def _arrival_z_mm(self, metas: list[dict]) -> float:
+        """The arrival height every folder's offsets point to (one for all: the policy servoes to it)."""
+        heights = {float(m["grid"]["z_arrival_mm"]) for m in metas}
+        if len(heights) != 1:
+            raise DatasetError(
+                f"data.paths={self.cfg.paths}: arrival heights {sorted(heights)} mm differ; an offset head "
+                "servoes to one z_a: train it on folders collected with the same grid.z_arrival_mm"
+            )
+        return heights.pop()
 
     def __getattr__(self, name: str) -> Any:
         if name in ("meta", "dataset_hash", "train_indices", "val_indices", "labels", "groups"):

@@ -14,6 +14,7 @@ import datetime as _dt
 import json
 import logging
 import warnings
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +26,7 @@ from servonet.data import decode_png
 from servonet.deploy.files import ONNX_FILE, POLICY_FILE, POLICY_FORMAT, TORCHSCRIPT_FILE
 from servonet.deploy.policy import ROLES, Policy
 from servonet.errors import ExportError
+from servonet.heads import DIRECTION, OFFSET, HeadSpec, split_model
 from servonet.models import VelocityCNN, load_checkpoint
 
 __all__ = [
@@ -43,6 +45,10 @@ INPUT_NAME = "images"
 OUTPUT_NAME = "twist"
 _MIN_OPSET = 17
 _NET_PREFIX = "net."
+_OUTPUT_MEANING = {
+    DIRECTION: "raw (6,) [v1..v3 linear, v4..v6 angular direction]; the controller renormalizes",
+    OFFSET: "(6,) offset to the arrival pose, base frame: [mm, deg] / head.offset_scale_[mm|deg]",
+}
 
 
 def load_network(checkpoint: str | Path) -> tuple[VelocityCNN, dict]:
@@ -63,7 +69,7 @@ def load_network(checkpoint: str | Path) -> tuple[VelocityCNN, dict]:
             f"checkpoint={path}: hyper_parameters lack 'model'/'input_hw' (got {sorted(hp)}); "
             "is it a servonet-train VelocityRegressor checkpoint?"
         )
-    net = VelocityCNN(**hp["model"], input_hw=hp["input_hw"])
+    net = VelocityCNN(**split_model(hp["model"])[0], input_hw=hp["input_hw"])
     state = {k[len(_NET_PREFIX) :]: v for k, v in ckpt["state_dict"].items() if k.startswith(_NET_PREFIX)}
     try:
         net.load_state_dict(state)
@@ -76,10 +82,18 @@ def training_record(checkpoint: str | Path) -> dict:
     """What the training run left next to the checkpoint (``<out_dir>/metrics.json``, ``config.yaml``).
 
     Returns:
-        ``{"run_id", "dataset_hash", "kind", "val_metrics", "dataset_paths"}`` with None where unknown.
+        ``{"run_id", "dataset_hash", "kind", "arrival_z_mm", "val_metrics", "dataset_paths"}`` with None
+        where unknown (``arrival_z_mm``: the offset head's z_a, recorded by training).
     """
     run_dir = Path(checkpoint).resolve().parent.parent
-    rec: dict[str, Any] = {"run_id": None, "dataset_hash": None, "kind": None, "val_metrics": {}, "dataset_paths": []}
+    rec: dict[str, Any] = {
+        "run_id": None,
+        "dataset_hash": None,
+        "kind": None,
+        "arrival_z_mm": None,
+        "val_metrics": {},
+        "dataset_paths": [],
+    }
     metrics = run_dir / "metrics.json"
     if metrics.is_file():
         data = json.loads(metrics.read_text())
@@ -88,6 +102,7 @@ def training_record(checkpoint: str | Path) -> dict:
             run_id=data.get("mlflow_run_id"),
             dataset_hash=meta.get("dataset_hash"),
             kind=meta.get("kind"),
+            arrival_z_mm=meta.get("arrival_z_mm"),
             val_metrics=data.get("val") or {},
         )
     config = run_dir / "config.yaml"
@@ -151,12 +166,19 @@ def export_torchscript(net: VelocityCNN, example: torch.Tensor, path: Path) -> N
 
 
 def policy_metadata(
-    role: str, input_hw: tuple[int, int], frame_hw: tuple[int, int], model: dict, opset: int, training: dict
+    role: str,
+    input_hw: tuple[int, int],
+    frame_hw: tuple[int, int],
+    model: dict,
+    head: HeadSpec,
+    opset: int,
+    training: dict,
 ) -> dict:
-    """The policy.json contents (the preprocessing contract and the provenance).
+    """The policy.json contents (the preprocessing contract, the head and the provenance).
 
     Args:
         role: ``coarse`` | ``refine``.
+        head: what the outputs mean (:mod:`servonet.heads`; the offset head with its scales and z_a).
         input_hw: network input ``(H, W)`` px.
         frame_hw: camera frame size the network was trained on ``(H, W)`` px.
         model: the architecture (checkpoint ``hyper_parameters["model"]``).
@@ -175,7 +197,8 @@ def policy_metadata(
         "resize": "servonet.data.preprocess_image (cv2 INTER_AREA when shrinking)",
         "input_name": INPUT_NAME,
         "output_name": OUTPUT_NAME,
-        "output": "raw (6,) [v1..v3 linear, v4..v6 angular direction]; the controller renormalizes",
+        "output": _OUTPUT_MEANING[head.kind],
+        "head": head.as_dict(),
         "opset": opset,
         "model": model,
         "training": training,
@@ -241,7 +264,15 @@ def export_policy(
         "checkpoint": str(Path(checkpoint).resolve()),
         "val_metrics": rec["val_metrics"],
     }
-    meta = policy_metadata(role, (h, w), images[0].shape[:2], hp["model"], opset, training)
+    head = split_model(hp["model"])[1]
+    if head.kind == OFFSET:
+        if rec["arrival_z_mm"] is None:
+            raise ExportError(
+                f"checkpoint={checkpoint}: an offset head, but its training record "
+                f"({Path(checkpoint).resolve().parent.parent / 'metrics.json'}) has no arrival_z_mm; retrain it"
+            )
+        head = replace(head, arrival_z_mm=float(rec["arrival_z_mm"]))
+    meta = policy_metadata(role, (h, w), images[0].shape[:2], hp["model"], head, opset, training)
     try:
         export_onnx(net, example, out / ONNX_FILE, opset)
         export_torchscript(net, example, out / TORCHSCRIPT_FILE)
@@ -257,7 +288,7 @@ def export_policy(
         ref = net(torch.from_numpy(batch)).numpy()
         ts = torch.jit.load(str(out / TORCHSCRIPT_FILE))(torch.from_numpy(batch)).numpy()
     ort_out = policy.run(batch)
-    single = np.stack([policy.predict(img) for img in images[:2]])
+    single = policy.head.to_target(np.stack([policy.predict(img) for img in images[:2]]))  # network units
     diffs = {
         "onnxruntime": float(np.abs(ort_out - ref).max()),
         "torchscript": float(np.abs(ts - ref).max()),

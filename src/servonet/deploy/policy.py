@@ -4,7 +4,10 @@ Preprocessing contract (fixed by ``policy.json`` and the graph together): the
 camera's uint8 RGB frame is resized to ``input_hw`` by
 :func:`servonet.data.preprocess_image` (the DataModule's own resize), scaled
 by ``scale`` (1/255) to float32, laid out NCHW; the graph's output is the raw
-(6,) twist direction. :meth:`Policy.preprocess` is the one implementation.
+(6,) output of the policy's head (policy.json ``head``, :mod:`servonet.heads`):
+the twist direction, or the offset to the arrival pose over the head's scales.
+:meth:`Policy.preprocess` is the one implementation; :meth:`Policy.predict`
+returns the head's quantity (direction, or offset in mm and deg).
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ import numpy as np
 from servonet.data import preprocess_image
 from servonet.deploy.files import ONNX_FILE, POLICY_FORMAT, policy_files
 from servonet.errors import ConfigError, PolicyError
+from servonet.heads import HeadSpec
 
 __all__ = ["ROLES", "Policy"]
 
@@ -56,7 +60,7 @@ class Policy:
     """An exported network ready to predict from camera frames.
 
     Use :meth:`load`. Attributes: ``folder``, ``meta`` (policy.json), ``role``,
-    ``input_hw``, ``registered`` (the resolved
+    ``input_hw``, ``head`` (:class:`~servonet.heads.HeadSpec`), ``registered`` (the resolved
     :class:`~servonet.deploy.fetch.RegisteredPolicy` of a ``models:/`` URI, else None).
     """
 
@@ -66,6 +70,7 @@ class Policy:
         self.meta = meta
         self.role: str = meta["role"]
         self.input_hw: tuple[int, int] = (int(meta["input_hw"][0]), int(meta["input_hw"][1]))
+        self.head = HeadSpec.from_policy_meta(meta, str(folder))
         self._session = session
         self._input = meta["input_name"]
         self._scale = np.float32(meta["scale"])
@@ -115,6 +120,7 @@ class Policy:
                 f"{meta_path}: channel_order={meta['channel_order']!r}, layout={meta['layout']!r}, "
                 f"role={meta['role']!r}; this runtime needs RGB, NCHW and a role in {ROLES}"
             )
+        HeadSpec.from_policy_meta(meta, str(meta_path))  # a malformed head is refused naming the file
         if int(threads) < 1:
             raise ConfigError(f"threads must be >= 1, got {threads}")
         opts = ort.SessionOptions()
@@ -182,8 +188,11 @@ class Policy:
         return self._session.run(None, {self._input: np.ascontiguousarray(batch, dtype=np.float32)})[0]
 
     def predict(self, image: np.ndarray) -> np.ndarray:
-        """One camera frame -> (6,) raw twist direction (float64)."""
-        return self.run(self.preprocess(image))[0].astype(np.float64)
+        """One camera frame -> (6,) float64: the raw twist direction, or the offset ``[mm, deg]`` (offset head)."""
+        return self.head.to_physical(self.run(self.preprocess(image))[0])
 
     def __repr__(self) -> str:
-        return f"Policy(role={self.role!r}, input_hw={list(self.input_hw)}, folder={str(self.folder)!r})"
+        return (
+            f"Policy(role={self.role!r}, head={self.head.kind!r}, input_hw={list(self.input_hw)}, "
+            f"folder={str(self.folder)!r})"
+        )

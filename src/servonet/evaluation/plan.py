@@ -23,6 +23,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from servonet.config_utils import as_schema
 from servonet.control import ControlConfig, EpisodeResult, run_episode
+from servonet.control.policies import PolicyPair, check_heads
 from servonet.control.targets import episode_floor_of, episode_targets
 from servonet.errors import ConfigError
 from servonet.evaluation.config import BASELINE_KINDS, BaselineConfig, SamplingConfig, ScenarioConfig
@@ -240,8 +241,11 @@ class EpisodePlan:
         roles = (["coarse"] if kinds & {"two_network", "coarse_only"} else []) + (
             ["refine"] if "two_network" in kinds else []
         )
-        for role in roles:
-            self.policies.get(role)
+        loaded = {role: self.policies.get(role) for role in roles}
+        if loaded:
+            pair = PolicyPair(loaded["coarse"], loaded.get("refine"))
+            for scenario in self.scenarios.values():  # each scenario's control (its z_a) must drive the heads
+                check_heads(pair, control_for(self.cfg, scenario))
 
     def episode(self, task: tuple[str, str, int]) -> dict:
         """Runs one episode on a fresh rig; returns its report row."""

@@ -13,6 +13,7 @@ _EXPORTS = {
     "ModelConfig": "servonet.models.config",
     "load_checkpoint": "servonet.models.checkpoint",
     "linear_direction_angle_deg": "servonet.models.metrics",
+    "offset_error_mm": "servonet.models.metrics",
 }
 
 __all__, __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -11,6 +11,9 @@ from dataclasses import dataclass
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from servonet.heads import HEADS
+from servonet.validation import check_choice, check_range
+
 __all__ = ["ModelConfig", "register"]
 
 
@@ -26,12 +29,26 @@ class ModelConfig:
         kernel_size: square convolution kernel side, px (padding "same").
         dense_units: width of the hidden fully connected ReLU layer.
         dropout: dropout probability in the head, in [0, 1).
+        head: what the 6 outputs regress (:mod:`servonet.heads`): ``direction`` (the thesis's
+            normalized twist, driven at constant gains) or ``offset`` (the remaining offset to
+            the arrival pose, driven by the proportional law of ``control.offset``).
+        offset_scale_mm: offset head: the linear outputs are offset_mm / this, mm (~ the
+            largest offsets of the data: 100 for the coarse grid's ~175 mm descent, 25 for refine).
+        offset_scale_deg: offset head: the angular outputs are rotation_deg / this, deg.
     """
 
     conv_filters: list[int] = MISSING
     kernel_size: int = 3
     dense_units: int = MISSING
     dropout: float = 0.0
+    head: str = "direction"
+    offset_scale_mm: float = 100.0
+    offset_scale_deg: float = 10.0
+
+    def __post_init__(self) -> None:
+        check_choice(self, "head", HEADS)
+        check_range(self, "offset_scale_mm", 0.0, lo_open=True)
+        check_range(self, "offset_scale_deg", 0.0, lo_open=True)
 
 
 def register(cs: ConfigStore) -> None:

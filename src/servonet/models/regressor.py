@@ -12,8 +12,9 @@ from lightning.pytorch.utilities.types import OptimizerLRSchedulerConfig
 from omegaconf import DictConfig, ListConfig, OmegaConf
 from torchmetrics import MeanMetric
 
+from servonet.heads import OFFSET, split_model
 from servonet.models.cnn import OUTPUT_DIM, VelocityCNN
-from servonet.models.metrics import linear_direction_angle_deg
+from servonet.models.metrics import linear_direction_angle_deg, offset_error_mm
 
 __all__ = ["VelocityRegressor"]
 
@@ -30,32 +31,36 @@ def _plain(value: Any) -> Any:
 
 
 class VelocityRegressor(L.LightningModule):
-    """MSE regression of the 6-D task velocity direction from one RGB frame.
+    """MSE regression of the 6-D head output (:mod:`servonet.heads`) from one RGB frame.
 
     Logs per epoch ``{train,val}_loss`` (MSE), ``{train,val}_mae`` and
-    ``{train,val}_mae_v1 … _v6`` (per-component MAE, label units), and
+    ``{train,val}_mae_v1 … _v6`` (per-component MAE, network units), and
     ``val_lin_angle_deg`` (mean angle between predicted and labelled linear
-    direction, deg, rows with a non-zero linear label). Adam with
+    direction, deg, rows with a non-zero linear label; for the offset head the
+    direction of the offset); the offset head also logs ``val_offset_error_mm``
+    (mean Euclidean error of the linear offset, mm). Adam with
     ReduceLROnPlateau on ``val_loss``.
 
     Args:
         model: :class:`servonet.models.ModelConfig` fields (conv_filters,
-            kernel_size, dense_units, dropout) as a plain dict.
+            kernel_size, dense_units, dropout, head and its scales) as a plain dict.
         input_hw: network input ``[H, W]`` px (``data.image_hw``).
         optim: :class:`servonet.training.OptimConfig` fields (lr, plateau_factor,
             plateau_patience, min_lr) as a plain dict.
 
     The three arguments are the checkpoint's ``hyper_parameters`` (plain dicts and
     lists only), so ``VelocityRegressor.load_from_checkpoint(path)`` or
-    ``VelocityCNN(**hp["model"], input_hw=hp["input_hw"])`` rebuild the network.
+    ``VelocityCNN(**split_model(hp["model"])[0], input_hw=hp["input_hw"])`` rebuild the network.
     """
 
     def __init__(self, model: Mapping[str, Any], input_hw: Sequence[int], optim: Mapping[str, Any]):
         super().__init__()
         model, input_hw, optim = _plain(model), [int(v) for v in _plain(input_hw)], _plain(optim)
         self.save_hyperparameters({"model": model, "input_hw": input_hw, "optim": optim}, logger=False)
-        self.net = VelocityCNN(**model, input_hw=input_hw)
+        arch, self.head = split_model(model)
+        self.net = VelocityCNN(**arch, input_hw=input_hw)
         self.val_lin_angle = MeanMetric()
+        self.val_offset_error = MeanMetric()
 
     def forward(self, images: torch.Tensor) -> torch.Tensor:
         """(B, 3, H, W) float RGB in [0, 1] -> (B, 6)."""
@@ -91,6 +96,9 @@ class VelocityRegressor(L.LightningModule):
         if angles.numel():
             self.val_lin_angle.update(angles)
             self.log("val_lin_angle_deg", self.val_lin_angle, on_step=False, on_epoch=True)
+        if self.head.kind == OFFSET:
+            self.val_offset_error.update(offset_error_mm(pred, batch[1], self.head.offset_scale_mm))
+            self.log("val_offset_error_mm", self.val_offset_error, on_step=False, on_epoch=True)
 
     def predict_step(
         self, batch: tuple[torch.Tensor, torch.Tensor], batch_idx: int

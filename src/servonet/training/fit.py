@@ -15,8 +15,10 @@ from hydra.utils import instantiate
 from lightning.pytorch.callbacks import EarlyStopping, LearningRateMonitor, ModelCheckpoint
 from omegaconf import DictConfig, OmegaConf
 
+from servonet.config_utils import validate_config
 from servonet.errors import ConfigError, TrainingError
-from servonet.models import OUTPUT_DIM, VelocityRegressor, linear_direction_angle_deg, load_checkpoint
+from servonet.heads import OFFSET, HeadSpec, split_model
+from servonet.models import OUTPUT_DIM, VelocityRegressor, linear_direction_angle_deg, load_checkpoint, offset_error_mm
 from servonet.training.history import EpochHistory
 from servonet.training.mlflow_logging import build_logger, finish, log_artifacts, start_system_metrics
 from servonet.training.plots import plot_learning_curves, plot_predictions
@@ -82,14 +84,20 @@ def predict_dataloader(model: torch.nn.Module, loader: Any) -> tuple[np.ndarray,
     return torch.cat(preds).numpy(), torch.cat(labels).numpy()
 
 
-def summary_metrics(pred: np.ndarray, label: np.ndarray) -> dict[str, float]:
-    """``val_loss`` (MSE), ``val_mae``, ``val_mae_v1…v6`` and ``val_lin_angle_deg`` over whole arrays."""
+def summary_metrics(pred: np.ndarray, label: np.ndarray, head: HeadSpec | None = None) -> dict[str, float]:
+    """``val_loss`` (MSE), ``val_mae``, ``val_mae_v1…v6`` and ``val_lin_angle_deg`` over whole arrays.
+
+    The offset head adds ``val_offset_error_mm`` (mean Euclidean error of the linear offset, mm).
+    """
     err = pred - label
     out = {"val_loss": float(np.mean(err**2)), "val_mae": float(np.mean(np.abs(err)))}
     out |= {f"val_mae_v{k + 1}": float(np.mean(np.abs(err[:, k]))) for k in range(OUTPUT_DIM)}
     angles = linear_direction_angle_deg(torch.from_numpy(pred), torch.from_numpy(label))
     if angles.numel():
         out["val_lin_angle_deg"] = float(angles.mean())
+    if head is not None and head.kind == OFFSET:
+        errors = offset_error_mm(torch.from_numpy(pred), torch.from_numpy(label), head.offset_scale_mm)
+        out["val_offset_error_mm"] = float(errors.mean())
     return out
 
 
@@ -132,10 +140,15 @@ def _train(cfg: DictConfig, datamodule: Any) -> float:  # a VelocityDataModule (
         if not Path(cfg.ckpt_path).is_file():
             raise ConfigError(f"ckpt_path={cfg.ckpt_path}: no such checkpoint file")
         load_checkpoint(cfg.ckpt_path, TrainingError, "ckpt_path")  # refused here, not inside Lightning
+    validate_config(cfg, ("model",))  # the head and its scales, also when train() is called without the CLI
+    head = split_model(cfg.model)[1]
     if datamodule is None:
         from servonet.data import VelocityDataModule
 
-        datamodule = VelocityDataModule(cfg.data)
+        datamodule = VelocityDataModule(cfg.data, head=head)
+    data_head = getattr(datamodule, "head", HeadSpec())  # a DataModule without one serves direction labels
+    if data_head != head:
+        raise ConfigError(f"model.head={head} but the DataModule serves the labels of {data_head}")
     kind, dataset_hash = str(datamodule.meta.get("kind", "unknown")), str(datamodule.dataset_hash)
 
     model = VelocityRegressor(model=cfg.model, input_hw=cfg.data.image_hw, optim=cfg.optim)
@@ -199,7 +212,7 @@ def _record(
     pred, label = predict_dataloader(model, datamodule.val_dataloader())
     summary: dict[str, float] = {}
     if len(pred):
-        summary = summary_metrics(pred, label)
+        summary = summary_metrics(pred, label, model.head)
         if cfg.plots.enabled:
             files["plots"].append(
                 plot_predictions(

@@ -1,0 +1,117 @@
+"""The network's output heads (issue 12): what the 6 outputs mean, in training, export and control.
+
+* ``direction`` — the thesis's label: the normalized GetRtCartVel twist (unit linear and
+  angular directions); the loop renormalizes it and applies constant gains.
+* ``offset`` — the remaining offset from the frame's TCP pose to the trajectory's
+  arrival (hover) pose, base frame: ``[dx, dy, dz]`` mm and the rotation vector
+  ``[rx, ry, rz]`` deg that turns the TCP orientation into the arrival orientation. The
+  network regresses it divided by ``offset_scale_mm`` / ``offset_scale_deg`` (outputs of
+  order 1, as the direction head's); the loop multiplies back and runs a proportional law.
+
+:class:`HeadSpec` is the one description, written into the checkpoint (``model``
+hyper-parameters), the policy (``policy.json`` ``head``) and read back by the runtime.
+A policy.json without ``head`` predates issue 12 and is a direction head.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from servonet.errors import PolicyError
+
+__all__ = ["HEADS", "DIRECTION", "OFFSET", "HEAD_KEYS", "HeadSpec", "split_model", "head_of"]
+
+DIRECTION = "direction"
+OFFSET = "offset"
+HEADS = (DIRECTION, OFFSET)
+HEAD_KEYS = ("head", "offset_scale_mm", "offset_scale_deg")
+"""The model config keys that describe the head, not the architecture."""
+
+
+@dataclass(frozen=True)
+class HeadSpec:
+    """One output head.
+
+    Attributes:
+        kind: ``direction`` | ``offset``.
+        offset_scale_mm: offset head: network output = offset_mm / this (linear part), mm.
+        offset_scale_deg: offset head: network output = rotation_deg / this (angular part), deg.
+        arrival_z_mm: offset head: the arrival height z_a of the training data (the z the
+            offset points to), mm; None until known (before export) and for the direction head.
+    """
+
+    kind: str = DIRECTION
+    offset_scale_mm: float = 100.0
+    offset_scale_deg: float = 10.0
+    arrival_z_mm: float | None = None
+
+    @property
+    def scales(self) -> np.ndarray:
+        """(6,) physical units per network output unit (ones for the direction head)."""
+        if self.kind == DIRECTION:
+            return np.ones(6)
+        return np.array([self.offset_scale_mm] * 3 + [self.offset_scale_deg] * 3)
+
+    def to_physical(self, raw: np.ndarray) -> np.ndarray:
+        """(..., 6) network outputs -> the head's quantity (direction: unchanged; offset: mm, deg)."""
+        return np.asarray(raw, dtype=float) * self.scales
+
+    def to_target(self, physical: np.ndarray) -> np.ndarray:
+        """(..., 6) labels in the head's units -> network targets (the inverse of :meth:`to_physical`)."""
+        return np.asarray(physical, dtype=float) / self.scales
+
+    def as_dict(self) -> dict[str, Any]:
+        """Plain dict (policy.json ``head``)."""
+        return asdict(self)
+
+    @classmethod
+    def from_policy_meta(cls, meta: Mapping[str, Any], where: str) -> HeadSpec:
+        """The head a policy.json records (absent: a direction policy from before issue 12).
+
+        Raises:
+            PolicyError: naming ``where`` (the policy.json), when the entry is malformed: an
+                unknown kind, or an offset head without positive scales and its arrival height.
+        """
+        entry = meta.get("head")
+        if entry is None:
+            return cls()
+        if not isinstance(entry, Mapping) or entry.get("kind") not in HEADS:
+            raise PolicyError(f"{where}: head={entry!r}; this runtime reads a head kind in {list(HEADS)}; re-export")
+        if entry["kind"] == DIRECTION:
+            return cls()
+        try:
+            spec = cls(
+                OFFSET, float(entry["offset_scale_mm"]), float(entry["offset_scale_deg"]), float(entry["arrival_z_mm"])
+            )
+        except (KeyError, TypeError, ValueError):
+            raise PolicyError(
+                f"{where}: offset head {dict(entry)} lacks offset_scale_mm, offset_scale_deg or arrival_z_mm; re-export"
+            ) from None
+        if not (spec.offset_scale_mm > 0 and spec.offset_scale_deg > 0 and np.isfinite(spec.arrival_z_mm)):
+            raise PolicyError(f"{where}: offset head {dict(entry)}: scales must be > 0 and arrival_z_mm finite")
+        return spec
+
+
+def split_model(model: Mapping[str, Any]) -> tuple[dict[str, Any], HeadSpec]:
+    """A model config / checkpoint ``model`` dict -> (the CNN's architecture kwargs, its head).
+
+    Checkpoints from before issue 12 carry no head keys: a direction head.
+    """
+    arch = {k: v for k, v in model.items() if k not in HEAD_KEYS}
+    defaults = HeadSpec()
+    head = HeadSpec(
+        str(model.get("head", defaults.kind)),
+        float(model.get("offset_scale_mm", defaults.offset_scale_mm)),
+        float(model.get("offset_scale_deg", defaults.offset_scale_deg)),
+    )
+    return arch, head
+
+
+def head_of(predictor: Any) -> HeadSpec:
+    """The head of anything the loop drives with: a policy's ``head``, else direction (IBVS, scripts)."""
+    head = getattr(predictor, "head", None)
+    return head if isinstance(head, HeadSpec) else HeadSpec()

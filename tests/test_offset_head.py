@@ -1,0 +1,209 @@
+"""The offset head (issue 12): labels from the stored poses, training/export, the proportional law, refusals."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from conftest import TINY_TRAIN_OVERRIDES, compose_app
+from servonet.config_utils import as_schema
+from servonet.control import ControlConfig, ServoController, run_episode
+from servonet.control.config import OffsetLawConfig
+from servonet.control.offset_law import offset_twist
+from servonet.data import load_dataset
+from servonet.data.offset import offset_labels, rotation_vector_deg
+from servonet.errors import ConfigError, DatasetError, PolicyError
+from servonet.heads import OFFSET, HeadSpec, split_model
+from servonet.kinematics import euler_xyz_to_matrix, forward_kinematics
+from servonet.models.config import ModelConfig
+from servonet.rig import open_rig
+
+SIM = {"robot": {"kind": "sim"}, "camera": {"kind": "sim"}, "world": {}, "force_sensor": {"kind": "none"}}
+BASE = [255.0, 0.0, 190.0, 0.0, 90.0, 0.0]
+
+
+class OffsetOracle:
+    """The true offset from the sim (TCP pose read from the arm, the die's hover pose at z_a)."""
+
+    head = HeadSpec(OFFSET)
+
+    def __init__(self, rig, goal_mm):
+        self.rig, self.goal_mm = rig, np.asarray(goal_mm, dtype=float)
+
+    def predict(self, image):
+        pose = np.asarray(self.rig.robot.pose(), dtype=float)
+        return np.r_[self.goal_mm - pose[:3], 0.0, 0.0, 0.0]
+
+
+# ---------------------------------------------------------------- labels
+def test_rotation_vector_of_known_rotations():
+    assert np.allclose(rotation_vector_deg(euler_xyz_to_matrix([0, 0, 30])), [0, 0, 30], atol=1e-9)
+    assert np.allclose(rotation_vector_deg(euler_xyz_to_matrix([-70, 0, 0])), [-70, 0, 0], atol=1e-9)
+    assert np.allclose(rotation_vector_deg(np.eye(3)), 0.0)
+    # a composed rotation: the vector's norm is the angle of the rotation (trace formula)
+    rot = euler_xyz_to_matrix([20, -35, 50])
+    angle = np.rad2deg(np.arccos((np.trace(rot) - 1) / 2))
+    vec = rotation_vector_deg(rot)
+    assert np.linalg.norm(vec) == pytest.approx(angle, abs=1e-9)
+    axis = np.deg2rad(vec) / np.linalg.norm(np.deg2rad(vec))
+    assert np.allclose(rot @ axis, axis, atol=1e-9)  # the axis is the rotation's fixed direction
+
+
+def test_offset_labels_agree_with_fk_of_the_recorded_joints(tiny_refine_dataset):
+    meta, table = load_dataset(tiny_refine_dataset)
+    labels = offset_labels(meta, table, tiny_refine_dataset)
+    z_a = meta["grid"]["z_arrival_mm"]
+    plan = {t["trajectory"]: t for t in meta["trajectories"]}  # the die's placement, written at collection
+    q = np.stack([table.floats[f"q{i}_deg"] for i in range(1, 7)], axis=1)
+    worst_mm = worst_deg = 0.0
+    for k in range(len(table)):
+        traj = plan[int(table.ints["trajectory"][k])]
+        tcp = forward_kinematics(q[k])
+        goal = np.array([traj["die_x_mm"], traj["die_y_mm"], z_a])  # the die sits under the hover pose
+        worst_mm = max(worst_mm, float(np.abs(labels[k, :3] - (goal - tcp[:3, 3])).max()))
+        r_goal = euler_xyz_to_matrix(meta["grid"]["base_pose"][3:])
+        worst_deg = max(worst_deg, float(np.abs(labels[k, 3:] - rotation_vector_deg(r_goal @ tcp[:3, :3].T)).max()))
+    assert worst_mm < 0.02 and worst_deg < 0.02  # the pose columns are the FK of the joints (rounding)
+    assert labels[:, 2].min() < -20.0 and labels[:, 2].max() <= 0.0  # from z 40 down to z_a = 17
+    # old folders without the grid are refused, naming meta.json
+    with pytest.raises(DatasetError, match=r"meta.json: no grid .*model.head=direction"):
+        offset_labels({k: v for k, v in meta.items() if k != "grid"}, table, tiny_refine_dataset)
+
+
+# ---------------------------------------------------------------- config
+def test_head_and_law_settings_are_validated():
+    arch = {"conv_filters": [4], "dense_units": 8}
+    with pytest.raises(ConfigError, match=r"ModelConfig.head='offsett' is not one of \['direction', 'offset'\]"):
+        as_schema({**arch, "head": "offsett"}, ModelConfig)
+    model = as_schema({**arch, "head": "offset", "offset_scale_mm": 25}, ModelConfig)
+    assert split_model(vars(model))[1] == HeadSpec(OFFSET, 25.0, 10.0)
+    assert split_model(arch)[1] == HeadSpec()  # a checkpoint from before issue 12: direction
+    with pytest.raises(ConfigError, match="offset_scale_mm"):
+        as_schema({**arch, "head": "offset", "offset_scale_mm": 0}, ModelConfig)
+    with pytest.raises(ConfigError, match="gain_per_s"):
+        OffsetLawConfig(gain_per_s=0.0)
+    with pytest.raises(ConfigError, match="aim_below_mm"):  # an aim under the safety floor
+        ControlConfig(offset=OffsetLawConfig(aim_below_mm=3.0))
+
+
+# ---------------------------------------------------------------- the law
+def test_offset_twist_caps_far_is_proportional_near_and_holds_on_a_blank_table():
+    cfg = OffsetLawConfig()
+    far = offset_twist(np.array([30.0, -40.0, -150.0, 0, 0, 0]), 150.0, cfg)
+    assert np.linalg.norm(far[:3]) == pytest.approx(cfg.max_linear_mm_s)  # the cap, direction kept
+    aim = np.array([30.0, -40.0, -150.0 - cfg.aim_below_mm])
+    assert np.allclose(far[:3] / np.linalg.norm(far[:3]), aim / np.linalg.norm(aim))
+    near = offset_twist(np.array([1.0, 0.5, -6.0, 0.0, 0.0, 2.0]), 6.0, cfg)
+    assert np.allclose(near, cfg.gain_per_s * np.array([1.0, 0.5, -6.0 - cfg.aim_below_mm, 0.0, 0.0, 2.0]))
+    assert np.all(offset_twist(np.zeros(6), 150.0, cfg) == 0)  # blank table seen from 150 mm up: hold still
+    assert np.all(offset_twist(np.array([0, 0, -40.0, 0, 0, 0]), 150.0, cfg) == 0)  # 40 of 150 mm: no die
+    # near the arrival the gate is off: a zero offset descends at K * aim, through z_a
+    assert offset_twist(np.zeros(6), 2.0, cfg)[2] == pytest.approx(-cfg.gain_per_s * cfg.aim_below_mm)
+    no_gate = OffsetLawConfig(presence_fraction=0.0)
+    assert offset_twist(np.zeros(6), 150.0, no_gate)[2] < 0
+
+
+@pytest.mark.slow
+def test_proportional_law_converges_exponentially_at_rate_k():
+    cfg = ControlConfig()
+    die = (262.0, -12.0, 0.0)
+    with open_rig(SIM) as rig:
+        oracle = OffsetOracle(rig, [die[0], die[1], cfg.arrival_z_mm])
+        res = run_episode(rig, {"coarse": oracle, "refine": oracle}, cfg, start_pose=BASE, die=die)
+    s, df = res.summary, res.steps
+    assert s["stop_reason"] == "reached" and s["final_error_mm"] < 0.1
+    assert s["max_joint_speed_ratio"] <= 1.0
+    # distance to the aim point (aim_below_mm under the hover pose) against time, below the speed cap
+    t = df["t_s"].to_numpy() - df["t_s"].iloc[0]
+    tcp = df[["tcp_x_mm", "tcp_y_mm", "tcp_z_mm"]].to_numpy()
+    err = np.linalg.norm(tcp - [die[0], die[1], cfg.arrival_z_mm - cfg.offset.aim_below_mm], axis=1)
+    speed = np.linalg.norm(df[["twist_vx_mm_s", "twist_vy_mm_s", "twist_vz_mm_s"]].to_numpy(), axis=1)
+    capped = speed > 0.99 * cfg.offset.max_linear_mm_s
+    assert capped[:10].all()  # far: the schedule's cap
+    fit = ~capped & (err > 1.0) & (df["branch"] == "cnn").to_numpy()
+    assert fit.sum() >= 20
+    rate = -np.polyfit(t[fit], np.log(err[fit]), 1)[0]
+    k = cfg.offset.gain_per_s
+    assert rate == pytest.approx(k, rel=0.10)
+    # and exactly the rate of the sampled law: e_{n+1} = (1 - K dt) e_n
+    assert rate == pytest.approx(-np.log(1 - k * cfg.dt_s) / cfg.dt_s, rel=0.02)
+    # the path is the straight line to the aim (the collection's MoveLin line), no overshoot below z_a - 3
+    assert s["path_length_mm"] == pytest.approx(np.linalg.norm(tcp[0] - tcp[-1]), rel=0.01)
+    assert tcp[:, 2].min() > cfg.arrival_z_mm - cfg.safety.z_floor_margin_mm
+
+
+# ---------------------------------------------------------------- train, export, refuse
+@pytest.mark.filterwarnings("ignore::FutureWarning")
+def test_offset_head_trains_exports_and_predicts_mm(tiny_train_dataset, tmp_path):
+    import mlflow
+
+    from servonet.deploy import Policy, export_policy
+    from servonet.training import train
+
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    overrides = [o for o in TINY_TRAIN_OVERRIDES if not o.startswith("trainer.max_epochs")]
+    cfg = compose_app(
+        "train",
+        [
+            *overrides,
+            "trainer.max_epochs=2",
+            "model.head=offset",
+            f"data.paths=[{tiny_train_dataset}]",
+            f"data.cache_dir={tmp_path / 'cache'}",
+            f"out_dir={tmp_path / 'run'}",
+            f"logger.tracking_uri={uri}",
+        ],
+    )
+    train(cfg)
+    record = json.loads((tmp_path / "run" / "metrics.json").read_text())
+    assert record["meta"]["head"] == "offset" and record["meta"]["arrival_z_mm"] == 17.0
+    assert record["val"]["val_offset_error_mm"] > 0  # the restored model's error, mm
+    history = mlflow.MlflowClient(uri).get_metric_history(record["mlflow_run_id"], "val_offset_error_mm")
+    assert len(history) == 2  # per epoch, beside the direction metrics
+    (ckpt,) = (tmp_path / "run" / "checkpoints").glob("best-*.ckpt")
+    meta = export_policy(ckpt, tmp_path / "policy", role="coarse", frames=4)
+    assert meta["head"] == {"kind": "offset", "offset_scale_mm": 100.0, "offset_scale_deg": 10.0, "arrival_z_mm": 17.0}
+    policy = Policy.load(tmp_path / "policy")
+    assert policy.head.kind == OFFSET and policy.head.arrival_z_mm == 17.0
+    image = np.full((480, 640, 3), 90, np.uint8)
+    raw = policy.run(policy.preprocess(image))[0]
+    assert np.allclose(policy.predict(image), raw * np.array([100.0] * 3 + [10.0] * 3), rtol=1e-6)
+
+
+def _offset_copy(tiny_policies, tmp_path, head):
+    folder = tmp_path / "offset_coarse"
+    shutil.copytree(tiny_policies.coarse, folder)
+    meta = json.loads((folder / "policy.json").read_text())
+    (folder / "policy.json").write_text(json.dumps({**meta, "head": head}))
+    return folder
+
+
+def test_head_mismatch_is_refused_at_load_naming_the_policy(tiny_policies, tmp_path):
+    from servonet.deploy import Policy
+
+    head = {"kind": "offset", "offset_scale_mm": 100.0, "offset_scale_deg": 10.0, "arrival_z_mm": 20.0}
+    folder = _offset_copy(tiny_policies, tmp_path, head)
+    pair = {"coarse": Policy.load(tiny_policies.coarse), "refine": Policy.load(folder)}
+    # an offset head servoes to its data's z_a: another control.arrival_z_mm cannot end its law
+    with pytest.raises(PolicyError, match=rf"refine policy \({folder}/policy.json.*z_a = 20 mm.*arrival_z_mm = 17"):
+        ServoController(pair, ControlConfig())
+    controller = ServoController(pair, ControlConfig(arrival_z_mm=20.0))  # matching: a direction coarse, offset refine
+    assert controller.policies.refine.head.kind == OFFSET and controller.policies.coarse.head.kind == "direction"
+    # a malformed head is refused by the runtime, naming the file
+    for bad in ({"kind": "yaw"}, {"kind": "offset", "offset_scale_mm": 100.0}):
+        broken = _offset_copy(tiny_policies, tmp_path / bad["kind"] / str(len(bad)), bad)
+        with pytest.raises(PolicyError, match=rf"{broken}/policy.json"):
+            Policy.load(broken)
+
+
+def test_servo_app_refuses_the_mismatch_before_the_rig_opens(tiny_policies, tmp_path):
+    from servonet.apps.servo import servo
+
+    head = {"kind": "offset", "offset_scale_mm": 100.0, "offset_scale_deg": 10.0, "arrival_z_mm": 20.0}
+    folder = _offset_copy(tiny_policies, tmp_path, head)
+    cfg = compose_app("servo", [f"policy.coarse={folder}", f"out={tmp_path / 'rec'}", "die=[255,0,0]"])
+    with pytest.raises(PolicyError, match="offset head that servoes to z_a = 20 mm"):
+        servo(cfg)
