@@ -16,12 +16,13 @@ A policy.json without ``head`` predates issue 12 and is a direction head.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from servonet.errors import PolicyError
+from servonet.errors import ExportError, PolicyError
 
 __all__ = ["HEADS", "DIRECTION", "OFFSET", "HEAD_KEYS", "HeadSpec", "split_model", "head_of"]
 
@@ -63,6 +64,25 @@ class HeadSpec:
     def to_target(self, physical: np.ndarray) -> np.ndarray:
         """(..., 6) labels in the head's units -> network targets (the inverse of :meth:`to_physical`)."""
         return np.asarray(physical, dtype=float) / self.scales
+
+    @property
+    def output_meaning(self) -> str:
+        """What the graph's output is (policy.json ``output``)."""
+        if self.kind == DIRECTION:
+            return "raw (6,) [v1..v3 linear, v4..v6 angular direction]; the controller renormalizes"
+        return "(6,) offset to the arrival pose, base frame: [mm, deg] / head.offset_scale_[mm|deg]"
+
+    def exported(self, arrival_z_mm: float | None, run_dir: Path) -> HeadSpec:
+        """The head as a policy records it: the offset head with its training data's z_a.
+
+        Raises:
+            ExportError: an offset head whose training record (``run_dir/metrics.json``) has no z_a.
+        """
+        if self.kind == DIRECTION:
+            return self
+        if arrival_z_mm is None:
+            raise ExportError(f"{run_dir / 'metrics.json'}: an offset head without arrival_z_mm; retrain it")
+        return replace(self, arrival_z_mm=float(arrival_z_mm))
 
     def as_dict(self) -> dict[str, Any]:
         """Plain dict (policy.json ``head``)."""

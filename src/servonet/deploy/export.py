@@ -14,7 +14,6 @@ import datetime as _dt
 import json
 import logging
 import warnings
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -26,7 +25,7 @@ from servonet.data import decode_png
 from servonet.deploy.files import ONNX_FILE, POLICY_FILE, POLICY_FORMAT, TORCHSCRIPT_FILE
 from servonet.deploy.policy import ROLES, Policy
 from servonet.errors import ExportError
-from servonet.heads import DIRECTION, OFFSET, HeadSpec, split_model
+from servonet.heads import HeadSpec, split_model
 from servonet.models import VelocityCNN, load_checkpoint
 
 __all__ = [
@@ -45,10 +44,6 @@ INPUT_NAME = "images"
 OUTPUT_NAME = "twist"
 _MIN_OPSET = 17
 _NET_PREFIX = "net."
-_OUTPUT_MEANING = {
-    DIRECTION: "raw (6,) [v1..v3 linear, v4..v6 angular direction]; the controller renormalizes",
-    OFFSET: "(6,) offset to the arrival pose, base frame: [mm, deg] / head.offset_scale_[mm|deg]",
-}
 
 
 def load_network(checkpoint: str | Path) -> tuple[VelocityCNN, dict]:
@@ -197,7 +192,7 @@ def policy_metadata(
         "resize": "servonet.data.preprocess_image (cv2 INTER_AREA when shrinking)",
         "input_name": INPUT_NAME,
         "output_name": OUTPUT_NAME,
-        "output": _OUTPUT_MEANING[head.kind],
+        "output": head.output_meaning,
         "head": head.as_dict(),
         "opset": opset,
         "model": model,
@@ -264,14 +259,7 @@ def export_policy(
         "checkpoint": str(Path(checkpoint).resolve()),
         "val_metrics": rec["val_metrics"],
     }
-    head = split_model(hp["model"])[1]
-    if head.kind == OFFSET:
-        if rec["arrival_z_mm"] is None:
-            raise ExportError(
-                f"checkpoint={checkpoint}: an offset head, but its training record "
-                f"({Path(checkpoint).resolve().parent.parent / 'metrics.json'}) has no arrival_z_mm; retrain it"
-            )
-        head = replace(head, arrival_z_mm=float(rec["arrival_z_mm"]))
+    head = split_model(hp["model"])[1].exported(rec["arrival_z_mm"], Path(checkpoint).resolve().parent.parent)
     meta = policy_metadata(role, (h, w), images[0].shape[:2], hp["model"], head, opset, training)
     try:
         export_onnx(net, example, out / ONNX_FILE, opset)
