@@ -10,6 +10,7 @@ from servonet.devices import Frame
 from servonet.errors import SimError
 from servonet.sim.clock import SimClock
 from servonet.sim.config import SimCameraConfig
+from servonet.sim.exposure import exposed_frame
 from servonet.sim.sensor import SensorEffects, apply_sensor
 from servonet.sim.variation import LatencyDraw, Variation
 from servonet.sim.world import SimWorld, WorldState
@@ -31,6 +32,8 @@ class SimCamera:
     :meth:`SimWorld.render_endoscope` of that snapshot; ``Frame.t_s`` is the
     capture time. Reads between two deliveries return the same frame.
 
+    With ``cfg.exposure_s`` > 0 the frame integrates the arm's motion over the exposure
+    (:func:`servonet.sim.exposure.exposed_frame`) ending at the frame's time.
     The sensor (:func:`servonet.sim.sensor.apply_sensor`) applies the world's
     camera draw (blur, gain, noise, MJPEG) or, without one, ``cfg.noise_std`` and
     ``cfg.blur_sigma_px``. Its noise generator is reseeded from the world's seed
@@ -92,7 +95,8 @@ class SimCamera:
         """Clock event (world lock held): snapshot the world at capture ``k``, schedule the next."""
         if chain != self._chain:
             return
-        self._captures.append((t0_s + k * self._latency_draw.period_s, self.clock.now(), self.world.snapshot()))
+        state = self.world.snapshot(rates=self.cfg.exposure_s > 0)
+        self._captures.append((t0_s + k * self._latency_draw.period_s, self.clock.now(), state))
         while len(self._captures) > self._latency_draw.periods + _HISTORY_SPARE:
             self._captures.popleft()
         self._schedule(chain, t0_s, k + 1)
@@ -117,7 +121,10 @@ class SimCamera:
             t_s, state = (now, None) if self._latency is None else self._delivered(now)
             if self._last is not None and self._last_key == t_s:
                 return self._last
-            image = self.world.render_endoscope(state)
+            if self.cfg.exposure_s > 0:
+                image = exposed_frame(self.world, state, self.cfg.exposure_s, self.cfg.exposure_samples)
+            else:
+                image = self.world.render_endoscope(state)
             effects, rng = self._effects, self._rng
             self._index += 1
             index = self._index

@@ -99,16 +99,27 @@ class SimCameraConfig:
         noise_std: std of Gaussian sensor noise, in 0-255 grey levels (0 = off).
         blur_sigma_px: Gaussian blur sigma, px (0 = off).
         seed: seed of the sensor noise (combined with the world's seed at every draw).
+        exposure_s: exposure time, s: the frame integrates the motion over it
+            (:mod:`servonet.sim.exposure`); 0 = instantaneous (the default: every dataset and
+            test so far was rendered so, and each exposed frame costs ``exposure_samples``
+            renders). A USB endoscope under its LED ring runs auto-exposure at up to one frame
+            period (1/30 s) and typically ~1/60 s: ``camera.exposure_s=0.0167``.
+        exposure_samples: renders averaged over the exposure (>= 2); enough that the blur
+            length ``v * exposure_s * px/mm`` is no more than ~2 px per sample.
     """
 
     kind: str = "sim"
     noise_std: float = 0.0
     blur_sigma_px: float = 0.0
     seed: int = 0
+    exposure_s: float = 0.0
+    exposure_samples: int = 8
 
     def __post_init__(self) -> None:
         check_range(self, "noise_std", 0.0)
         check_range(self, "blur_sigma_px", 0.0)
+        check_range(self, "exposure_s", 0.0, 0.1)  # up to three frame periods at 30 fps
+        check_range(self, "exposure_samples", 2, 64)
 
 
 @dataclass

@@ -101,6 +101,7 @@ class SimRobot(ArmIntegrator):
         self.set_cart_lin_vel(cfg.cart_lin_vel_mm_s)
         world.set_joints(self._q)
         world.add_sync_hook(self._sync)
+        world.set_rate_source(self.joint_vel_deg_s)  # the camera's exposure blur
         clock.attach(self)
 
     # ------------------------------------------------------------- settings
@@ -304,6 +305,7 @@ class SimRobot(ArmIntegrator):
         """Stops the arm and detaches it from the world; safe to call twice."""
         self.stop()
         self.world.remove_sync_hook(self._sync)
+        self.world.set_rate_source(None)
 
     # ----------------------------------------------------------------- reads
     def is_idle(self) -> bool:

@@ -55,11 +55,13 @@ class WorldState:
     Attributes:
         qpos: (6,) joint angles, rad.
         die_pos: (3,) die mocap position, m. die_quat: (4,) its orientation.
+        qdot_deg_s: (6,) the arm's joint rates then, deg/s (``snapshot(rates=True)``; for exposure blur).
     """
 
     qpos: np.ndarray
     die_pos: np.ndarray
     die_quat: np.ndarray
+    qdot_deg_s: np.ndarray | None = None
 
 
 class SimWorld:
@@ -91,6 +93,7 @@ class SimWorld:
         self.variation_version = 0
         self._die_xy_yaw: tuple[float, float, float] | None = None  # as placed (without the drawn yaw)
         self._sync_hooks: list = []
+        self._rate_source: Callable[[], np.ndarray] | None = None
         self.remove_die()
         self.set_joints(np.zeros(6))
         if cfg.randomize.enabled_factors():
@@ -109,6 +112,10 @@ class SimWorld:
         """Unregisters a sync hook (no-op when absent)."""
         if fn in self._sync_hooks:
             self._sync_hooks.remove(fn)
+
+    def set_rate_source(self, fn: Callable[[], np.ndarray] | None) -> None:
+        """Registers what reports the arm's joint rates (deg/s, (6,)): the simulated robot; None: at rest."""
+        self._rate_source = fn
 
     def sync(self) -> None:
         """Runs the sync hooks (joints up to the current simulated time)."""
@@ -235,14 +242,22 @@ class SimWorld:
             finally:
                 self._set_state(now)
 
-    def snapshot(self) -> WorldState:
-        """The joints and the die now (after the sync hooks), for :meth:`render_endoscope`."""
+    def snapshot(self, rates: bool = False) -> WorldState:
+        """The joints and the die now (after the sync hooks), for :meth:`render_endoscope`.
+
+        Args:
+            rates: also the arm's joint rates (from the rate source; zeros without one).
+        """
         with self.lock:
             self.sync()
+            qdot = None
+            if rates:
+                qdot = np.zeros(6) if self._rate_source is None else np.asarray(self._rate_source(), dtype=float)
             return WorldState(
                 qpos=self.data.qpos[:6].copy(),
                 die_pos=self.data.mocap_pos[self._die_mocap].copy(),
                 die_quat=self.data.mocap_quat[self._die_mocap].copy(),
+                qdot_deg_s=qdot,
             )
 
     def _set_state(self, state: WorldState) -> None:
