@@ -107,14 +107,17 @@ def test_offset_twist_caps_far_is_proportional_near_and_holds_on_a_blank_table()
 
 
 @pytest.mark.slow
-def test_proportional_law_converges_exponentially_at_rate_k():
-    cfg = ControlConfig()
+@pytest.mark.parametrize("dt_s", [0.05, 1 / 30])  # the thesis's 20 Hz, and the camera's 30 fps
+def test_proportional_law_converges_exponentially_at_rate_k(dt_s):
+    cfg = ControlConfig(dt_s=dt_s)
     die = (262.0, -12.0, 0.0)
     with open_rig(SIM) as rig:
         oracle = OffsetOracle(rig, [die[0], die[1], cfg.arrival_z_mm])
         res = run_episode(rig, {"coarse": oracle, "refine": oracle}, cfg, start_pose=BASE, die=die)
     s, df = res.summary, res.steps
     assert s["stop_reason"] == "reached" and s["final_error_mm"] < 0.1
+    period = s["timing"]["loop_period"]  # the run record's measured loop period (rig clock)
+    assert period["median_ms"] == pytest.approx(dt_s * 1e3) and period["p95_ms"] == pytest.approx(dt_s * 1e3)
     assert s["max_joint_speed_ratio"] <= 1.0
     # distance to the aim point (aim_below_mm under the hover pose) against time, below the speed cap
     t = df["t_s"].to_numpy() - df["t_s"].iloc[0]

@@ -30,7 +30,7 @@ from servonet.control.policies import PolicyPair, as_policy_pair
 from servonet.control.safety import SafetyStatus
 from servonet.control.summary import ARRIVED, summarize
 from servonet.control.targets import episode_targets
-from servonet.control.timing import SectionTimer
+from servonet.control.timing import SectionTimer, period_stats
 from servonet.devices import Camera
 from servonet.errors import ServonetError
 from servonet.kinematics import MECA500, ArmModel, forward_kinematics, matrix_to_pose
@@ -141,6 +141,7 @@ def run_episode(
     failure: BaseException | None = None
     t0 = clock.now()
     late_ticks = 0
+    tick_times: list[float] = []  # each tick's start on the rig's clock: the measured loop period
     try:
         if die is not None:
             rig.place_target(*die)
@@ -154,6 +155,7 @@ def run_episode(
         deadline = t0
         for k in range(max_steps):
             now = clock.now()
+            tick_times.append(now)
             with timer.section("capture"):
                 q = robot.joints_deg()
                 frame = camera.read()
@@ -224,8 +226,10 @@ def run_episode(
         )
         if failure is not None:
             summary["error"] = f"{type(failure).__name__}: {failure}" if str(failure) else type(failure).__name__
-        timing = timer.report() | {"late_ticks": late_ticks}
-        summary["timing"] = {s: timing[s] for s in ("inference", "total")} | {"overruns": timing["overruns"]}
+        timing = timer.report() | {"late_ticks": late_ticks, "loop_period": period_stats(tick_times, cfg.dt_s)}
+        summary["timing"] = {s: timing[s] for s in ("inference", "total", "loop_period")} | {
+            "overruns": timing["overruns"]
+        }
         result = EpisodeResult(steps, summary, timing)
         if failure is not None:
             failure.episode = result  # type: ignore[attr-defined]  # the caller records it, then re-raises

@@ -4,7 +4,7 @@ Files written into the output folder by :func:`write_record`::
 
     steps.csv, steps.parquet   one row per tick (see run_episode)
     summary.json               reached, final_error_mm, steps, ... (+ timing)
-    timing.json                per-section p50/p99/max (ms) and overruns
+    timing.json                per-section p50/p99/max (ms), overruns, the measured loop period (rig clock)
     plots/tcp_path.png, plots/joint_speeds.png, plots/branch_timeline.png
 """
 

@@ -8,7 +8,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
-__all__ = ["SECTIONS", "SectionTimer"]
+__all__ = ["SECTIONS", "SectionTimer", "period_stats"]
 
 SECTIONS = ("capture", "inference", "kinematics", "command")
 """Sections of one tick: device reads, network, inverse + safety + EMA, command send."""
@@ -64,3 +64,25 @@ class SectionTimer:
         out["ticks"] = len(self.ticks)
         out["period_ms"] = self.period_s * 1e3
         return out
+
+
+def period_stats(tick_times_s: list[float], period_s: float) -> dict[str, float]:
+    """The loop's measured period from its tick start times on the rig's clock.
+
+    Args:
+        tick_times_s: start time of every tick, s.
+        period_s: the configured period (``control.dt_s``), s.
+
+    Returns:
+        ``{target_ms, median_ms, p95_ms, max_ms}`` (NaN with fewer than two ticks).
+    """
+    periods_ms = np.diff(np.asarray(tick_times_s, dtype=float)) * 1e3
+    if periods_ms.size == 0:
+        nan = float("nan")
+        return {"target_ms": period_s * 1e3, "median_ms": nan, "p95_ms": nan, "max_ms": nan}
+    return {
+        "target_ms": period_s * 1e3,
+        "median_ms": float(np.median(periods_ms)),
+        "p95_ms": float(np.percentile(periods_ms, 95)),
+        "max_ms": float(periods_ms.max()),
+    }
