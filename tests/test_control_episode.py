@@ -178,6 +178,8 @@ def test_servo_app_with_push_writes_the_record(tiny_policies, tmp_path, deploy_m
 
     run = mlflow.MlflowClient(deploy_mlflow_uri).get_run(summary["mlflow_run_id"])
     assert run.data.metrics["steps"] == summary["steps"]
+    assert run.data.metrics["loop_period_median_ms"] == pytest.approx(50.0)  # the measured loop period, sim clock
+    assert json.loads((out / "timing.json").read_text())["loop_period"]["p95_ms"] == pytest.approx(50.0)
 
 
 class SlowClock:
@@ -233,6 +235,9 @@ def test_overrunning_ticks_are_skipped_keeping_the_cadence(policies):
     # every tick starts on the 50 ms grid (missed slots skipped, no burst of catch-up ticks)
     t = res.steps["t_s"].to_numpy()[:-1]
     np.testing.assert_allclose(t / 0.05, np.round(t / 0.05), atol=1e-9)
+    # the record's measured period: 80 ms of work per tick puts each tick on the next free slot, 100 ms
+    period = res.summary["timing"]["loop_period"]
+    assert period["target_ms"] == 50.0 and period["median_ms"] == pytest.approx(100.0) == period["p95_ms"]
     assert np.all(np.diff(t) >= 0.05 - 1e-9)
     assert res.summary["final_error_mm"] is None  # no world on this rig
 

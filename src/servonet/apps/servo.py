@@ -72,7 +72,8 @@ def log_to_mlflow(cfg: DictConfig, result: EpisodeResult, out: Path, status: str
 
     Args:
         cfg: the composed ``conf/servo.yaml`` (logged flattened, as params).
-        result: the episode (its numeric summary values become metrics).
+        result: the episode (its numeric summary values become metrics, and the measured
+            loop period as ``loop_period_{target,median,p95,max}_ms``).
         out: the record folder (uploaded as the run's artifacts).
         status: the MLflow run status (``FINISHED``, ``KILLED`` after Ctrl-C, ``FAILED`` after an error).
     """
@@ -80,6 +81,8 @@ def log_to_mlflow(cfg: DictConfig, result: EpisodeResult, out: Path, status: str
     from servonet.tracking import log_run, policy_tags, run_tags
 
     metrics = {k: float(v) for k, v in result.summary.items() if isinstance(v, (int, float)) and v is not None}
+    period = result.summary.get("timing", {}).get("loop_period", {})  # the measured loop period, rig clock
+    metrics |= {f"loop_period_{k}": float(v) for k, v in period.items()}
     return log_run(
         cfg.record.tracking_uri,
         cfg.record.experiment,
