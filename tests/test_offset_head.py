@@ -11,8 +11,7 @@ import pytest
 from conftest import TINY_TRAIN_OVERRIDES, compose_app
 from servonet.config_utils import as_schema
 from servonet.control import ControlConfig, ServoController, run_episode
-from servonet.control.config import OffsetLawConfig
-from servonet.control.offset_law import offset_twist
+from servonet.control.offset_law import OffsetLawConfig, offset_twist
 from servonet.data import load_dataset
 from servonet.data.offset import offset_labels, rotation_vector_deg
 from servonet.errors import ConfigError, DatasetError, PolicyError
@@ -97,7 +96,9 @@ def test_offset_twist_caps_far_is_proportional_near_and_holds_on_a_blank_table()
     aim = np.array([30.0, -40.0, -150.0 - cfg.aim_below_mm])
     assert np.allclose(far[:3] / np.linalg.norm(far[:3]), aim / np.linalg.norm(aim))
     near = offset_twist(np.array([1.0, 0.5, -6.0, 0.0, 0.0, 2.0]), 6.0, cfg)
-    assert np.allclose(near, cfg.gain_per_s * np.array([1.0, 0.5, -6.0 - cfg.aim_below_mm, 0.0, 0.0, 2.0]))
+    assert np.allclose(near, cfg.gain_per_s * np.array([1.0, 0.5, -6.0 - cfg.aim_below_mm, 0.0, 0.0, 0.0]))
+    turning = offset_twist(np.array([1.0, 0.5, -6.0, 0.0, 0.0, 2.0]), 6.0, OffsetLawConfig(angular_gain_per_s=1.5))
+    assert np.allclose(turning[3:], [0.0, 0.0, 3.0])  # the rotation part, when asked for
     assert np.all(offset_twist(np.zeros(6), 150.0, cfg) == 0)  # blank table seen from 150 mm up: hold still
     assert np.all(offset_twist(np.array([0, 0, -40.0, 0, 0, 0]), 150.0, cfg) == 0)  # 40 of 150 mm: no die
     # near the arrival the gate is off: a zero offset descends at K * aim, through z_a

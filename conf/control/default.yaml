@@ -27,6 +27,7 @@ gains:                   # speed of a unit network direction
 
 offset:                  # the offset head's proportional law (policy.json head=offset; direction policies use gains)
   gain_per_s: 2.0        # K: v = K * (offset - aim), the offset decays as exp(-K t) below the caps
+  angular_gain_per_s: 0.0 # rotation: 0 holds the orientation (the scans hold none: angular outputs are noise)
   max_linear_mm_s: 80.0  # speed cap far from the target (the supervisor's joint limits hold too)
   max_angular_deg_s: 10.0
   aim_below_mm: 0.5      # aim under z_a so the exponential crosses it in finite time (< safety.z_floor_margin_mm)

@@ -16,7 +16,6 @@ from servonet._lazy import lazy_exports
 _EXPORTS = {
     "AdmittanceBranch": "servonet.control.admittance",
     "AdmittanceOutput": "servonet.control.admittance",
-    "clip_norm": "servonet.control.admittance",
     "gate": "servonet.control.admittance",
     "wrench_to_base": "servonet.control.admittance",
     "AdmittanceConfig": "servonet.control.config",
@@ -25,6 +24,10 @@ _EXPORTS = {
     "GainsConfig": "servonet.control.config",
     "SafetyConfig": "servonet.control.config",
     "SwitchingConfig": "servonet.control.config",
+    "OffsetLawConfig": "servonet.control.offset_law",
+    "offset_twist": "servonet.control.offset_law",
+    "check_heads": "servonet.control.policies",
+    "period_stats": "servonet.control.timing",
     "EpisodeResult": "servonet.control.episode",
     "run_episode": "servonet.control.episode",
     "STOP_REASONS": "servonet.control.summary",

@@ -21,8 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from servonet.control.config import AdmittanceConfig
+from servonet.twist import clip_twist
 
-__all__ = ["AdmittanceOutput", "AdmittanceBranch", "wrench_to_base", "gate", "clip_norm"]
+__all__ = ["AdmittanceOutput", "AdmittanceBranch", "wrench_to_base", "gate"]
 
 _MM_PER_M = 1000.0
 
@@ -46,12 +47,6 @@ def wrench_to_base(wrench_sensor: np.ndarray, sensor_to_ee: np.ndarray, ee_to_ba
 def gate(values: np.ndarray, threshold: float) -> np.ndarray:
     """Zeroes each component whose magnitude is at or below ``threshold``."""
     return np.where(np.abs(values) > threshold, values, 0.0)
-
-
-def clip_norm(vec: np.ndarray, max_norm: float) -> np.ndarray:
-    """Scales ``vec`` down to ``max_norm`` when longer (direction kept)."""
-    n = float(np.linalg.norm(vec))
-    return vec if n <= max_norm else vec * (max_norm / n)
 
 
 @dataclass(frozen=True)
@@ -137,6 +132,6 @@ class AdmittanceBranch:
             self.reset()  # decayed into the deadband: hand back to the CNN
             return AdmittanceOutput(False, np.zeros(6), w_bar, f_norm)
         twist = self._from_si(v)
-        twist = np.concatenate([clip_norm(twist[:3], cfg.max_linear_mm_s), clip_norm(twist[3:], cfg.max_angular_deg_s)])
+        twist = clip_twist(twist, cfg.max_linear_mm_s, cfg.max_angular_deg_s)
         self._v_si = self._to_si(twist)  # the clipped velocity is the integrator's memory (no wind-up)
         return AdmittanceOutput(True, twist, w_bar, f_norm)

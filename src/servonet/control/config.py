@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from hydra.core.config_store import ConfigStore
 
+from servonet.control.offset_law import OffsetLawConfig
 from servonet.devices import SETTING_RANGES, TCP_ANGULAR_SPEED_LIMIT_DEG_S, TCP_SPEED_LIMIT_MM_S
 from servonet.errors import ConfigError
 from servonet.validation import check_each_in_range, check_length, check_range
@@ -69,49 +70,6 @@ class SwitchingConfig:
     def __post_init__(self) -> None:
         check_range(self, "refine_below_mm")
         check_range(self, "hysteresis_mm", 0.0)
-
-
-@dataclass
-class OffsetLawConfig:
-    """The offset head's proportional law (issue 12; ours, not the thesis's).
-
-    ``v = gain_per_s * (offset - aim_below_mm * z)``, its linear speed capped at
-    ``max_linear_mm_s`` and its angular speed at ``max_angular_deg_s`` (direction kept):
-    the cap when far, exponential slowing with rate K when near; the safety supervisor's
-    joint limits hold as for every twist. It drives the policies whose ``policy.json``
-    head is ``offset``; a direction policy keeps ``gains`` (the thesis law).
-
-    Attributes:
-        gain_per_s: K, 1/s: the remaining offset decays as exp(-K t) below the caps.
-        max_linear_mm_s: TCP speed cap, mm/s (the schedule's far end).
-        max_angular_deg_s: TCP angular speed cap, deg/s.
-        aim_below_mm: the law aims this far below the arrival pose, mm, so the TCP crosses
-            z_a (the arrival rule) in finite time: an exponential never reaches its target.
-            From d mm above z_a, below the cap, arrival takes ln((d + aim) / aim) / K s; the
-            lateral offset left then is its start value times aim / (d + aim). Above the
-            safety floor's margin (``safety.z_floor_margin_mm``), or the floor halts the arm.
-        presence_fraction: no target, no motion: zero twist while the predicted descent
-            (-dz) is below this fraction of the TCP's height above z_a (from FK): a blank
-            table's offset is ~0 wherever the arm is, a die in view says how far down it is.
-            0 disables the gate.
-        presence_above_mm: the gate applies only higher than this above z_a, mm (near the
-            arrival the height is too small to tell noise from a miss).
-    """
-
-    gain_per_s: float = 2.0
-    max_linear_mm_s: float = 80.0
-    max_angular_deg_s: float = 10.0
-    aim_below_mm: float = 0.5
-    presence_fraction: float = 0.5
-    presence_above_mm: float = 5.0
-
-    def __post_init__(self) -> None:
-        check_range(self, "gain_per_s", 0.0, 20.0, lo_open=True)  # K*dt well below 1 at the loop's rates
-        check_range(self, "max_linear_mm_s", 0.0, TCP_SPEED_LIMIT_MM_S, lo_open=True)
-        check_range(self, "max_angular_deg_s", 0.0, TCP_ANGULAR_SPEED_LIMIT_DEG_S)
-        check_range(self, "aim_below_mm", 0.0, lo_open=True)
-        check_range(self, "presence_fraction", 0.0, 1.0)
-        check_range(self, "presence_above_mm", 0.0)
 
 
 @dataclass

@@ -1,25 +1,72 @@
-"""The offset head's proportional law (issue 12): predicted offset -> base-frame twist.
+"""The offset head's proportional law (issue 12) and its settings (``control.offset``).
 
-``v = K * (offset - aim)`` with ``aim = [0, 0, aim_below_mm]`` below the arrival pose,
-linear and angular speeds each capped (direction kept): the cap far away, then
-exponential convergence with rate K, as IBVS; the loop's DLS and safety supervisor
-follow as for every twist. A prediction that places the arrival much nearer than FK
+``v = K * (offset - aim)`` with ``aim = [0, 0, aim_below_mm]`` below the arrival pose and
+``ω = K_ang * rotation`` (0 by default: the data hold no rotation), each speed capped
+(direction kept): the cap far away, then exponential convergence with rate K, as IBVS;
+the loop's DLS and safety supervisor follow as for every twist. A prediction that places the arrival much nearer than FK
 says it is (a blank table predicts ~0 anywhere) holds the arm still.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from servonet.control.config import OffsetLawConfig
+from servonet.devices import TCP_ANGULAR_SPEED_LIMIT_DEG_S, TCP_SPEED_LIMIT_MM_S
+from servonet.twist import clip_twist
+from servonet.validation import check_range
 
-__all__ = ["offset_twist", "cap_norm"]
+__all__ = ["OffsetLawConfig", "offset_twist"]
 
 
-def cap_norm(vec: np.ndarray, limit: float) -> np.ndarray:
-    """``vec`` scaled down to norm ``limit`` when longer (direction kept)."""
-    norm = float(np.linalg.norm(vec))
-    return vec * (limit / norm) if norm > limit else vec
+@dataclass
+class OffsetLawConfig:
+    """The offset head's proportional law (issue 12; ours, not the thesis's).
+
+    ``v = gain_per_s * (offset - aim_below_mm * z)`` and ``ω = angular_gain_per_s * rotation``,
+    capped at ``max_linear_mm_s`` and ``max_angular_deg_s`` (direction kept):
+    the cap when far, exponential slowing with rate K when near; the safety supervisor's
+    joint limits hold as for every twist. It drives the policies whose ``policy.json``
+    head is ``offset``; a direction policy keeps ``gains`` (the thesis law).
+
+    Attributes:
+        gain_per_s: K, 1/s: the remaining linear offset decays as exp(-K t) below the cap.
+        angular_gain_per_s: K for the rotation part, 1/s. 0 (default) holds the orientation:
+            the grid scans keep the base pose's orientation, so every angular label is ~0 and the
+            network's angular outputs are noise (a few 0.1 deg), which K = 2/s would turn into a
+            slow tool rotation that shifts the image; the yaw part of issue 12 will set it.
+        max_linear_mm_s: TCP speed cap, mm/s (the schedule's far end).
+        max_angular_deg_s: TCP angular speed cap, deg/s.
+        aim_below_mm: the law aims this far below the arrival pose, mm, so the TCP crosses
+            z_a (the arrival rule) in finite time: an exponential never reaches its target.
+            From d mm above z_a, below the cap, arrival takes ln((d + aim) / aim) / K s; the
+            lateral offset left then is its start value times aim / (d + aim). Above the
+            safety floor's margin (``safety.z_floor_margin_mm``), or the floor halts the arm.
+        presence_fraction: no target, no motion: zero twist while the predicted descent
+            (-dz) is below this fraction of the TCP's height above z_a (from FK): a blank
+            table's offset is ~0 wherever the arm is, a die in view says how far down it is.
+            0 disables the gate.
+        presence_above_mm: the gate applies only higher than this above z_a, mm (near the
+            arrival the height is too small to tell noise from a miss).
+    """
+
+    gain_per_s: float = 2.0
+    angular_gain_per_s: float = 0.0
+    max_linear_mm_s: float = 80.0
+    max_angular_deg_s: float = 10.0
+    aim_below_mm: float = 0.5
+    presence_fraction: float = 0.5
+    presence_above_mm: float = 5.0
+
+    def __post_init__(self) -> None:
+        check_range(self, "gain_per_s", 0.0, 20.0, lo_open=True)  # K*dt well below 1 at the loop's rates
+        check_range(self, "angular_gain_per_s", 0.0, 20.0)
+        check_range(self, "max_linear_mm_s", 0.0, TCP_SPEED_LIMIT_MM_S, lo_open=True)
+        check_range(self, "max_angular_deg_s", 0.0, TCP_ANGULAR_SPEED_LIMIT_DEG_S)
+        check_range(self, "aim_below_mm", 0.0, lo_open=True)
+        check_range(self, "presence_fraction", 0.0, 1.0)
+        check_range(self, "presence_above_mm", 0.0)
 
 
 def offset_twist(offset: np.ndarray, height_mm: float, cfg: OffsetLawConfig) -> np.ndarray:
@@ -38,6 +85,5 @@ def offset_twist(offset: np.ndarray, height_mm: float, cfg: OffsetLawConfig) -> 
     if cfg.presence_fraction > 0 and height_mm > cfg.presence_above_mm and -off[2] < cfg.presence_fraction * height_mm:
         return np.zeros(6)  # the image does not show the target this far below: no target, no motion
     aim = off[:3] - np.array([0.0, 0.0, cfg.aim_below_mm])
-    linear = cap_norm(cfg.gain_per_s * aim, cfg.max_linear_mm_s)
-    angular = cap_norm(cfg.gain_per_s * off[3:], cfg.max_angular_deg_s)
-    return np.concatenate([linear, angular])
+    twist = np.concatenate([cfg.gain_per_s * aim, cfg.angular_gain_per_s * off[3:]])
+    return clip_twist(twist, cfg.max_linear_mm_s, cfg.max_angular_deg_s)
