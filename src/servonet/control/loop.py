@@ -133,6 +133,7 @@ class ServoController:
             arm=arm,
         )
         self._ramp_steps = max(1, round(cfg.admittance.handback_ramp_s / cfg.dt_s))
+        self.presence = self.policies.presence_thresholds(cfg.presence_threshold, cfg.presence_from_policy)
         self.reset()
 
     def reset(self) -> None:
@@ -215,7 +216,7 @@ class ServoController:
                 finite = np.nan_to_num(v_pred)
                 if proportional:
                     twist = offset_twist(v_pred, z_mm - cfg.arrival_z_mm, cfg.offset)
-                elif np.linalg.norm(finite[:3]) < cfg.presence_threshold:
+                elif np.linalg.norm(finite[:3]) < self.presence[network]:
                     twist = np.zeros(6)  # no target in view: hold still (ch. 7)
                 else:
                     lin, ang = self._gain(network)

@@ -15,22 +15,22 @@ import json
 import logging
 import warnings
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import torch
 
 import servonet
 from servonet.data import decode_png
+from servonet.deploy.checkpoint import load_network, training_record
+from servonet.deploy.config import PresenceConfig
 from servonet.deploy.files import ONNX_FILE, POLICY_FILE, POLICY_FORMAT, TORCHSCRIPT_FILE
 from servonet.deploy.policy import ROLES, Policy
+from servonet.deploy.presence import PresenceGate, measure_presence
 from servonet.errors import ExportError
-from servonet.heads import HeadSpec, split_model
-from servonet.models import VelocityCNN, load_checkpoint
+from servonet.heads import OFFSET, HeadSpec, split_model
+from servonet.models import VelocityCNN
 
 __all__ = [
-    "load_network",
-    "training_record",
     "dataset_frames",
     "export_onnx",
     "export_torchscript",
@@ -43,70 +43,6 @@ __all__ = [
 INPUT_NAME = "images"
 OUTPUT_NAME = "twist"
 _MIN_OPSET = 17
-_NET_PREFIX = "net."
-
-
-def load_network(checkpoint: str | Path) -> tuple[VelocityCNN, dict]:
-    """Rebuilds the eval-mode network of a VelocityRegressor checkpoint.
-
-    Returns:
-        ``(net, hyper_parameters)``; ``hyper_parameters`` holds ``model`` and ``input_hw``.
-
-    Raises:
-        ExportError: missing file, not weights-only loadable, or without the
-            ``model`` / ``input_hw`` hyper-parameters.
-    """
-    path = Path(checkpoint)
-    ckpt = load_checkpoint(path, ExportError)
-    hp = ckpt.get("hyper_parameters") or {}
-    if "model" not in hp or "input_hw" not in hp:
-        raise ExportError(
-            f"checkpoint={path}: hyper_parameters lack 'model'/'input_hw' (got {sorted(hp)}); "
-            "is it a servonet-train VelocityRegressor checkpoint?"
-        )
-    net = VelocityCNN(**split_model(hp["model"])[0], input_hw=hp["input_hw"])
-    state = {k[len(_NET_PREFIX) :]: v for k, v in ckpt["state_dict"].items() if k.startswith(_NET_PREFIX)}
-    try:
-        net.load_state_dict(state)
-    except RuntimeError as exc:
-        raise ExportError(f"checkpoint={path}: weights do not fit the recorded architecture ({exc})") from None
-    return net.eval(), hp
-
-
-def training_record(checkpoint: str | Path) -> dict:
-    """What the training run left next to the checkpoint (``<out_dir>/metrics.json``, ``config.yaml``).
-
-    Returns:
-        ``{"run_id", "dataset_hash", "kind", "arrival_z_mm", "val_metrics", "dataset_paths"}`` with None
-        where unknown (``arrival_z_mm``: the offset head's z_a, recorded by training).
-    """
-    run_dir = Path(checkpoint).resolve().parent.parent
-    rec: dict[str, Any] = {
-        "run_id": None,
-        "dataset_hash": None,
-        "kind": None,
-        "arrival_z_mm": None,
-        "val_metrics": {},
-        "dataset_paths": [],
-    }
-    metrics = run_dir / "metrics.json"
-    if metrics.is_file():
-        data = json.loads(metrics.read_text())
-        meta = data.get("meta") or {}
-        rec.update(
-            run_id=data.get("mlflow_run_id"),
-            dataset_hash=meta.get("dataset_hash"),
-            kind=meta.get("kind"),
-            arrival_z_mm=meta.get("arrival_z_mm"),
-            val_metrics=data.get("val") or {},
-        )
-    config = run_dir / "config.yaml"
-    if config.is_file():
-        from omegaconf import OmegaConf
-
-        cfg = OmegaConf.load(config)
-        rec["dataset_paths"] = [str(p) for p in OmegaConf.select(cfg, "data.paths", default=[]) or []]
-    return rec
 
 
 def dataset_frames(dataset: str | Path, n: int) -> list[np.ndarray]:
@@ -203,6 +139,16 @@ def policy_metadata(
     }
 
 
+def _presence_line(gate: PresenceGate) -> str:
+    if gate.blank_max is None:
+        return "presence gate: no blank frames in the data, not measured (control.presence_threshold applies)"
+    head = f"presence gate: blank max {gate.blank_max:.3f} over {gate.n_blank} frames, "
+    head += f"die q{gate.die_quantile:g} {gate.die_q:.3f} over {gate.n_die}"
+    if gate.threshold is None:
+        return head + ": they overlap, no gate stored (control.presence_threshold applies)"
+    return head + f" -> threshold {gate.threshold:.3f}"
+
+
 def export_policy(
     checkpoint: str | Path,
     out: str | Path,
@@ -214,8 +160,9 @@ def export_policy(
     tolerance: float = 1e-4,
     opset: int = 18,
     threads: int = 1,
+    presence: PresenceConfig | None = None,
 ) -> dict:
-    """Exports a checkpoint to a policy folder and checks parity.
+    """Exports a checkpoint to a policy folder, checks parity and measures the presence gate.
 
     Args:
         checkpoint: VelocityRegressor ``.ckpt``.
@@ -227,6 +174,9 @@ def export_policy(
         tolerance: largest accepted max-abs output difference.
         opset: ONNX opset (>= 17).
         threads: onnxruntime threads.
+        presence: measure the "no target, no motion" gate on the training datasets
+            (``dataset`` when given) into policy.json ``presence``; None = not measured. Not
+            for an offset head: its gate compares the predicted descent with FK (``control.offset``).
 
     Returns:
         The policy.json contents.
@@ -241,6 +191,7 @@ def export_policy(
     role = role or rec["kind"]
     if role not in ROLES:
         raise ExportError(f"role={role!r}: give role=coarse|refine (the training record has kind={rec['kind']!r})")
+    explicit_dataset = dataset is not None
     dataset = dataset or (rec["dataset_paths"][0] if rec["dataset_paths"] else None)
     if dataset is None:
         raise ExportError(
@@ -289,6 +240,19 @@ def export_policy(
         "max_abs_diff": diffs,
         "output_abs_max": float(np.abs(ref).max()),
     }
+    if presence is not None and presence.enabled and head.kind == OFFSET:
+        print("presence gate: an offset head, whose gate is control.offset's (predicted descent vs FK height)")
+    elif presence is not None and presence.enabled:
+        gate = measure_presence(
+            lambda image: float(np.linalg.norm(policy.predict(image)[:3])),
+            [dataset] if explicit_dataset else rec["dataset_paths"] or [dataset],
+            presence.frames,
+            presence.die_above_z_mm if role == "coarse" else -np.inf,
+            presence.die_quantile,
+            presence.seed,
+        )
+        meta["presence"] = gate.as_dict()
+        print(_presence_line(gate))
     (out / POLICY_FILE).write_text(json.dumps(meta, indent=2))
     print(
         f"parity on {len(images)} frames of {dataset}: max |torch - onnxruntime| = {diffs['onnxruntime']:.2e}, "
