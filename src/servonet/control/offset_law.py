@@ -1,6 +1,7 @@
 """The offset head's proportional law (issue 12) and its settings (``control.offset``).
 
-``v = K * (offset - aim)`` with ``aim = [0, 0, aim_below_mm]`` below the arrival pose and
+``v = K * (offset - aim)`` with ``aim = [0, 0, aim_below_mm]`` below the arrival pose (the
+vertical offset from FK by default: z_a is known) and
 ``ω = K_ang * rotation`` (0 by default: the data hold no rotation), each speed capped
 (direction kept): the cap far away, then exponential convergence with rate K, as IBVS;
 the loop's DLS and safety supervisor follow as for every twist. A prediction that places the arrival much nearer than FK
@@ -15,9 +16,11 @@ import numpy as np
 
 from servonet.devices import TCP_ANGULAR_SPEED_LIMIT_DEG_S, TCP_SPEED_LIMIT_MM_S
 from servonet.twist import clip_twist
-from servonet.validation import check_range
+from servonet.validation import check_choice, check_range
 
-__all__ = ["OffsetLawConfig", "offset_twist"]
+__all__ = ["OffsetLawConfig", "Z_SOURCES", "offset_twist"]
+
+Z_SOURCES = ("fk", "network")
 
 
 @dataclass
@@ -49,6 +52,11 @@ class OffsetLawConfig:
             0 disables the gate.
         presence_above_mm: the gate applies only higher than this above z_a, mm (near the
             arrival the height is too small to tell noise from a miss).
+        z_source: where the law's vertical offset comes from: ``fk`` (default) the TCP's
+            height above z_a from FK, exact; ``network`` the predicted dz. The arrival height
+            is known, so the network's dz only tells presence; measured (README): the refine
+            net's dz near arrival is biased toward more descent (-2.4 mm predicted at
+            -0.04 mm), which crossed z_a before the lateral offset had converged.
     """
 
     gain_per_s: float = 2.0
@@ -58,8 +66,10 @@ class OffsetLawConfig:
     aim_below_mm: float = 0.5
     presence_fraction: float = 0.5
     presence_above_mm: float = 5.0
+    z_source: str = "fk"
 
     def __post_init__(self) -> None:
+        check_choice(self, "z_source", Z_SOURCES)
         check_range(self, "gain_per_s", 0.0, 20.0, lo_open=True)  # K*dt well below 1 at the loop's rates
         check_range(self, "angular_gain_per_s", 0.0, 20.0)
         check_range(self, "max_linear_mm_s", 0.0, TCP_SPEED_LIMIT_MM_S, lo_open=True)
@@ -75,7 +85,8 @@ def offset_twist(offset: np.ndarray, height_mm: float, cfg: OffsetLawConfig) -> 
     Args:
         offset: (6,) predicted offset to the arrival pose, base frame ``[mm, deg]``
             (linear offset, rotation vector).
-        height_mm: the TCP's height above z_a from FK, mm.
+        height_mm: the TCP's height above z_a from FK, mm (the presence gate; the vertical
+            offset with ``z_source=fk``).
         cfg: the law's settings.
 
     Returns:
@@ -84,6 +95,7 @@ def offset_twist(offset: np.ndarray, height_mm: float, cfg: OffsetLawConfig) -> 
     off = np.nan_to_num(np.asarray(offset, dtype=float))
     if cfg.presence_fraction > 0 and height_mm > cfg.presence_above_mm and -off[2] < cfg.presence_fraction * height_mm:
         return np.zeros(6)  # the image does not show the target this far below: no target, no motion
-    aim = off[:3] - np.array([0.0, 0.0, cfg.aim_below_mm])
+    dz = -height_mm if cfg.z_source == "fk" else off[2]
+    aim = np.array([off[0], off[1], dz - cfg.aim_below_mm])
     twist = np.concatenate([cfg.gain_per_s * aim, cfg.angular_gain_per_s * off[3:]])
     return clip_twist(twist, cfg.max_linear_mm_s, cfg.max_angular_deg_s)
