@@ -103,13 +103,14 @@ def test_offset_twist_caps_far_is_proportional_near_and_holds_on_a_blank_table()
     assert np.allclose(turning[3:], [0.0, 0.0, 3.0])  # the rotation part, when asked for
     assert np.all(offset_twist(np.zeros(6), 150.0, cfg) == 0)  # blank table seen from 150 mm up: hold still
     assert np.all(offset_twist(np.array([0, 0, -40.0, 0, 0, 0]), 150.0, cfg) == 0)  # 40 of 150 mm: no die
-    # near the arrival the gate is off: a zero predicted offset still descends to the aim (FK height)
-    assert offset_twist(np.zeros(6), 2.0, cfg)[2] == pytest.approx(-cfg.gain_per_s * (2.0 + cfg.aim_below_mm))
-    # the vertical offset is FK's (z_a is known) unless the network's is asked for
+    # near the arrival the gate is off: a zero offset descends at K * aim, through z_a
+    assert offset_twist(np.zeros(6), 2.0, cfg)[2] == pytest.approx(-cfg.gain_per_s * cfg.aim_below_mm)
+    # the vertical offset is the network's unless FK's is asked for (z_a is known)
     biased = np.array([1.0, 0.5, -2.5, 0.0, 0.0, 0.0])  # the refine net's dz near arrival: too deep
-    assert offset_twist(biased, 0.5, cfg)[2] == pytest.approx(-cfg.gain_per_s * (0.5 + cfg.aim_below_mm))
-    network = OffsetLawConfig(z_source="network")
-    assert offset_twist(biased, 0.5, network)[2] == pytest.approx(-cfg.gain_per_s * (2.5 + cfg.aim_below_mm))
+    assert offset_twist(biased, 0.5, cfg)[2] == pytest.approx(-cfg.gain_per_s * (2.5 + cfg.aim_below_mm))
+    fk = OffsetLawConfig(z_source="fk")
+    assert offset_twist(biased, 0.5, fk)[2] == pytest.approx(-cfg.gain_per_s * (0.5 + cfg.aim_below_mm))
+    assert offset_twist(np.zeros(6), 2.0, fk)[2] == pytest.approx(-cfg.gain_per_s * (2.0 + cfg.aim_below_mm))
     no_gate = OffsetLawConfig(presence_fraction=0.0)
     assert offset_twist(np.zeros(6), 150.0, no_gate)[2] < 0
 

@@ -34,7 +34,7 @@ offset:                  # the offset head's proportional law (policy.json head=
   aim_below_mm: 0.5      # aim under z_a so the exponential crosses it in finite time (< safety.z_floor_margin_mm)
   presence_fraction: 0.5 # zero twist while the predicted descent < this x the FK height above z_a (blank table)
   presence_above_mm: 5.0 #   only that high above z_a
-  z_source: fk           # the vertical offset: fk (exact height above z_a) | network (the predicted dz)
+  z_source: network      # the vertical offset: network (the predicted dz) | fk (exact height above z_a)
 
 switching:               # coarse while z > h, refine once z <= h; back to coarse above h + hysteresis
   refine_below_mm: 40.0

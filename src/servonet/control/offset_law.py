@@ -1,7 +1,7 @@
 """The offset head's proportional law (issue 12) and its settings (``control.offset``).
 
 ``v = K * (offset - aim)`` with ``aim = [0, 0, aim_below_mm]`` below the arrival pose (the
-vertical offset from FK by default: z_a is known) and
+vertical offset predicted, or from FK: ``z_source``) and
 ``ω = K_ang * rotation`` (0 by default: the data hold no rotation), each speed capped
 (direction kept): the cap far away, then exponential convergence with rate K, as IBVS;
 the loop's DLS and safety supervisor follow as for every twist. A prediction that places the arrival much nearer than FK
@@ -52,11 +52,12 @@ class OffsetLawConfig:
             0 disables the gate.
         presence_above_mm: the gate applies only higher than this above z_a, mm (near the
             arrival the height is too small to tell noise from a miss).
-        z_source: where the law's vertical offset comes from: ``fk`` (default) the TCP's
-            height above z_a from FK, exact; ``network`` the predicted dz. The arrival height
-            is known, so the network's dz only tells presence; measured (README): the refine
-            net's dz near arrival is biased toward more descent (-2.4 mm predicted at
-            -0.04 mm), which crossed z_a before the lateral offset had converged.
+        z_source: where the law's vertical offset comes from: ``network`` (default) the
+            predicted dz, the law as the head predicts it; ``fk`` the TCP's height above z_a
+            from FK (exact: z_a is known), the network's dz then only tells presence. Measured
+            on 20 nominal placements (README): no better (success 70 % either way, median final
+            error 0.92 vs 0.80 mm, p95 1.57 vs 2.38 mm, 3.8 vs 3.4 s): the refine net's lateral
+            offsets, not its dz, limit the precision.
     """
 
     gain_per_s: float = 2.0
@@ -66,7 +67,7 @@ class OffsetLawConfig:
     aim_below_mm: float = 0.5
     presence_fraction: float = 0.5
     presence_above_mm: float = 5.0
-    z_source: str = "fk"
+    z_source: str = "network"
 
     def __post_init__(self) -> None:
         check_choice(self, "z_source", Z_SOURCES)
