@@ -104,16 +104,15 @@ class HeadSpec:
         if entry["kind"] == DIRECTION:
             return cls()
         try:
-            spec = cls(
-                OFFSET, float(entry["offset_scale_mm"]), float(entry["offset_scale_deg"]), float(entry["arrival_z_mm"])
-            )
+            scale_mm, scale_deg = float(entry["offset_scale_mm"]), float(entry["offset_scale_deg"])
+            arrival_z_mm = float(entry["arrival_z_mm"])
         except (KeyError, TypeError, ValueError):
             raise PolicyError(
                 f"{where}: offset head {dict(entry)} lacks offset_scale_mm, offset_scale_deg or arrival_z_mm; re-export"
             ) from None
-        if not (spec.offset_scale_mm > 0 and spec.offset_scale_deg > 0 and np.isfinite(spec.arrival_z_mm)):
+        if not (scale_mm > 0 and scale_deg > 0 and np.isfinite(arrival_z_mm)):
             raise PolicyError(f"{where}: offset head {dict(entry)}: scales must be > 0 and arrival_z_mm finite")
-        return spec
+        return cls(OFFSET, scale_mm, scale_deg, arrival_z_mm)
 
 
 def split_model(model: Mapping[str, Any]) -> tuple[dict[str, Any], HeadSpec]:
