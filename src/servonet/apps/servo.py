@@ -19,7 +19,7 @@ from servonet.apps.video import VideoRecorder
 from servonet.config_utils import validate_config
 from servonet.control.config import ControlConfig
 from servonet.control.episode import EpisodeResult, run_episode
-from servonet.control.policies import PolicyPair
+from servonet.control.policies import PolicyPair, check_heads
 from servonet.control.record import write_record
 from servonet.control.targets import episode_targets
 from servonet.errors import ConfigError, InterruptedRunError, PolicyError
@@ -73,7 +73,8 @@ def log_to_mlflow(cfg: DictConfig, result: EpisodeResult, out: Path, status: str
 
     Args:
         cfg: the composed ``conf/servo.yaml`` (logged flattened, as params).
-        result: the episode (its numeric summary values become metrics).
+        result: the episode (its numeric summary values become metrics, and the measured
+            loop period as ``loop_period_{target,median,p95,max}_ms``).
         out: the record folder (uploaded as the run's artifacts).
         status: the MLflow run status (``FINISHED``, ``KILLED`` after Ctrl-C, ``FAILED`` after an error).
     """
@@ -81,6 +82,8 @@ def log_to_mlflow(cfg: DictConfig, result: EpisodeResult, out: Path, status: str
     from servonet.tracking import log_run, policy_tags, run_tags
 
     metrics = {k: float(v) for k, v in result.summary.items() if isinstance(v, (int, float)) and v is not None}
+    period = result.summary.get("timing", {}).get("loop_period", {})  # the measured loop period, rig clock
+    metrics |= {f"loop_period_{k}": float(v) for k, v in period.items()}
     return log_run(
         cfg.record.tracking_uri,
         cfg.record.experiment,
@@ -145,6 +148,7 @@ def servo(cfg: DictConfig) -> EpisodeResult:
                 f"pass it as policy.{pol.role}= or re-export it with role={slot}"
             )
     policies = PolicyPair(coarse, refine)
+    check_heads(policies, control)  # before the rig opens
     correction = MountCorrection.load(control.mount_correction) if control.mount_correction else None
     events = ScriptedEvents(events_cfg, control.admittance.sensor_to_ee)
     failure: BaseException | None = None

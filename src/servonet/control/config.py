@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from hydra.core.config_store import ConfigStore
 
+from servonet.control.offset_law import OffsetLawConfig
 from servonet.devices import SETTING_RANGES, TCP_ANGULAR_SPEED_LIMIT_DEG_S, TCP_SPEED_LIMIT_MM_S
 from servonet.errors import ConfigError
 from servonet.validation import check_each_in_range, check_length, check_range
@@ -22,6 +23,7 @@ __all__ = [
     "GainsConfig",
     "SwitchingConfig",
     "SafetyConfig",
+    "OffsetLawConfig",
     "AdmittanceConfig",
     "ControlConfig",
     "register",
@@ -206,6 +208,8 @@ class ControlConfig:
         max_steps: the episode ends after this many ticks.
         max_duration_s: ... or after this much time on the rig's clock, s.
         ort_threads: onnxruntime intra-op threads for the policies.
+        gains: the direction head's speeds (the thesis law), per network role.
+        offset: the offset head's proportional law.
         mount_correction: a ``servonet-calibrate`` JSON file: every frame is shifted by its
             correction at the TCP's height before the networks see it (the record keeps the
             camera's frame); null: none. Checked (file, frame size) before the arm moves.
@@ -228,6 +232,7 @@ class ControlConfig:
     ort_threads: int = 1
     mount_correction: str | None = None
     gains: GainsConfig = field(default_factory=GainsConfig)
+    offset: OffsetLawConfig = field(default_factory=OffsetLawConfig)
     switching: SwitchingConfig = field(default_factory=SwitchingConfig)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     admittance: AdmittanceConfig = field(default_factory=AdmittanceConfig)
@@ -250,6 +255,11 @@ class ControlConfig:
         check_range(self, "max_steps", 1)
         check_range(self, "max_duration_s", 0.0, lo_open=True)
         check_range(self, "ort_threads", 1)
+        if self.offset.aim_below_mm >= self.safety.z_floor_margin_mm:
+            raise ConfigError(
+                f"ControlConfig.offset.aim_below_mm={self.offset.aim_below_mm} must be below "
+                f"safety.z_floor_margin_mm={self.safety.z_floor_margin_mm}: the law would aim under the safety floor"
+            )
 
 
 def register(cs: ConfigStore) -> None:

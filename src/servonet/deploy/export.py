@@ -6,9 +6,6 @@ exporter, dynamic batch, ``onnx.checker`` full check) and TorchScript, and
 checked on real dataset frames, preprocessed by the runtime's own
 :meth:`Policy.preprocess`: PyTorch vs onnxruntime vs TorchScript, max abs
 difference within the tolerance, printed and stored in policy.json.
-
-Longer than 300 lines because the export, its parity check and what is measured on the
-training data for the runtime (the presence gate, the reference view) are one pass.
 """
 
 from __future__ import annotations
@@ -18,24 +15,23 @@ import json
 import logging
 import warnings
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import torch
 
 import servonet
 from servonet.data import decode_png
+from servonet.deploy.checkpoint import load_network, training_record
 from servonet.deploy.config import PresenceConfig
 from servonet.deploy.files import ONNX_FILE, POLICY_FILE, POLICY_FORMAT, TORCHSCRIPT_FILE
 from servonet.deploy.policy import ROLES, Policy
 from servonet.deploy.presence import PresenceGate, measure_presence
 from servonet.errors import ExportError
-from servonet.models import VelocityCNN, load_checkpoint
+from servonet.heads import OFFSET, HeadSpec, split_model
+from servonet.models import VelocityCNN
 from servonet.vision.reference import ReferenceViewConfig, reference_view
 
 __all__ = [
-    "load_network",
-    "training_record",
     "dataset_frames",
     "export_onnx",
     "export_torchscript",
@@ -48,61 +44,6 @@ __all__ = [
 INPUT_NAME = "images"
 OUTPUT_NAME = "twist"
 _MIN_OPSET = 17
-_NET_PREFIX = "net."
-
-
-def load_network(checkpoint: str | Path) -> tuple[VelocityCNN, dict]:
-    """Rebuilds the eval-mode network of a VelocityRegressor checkpoint.
-
-    Returns:
-        ``(net, hyper_parameters)``; ``hyper_parameters`` holds ``model`` and ``input_hw``.
-
-    Raises:
-        ExportError: missing file, not weights-only loadable, or without the
-            ``model`` / ``input_hw`` hyper-parameters.
-    """
-    path = Path(checkpoint)
-    ckpt = load_checkpoint(path, ExportError)
-    hp = ckpt.get("hyper_parameters") or {}
-    if "model" not in hp or "input_hw" not in hp:
-        raise ExportError(
-            f"checkpoint={path}: hyper_parameters lack 'model'/'input_hw' (got {sorted(hp)}); "
-            "is it a servonet-train VelocityRegressor checkpoint?"
-        )
-    net = VelocityCNN(**hp["model"], input_hw=hp["input_hw"])
-    state = {k[len(_NET_PREFIX) :]: v for k, v in ckpt["state_dict"].items() if k.startswith(_NET_PREFIX)}
-    try:
-        net.load_state_dict(state)
-    except RuntimeError as exc:
-        raise ExportError(f"checkpoint={path}: weights do not fit the recorded architecture ({exc})") from None
-    return net.eval(), hp
-
-
-def training_record(checkpoint: str | Path) -> dict:
-    """What the training run left next to the checkpoint (``<out_dir>/metrics.json``, ``config.yaml``).
-
-    Returns:
-        ``{"run_id", "dataset_hash", "kind", "val_metrics", "dataset_paths"}`` with None where unknown.
-    """
-    run_dir = Path(checkpoint).resolve().parent.parent
-    rec: dict[str, Any] = {"run_id": None, "dataset_hash": None, "kind": None, "val_metrics": {}, "dataset_paths": []}
-    metrics = run_dir / "metrics.json"
-    if metrics.is_file():
-        data = json.loads(metrics.read_text())
-        meta = data.get("meta") or {}
-        rec.update(
-            run_id=data.get("mlflow_run_id"),
-            dataset_hash=meta.get("dataset_hash"),
-            kind=meta.get("kind"),
-            val_metrics=data.get("val") or {},
-        )
-    config = run_dir / "config.yaml"
-    if config.is_file():
-        from omegaconf import OmegaConf
-
-        cfg = OmegaConf.load(config)
-        rec["dataset_paths"] = [str(p) for p in OmegaConf.select(cfg, "data.paths", default=[]) or []]
-    return rec
 
 
 def dataset_frames(dataset: str | Path, n: int) -> list[np.ndarray]:
@@ -157,12 +98,19 @@ def export_torchscript(net: VelocityCNN, example: torch.Tensor, path: Path) -> N
 
 
 def policy_metadata(
-    role: str, input_hw: tuple[int, int], frame_hw: tuple[int, int], model: dict, opset: int, training: dict
+    role: str,
+    input_hw: tuple[int, int],
+    frame_hw: tuple[int, int],
+    model: dict,
+    head: HeadSpec,
+    opset: int,
+    training: dict,
 ) -> dict:
-    """The policy.json contents (the preprocessing contract and the provenance).
+    """The policy.json contents (the preprocessing contract, the head and the provenance).
 
     Args:
         role: ``coarse`` | ``refine``.
+        head: what the outputs mean (:mod:`servonet.heads`; the offset head with its scales and z_a).
         input_hw: network input ``(H, W)`` px.
         frame_hw: camera frame size the network was trained on ``(H, W)`` px.
         model: the architecture (checkpoint ``hyper_parameters["model"]``).
@@ -181,7 +129,8 @@ def policy_metadata(
         "resize": "servonet.data.preprocess_image (cv2 INTER_AREA when shrinking)",
         "input_name": INPUT_NAME,
         "output_name": OUTPUT_NAME,
-        "output": "raw (6,) [v1..v3 linear, v4..v6 angular direction]; the controller renormalizes",
+        "output": head.output_meaning,
+        "head": head.as_dict(),
         "opset": opset,
         "model": model,
         "training": training,
@@ -228,7 +177,8 @@ def export_policy(
         opset: ONNX opset (>= 17).
         threads: onnxruntime threads.
         presence: measure the "no target, no motion" gate on the training datasets
-            (``dataset`` when given) into policy.json ``presence``; None = not measured.
+            (``dataset`` when given) into policy.json ``presence``; None = not measured. Not
+            for an offset head: its gate compares the predicted descent with FK (``control.offset``).
         reference: measure the die's goal view on the same datasets as ``presence`` into policy.json
             ``reference_view`` (for the mount calibration, :mod:`servonet.vision.reference`);
             None or ``enabled=false``: none.
@@ -265,7 +215,8 @@ def export_policy(
         "checkpoint": str(Path(checkpoint).resolve()),
         "val_metrics": rec["val_metrics"],
     }
-    meta = policy_metadata(role, (h, w), images[0].shape[:2], hp["model"], opset, training)
+    head = split_model(hp["model"])[1].exported(rec["arrival_z_mm"], Path(checkpoint).resolve().parent.parent)
+    meta = policy_metadata(role, (h, w), images[0].shape[:2], hp["model"], head, opset, training)
     measured_on = [dataset] if explicit_dataset else rec["dataset_paths"] or [dataset]  # presence, reference view
     if reference is not None and reference.enabled:
         try:
@@ -291,7 +242,7 @@ def export_policy(
         ref = net(torch.from_numpy(batch)).numpy()
         ts = torch.jit.load(str(out / TORCHSCRIPT_FILE))(torch.from_numpy(batch)).numpy()
     ort_out = policy.run(batch)
-    single = np.stack([policy.predict(img) for img in images[:2]])
+    single = policy.head.to_target(np.stack([policy.predict(img) for img in images[:2]]))  # network units
     diffs = {
         "onnxruntime": float(np.abs(ort_out - ref).max()),
         "torchscript": float(np.abs(ts - ref).max()),
@@ -304,7 +255,9 @@ def export_policy(
         "max_abs_diff": diffs,
         "output_abs_max": float(np.abs(ref).max()),
     }
-    if presence is not None and presence.enabled:
+    if presence is not None and presence.enabled and head.kind == OFFSET:
+        print("presence gate: an offset head, whose gate is control.offset's (predicted descent vs FK height)")
+    elif presence is not None and presence.enabled:
         gate = measure_presence(
             lambda image: float(np.linalg.norm(policy.predict(image)[:3])),
             measured_on,
