@@ -2,11 +2,18 @@
 
 A :class:`VideoRecorder` is the ``recorder`` of
 :func:`servonet.control.episode.run_episode`; it writes ``endoscope.mp4`` and
-(sim only) ``scene.mp4`` into the run's folder.
+(sim only) ``scene.mp4`` into the run's folder. A Ctrl-C that lands while a
+frame is handed to the encoder (or while the encoder starts) waits until that
+frame is written: an interrupted write leaves an mp4 without its index, which
+no player opens (seen under load in the SIGINT fault test).
 """
 
 from __future__ import annotations
 
+import signal
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -15,6 +22,28 @@ import numpy as np
 from servonet.apps.overlay import draw_overlay
 
 __all__ = ["VideoRecorder"]
+
+
+@contextmanager
+def _sigint_held() -> Iterator[None]:
+    """Holds a Ctrl-C until the block ends, then raises it as it would have been.
+
+    Only where Python's own handler is in place (main thread): a handler that
+    stops the real arm (:mod:`servonet.hardware.meca500`) is never delayed.
+    """
+    if threading.current_thread() is not threading.main_thread() or (
+        signal.getsignal(signal.SIGINT) is not signal.default_int_handler
+    ):
+        yield
+        return
+    held: list[int] = []
+    signal.signal(signal.SIGINT, lambda signum, _frame: held.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        if held:
+            raise KeyboardInterrupt
 
 
 class VideoRecorder:
@@ -52,11 +81,12 @@ class VideoRecorder:
     def _write(self, name: str, image: np.ndarray) -> None:
         import imageio.v2 as imageio
 
-        if name not in self._writers:
-            self._writers[name] = imageio.get_writer(
-                self.out_dir / f"{name}.mp4", fps=self.fps, codec="libx264", quality=7, macro_block_size=16
-            )
-        self._writers[name].append_data(np.asarray(image))
+        with _sigint_held():
+            if name not in self._writers:
+                self._writers[name] = imageio.get_writer(
+                    self.out_dir / f"{name}.mp4", fps=self.fps, codec="libx264", quality=7, macro_block_size=16
+                )
+            self._writers[name].append_data(np.asarray(image))
 
     def add(self, frame: Any, rig: Any, record: dict) -> None:
         """Adds one tick (``frame`` is the camera Frame the tick used, or None)."""
