@@ -111,3 +111,32 @@ def test_an_episode_calibrates_under_its_own_mount_only_and_gets_its_world_back(
     for z in (17.0, 40.0):
         assert np.linalg.norm(c.shift_px(z) - alone.shift_px(z)) < 0.05
     assert np.linalg.norm(c.shift_px(17.0)) > 5.0  # the drawn mount is corrected
+
+
+class _TaughtError(Exception):
+    """Stops an episode at the IBVS teach (what the world held then is the test's answer)."""
+
+
+@pytest.mark.slow  # builds the varied world's table textures
+@pytest.mark.parametrize("under_mount", [True, False])
+def test_ibvs_is_taught_under_the_episode_mount_where_the_scenario_calibrates(monkeypatch, under_mount):
+    """IBVS's teach is its calibration: where the scenario calibrates it sees the episode's mount, else nominal."""
+    from conftest import compose_app
+    from servonet.evaluation.ibvs import IBVSPolicy
+    from servonet.evaluation.plan import EpisodePlan
+
+    seen = []
+
+    def teach(rig, *args, **kwargs):
+        seen.append(rig.world.variation)
+        raise _TaughtError
+
+    monkeypatch.setattr(IBVSPolicy, "teach", teach)
+    switch = f"scenarios.vary_mount.calibrate_mount={str(under_mount).lower()}"
+    cfg = compose_app("evaluate", ["scenario=vary_mount", switch, "baseline=ibvs", "episodes=1", "out=unused"])
+    plan = EpisodePlan(cfg)
+    with pytest.raises(_TaughtError):
+        plan.episode(("vary_mount", "IBVS", 0))
+    (world,) = seen
+    assert world.light is None and world.table is None and world.clutter is None  # a lit, clear cell
+    assert (world.mount is not None) == under_mount

@@ -109,7 +109,8 @@ class ScenarioConfig:
         max_duration_s: episode time limit on the rig's clock (null: root value).
         vary: the ``world.randomize`` factors (or ``all``) drawn per episode from the placement's
             seed, in place of those ``enabled`` switches; null: the switches as set.
-        calibrate_mount: the network baselines calibrate the mount per episode (:attr:`BaselineConfig.calibrate_mount`).
+        calibrate_mount: every baseline calibrates under the episode's mount
+            (:attr:`BaselineConfig.calibrate_mount`).
     """
 
     description: str = ""
@@ -166,7 +167,8 @@ class BaselineConfig:
         calibrate_mount: network kinds: run the mount calibration
             (:func:`servonet.evaluation.mount_calibration.calibrate_mount`) on each episode's rig, in
             its world, before servoing, and shift every frame by the correction; the policy that
-            ends the approach (refine, else coarse) must carry a ``reference_view``.
+            ends the approach (refine, else coarse) must carry a ``reference_view``. ``ibvs``: its
+            teach step, its own calibration, sees the episode's mount (else the nominal world's).
     """
 
     kind: str = MISSING

@@ -12,6 +12,8 @@ the same routine runs on the simulated and the real arm.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -25,7 +27,13 @@ if TYPE_CHECKING:
     from servonet.vision.reference import ReferenceView
     from servonet.workspace import Floor, Target
 
-__all__ = ["calibrate_mount", "calibration_poses", "calibration_targets", "episode_mount_correction"]
+__all__ = [
+    "calibrate_mount",
+    "calibration_poses",
+    "calibration_targets",
+    "episode_mount_correction",
+    "calibration_world",
+]
 
 
 def calibration_poses(goal_pose: np.ndarray, heights_mm: tuple[float, ...] | list[float]) -> list[np.ndarray]:
@@ -114,13 +122,26 @@ def episode_mount_correction(
         correction = MountCorrection.load(control.mount_correction)
         correction.check_camera(rig.camera.size_hw, f"control.mount_correction={control.mount_correction}")
         return correction
-    if rig.world is None:
+    with calibration_world(rig, anchor_xy_mm):
         return calibrate_mount(rig, reference, goal_pose, control.dt_s, timeout_s)
+
+
+@contextmanager
+def calibration_world(rig: Rig, anchor_xy_mm: tuple[float, float] | None, mount: bool = True) -> Iterator[None]:
+    """The cell a user calibrates (or teaches IBVS) in, then the episode's whole world back.
+
+    Simulated rig: only the episode's mount (``mount``; else the nominal mount) with room light,
+    table, die, camera and clutter nominal (a lit, clear cell right after mounting); afterwards
+    the episode's world is set again, its clutter around ``anchor_xy_mm``. Real rig: as it is.
+    """
+    if rig.world is None:
+        yield
+        return
     from servonet.sim.variation import Variation
 
     episode_world = rig.world.variation
-    rig.world.set_variation(Variation(seed=episode_world.seed, mount=episode_world.mount))
+    rig.world.set_variation(Variation(seed=episode_world.seed, mount=episode_world.mount if mount else None))
     try:
-        return calibrate_mount(rig, reference, goal_pose, control.dt_s, timeout_s)
+        yield
     finally:
         rig.world.set_variation(episode_world, anchor_xy_mm)

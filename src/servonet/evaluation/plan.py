@@ -32,7 +32,7 @@ from servonet.evaluation.config import BASELINE_KINDS, BaselineConfig, SamplingC
 from servonet.evaluation.events import DieMoveEvent, EventsConfig, ScriptedEvents
 from servonet.evaluation.ibvs import IBVSPolicy, teach_poses
 from servonet.evaluation.metrics import episode_metrics
-from servonet.evaluation.mount_calibration import calibration_targets, episode_mount_correction
+from servonet.evaluation.mount_calibration import calibration_targets, calibration_world, episode_mount_correction
 from servonet.evaluation.placements import Placement, draw_placements, read_placements
 from servonet.rig import open_rig
 from servonet.sim.variation_config import FACTORS
@@ -164,6 +164,11 @@ def _reference_role(baseline: BaselineConfig) -> str:
 def _calibrates(baseline: BaselineConfig, scenario: ScenarioConfig) -> bool:
     """Whether this baseline runs the mount calibration in this scenario's episodes (network kinds only)."""
     return baseline.kind != "ibvs" and (baseline.calibrate_mount or scenario.calibrate_mount)
+
+
+def _teaches_under_mount(baseline: BaselineConfig, scenario: ScenarioConfig) -> bool:
+    """Whether the IBVS peer is taught under the episode's mount (it calibrates where the networks do)."""
+    return baseline.kind == "ibvs" and (baseline.calibrate_mount or scenario.calibrate_mount)
 
 
 def ibvs_goal(cfg: DictConfig, control: ControlConfig) -> np.ndarray:
@@ -298,19 +303,20 @@ class EpisodePlan:
         pl = self.placements[sname][i]
         control = control_for(cfg, scenario)
         max_duration = scenario.max_duration_s if scenario.max_duration_s is not None else cfg.max_duration_s
+        anchor = (pl.die_x_mm, pl.die_y_mm)
         with open_rig(rig_config_for(cfg, scenario)) as rig:
             world = None  # this episode's world, drawn from the placement's seed (sim)
             if rig.world is not None:
-                rig.world.reset_variation()  # IBVS is taught in the nominal world
-            predictors = _predictors(baseline, self.policies, rig, cfg, control)
-            if rig.world is not None:
-                world = rig.world.vary(pl.seed, anchor_xy_mm=(pl.die_x_mm, pl.die_y_mm))
+                world = rig.world.vary(pl.seed, anchor_xy_mm=anchor)
             correction = None  # the frames' mount correction, in this episode's world (network kinds)
-            if baseline.kind != "ibvs":
+            if baseline.kind == "ibvs":  # its teach is its calibration: under this episode's mount where it calibrates
+                with calibration_world(rig, anchor, mount=_teaches_under_mount(baseline, scenario)):
+                    predictors = _predictors(baseline, self.policies, rig, cfg, control)
+            else:
+                predictors = _predictors(baseline, self.policies, rig, cfg, control)
                 calibrates = _calibrates(baseline, scenario)
                 reference = self.policies.get(_reference_role(baseline)).reference_view() if calibrates else None
                 goal, timeout_s = ibvs_goal(cfg, control), baseline.ibvs.move_timeout_s
-                anchor = (pl.die_x_mm, pl.die_y_mm)
                 correction = episode_mount_correction(rig, control, goal, timeout_s, reference, anchor)
             if not scenario.die:
                 rig.clear_target()
