@@ -13,9 +13,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 T0=$(date +%s)
 OUT="${DEMO_OUT:-runs/demo}"
-if [ ! -x .venv/bin/python ]; then
-  python3.11 -m venv .venv 2>/dev/null || python3 -m venv .venv
-fi
+source scripts/venv.sh  # creates .venv if missing (after a free-space check)
 .venv/bin/python -m pip install -q --upgrade pip >/dev/null
 # The exact set of constraints.txt; torch/torchvision come from this machine's disk.
 .venv/bin/python -m pip install -q -c constraints.txt -e '.[hardware,viewer]'

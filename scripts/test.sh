@@ -14,9 +14,7 @@ if [ "${1:-}" = "--fast" ]; then
   fast=1
   shift
 fi
-if [ ! -x .venv/bin/python ]; then
-  python3.11 -m venv .venv 2>/dev/null || python3 -m venv .venv
-fi
+source scripts/venv.sh  # creates .venv if missing (after a free-space check)
 # (Re)installs in CI and whenever pyproject.toml changed since the last install here
 # (pip's resolve alone takes ~20 s, a third of the fast lane's budget).
 stamp=.venv/.servonet-pyproject.sha256
