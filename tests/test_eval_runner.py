@@ -157,6 +157,7 @@ def test_each_episode_draws_its_world_from_the_placement_seed(tmp_path):
             "mlflow.enabled=false",
             "max_duration_s=20",
             *(f"scenarios.{s}.start_poses={start}" for s in ("vary_light", "vary_mount")),
+            "scenarios.vary_mount.calibrate_mount=false",  # IBVS taught in the nominal cell (see below)
             *FAST,
         ],
     )
@@ -170,8 +171,9 @@ def test_each_episode_draws_its_world_from_the_placement_seed(tmp_path):
         assert json.loads(row["world"]) == json.loads(json.dumps(draw_variation(only, int(row["seed"])).as_dict()))
     md = (out / "report.md").read_text()
     assert "## By scenario" in md and "| vary_light | " in md and "| vary_mount | " in md
-    # the mount error is not known to IBVS (taught on the nominal mount): it centres the die in a tilted,
-    # shifted view, off by up to ~27 mm (lens to die top at z_a) x tan(tilt) + the lateral lens offset
+    # uncalibrated, the mount error is not known to IBVS (taught on the nominal mount): it centres the die in
+    # a tilted, shifted view, off by up to ~27 mm (lens to die top at z_a) x tan(tilt) + the lateral lens
+    # offset (calibrated, its teach sees the mount: tests/test_mount_calibration.py)
     mount = rows[rows["scenario"] == "vary_mount"]
     drawn = [json.loads(w)["mount"] for w in mount["world"]]
     bound = np.array([27.0 * np.tan(np.radians(d["tilt_deg"])) + np.hypot(*d["offset_mm"][1:]) for d in drawn])

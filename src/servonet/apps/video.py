@@ -3,9 +3,10 @@
 A :class:`VideoRecorder` is the ``recorder`` of
 :func:`servonet.control.episode.run_episode`; it writes ``endoscope.mp4`` and
 (sim only) ``scene.mp4`` into the run's folder. A Ctrl-C that lands while a
-frame is handed to the encoder (or while the encoder starts) waits until that
-frame is written: an interrupted write leaves an mp4 without its index, which
-no player opens (seen under load in the SIGINT fault test).
+tick's frames are drawn and handed to the encoders (or while one starts) waits
+until they are written: an interrupted write leaves an mp4 without its index,
+which no player opens, and a tick recorded in steps.csv without its frame
+(both seen under load in the SIGINT fault test).
 """
 
 from __future__ import annotations
@@ -81,23 +82,23 @@ class VideoRecorder:
     def _write(self, name: str, image: np.ndarray) -> None:
         import imageio.v2 as imageio
 
-        with _sigint_held():
-            if name not in self._writers:
-                self._writers[name] = imageio.get_writer(
-                    self.out_dir / f"{name}.mp4", fps=self.fps, codec="libx264", quality=7, macro_block_size=16
-                )
-            self._writers[name].append_data(np.asarray(image))
+        if name not in self._writers:
+            self._writers[name] = imageio.get_writer(
+                self.out_dir / f"{name}.mp4", fps=self.fps, codec="libx264", quality=7, macro_block_size=16
+            )
+        self._writers[name].append_data(np.asarray(image))
 
     def add(self, frame: Any, rig: Any, record: dict) -> None:
         """Adds one tick (``frame`` is the camera Frame the tick used, or None)."""
         self._n += 1
         if (self._n - 1) % self.every:
             return
-        if self.endoscope and frame is not None:
-            self._write("endoscope", draw_overlay(frame.image, record) if self.overlay else frame.image)
-        world = getattr(rig, "world", None)
-        if self.scene and world is not None:
-            self._write("scene", world.render_scene())
+        with _sigint_held():  # a tick's frames are written whole, in every video, or not at all
+            if self.endoscope and frame is not None:
+                self._write("endoscope", draw_overlay(frame.image, record) if self.overlay else frame.image)
+            world = getattr(rig, "world", None)
+            if self.scene and world is not None:
+                self._write("scene", world.render_scene())
 
     def close(self) -> list[Path]:
         """Finishes the files; returns their paths."""

@@ -102,15 +102,13 @@ class ScenarioConfig:
             position when a ``placements`` file gives it.
         die: false = blank table (no die; the arm must not wander).
         die_moves: displacements of the die during the approach.
-        pushes: operator pushes (:class:`~servonet.evaluation.events.PushEvent`;
-            need ``force_sensor=sim``, the default).
+        pushes: operator pushes (:class:`~servonet.evaluation.events.PushEvent`; ``force_sensor=sim``).
         control: overrides merged into the control config (e.g. ``{dls: false}``).
         episodes: episodes of this scenario (null: the root ``episodes``).
         max_duration_s: episode time limit on the rig's clock (null: root value).
         vary: the ``world.randomize`` factors (or ``all``) drawn per episode from the placement's
             seed, in place of those ``enabled`` switches; null: the switches as set.
-        calibrate_mount: every baseline calibrates under the episode's mount
-            (:attr:`BaselineConfig.calibrate_mount`).
+        calibrate_mount: every baseline calibrates under the episode's mount (:attr:`BaselineConfig.calibrate_mount`).
     """
 
     description: str = ""
@@ -168,7 +166,7 @@ class BaselineConfig:
             (:func:`servonet.evaluation.mount_calibration.calibrate_mount`) on each episode's rig, in
             its world, before servoing, and shift every frame by the correction; the policy that
             ends the approach (refine, else coarse) must carry a ``reference_view``. ``ibvs``: its
-            teach step, its own calibration, sees the episode's mount (else the nominal world's).
+            teach step (its own calibration) sees the episode's mount, else the nominal cell.
     """
 
     kind: str = MISSING
