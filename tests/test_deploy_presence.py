@@ -84,9 +84,29 @@ def test_export_writes_the_gate_and_the_policy_carries_it(tmp_path, blank_datase
     assert stored == meta["presence"] and stored["n_blank"] == 20 and stored["n_die"] == 20
     policy = Policy.load(tmp_path / "p")
     assert policy.presence_threshold == stored["threshold"]
+    # The tiny net answers blanks and dice alike: the gate is stored exactly when the two separate.
+    assert (stored["threshold"] is None) == (stored["blank_max"] >= stored["die_q"])
     # The oracle: the policy's own norms on the frames the export drew (re-measured independently).
     again = measure_presence(lambda im: float(np.linalg.norm(policy.predict(im)[:3])), [blank_dataset], 20, 40.0, 0.05)
     assert again.blank_max == pytest.approx(stored["blank_max"], abs=1e-6)
     assert again.die_q == pytest.approx(stored["die_q"], abs=1e-6)
     frame = decode_png(next((blank_dataset / "frames").glob("*.png")).read_bytes(), "f")
     assert np.linalg.norm(policy.predict(frame)[:3]) > 0.5  # the tiny net points down whatever it sees
+
+
+def test_a_measured_gate_reaches_the_controller_through_the_policy(tmp_path, blank_dataset):
+    """policy.json ``presence.threshold`` -> ``Policy.presence_threshold`` -> the loop's gate; none -> fallback."""
+    from servonet.control import ControlConfig, ServoController
+
+    ckpt = make_tiny_checkpoint(tmp_path / "train" / "checkpoints" / "best.ckpt", 1.0, 0)
+    meta = export_policy(ckpt, tmp_path / "p", role="coarse", dataset=blank_dataset, frames=4, presence=None)
+    assert "presence" not in meta  # not measured
+    cfg = ControlConfig(presence_threshold=0.25)
+    assert Policy.load(tmp_path / "p").presence_threshold is None
+    assert ServoController({"coarse": Policy.load(tmp_path / "p")}, cfg).presence["coarse"] == 0.25
+    meta["presence"] = {"threshold": 0.42}
+    (tmp_path / "p" / "policy.json").write_text(json.dumps(meta))
+    policy = Policy.load(tmp_path / "p")
+    assert policy.presence_threshold == 0.42
+    assert ServoController({"coarse": policy}, cfg).presence["coarse"] == 0.42
+    assert ServoController({"coarse": policy}, ControlConfig(presence_from_policy=False)).presence["coarse"] == 0.25
