@@ -21,6 +21,7 @@ import datetime as _dt
 import logging
 import shutil
 import uuid
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -38,10 +39,10 @@ from servonet.data.format import (
     content_hash,
     write_json_atomic,
 )
-from servonet.data.grid import Trajectory, arrival_pose, grid_targets, make_plan
+from servonet.data.grid import Trajectory, arrival_pose, grid_targets, make_plan, start_pose
 from servonet.data.guard import confirm_complete, folder_lock
 from servonet.data.image import PNG_FILTERS
-from servonet.data.recorders import open_recorder, resolve_workers
+from servonet.data.recorders import open_recorder, resolve_workers, simulated_rig
 from servonet.data.resume import (
     STAGING_DIR,
     collection_config,
@@ -55,7 +56,7 @@ from servonet.errors import ConfigError
 from servonet.progress import open_progress
 from servonet.workspace import WorkspaceConfig, check_arrival_height, check_targets, table_floor
 
-__all__ = ["collect"]
+__all__ = ["collect", "plan_of"]
 
 log = logging.getLogger(__name__)
 
@@ -66,6 +67,31 @@ def _variation_factors(cfg: DictConfig) -> list[str]:
 
     node = OmegaConf.select(cfg, "world.randomize", default=None)
     return [] if node is None else list(as_schema(node, RandomizeConfig).enabled_factors())
+
+
+def _drawn_die_yaw(cfg: DictConfig) -> Callable[[int], float] | None:
+    """``world_seed -> deg`` the simulated world adds to every die placement (its die factor), or None."""
+    from servonet.sim.variation import draw_variation
+    from servonet.sim.world_config import WorldConfig
+
+    node = OmegaConf.select(cfg, "world", default=None)
+    if node is None or not simulated_rig(cfg):
+        return None  # a real rig: the operator places the die at the plan's yaw
+    world = as_schema(node, WorldConfig)
+    if not world.randomize.die.enabled:
+        return None
+
+    def drawn(seed: int) -> float:
+        die = draw_variation(world.randomize, seed, world.die.size_mm).die
+        return 0.0 if die is None else float(die.yaw_deg)
+
+    return drawn
+
+
+def plan_of(cfg: DictConfig, grid: GridConfig) -> list[Trajectory]:
+    """The collection plan of ``cfg`` (with rotation: the arrival yaws of the dice as the world lays them)."""
+    drawn = _drawn_die_yaw(cfg) if grid.yaw_range_deg > 0 else None
+    return make_plan(grid, cfg.seed, cfg.die_yaw_deg, cfg.die_yaw_jitter_deg, cfg.blank_fraction, drawn)
 
 
 def _meta(cfg: DictConfig, grid: GridConfig, rig_description: dict, plan: list[Trajectory], config: dict) -> dict:
@@ -92,8 +118,8 @@ def _meta(cfg: DictConfig, grid: GridConfig, rig_description: dict, plan: list[T
 
 def _expected_frames(grid: GridConfig, traj: Trajectory) -> int:
     """Rough frame count of one approach (path length / speed / T_l), for the progress bar."""
-    start = np.asarray(grid.base_pose[:3], dtype=float)
-    end = arrival_pose(grid, traj.cell_row, traj.cell_col)[:3]
+    start = start_pose(grid, traj.start_yaw_deg)[:3]
+    end = arrival_pose(grid, traj.cell_row, traj.cell_col, traj.arrival_yaw_deg)[:3]
     return int(np.linalg.norm(end - start) / grid.speed_mm_s / grid.log_period_s)
 
 
@@ -115,15 +141,16 @@ def collect(cfg: DictConfig) -> Path:
     grid: GridConfig = as_schema(cfg.grid, GridConfig)
     workspace: WorkspaceConfig = as_schema(cfg.workspace, WorkspaceConfig)
     check_arrival_height(grid.z_arrival_mm, workspace, key="grid.z_arrival_mm")
-    log.info("%s", check_targets(grid_targets(grid, table_floor(workspace)), workspace).describe())
+    plan = plan_of(cfg, grid)  # every pose of it checked before anything moves (with rotation: each yaw)
+    log.info("%s", check_targets(grid_targets(grid, table_floor(workspace), plan), workspace).describe())
     if cfg.png_filter not in PNG_FILTERS:
         raise ConfigError(f"png_filter={cfg.png_filter!r}: choose one of {sorted(PNG_FILTERS)}")
     out = Path(cfg.out)
     with folder_lock(out):
-        return _collect(cfg, grid, out)
+        return _collect(cfg, grid, out, plan)
 
 
-def _collect(cfg: DictConfig, grid: GridConfig, out: Path) -> Path:
+def _collect(cfg: DictConfig, grid: GridConfig, out: Path, plan: list[Trajectory]) -> Path:
     """:func:`collect` once ``out`` is locked."""
     config = collection_config(cfg)
     state, meta = prepare(out, config)
@@ -132,7 +159,6 @@ def _collect(cfg: DictConfig, grid: GridConfig, out: Path) -> Path:
         confirm_complete(out)
         log.info("%s: already complete (%s frames, every file checked); nothing to do", out, meta.get("n_frames"))
         return out
-    plan = make_plan(grid, cfg.seed, cfg.die_yaw_deg, cfg.die_yaw_jitter_deg, cfg.blank_fraction)
     progress = read_progress(out)
     if state == "resume":
         removed = rollback(out, progress)

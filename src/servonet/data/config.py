@@ -54,6 +54,14 @@ class GridConfig:
         log_period_s: T_l, logging period on the rig's clock, s.
         eta_linear_mm_s: η1, threshold on ||v|| (mm/s).
         eta_angular_deg_s: η2, threshold on ||ω|| (deg/s).
+        yaw_range_deg: collection with rotation (issue 12), deg in [0, 45]. 0 (default): every
+            pose keeps the base pose's orientation (the thesis's scans, bit for bit). Above 0:
+            each trajectory arrives with the fingers parallel to the die's faces (the die's yaw
+            folded into [-45, 45) about the base's vertical axis, from the working orientation)
+            and starts at the base pose turned by that yaw minus a turn drawn uniformly in
+            ±yaw_range_deg (kept where the start lies within ±45° of the working orientation),
+            so the approach MoveLin turns the tool by the drawn amount. At most
+            45: beyond, the die's 90° symmetry makes the remaining turn ambiguous in the image.
     """
 
     kind: str = MISSING
@@ -68,6 +76,7 @@ class GridConfig:
     log_period_s: float = MISSING
     eta_linear_mm_s: float = MISSING
     eta_angular_deg_s: float = MISSING
+    yaw_range_deg: float = 0.0
 
     def __post_init__(self) -> None:
         check_range(self, "rows", 1)
@@ -78,6 +87,7 @@ class GridConfig:
         check_range(self, "log_period_s", 0.001, 1.0)
         check_range(self, "eta_linear_mm_s", 0.0)
         check_range(self, "eta_angular_deg_s", 0.0)
+        check_range(self, "yaw_range_deg", 0.0, 45.0)
 
 
 @dataclass

@@ -11,8 +11,16 @@ so the ``rows * step_mm`` × ``cols * step_mm`` region is centred on
 (255, 0) -> x ∈ {240, 250, 260, 270}, y ∈ {-60, …, 60}. Refine: 10 × 10, Δ = 1 mm
 -> x ∈ {250.5, …, 259.5}, y ∈ {-4.5, …, 4.5}. Scan-line order (§4.1.2): down
 a column (rows 0 … rows-1), then the next column. The hover and arrival pose
-of a cell is its centre at ``z_arrival_mm`` with the base pose's orientation;
-the die is placed there (under the gripper, as the operator does).
+of a cell is its centre at ``z_arrival_mm`` with the base pose's orientation
+turned by the trajectory's arrival yaw; the die is placed there (under the gripper, as the
+operator does).
+
+Collection with rotation (``grid.yaw_range_deg`` > 0, issue 12): the arrival yaw makes the
+fingers parallel to the die's faces, the die's yaw (the placement's plus what the world draws
+for it, ``drawn_die_yaw``) folded into [-45, 45) about the base's vertical axis; the approach
+starts at the base pose turned by ``arrival - turn``, ``turn`` uniform in ±yaw_range_deg, drawn
+from a generator of its own (the blanks, yaw jitter and world seeds stay those of a scan without
+rotation). Blank trajectories do not turn. Yaws are relative to the base pose's orientation.
 
 Blank trajectories (ch. 7, die absent, zero label) follow the grid's, over
 cells drawn with the plan's seed.
@@ -24,15 +32,33 @@ arrival) for :func:`servonet.workspace.check_targets`, before anything moves.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from servonet.data.config import GridConfig
 from servonet.errors import ConfigError
+from servonet.kinematics import fold_yaw_deg, yawed_pose
 from servonet.workspace import Floor, Target
 
-__all__ = ["Trajectory", "arrival_pose", "cell_center_mm", "cell_targets", "grid_targets", "make_plan"]
+__all__ = [
+    "DIE_SYMMETRY_DEG",
+    "Trajectory",
+    "arrival_pose",
+    "cell_center_mm",
+    "cell_targets",
+    "grid_targets",
+    "make_plan",
+    "start_pose",
+]
+
+DIE_SYMMETRY_DEG = 90.0
+"""The die's faces repeat every 90° of yaw: arrival is any of the four parallel orientations."""
+_YAW_STREAM = 12  # the turn generator's second seed word (issue 12), apart from the plan's
+_START_YAW_LIMIT_DEG = 45.0
+"""The approach starts within this of the working orientation: at the coarse base pose the wrist
+centre leaves the arm's reach beyond ~±65° of yaw (the TCP sits 55 mm off J6's axis)."""
 
 
 @dataclass(frozen=True)
@@ -45,6 +71,9 @@ class Trajectory:
         blank: die absent, labels zero.
         die_x_mm, die_y_mm, die_yaw_deg: die placement (the cell centre, yaw with jitter).
         world_seed: seed of this trajectory's world randomization.
+        start_yaw_deg: the approach's start, the base pose turned by this about base z, deg.
+        arrival_yaw_deg: the arrival (and hover) pose's turn about base z, deg: the die's yaw
+            (with the world's draw) folded into [-45, 45); 0 without rotation.
     """
 
     trajectory: int
@@ -55,6 +84,8 @@ class Trajectory:
     die_y_mm: float
     die_yaw_deg: float
     world_seed: int
+    start_yaw_deg: float = 0.0
+    arrival_yaw_deg: float = 0.0
 
     def as_dict(self) -> dict:
         """Plain-typed dict (for meta.json)."""
@@ -68,32 +99,58 @@ def cell_center_mm(grid: GridConfig, row: int, col: int) -> tuple[float, float]:
     return float(x), float(y)
 
 
-def arrival_pose(grid: GridConfig, row: int, col: int) -> np.ndarray:
-    """(6,) hover/arrival pose of a cell: its centre at z_a, the base pose's orientation (mm, deg)."""
+def arrival_pose(grid: GridConfig, row: int, col: int, yaw_deg: float = 0.0) -> np.ndarray:
+    """(6,) hover/arrival pose of a cell (mm, deg).
+
+    Its centre at z_a, the base pose's orientation turned by ``yaw_deg`` about base z.
+    """
     x, y = cell_center_mm(grid, row, col)
     base = np.asarray(grid.base_pose, dtype=float)
-    return np.array([x, y, grid.z_arrival_mm, *base[3:]], dtype=float)
+    return yawed_pose(np.array([x, y, grid.z_arrival_mm, *base[3:]], dtype=float), yaw_deg)
 
 
-def cell_targets(grid: GridConfig, row: int, col: int, floor: Floor | None) -> list[Target]:
+def start_pose(grid: GridConfig, yaw_deg: float = 0.0) -> np.ndarray:
+    """(6,) the approach's start: the base pose turned by ``yaw_deg`` about base z (mm, deg)."""
+    return yawed_pose(np.asarray(grid.base_pose, dtype=float), yaw_deg)
+
+
+def cell_targets(
+    grid: GridConfig,
+    row: int,
+    col: int,
+    floor: Floor | None,
+    start_yaw_deg: float = 0.0,
+    arrival_yaw_deg: float = 0.0,
+) -> list[Target]:
     """What one trajectory sends the arm to, all above ``floor``.
 
     The cell's hover pose (MovePose), the base pose (MovePose) and the arrival reached along the
-    MoveLin from the base pose.
+    MoveLin from the base pose, each turned by its yaw (deg, about base z).
     """
-    label = f"{grid.kind} grid cell ({row}, {col})"
-    arrival = tuple(arrival_pose(grid, row, col))
-    base = tuple(float(v) for v in grid.base_pose)
+    turned = f" at yaw {arrival_yaw_deg:.1f} deg" if arrival_yaw_deg else ""
+    label = f"{grid.kind} grid cell ({row}, {col}){turned}"
+    arrival = tuple(float(v) for v in arrival_pose(grid, row, col, arrival_yaw_deg))
+    base = tuple(float(v) for v in start_pose(grid, start_yaw_deg))
+    base_label = f"{grid.kind} grid base pose" + (f" at yaw {start_yaw_deg:.1f} deg" if start_yaw_deg else "")
     return [
         Target(f"{label} hover", arrival, floor=floor),
-        Target(f"{grid.kind} grid base pose", base, floor=floor),
+        Target(base_label, base, floor=floor),
         Target(f"{label} arrival", arrival, approach_from=base, floor=floor),
     ]
 
 
-def grid_targets(grid: GridConfig, floor: Floor | None) -> list[Target]:
-    """:func:`cell_targets` of every cell (blank trajectories reuse the cells)."""
-    return [t for c in range(grid.cols) for r in range(grid.rows) for t in cell_targets(grid, r, c, floor)]
+def grid_targets(grid: GridConfig, floor: Floor | None, plan: Sequence[Trajectory] | None = None) -> list[Target]:
+    """:func:`cell_targets` of every cell, or of every trajectory of ``plan``.
+
+    Blank trajectories reuse the cells; with a plan, each target carries its trajectory's start
+    and arrival yaws (collection with rotation).
+    """
+    if plan is None:
+        return [t for c in range(grid.cols) for r in range(grid.rows) for t in cell_targets(grid, r, c, floor)]
+    seen: dict[tuple, None] = {}
+    for tr in plan:
+        seen.setdefault((tr.cell_row, tr.cell_col, tr.start_yaw_deg, tr.arrival_yaw_deg))
+    return [t for (r, c, y0, y1) in seen for t in cell_targets(grid, r, c, floor, y0, y1)]
 
 
 def make_plan(
@@ -102,15 +159,18 @@ def make_plan(
     die_yaw_deg: float,
     die_yaw_jitter_deg: float,
     blank_fraction: float,
+    drawn_die_yaw: Callable[[int], float] | None = None,
 ) -> list[Trajectory]:
     """Every trajectory of a collection, in collection order (deterministic in ``seed``).
 
     Args:
         grid: the scan.
-        seed: seed of yaw jitter, blank cells and world seeds.
+        seed: seed of yaw jitter, blank cells, world seeds and (with rotation) the turns.
         die_yaw_deg: nominal die yaw, deg.
         die_yaw_jitter_deg: half-width of the uniform yaw jitter, deg.
         blank_fraction: extra blank trajectories per grid cell (rounded to a count).
+        drawn_die_yaw: ``world_seed -> deg`` the world adds to the placement's yaw (the sim's
+            die factor); None: the die lies at the placement's yaw (a real rig, or no die factor).
 
     Raises:
         ConfigError: non-positive rows/cols/step or a blank fraction outside [0, 1].
@@ -123,9 +183,20 @@ def make_plan(
     cells = [(r, c) for c in range(grid.cols) for r in range(grid.rows)]
     n_blank = round(blank_fraction * len(cells))
     blank_cells = [cells[i] for i in rng.choice(len(cells), size=n_blank, replace=n_blank > len(cells))]
+    turns = np.random.default_rng([seed, _YAW_STREAM])
     plan = []
     for k, ((r, c), blank) in enumerate([(rc, False) for rc in cells] + [(rc, True) for rc in blank_cells]):
         x, y = cell_center_mm(grid, r, c)
         yaw = die_yaw_deg + float(rng.uniform(-die_yaw_jitter_deg, die_yaw_jitter_deg))
-        plan.append(Trajectory(k, r, c, blank, x, y, yaw, int(rng.integers(2**31 - 1))))
+        world_seed = int(rng.integers(2**31 - 1))
+        start = arrival = 0.0
+        if grid.yaw_range_deg > 0:
+            u = float(turns.uniform())
+            if not blank:
+                lying = yaw + (0.0 if drawn_die_yaw is None else float(drawn_die_yaw(world_seed)))
+                arrival = float(fold_yaw_deg(lying, DIE_SYMMETRY_DEG))
+                lo = max(-grid.yaw_range_deg, arrival - _START_YAW_LIMIT_DEG)  # the start stays within +-45
+                hi = min(grid.yaw_range_deg, arrival + _START_YAW_LIMIT_DEG)
+                start = arrival - (lo + u * (hi - lo))
+        plan.append(Trajectory(k, r, c, blank, x, y, yaw, world_seed, start, arrival))
     return plan

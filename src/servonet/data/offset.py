@@ -1,7 +1,9 @@
 """The offset head's label (issue 12), computed from what a dataset folder already stores.
 
 Every trajectory ends at its cell's arrival (hover) pose, which meta.json's ``grid`` fixes
-(:func:`servonet.data.grid.arrival_pose`), and every row records the measured TCP pose. The
+(:func:`servonet.data.grid.arrival_pose`) with the trajectory's arrival yaw (meta.json
+``trajectories[k].arrival_yaw_deg``; absent, before collection with rotation: 0), and every
+row records the measured TCP pose. The
 label of a row is the offset from that pose to the arrival pose, base frame:
 ``[dx, dy, dz]`` (mm) and the rotation vector ``[rx, ry, rz]`` (deg) of
 ``R_arrival · R_tcpᵀ``; blank rows (die absent) are zero, like their direction labels.
@@ -23,7 +25,7 @@ from servonet.data.config import GridConfig
 from servonet.data.format import META_FILE, POSE_COLUMNS
 from servonet.data.grid import arrival_pose
 from servonet.errors import ConfigError, DatasetError
-from servonet.kinematics import euler_xyz_to_matrix
+from servonet.kinematics import euler_xyz_to_matrix, rotation_vector_deg
 
 __all__ = ["grid_of", "offset_labels", "rotation_vector_deg"]
 
@@ -35,6 +37,9 @@ def grid_of(meta: Mapping[str, Any], folder: Path) -> GridConfig:
         DatasetError: meta.json has no complete ``grid`` entry (naming the file and what is missing).
     """
     grid = meta.get("grid")
+    optional = {"yaw_range_deg": 0.0}  # keys added later: the value a folder from before them was collected with
+    if isinstance(grid, Mapping):
+        grid = {**optional, **grid}
     names = [f.name for f in fields(GridConfig)]
     missing = [n for n in names if not isinstance(grid, Mapping) or n not in grid]
     if missing:
@@ -49,15 +54,17 @@ def grid_of(meta: Mapping[str, Any], folder: Path) -> GridConfig:
         raise DatasetError(f"{Path(folder) / META_FILE}: grid {dict(grid)} is not a valid scan ({exc})") from None
 
 
-def rotation_vector_deg(rot: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) rotation matrices -> (..., 3) rotation vectors (axis * angle), deg; angles below 180°."""
-    r = np.asarray(rot, dtype=float)
-    vee = 0.5 * np.stack([r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0], r[..., 1, 0] - r[..., 0, 1]], -1)
-    sin = np.linalg.norm(vee, axis=-1, keepdims=True)
-    cos = (np.trace(r, axis1=-2, axis2=-1)[..., None] - 1.0) / 2.0
-    angle = np.arctan2(sin, np.clip(cos, -1.0, 1.0))
-    ratio = np.where(sin > 1e-12, angle / np.where(sin > 1e-12, sin, 1.0), 1.0)  # angle/sin -> 1 at 0
-    return np.rad2deg(vee * ratio)
+def _arrival_yaws(meta: Mapping[str, Any], table: LabelTable, folder: Path) -> np.ndarray:
+    """(N,) each row's arrival yaw, deg (meta.json ``trajectories``; 0 where not recorded)."""
+    trajs = meta.get("trajectories") or []
+    by_index = {int(t["trajectory"]): float(t.get("arrival_yaw_deg", 0.0)) for t in trajs if "trajectory" in t}
+    index = table.ints["trajectory"]
+    if not by_index:
+        return np.zeros(len(index))
+    unknown = [int(k) for k in np.unique(index) if int(k) not in by_index]
+    if unknown:
+        raise DatasetError(f"{Path(folder) / META_FILE}: trajectories {unknown[:5]} of labels.csv are not in its plan")
+    return np.array([by_index[int(k)] for k in index])
 
 
 def offset_labels(meta: Mapping[str, Any], table: LabelTable, folder: Path) -> np.ndarray:
@@ -81,7 +88,8 @@ def offset_labels(meta: Mapping[str, Any], table: LabelTable, folder: Path) -> n
             f"the {grid.rows}x{grid.cols} grid of meta.json"
         )
     pose = np.stack([table.floats[c] for c in POSE_COLUMNS], axis=1)
-    arrival = np.stack([arrival_pose(grid, int(r), int(c)) for r, c in zip(rows, cols, strict=True)])
+    yaws = _arrival_yaws(meta, table, folder)
+    arrival = np.stack([arrival_pose(grid, int(r), int(c), y) for r, c, y in zip(rows, cols, yaws, strict=True)])
     r_arrival = np.stack([euler_xyz_to_matrix(a) for a in arrival[:, 3:]])
     r_tcp = np.stack([euler_xyz_to_matrix(p) for p in pose[:, 3:]])
     out = np.concatenate([arrival[:, :3] - pose[:, :3], rotation_vector_deg(r_arrival @ r_tcp.transpose(0, 2, 1))], 1)

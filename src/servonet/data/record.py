@@ -7,7 +7,10 @@ trajectory, draw this trajectory's world from its ``world_seed`` (sim:
 frames do not depend on the ones before), MovePose back to the base pose, SetCartLinVel, MoveLin to the
 arrival pose, and while it moves, every T_l on the rig's clock: read a frame,
 the TCP velocity (GetRtCartVel), pose and joints; label =
-``normalize_twist(v, η1, η2)`` (zero for blank trajectories). Only the Robot,
+``normalize_twist(v, η1, η2)`` (zero for blank trajectories). With rotation
+(``grid.yaw_range_deg`` > 0) the hover/arrival and base poses carry the plan's yaws, so the
+MoveLin turns the tool about base z and GetRtCartVel's wz carries the turn; on the sim the
+die's yaw as it lies is checked against the plan's arrival yaw before the MoveLin. Only the Robot,
 Camera and Clock protocols of :class:`servonet.rig.Rig` are used, so the real
 robot plugs in unchanged.
 """
@@ -23,9 +26,10 @@ from omegaconf import DictConfig
 
 from servonet.data.config import GridConfig
 from servonet.data.format import JOINT_COLUMNS, POSE_COLUMNS, TWIST_COLUMNS
-from servonet.data.grid import Trajectory, arrival_pose
+from servonet.data.grid import DIE_SYMMETRY_DEG, Trajectory, arrival_pose, start_pose
 from servonet.data.writer import StageWriter
 from servonet.errors import DatasetError
+from servonet.kinematics import fold_yaw_deg
 from servonet.twist import normalize_twist
 
 if TYPE_CHECKING:
@@ -44,6 +48,20 @@ def describe_rig(rig: Rig) -> dict:
         "camera": {"size_hw": size_hw, "intrinsics": intrinsics},
         "world": "sim" if world is not None else "real",
     }
+
+
+def _check_arrival_yaw(rig: Rig, grid: GridConfig, traj: Trajectory) -> None:
+    """DatasetError unless the die lies parallel to the plan's arrival yaw (sim, with rotation)."""
+    lying = None if rig.world is None or traj.blank else rig.world.die_yaw_deg()
+    if grid.yaw_range_deg <= 0 or lying is None:
+        return
+    off = float(fold_yaw_deg(lying - traj.arrival_yaw_deg, DIE_SYMMETRY_DEG))
+    if abs(off) > 1e-6:
+        raise DatasetError(
+            f"trajectory {traj.trajectory}: the die lies at yaw {lying:.4f} deg, {off:.4f} deg off the plan's "
+            f"arrival yaw {traj.arrival_yaw_deg:.4f} deg (mod {DIE_SYMMETRY_DEG:g}): the plan's drawn die yaw "
+            "differs from the world's; collect with the world config the plan was made with"
+        )
 
 
 def record_trajectory(
@@ -67,8 +85,8 @@ def record_trajectory(
         DatasetError: a move did not finish within ``cfg.move_timeout_s``, or writing failed.
     """
     robot, clock = rig.robot, rig.clock
-    base = np.asarray(grid.base_pose, dtype=float)
-    arrival = arrival_pose(grid, traj.cell_row, traj.cell_col)
+    base = start_pose(grid, traj.start_yaw_deg)
+    arrival = arrival_pose(grid, traj.cell_row, traj.cell_col, traj.arrival_yaw_deg)
     robot.move_pose(arrival)  # hover pose at z_a over the cell
     robot.wait_idle(cfg.move_timeout_s)
     if traj.blank:
@@ -78,6 +96,7 @@ def record_trajectory(
     variation = None  # sim: this trajectory's world, drawn from its seed (nominal when no factor is on)
     if rig.world is not None:
         variation = rig.world.vary(traj.world_seed, anchor_xy_mm=(traj.die_x_mm, traj.die_y_mm))
+        _check_arrival_yaw(rig, grid, traj)
     robot.move_pose(base)
     robot.wait_idle(cfg.move_timeout_s)
     with StageWriter(stage, cfg.png_compression, cfg.png_filter, cfg.writer_queue) as writer:

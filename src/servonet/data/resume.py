@@ -49,10 +49,17 @@ STAGING_DIR = ".staging"
 
 
 def collection_config(cfg: DictConfig) -> dict:
-    """The resolved config that defines a dataset's content (operational keys and hydra removed)."""
+    """The resolved config that defines a dataset's content (operational keys and hydra removed).
+
+    ``grid.yaw_range_deg`` at 0 (no rotation, the scans from before issue 12) is left out, so a
+    folder collected before the key existed keeps its fingerprint and resumes or confirms.
+    """
     plain = cast(dict[str, Any], OmegaConf.to_container(cfg, resolve=True))
     for key in (*_OPERATIONAL_KEYS, "hydra"):
         plain.pop(key, None)
+    grid = plain.get("grid")
+    if isinstance(grid, dict) and grid.get("yaw_range_deg", None) == 0:
+        grid.pop("yaw_range_deg")
     return json.loads(json.dumps(plain))
 
 

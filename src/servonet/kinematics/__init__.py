@@ -24,7 +24,18 @@ from servonet.kinematics.dls import (
 )
 from servonet.kinematics.fk import dh_transform, forward_kinematics, geometric_jacobian, link_frames, tcp_velocity
 from servonet.kinematics.ik import inverse_kinematics, wrap_to_seed
-from servonet.kinematics.rotations import euler_xyz_to_matrix, matrix_to_euler_xyz, matrix_to_pose, pose_to_matrix
+from servonet.kinematics.rotations import (
+    euler_xyz_to_matrix,
+    fold_yaw_deg,
+    matrix_to_euler_xyz,
+    matrix_to_pose,
+    pose_to_matrix,
+    rotation_from_vector_deg,
+    rotation_vector_deg,
+    slerp_rotation,
+    yaw_deg,
+    yawed_pose,
+)
 
 __all__ = [
     "MECA500",
@@ -35,6 +46,7 @@ __all__ = [
     "damped_least_squares_solve",
     "dh_transform",
     "euler_xyz_to_matrix",
+    "fold_yaw_deg",
     "forward_kinematics",
     "geometric_jacobian",
     "inverse_kinematics",
@@ -44,8 +56,13 @@ __all__ = [
     "matrix_to_pose",
     "plain_inverse_solve",
     "pose_to_matrix",
+    "rotation_from_vector_deg",
+    "rotation_vector_deg",
+    "slerp_rotation",
     "tcp_velocity",
     "unit_consistent_jacobian",
     "within_joint_limits",
     "wrap_to_seed",
+    "yaw_deg",
+    "yawed_pose",
 ]

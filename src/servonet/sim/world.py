@@ -198,6 +198,12 @@ class SimWorld:
         """Die centre (x, y) in mm, or None when absent."""
         return None if self._die_xy_yaw is None else np.array(self._die_xy_yaw[:2])
 
+    def die_yaw_deg(self) -> float | None:
+        """The die's yaw as it lies, deg: the placement's plus the drawn die factor's (None when absent)."""
+        if self._die_xy_yaw is None:
+            return None
+        return float(self._die_xy_yaw[2] + self._appearance.die_yaw_offset_deg())
+
     def tcp_die_error_mm(self) -> float | None:
         """Horizontal distance TCP - die centre, mm (None without a die)."""
         die = self.die_xy_mm()

@@ -29,7 +29,14 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from servonet.errors import ReachabilityError
-from servonet.kinematics import MECA500, ArmModel
+from servonet.kinematics import (
+    MECA500,
+    ArmModel,
+    euler_xyz_to_matrix,
+    matrix_to_euler_xyz,
+    rotation_vector_deg,
+    slerp_rotation,
+)
 from servonet.workspace.config import WorkspaceConfig
 from servonet.workspace.reach import PoseReach, fmt_point, pose_reach
 
@@ -100,12 +107,22 @@ class ApproachReach:
 def line_samples(start: np.ndarray, arrival: np.ndarray, step_mm: float) -> np.ndarray:
     """(n, 6) poses on the straight line, endpoints included, at most ``step_mm`` apart.
 
-    Position and orientation are interpolated linearly (the working orientation is constant).
+    Position is interpolated linearly; the orientation as the MoveLin turns it (the slerp of
+    :func:`servonet.kinematics.slerp_rotation`, a turn about base z stays one), with samples at
+    most ``step_mm`` degrees apart too. Equal orientations are copied (the working orientation).
     """
     a, b = np.asarray(start, dtype=float), np.asarray(arrival, dtype=float)
-    n = max(1, math.ceil(np.linalg.norm(b[:3] - a[:3]) / step_mm))
+    r0, r1 = euler_xyz_to_matrix(a[3:]), euler_xyz_to_matrix(b[3:])
+    turn_deg = float(np.linalg.norm(rotation_vector_deg(r0.T @ r1)))
+    n = max(1, math.ceil(max(np.linalg.norm(b[:3] - a[:3]), turn_deg) / step_mm))
     t = np.linspace(0.0, 1.0, n + 1)[:, None]
-    return a + t * (b - a)
+    out = a + t * (b - a)
+    if np.array_equal(a[3:], b[3:]):
+        return out
+    for i, s in enumerate(t[:, 0]):
+        out[i, 3:] = matrix_to_euler_xyz(slerp_rotation(r0, r1, float(s)))
+    out[0, 3:], out[-1, 3:] = a[3:], b[3:]
+    return out
 
 
 def approach_reach(
