@@ -177,3 +177,15 @@ def test_rotation_labels_agree_with_the_commanded_yaw_rate(tmp_path):
         assert abs(yaw[idx[-1]] - traj["arrival_yaw_deg"]) < 0.5  # it arrives turned
         checked += int(inner.sum())
     assert checked > 40
+
+
+def test_training_records_rotation_and_refuses_a_mix():
+    from servonet.data import VelocityDataModule
+    from servonet.errors import DatasetError
+
+    dm = VelocityDataModule(paths=["turned", "plain"])
+    turned, plain = {"grid": {"yaw_range_deg": 30.0}, "path": "turned"}, {"grid": {}, "path": "plain"}
+    assert dm._yaw([turned, {**turned, "path": "plain"}]) is True  # the policy's head.yaw at export
+    assert dm._yaw([plain]) is False  # folders from before rotation: no yaw
+    with pytest.raises(DatasetError, match=r"only \['turned'\] were collected with rotation"):
+        dm._yaw([turned, plain])

@@ -99,8 +99,13 @@ def test_offset_twist_caps_far_is_proportional_near_and_holds_on_a_blank_table()
     assert np.allclose(far[:3] / np.linalg.norm(far[:3]), aim / np.linalg.norm(aim))
     near = offset_twist(np.array([1.0, 0.5, -6.0, 0.0, 0.0, 2.0]), 6.0, cfg)
     assert np.allclose(near, cfg.gain_per_s * np.array([1.0, 0.5, -6.0 - cfg.aim_below_mm, 0.0, 0.0, 0.0]))
-    turning = offset_twist(np.array([1.0, 0.5, -6.0, 0.0, 0.0, 2.0]), 6.0, OffsetLawConfig(angular_gain_per_s=1.5))
-    assert np.allclose(turning[3:], [0.0, 0.0, 3.0])  # the rotation part, when asked for
+    turning_cfg = OffsetLawConfig(angular_gain_per_s=1.5)
+    tilted = np.array([1.0, 0.5, -6.0, 4.0, -3.0, 2.0])  # x, y rotations: noise, never in the data
+    turning = offset_twist(tilted, 6.0, turning_cfg, yaw=True)
+    assert np.allclose(turning[3:], [0.0, 0.0, 3.0])  # the yaw only, for a policy trained with rotation
+    assert np.all(offset_twist(tilted, 6.0, turning_cfg)[3:] == 0)  # without rotation in its data: held
+    capped = offset_twist(np.array([1.0, 0.5, -6.0, 0.0, 0.0, 40.0]), 6.0, cfg, yaw=True)
+    assert capped[5] == pytest.approx(cfg.max_angular_deg_s)  # 3/s x 40 deg = 120 deg/s, capped
     assert np.all(offset_twist(np.zeros(6), 150.0, cfg) == 0)  # blank table seen from 150 mm up: hold still
     assert np.all(offset_twist(np.array([0, 0, -40.0, 0, 0, 0]), 150.0, cfg) == 0)  # 40 of 150 mm: no die
     # near the arrival the gate is off: a zero offset descends at K * aim, through z_a
@@ -177,7 +182,8 @@ def test_offset_head_trains_exports_and_predicts_mm(tiny_train_dataset, tmp_path
     assert len(history) == 2  # per epoch, beside the direction metrics
     (ckpt,) = (tmp_path / "run" / "checkpoints").glob("best-*.ckpt")
     meta = export_policy(ckpt, tmp_path / "policy", role="coarse", frames=4)
-    assert meta["head"] == {"kind": "offset", "offset_scale_mm": 100.0, "offset_scale_deg": 10.0, "arrival_z_mm": 17.0}
+    want = {"kind": "offset", "offset_scale_mm": 100.0, "offset_scale_deg": 10.0, "arrival_z_mm": 17.0, "yaw": False}
+    assert meta["head"] == want  # yaw: its data was collected without rotation
     policy = Policy.load(tmp_path / "policy")
     assert policy.head.kind == OFFSET and policy.head.arrival_z_mm == 17.0
     image = np.full((480, 640, 3), 90, np.uint8)

@@ -7,6 +7,7 @@ defaults:
 dt_s: 0.05               # loop period on the rig's clock
 arrival_z_mm: 17.0       # z_a: zero velocity and done at TCP z <= z_a
 success_threshold_mm: 1.0 # reached = stopped at z_a with the TCP-die xy error <= this (servo and evaluation)
+success_yaw_threshold_deg: null # with a number, reached also needs the final yaw error (fingers vs die faces, mod 90) <= this (deg)
 eta_linear: 0.01         # renormalize thresholds on the network output (eta_1, eta_2)
 eta_angular: 0.1
 presence_threshold: 0.25 # ||raw linear output|| below this -> zero twist: no target, no motion (ch. 7, blank frames)
@@ -17,6 +18,7 @@ dls: true                # false: plain inverse J^-1 (the §6.3.3 comparison)
 damping: 0.03
 length_scale_mm: 100.0   # characteristic length L of the unit-consistent Jacobian
 ema_alpha: 0.5           # EMA on joint rates, applied after saturation (eq. 4.10)
+hold_orientation_gain_per_s: 5.0 # the rotations no policy servoes (x, y; the yaw without rotation data) held to the first tick's, from FK
 vel_timeout_periods: 2.5 # SetVelTimeout = vel_timeout_periods x dt_s at the start of every run (0.125 s at 0.05 s)
 max_steps: 3000
 max_duration_s: 150.0    # rig clock
@@ -29,9 +31,9 @@ gains:                   # speed of a unit network direction
 
 offset:                  # the offset head's proportional law (policy.json head=offset; direction policies use gains)
   gain_per_s: 2.0        # K: v = K * (offset - aim), the offset decays as exp(-K t) below the caps
-  angular_gain_per_s: 0.0 # rotation: 0 holds the orientation (the scans hold none: angular outputs are noise)
+  angular_gain_per_s: 3.0 # yaw about base z (policies trained with rotation only; x, y turns held): 0 holds it
   max_linear_mm_s: 80.0  # speed cap far from the target (the supervisor's joint limits hold too)
-  max_angular_deg_s: 10.0
+  max_angular_deg_s: 30.0 # yaw rate cap, deg/s
   aim_below_mm: 0.5      # aim under z_a so the exponential crosses it in finite time (< safety.z_floor_margin_mm)
   presence_fraction: 0.5 # zero twist while the predicted descent < this x the FK height above z_a (blank table)
   presence_above_mm: 5.0 #   only that high above z_a

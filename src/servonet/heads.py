@@ -11,6 +11,12 @@
 :class:`HeadSpec` is the one description, written into the checkpoint (``model``
 hyper-parameters), the policy (``policy.json`` ``head``) and read back by the runtime.
 A policy.json without ``head`` predates issue 12 and is a direction head.
+
+``yaw`` (either head): the training data was collected with rotation (``grid.yaw_range_deg`` >
+0), so the angular z output is the turn about base z to the fingers-parallel arrival (direction:
+its sign; offset: the remaining yaw, deg) and the loop servoes it. Without it the angular outputs
+are noise (every angular label ~0) and the loop holds the orientation. The x and y rotations are
+never in the data: the loop holds them whatever the head.
 """
 
 from __future__ import annotations
@@ -43,12 +49,15 @@ class HeadSpec:
         offset_scale_deg: offset head: network output = rotation_deg / this (angular part), deg.
         arrival_z_mm: offset head: the arrival height z_a of the training data (the z the
             offset points to), mm; None until known (before export) and for the direction head.
+        yaw: the training data turned the tool about base z (module docstring); False until
+            known (before export) and for data without rotation.
     """
 
     kind: str = DIRECTION
     offset_scale_mm: float = 100.0
     offset_scale_deg: float = 10.0
     arrival_z_mm: float | None = None
+    yaw: bool = False
 
     @property
     def scales(self) -> np.ndarray:
@@ -72,17 +81,20 @@ class HeadSpec:
             return "raw (6,) [v1..v3 linear, v4..v6 angular direction]; the controller renormalizes"
         return "(6,) offset to the arrival pose, base frame: [mm, deg] / head.offset_scale_[mm|deg]"
 
-    def exported(self, arrival_z_mm: float | None, run_dir: Path) -> HeadSpec:
-        """The head as a policy records it: the offset head with its training data's z_a.
+    def exported(self, arrival_z_mm: float | None, run_dir: Path, yaw: bool = False) -> HeadSpec:
+        """The head as a policy records it.
+
+        The offset head with its training data's z_a; either head with whether its data turned
+        the tool (``yaw``).
 
         Raises:
             ExportError: an offset head whose training record (``run_dir/metrics.json``) has no z_a.
         """
         if self.kind == DIRECTION:
-            return self
+            return replace(self, yaw=bool(yaw))
         if arrival_z_mm is None:
             raise ExportError(f"{run_dir / 'metrics.json'}: an offset head without arrival_z_mm; retrain it")
-        return replace(self, arrival_z_mm=float(arrival_z_mm))
+        return replace(self, arrival_z_mm=float(arrival_z_mm), yaw=bool(yaw))
 
     def as_dict(self) -> dict[str, Any]:
         """Plain dict (policy.json ``head``)."""
@@ -101,8 +113,11 @@ class HeadSpec:
             return cls()
         if not isinstance(entry, Mapping) or entry.get("kind") not in HEADS:
             raise PolicyError(f"{where}: head={entry!r}; this runtime reads a head kind in {list(HEADS)}; re-export")
+        yaw = entry.get("yaw", False)
+        if not isinstance(yaw, bool):
+            raise PolicyError(f"{where}: head yaw={yaw!r}; must be true or false; re-export")
         if entry["kind"] == DIRECTION:
-            return cls()
+            return cls(yaw=yaw)
         try:
             scale_mm, scale_deg = float(entry["offset_scale_mm"]), float(entry["offset_scale_deg"])
             arrival_z_mm = float(entry["arrival_z_mm"])
@@ -112,7 +127,7 @@ class HeadSpec:
             ) from None
         if not (scale_mm > 0 and scale_deg > 0 and np.isfinite(arrival_z_mm)):
             raise PolicyError(f"{where}: offset head {dict(entry)}: scales must be > 0 and arrival_z_mm finite")
-        return cls(OFFSET, scale_mm, scale_deg, arrival_z_mm)
+        return cls(OFFSET, scale_mm, scale_deg, arrival_z_mm, yaw)
 
 
 def split_model(model: Mapping[str, Any]) -> tuple[dict[str, Any], HeadSpec]:

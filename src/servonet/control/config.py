@@ -179,6 +179,10 @@ class ControlConfig:
             (``servonet-servo`` and evaluation): an episode that stops at z_a has
             ``reached`` the die when the TCP-die xy distance is at most this, mm;
             farther, it stops ``arrived_off_target``.
+        success_yaw_threshold_deg: the success rule's yaw part (issue 12), deg, or null
+            (default: position only): with it, ``reached`` also needs the final yaw error (the
+            fingers against the die's faces, modulo 90°, :mod:`servonet.control.summary`) at
+            most this. The issue's goal is p95 <= 1 deg.
         eta_linear: renormalize threshold on the network's linear part.
         eta_angular: renormalize threshold on the network's angular part.
         presence_threshold: "no target, no motion" gate (thesis ch. 7): when the
@@ -200,6 +204,10 @@ class ControlConfig:
         length_scale_mm: characteristic length L of the unit-consistent
             Jacobian, mm.
         ema_alpha: EMA smoothing coefficient (eq. 4.10), after saturation.
+        hold_orientation_gain_per_s: the rotations no policy servoes (x and y always, the yaw
+            for a policy without rotation in its data) are driven back to the working
+            orientation (the first tick's) from FK at this rate, 1/s (ours;
+            :mod:`servonet.control.orientation`); 0 leaves them to the damped inverse's drift.
         vel_timeout_periods: the robot's velocity watchdog (SetVelTimeout), in
             loop periods: ``run_episode`` sets it to ``vel_timeout_periods * dt_s``
             before the first command (2-3: one late tick does not stop the arm,
@@ -208,7 +216,8 @@ class ControlConfig:
         max_steps: the episode ends after this many ticks.
         max_duration_s: ... or after this much time on the rig's clock, s.
         ort_threads: onnxruntime intra-op threads for the policies.
-        gains: the direction head's speeds (the thesis law), per network role.
+        gains: the direction head's speeds (the thesis law), per network role; ``angular_deg_s``
+            is the yaw rate of a policy trained with rotation (the sign of its angular z output).
         offset: the offset head's proportional law.
         mount_correction: a ``servonet-calibrate`` JSON file: every frame is shifted by its
             correction at the TCP's height before the networks see it (the record keeps the
@@ -218,6 +227,7 @@ class ControlConfig:
     dt_s: float = 0.05
     arrival_z_mm: float = 17.0
     success_threshold_mm: float = 1.0
+    success_yaw_threshold_deg: float | None = None
     eta_linear: float = 0.01
     eta_angular: float = 0.1
     presence_threshold: float = 0.25
@@ -226,6 +236,7 @@ class ControlConfig:
     damping: float = 0.03
     length_scale_mm: float = 100.0
     ema_alpha: float = 0.5
+    hold_orientation_gain_per_s: float = 5.0
     vel_timeout_periods: float = 2.5
     max_steps: int = 3000
     max_duration_s: float = 150.0
@@ -244,6 +255,7 @@ class ControlConfig:
         check_range(self, "damping", 0.0)
         check_range(self, "length_scale_mm", 0.0, lo_open=True)
         check_range(self, "ema_alpha", 0.0, 1.0, lo_open=True)
+        check_range(self, "hold_orientation_gain_per_s", 0.0, 10.0)  # K dt <= 0.5 at 50 ms
         check_range(self, "vel_timeout_periods", 1.0, lo_open=True)  # the watchdog outlasts one tick
         lo, hi = SETTING_RANGES["SetVelTimeout"]
         timeout_s = self.vel_timeout_periods * self.dt_s
@@ -252,6 +264,7 @@ class ControlConfig:
                 f"ControlConfig.vel_timeout_periods * dt_s = {self.vel_timeout_periods} * {self.dt_s} = "
                 f"{timeout_s:g} s: the Meca500 accepts a velocity timeout in [{lo:g}, {hi:g}] s"
             )
+        check_range(self, "success_yaw_threshold_deg", 0.0, 45.0, lo_open=True, allow_none=True)  # 45: any yaw
         check_range(self, "max_steps", 1)
         check_range(self, "max_duration_s", 0.0, lo_open=True)
         check_range(self, "ort_threads", 1)

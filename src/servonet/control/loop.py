@@ -7,6 +7,11 @@ gains by the proportional law (:mod:`servonet.control.offset_law`) and skips the
 EMA: the law is smooth by itself, and the EMA's lag would make its closed loop
 second order, decaying faster than K and overshooting (K = 2/s, α = 0.5 at 50 ms:
 a 2.4/s slow pole instead of 2/s). The law follows the head of the network that runs.
+Rotation: only the yaw about base z is servoed, and only by a policy trained with rotation
+(its head's ``yaw``: direction, the sign of its angular z output at the role's angular gain;
+offset, the proportional law); the x and y rotations are not in the data: their outputs are
+dropped and FK holds the working orientation (:mod:`servonet.control.orientation`), the yaw too
+for a policy without rotation in its data (its angular outputs are noise).
 The admittance branch replaces the network twist while a push is felt.
 :func:`servonet.control.episode.run_episode` feeds it from a rig.
 """
@@ -21,6 +26,7 @@ import numpy as np
 from servonet.control.admittance import AdmittanceBranch
 from servonet.control.config import ControlConfig
 from servonet.control.offset_law import offset_twist
+from servonet.control.orientation import OrientationHold
 from servonet.control.policies import ImageCorrection, as_policy_pair, check_heads
 from servonet.control.safety import SafetyStatus, SafetySupervisor, SafetyVerdict, all_finite
 from servonet.control.smoothing import EmaFilter
@@ -132,6 +138,7 @@ class ServoController:
         self.switch = NetworkSwitch(cfg.switching)
         self.admittance = AdmittanceBranch(cfg.admittance, cfg.dt_s)
         self.ema = EmaFilter(cfg.ema_alpha)
+        self.orientation = OrientationHold(cfg.hold_orientation_gain_per_s)
         ws = WorkspaceConfig() if workspace is None else workspace
         self.safety = SafetySupervisor(
             cfg.safety,
@@ -150,6 +157,7 @@ class ServoController:
         self.switch.reset()
         self.admittance.reset()
         self.ema.reset()
+        self.orientation.reset()
         self.last_twist = np.zeros(6)
         self._handback_from = np.zeros(6)
         self._handback_left = 0
@@ -191,6 +199,7 @@ class ServoController:
         with timer.section("kinematics"):
             tcp = forward_kinematics(q, self.arm)
         z_mm = float(tcp[2, 3])
+        self.orientation.observe(tcp[:3, :3])
         if z_mm <= cfg.arrival_z_mm:
             self.ema.reset()
             self.last_twist = np.zeros(6)
@@ -213,7 +222,8 @@ class ServoController:
         else:
             branch = BRANCH_CNN
             network, policy = self.policies.for_role(self.switch.select(z_mm))
-            proportional = head_of(policy).kind == OFFSET
+            head = head_of(policy)
+            proportional = head.kind == OFFSET
             if frame is None:
                 frame_age, twist = float("inf"), np.zeros(6)
             else:
@@ -225,13 +235,15 @@ class ServoController:
                     raise PolicyError(f"the {network} policy returned shape {v_pred.shape}, expected (6,)")
                 finite = np.nan_to_num(v_pred)
                 if proportional:
-                    twist = offset_twist(v_pred, z_mm - cfg.arrival_z_mm, cfg.offset)
+                    twist = offset_twist(v_pred, z_mm - cfg.arrival_z_mm, cfg.offset, yaw=head.yaw)
                 elif np.linalg.norm(finite[:3]) < self.presence[network]:
                     twist = np.zeros(6)  # no target in view: hold still (ch. 7)
                 else:
                     lin, ang = self._gain(network)
-                    twist = normalize_twist(finite, cfg.eta_linear, cfg.eta_angular)
+                    yaw_only = np.array([0.0, 0.0, finite[5] if head.yaw else 0.0])  # x, y turns: not in the data
+                    twist = normalize_twist(np.concatenate([finite[:3], yaw_only]), cfg.eta_linear, cfg.eta_angular)
                     twist = twist * np.array([lin] * 3 + [ang] * 3)
+                twist = self.orientation.correct(twist, tcp[:3, :3], head.yaw)
             if self._handback_left > 0:
                 s = 1.0 - (self._handback_left - 1) / self._ramp_steps
                 twist = (1.0 - s) * self._handback_from + s * twist

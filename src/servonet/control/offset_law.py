@@ -1,8 +1,9 @@
 """The offset head's proportional law (issue 12) and its settings (``control.offset``).
 
 ``v = K * (offset - aim)`` with ``aim = [0, 0, aim_below_mm]`` below the arrival pose (the
-vertical offset predicted, or from FK: ``z_source``) and
-``ω = K_ang * rotation`` (0 by default: the data hold no rotation), each speed capped
+vertical offset predicted, or from FK: ``z_source``) and ``ω = [0, 0, K_ang * yaw]`` for a
+policy trained with rotation (its head's ``yaw``; the x and y rotations are not in the data and
+stay at the working orientation; without rotation in the data ω = 0), each speed capped
 (direction kept): the cap far away, then exponential convergence with rate K, as IBVS;
 the loop's DLS and safety supervisor follow as for every twist. A prediction that places the arrival much nearer than FK
 says it is (a blank table predicts ~0 anywhere) holds the arm still.
@@ -27,20 +28,22 @@ Z_SOURCES = ("fk", "network")
 class OffsetLawConfig:
     """The offset head's proportional law (issue 12; ours, not the thesis's).
 
-    ``v = gain_per_s * (offset - aim_below_mm * z)`` and ``ω = angular_gain_per_s * rotation``,
-    capped at ``max_linear_mm_s`` and ``max_angular_deg_s`` (direction kept):
+    ``v = gain_per_s * (offset - aim_below_mm * z)`` and ``ω = [0, 0, angular_gain_per_s * yaw]``
+    (policies trained with rotation; ω = 0 otherwise), capped at ``max_linear_mm_s`` and
+    ``max_angular_deg_s`` (direction kept):
     the cap when far, exponential slowing with rate K when near; the safety supervisor's
     joint limits hold as for every twist. It drives the policies whose ``policy.json``
     head is ``offset``; a direction policy keeps ``gains`` (the thesis law).
 
     Attributes:
         gain_per_s: K, 1/s: the remaining linear offset decays as exp(-K t) below the cap.
-        angular_gain_per_s: K for the rotation part, 1/s. 0 (default) holds the orientation:
-            the grid scans keep the base pose's orientation, so every angular label is ~0 and the
-            network's angular outputs are noise (a few 0.1 deg), which K = 2/s would turn into a
-            slow tool rotation that shifts the image; the yaw part of issue 12 will set it.
+        angular_gain_per_s: K_ang for the yaw about base z, 1/s, for a policy trained with
+            rotation (head ``yaw``): the remaining yaw decays as exp(-K_ang t) below the cap.
+            3/s (ours) so a 45° turn ends before the descent does (~1.2 s at the 30 deg/s cap,
+            then 10° decaying at 3/s: 0.06° left 1.7 s later). A policy without rotation in its
+            data never turns (its angular outputs are noise); 0 holds the yaw for every policy.
         max_linear_mm_s: TCP speed cap, mm/s (the schedule's far end).
-        max_angular_deg_s: TCP angular speed cap, deg/s.
+        max_angular_deg_s: TCP angular speed cap, deg/s (the yaw rate far from the arrival yaw).
         aim_below_mm: the law aims this far below the arrival pose, mm, so the TCP crosses
             z_a (the arrival rule) in finite time: an exponential never reaches its target.
             From d mm above z_a, below the cap, arrival takes ln((d + aim) / aim) / K s; the
@@ -61,9 +64,9 @@ class OffsetLawConfig:
     """
 
     gain_per_s: float = 2.0
-    angular_gain_per_s: float = 0.0
+    angular_gain_per_s: float = 3.0
     max_linear_mm_s: float = 80.0
-    max_angular_deg_s: float = 10.0
+    max_angular_deg_s: float = 30.0
     aim_below_mm: float = 0.5
     presence_fraction: float = 0.5
     presence_above_mm: float = 5.0
@@ -80,7 +83,7 @@ class OffsetLawConfig:
         check_range(self, "presence_above_mm", 0.0)
 
 
-def offset_twist(offset: np.ndarray, height_mm: float, cfg: OffsetLawConfig) -> np.ndarray:
+def offset_twist(offset: np.ndarray, height_mm: float, cfg: OffsetLawConfig, yaw: bool = False) -> np.ndarray:
     """The commanded twist for a predicted offset.
 
     Args:
@@ -89,6 +92,7 @@ def offset_twist(offset: np.ndarray, height_mm: float, cfg: OffsetLawConfig) -> 
         height_mm: the TCP's height above z_a from FK, mm (the presence gate; the vertical
             offset with ``z_source=fk``).
         cfg: the law's settings.
+        yaw: the policy was trained with rotation: servo the z rotation (else ω = 0).
 
     Returns:
         (6,) twist ``[mm/s, deg/s]``; zeros when the presence gate holds the arm.
@@ -98,5 +102,6 @@ def offset_twist(offset: np.ndarray, height_mm: float, cfg: OffsetLawConfig) -> 
         return np.zeros(6)  # the image does not show the target this far below: no target, no motion
     dz = -height_mm if cfg.z_source == "fk" else off[2]
     aim = np.array([off[0], off[1], dz - cfg.aim_below_mm])
-    twist = np.concatenate([cfg.gain_per_s * aim, cfg.angular_gain_per_s * off[3:]])
+    omega = np.array([0.0, 0.0, cfg.angular_gain_per_s * off[5] if yaw else 0.0])
+    twist = np.concatenate([cfg.gain_per_s * aim, omega])
     return clip_twist(twist, cfg.max_linear_mm_s, cfg.max_angular_deg_s)

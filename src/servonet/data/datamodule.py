@@ -131,7 +131,8 @@ class VelocityDataModule(pl.LightningDataModule):
     Attributes (after :meth:`setup`, or lazily for the first three):
         meta: merged meta dicts (``kind``, ``dataset_hash``, ``image_hw``,
             ``source_image_hw``, ``n_frames``, ``n_trajectories``, ``split``,
-            ``head``, ``arrival_z_mm`` (offset head: the one z_a of every folder),
+            ``head``, ``arrival_z_mm`` (offset head: the one z_a of every folder), ``yaw``
+            (every folder collected with rotation, ``grid.yaw_range_deg`` > 0),
             ``datasets``: each folder's meta.json plus ``path``).
         dataset_hash: content hash over all folders (one folder: its own hash).
         train_indices, val_indices: sorted global sample indices.
@@ -199,6 +200,7 @@ class VelocityDataModule(pl.LightningDataModule):
                 "n_val": len(self.val_indices),
             },
             "head": self.head.kind,
+            "yaw": self._yaw(metas),
             "datasets": metas,
         }
         if self.head.kind != DIRECTION:
@@ -212,6 +214,17 @@ class VelocityDataModule(pl.LightningDataModule):
         return np.concatenate(
             [self.head.to_target(offset_labels(m, t, Path(m["path"]))) for m, t in zip(metas, tables, strict=True)]
         )
+
+    def _yaw(self, metas: list[dict]) -> bool:
+        """Whether every folder was collected with rotation (a mix is refused: its angular labels disagree)."""
+        turned = {float((m.get("grid") or {}).get("yaw_range_deg", 0.0)) > 0 for m in metas}
+        if len(turned) != 1:
+            with_yaw = [m["path"] for m in metas if float((m.get("grid") or {}).get("yaw_range_deg", 0.0)) > 0]
+            raise DatasetError(
+                f"data.paths={self.cfg.paths}: only {with_yaw} were collected with rotation (grid.yaw_range_deg > 0); "
+                "the others' angular labels are 0 at any die yaw: train on folders collected alike"
+            )
+        return turned.pop()
 
     def _arrival_z_mm(self, metas: list[dict]) -> float:
         """The arrival height every folder's offsets point to (one for all: the policy servoes to it)."""

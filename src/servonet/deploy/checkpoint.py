@@ -52,8 +52,9 @@ def training_record(checkpoint: str | Path) -> dict:
     """What the training run left next to the checkpoint (``<out_dir>/metrics.json``, ``config.yaml``).
 
     Returns:
-        ``{"run_id", "dataset_hash", "kind", "arrival_z_mm", "val_metrics", "dataset_paths"}`` with None
-        where unknown (``arrival_z_mm``: the offset head's z_a, recorded by training).
+        ``{"run_id", "dataset_hash", "kind", "arrival_z_mm", "yaw", "val_metrics", "dataset_paths"}`` with
+        None where unknown (``arrival_z_mm``: the offset head's z_a, recorded by training; ``yaw``: the
+        data was collected with rotation, False when not recorded).
     """
     run_dir = Path(checkpoint).resolve().parent.parent
     rec: dict[str, Any] = {
@@ -61,6 +62,7 @@ def training_record(checkpoint: str | Path) -> dict:
         "dataset_hash": None,
         "kind": None,
         "arrival_z_mm": None,
+        "yaw": False,
         "val_metrics": {},
         "dataset_paths": [],
     }
@@ -73,6 +75,7 @@ def training_record(checkpoint: str | Path) -> dict:
             dataset_hash=meta.get("dataset_hash"),
             kind=meta.get("kind"),
             arrival_z_mm=meta.get("arrival_z_mm"),
+            yaw=bool(meta.get("yaw", False)),
             val_metrics=data.get("val") or {},
         )
     config = run_dir / "config.yaml"

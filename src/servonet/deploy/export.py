@@ -215,7 +215,8 @@ def export_policy(
         "checkpoint": str(Path(checkpoint).resolve()),
         "val_metrics": rec["val_metrics"],
     }
-    head = split_model(hp["model"])[1].exported(rec["arrival_z_mm"], Path(checkpoint).resolve().parent.parent)
+    run_dir = Path(checkpoint).resolve().parent.parent
+    head = split_model(hp["model"])[1].exported(rec["arrival_z_mm"], run_dir, yaw=rec["yaw"])
     meta = policy_metadata(role, (h, w), images[0].shape[:2], hp["model"], head, opset, training)
     measured_on = [dataset] if explicit_dataset else rec["dataset_paths"] or [dataset]  # presence, reference view
     if reference is not None and reference.enabled:
