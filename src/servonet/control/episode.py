@@ -60,6 +60,12 @@ class EpisodeResult:
     timing: dict = field(default_factory=dict)
 
 
+def _target_yaw_deg(rig: Any) -> float | None:
+    """The die's yaw as it lies (sim), deg; None on hardware or without a die."""
+    read = getattr(getattr(rig, "world", None), "die_yaw_deg", None)
+    return None if read is None else read()
+
+
 def _target_xy(rig: Any) -> np.ndarray | None:
     world = getattr(rig, "world", None)
     return None if world is None else world.die_xy_mm()
@@ -226,6 +232,8 @@ def run_episode(
             t0,
             success_threshold_mm=cfg.success_threshold_mm,
             measured=getattr(rig, "world", None) is not None,
+            target_yaw_deg=_target_yaw_deg(rig),
+            success_yaw_threshold_deg=cfg.success_yaw_threshold_deg,
         )
         if failure is not None:
             summary["error"] = f"{type(failure).__name__}: {failure}" if str(failure) else type(failure).__name__

@@ -43,7 +43,8 @@ def episode_metrics(
 
     Returns:
         ``success``, ``reached``, ``stop_reason``, ``final_error_mm`` (NaN
-        without die), ``final_dx_mm``, ``final_dy_mm`` (TCP − die),
+        without die), ``final_yaw_error_deg`` (fingers vs the die's faces mod 90°, NaN
+        without die), ``die_yaw_deg`` (as it lay at the end, NaN without), ``final_dx_mm``, ``final_dy_mm`` (TCP − die),
         ``final_x_mm``, ``final_y_mm``, ``final_z_mm``, ``die_final_x_mm``,
         ``die_final_y_mm`` (where the die ended, NaN without), ``time_to_target_s``
         (NaN unless reached), ``duration_s``, ``steps``, ``path_length_mm``,
@@ -75,6 +76,7 @@ def episode_metrics(
         "reached": reached,
         "stop_reason": str(s.get("stop_reason", "")),
         "final_error_mm": err,
+        "final_yaw_error_deg": _NAN if target is None else _num(s.get("final_yaw_error_deg")),
         "final_dx_mm": dx,
         "final_dy_mm": dy,
         "handover_error_mm": handover,
@@ -99,7 +101,7 @@ def episode_metrics(
 
 
 def error_stats(errors_mm: ArrayLike) -> dict[str, float]:
-    """Median, p95 and max of the finite final errors (NaN when there are none), mm."""
+    """Median, p95 and max of the finite final errors (NaN when there are none), in their unit (mm, deg)."""
     e = np.asarray(errors_mm, dtype=float)
     e = e[np.isfinite(e)]
     if e.size == 0:
@@ -117,7 +119,8 @@ def aggregate(rows: pd.DataFrame) -> dict[str, object]:
 
     Returns:
         ``episodes``, ``success_rate``, ``reached_rate``, ``final_error_mm``
-        ``{median, p95, max}`` (over episodes with a die), ``handover_error_mm``
+        ``{median, p95, max}`` (over episodes with a die), ``final_yaw_error_deg``
+        ``{median, p95, max}`` (the same episodes; NaN where no yaw was measured), ``handover_error_mm``
         ``{median, p95, max}``, ``time_to_target_s``
         ``{median, max}``, ``path_length_mm_median``, ``max_joint_speed_ratio``
         (max), ``min_manipulability`` (min), ``safety_events`` (sum).
@@ -132,6 +135,7 @@ def aggregate(rows: pd.DataFrame) -> dict[str, object]:
         "success_rate": float(rows["success"].astype(float).mean()),
         "reached_rate": float(rows["reached"].astype(float).mean()),
         "final_error_mm": error_stats(rows["final_error_mm"]),
+        "final_yaw_error_deg": error_stats(rows.get("final_yaw_error_deg", [])),
         "handover_error_mm": error_stats(rows["handover_error_mm"]),
         "time_to_target_s": {
             "median": float(np.median(ttt)) if ttt.size else _NAN,

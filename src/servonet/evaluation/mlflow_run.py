@@ -19,13 +19,13 @@ from servonet.tracking import log_run, policy_tags, run_tags
 __all__ = ["flat_metrics", "log_evaluation"]
 
 _AGGREGATES = ("success_rate", "reached_rate", "max_joint_speed_ratio", "min_manipulability", "safety_events")
-_ERROR_STATS = ("final_error_mm", "handover_error_mm")
+_ERROR_STATS = ("final_error_mm", "final_yaw_error_deg", "handover_error_mm")
 
 
 def _numbers(agg: Mapping[str, Any]) -> dict[str, Any]:
     """The metrics of one aggregate (``final_error_mm_p95``, ...); None where not defined."""
     row = {k: agg.get(k) for k in _AGGREGATES}
-    return row | {f"{name}_{stat}": v for name in _ERROR_STATS for stat, v in agg[name].items()}
+    return row | {f"{name}_{stat}": v for name in _ERROR_STATS for stat, v in (agg.get(name) or {}).items()}
 
 
 def flat_metrics(report: Mapping[str, Any]) -> dict[str, float]:

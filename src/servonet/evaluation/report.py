@@ -80,15 +80,18 @@ def report_markdown(report: Mapping[str, Any]) -> str:
     """A markdown table: one line per baseline × scenario, then per baseline."""
     head = (
         "| baseline | scenario | episodes | success | final error median / p95 / max (mm) "
+        "| final yaw error median / p95 (deg) "
         "| error at h median / p95 (mm) | time to target (s) | path (mm) | max q̇/limit | min manip. | safety events |\n"
-        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n"
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n"
     )
 
     def line(b: str, s: str, g: Mapping[str, Any]) -> str:
         e, h = g["final_error_mm"], g["handover_error_mm"]
+        y = g.get("final_yaw_error_deg") or {}
         return (
             f"| {b} | {s} | {g['episodes']} | {100 * g['success_rate']:.1f} % "
-            f"| {_fmt(e['median'])} / {_fmt(e['p95'])} / {_fmt(e['max'])} | {_fmt(h['median'])} / {_fmt(h['p95'])} "
+            f"| {_fmt(e['median'])} / {_fmt(e['p95'])} / {_fmt(e['max'])} "
+            f"| {_fmt(y.get('median'))} / {_fmt(y.get('p95'))} | {_fmt(h['median'])} / {_fmt(h['p95'])} "
             f"| {_fmt(g['time_to_target_s']['median'])} | {_fmt(g['path_length_mm_median'], 4)} "
             f"| {_fmt(g['max_joint_speed_ratio'])} | {_fmt(g['min_manipulability'])} | {g['safety_events']} |\n"
         )

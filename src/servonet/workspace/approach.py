@@ -114,7 +114,7 @@ def line_samples(start: np.ndarray, arrival: np.ndarray, step_mm: float) -> np.n
     a, b = np.asarray(start, dtype=float), np.asarray(arrival, dtype=float)
     r0, r1 = euler_xyz_to_matrix(a[3:]), euler_xyz_to_matrix(b[3:])
     turn_deg = float(np.linalg.norm(rotation_vector_deg(r0.T @ r1)))
-    n = max(1, math.ceil(max(np.linalg.norm(b[:3] - a[:3]), turn_deg) / step_mm))
+    n = max(1, math.ceil(max(float(np.linalg.norm(b[:3] - a[:3])), turn_deg) / step_mm))
     t = np.linspace(0.0, 1.0, n + 1)[:, None]
     out = a + t * (b - a)
     if np.array_equal(a[3:], b[3:]):
