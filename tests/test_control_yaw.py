@@ -207,3 +207,17 @@ def test_the_report_carries_the_final_yaw_error(tmp_path):
     assert report["final_yaw_error_deg"]["p95"] == pytest.approx(2.0)
     md = (tmp_path / "report.md").read_text()
     assert "final yaw error median / p95 (deg)" in md and "| 0.5 / 2 |" in md
+
+
+def test_an_episode_that_servoes_yaw_checks_the_turned_arrival_before_motion():
+    from servonet.control.targets import episode_targets
+    from servonet.workspace import WorkspaceConfig, check_targets
+
+    cfg, ws = ControlConfig(), WorkspaceConfig()
+    plain = episode_targets("", BASE, [(262.0, -12.0)], cfg, ws)
+    turned = episode_targets("", BASE, [(262.0, -12.0)], cfg, ws, die_yaw_deg=67.0)
+    assert len(turned) == len(plain) + 1
+    last = turned[-1]
+    assert "turned -23.0 deg" in last.label and last.approach_from == tuple(BASE)
+    assert _tool_yaw(last.pose) == pytest.approx(-23.0) and last.pose[:3] == (262.0, -12.0, cfg.arrival_z_mm)
+    check_targets(turned, ws)  # the region's arrivals stay reachable turned to +-45

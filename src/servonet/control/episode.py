@@ -33,6 +33,7 @@ from servonet.control.targets import episode_targets
 from servonet.control.timing import SectionTimer, period_stats
 from servonet.devices import Camera
 from servonet.errors import ServonetError
+from servonet.heads import head_of
 from servonet.kinematics import MECA500, ArmModel, forward_kinematics, matrix_to_pose
 from servonet.workspace import WorkspaceConfig, check_targets
 
@@ -58,6 +59,14 @@ class EpisodeResult:
     steps: pd.DataFrame
     summary: dict
     timing: dict = field(default_factory=dict)
+
+
+def _planned_die_yaw(rig: Any, die: tuple[float, float, float] | None) -> float | None:
+    """The yaw the die will lie at, deg: the placement's plus the drawn die yaw (sim), or the one on the table."""
+    if die is None:
+        return _target_yaw_deg(rig)
+    drawn = getattr(getattr(rig, "world", None), "drawn_die_yaw_deg", None)
+    return float(die[2]) + (0.0 if drawn is None else float(drawn()))
 
 
 def _target_yaw_deg(rig: Any) -> float | None:
@@ -141,7 +150,11 @@ def run_episode(
     q_now = robot.joints_deg()
     target = die[:2] if die is not None else _target_xy(rig)
     current = matrix_to_pose(forward_kinematics(q_now, arm))
-    targets = episode_targets("", start_pose, [] if target is None else [target], cfg, ws, current_pose=current)
+    turns = any(head_of(p).yaw for p in pair.all())
+    lying = _planned_die_yaw(rig, die) if turns else None
+    targets = episode_targets(
+        "", start_pose, [] if target is None else [target], cfg, ws, current_pose=current, die_yaw_deg=lying
+    )
     check_targets(targets, ws, arm, seed_deg=q_now)
     controller = ServoController(pair, cfg, arm, ws, image_correction)
     timer = SectionTimer(cfg.dt_s)

@@ -5,7 +5,9 @@ rig, what :func:`~servonet.control.episode.run_episode` checks before its first
 motion and what evaluation checks for every placement before the first
 episode; :func:`servonet.workspace.check_targets` does the checking. The
 arrival pose is the die's xy at z_a with the start's orientation, reached
-along the straight line from the start (the servo loop's approach).
+along the straight line from the start (the servo loop's approach); for a loop that servoes
+the yaw (a policy trained with rotation) also turned to the die's faces (its yaw folded into
+[-45, 45) from the start's), the pose the loop then ends in.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from servonet.control.config import ControlConfig
+from servonet.kinematics import fold_yaw_deg, yawed_pose
 from servonet.workspace import Floor, Target, WorkspaceConfig, check_arrival_height, episode_floor
 
 __all__ = ["arrival_over", "episode_floor_of", "episode_targets"]
@@ -39,6 +42,7 @@ def episode_targets(
     cfg: ControlConfig,
     workspace: WorkspaceConfig,
     current_pose: Sequence[float] | np.ndarray | None = None,
+    die_yaw_deg: float | None = None,
 ) -> list[Target]:
     """The targets of one episode.
 
@@ -49,6 +53,8 @@ def episode_targets(
         cfg: the loop (z_a, safety margin).
         workspace: table plane and clearance.
         current_pose: (6,) where the arm is, when ``start_pose`` is None (the approach starts there).
+        die_yaw_deg: the die's yaw as it will lie, deg, when the loop servoes the yaw: each arrival
+            is checked turned to its faces too; None: the start's orientation only.
 
     Returns:
         The start pose (when given) and one arrival per die position, each reached along the line
@@ -70,4 +76,10 @@ def episode_targets(
     for k, xy in enumerate(dies_xy_mm):
         label = f"{prefix}arrival" if k == 0 else f"{prefix}arrival after die move {k}"
         targets.append(Target(label, tuple(arrival_over(xy, cfg, origin[3:])), approach_from=origin, floor=floor))
+        if die_yaw_deg is not None:
+            turn = float(fold_yaw_deg(die_yaw_deg))  # from the working orientation, as the loop turns
+            turned = yawed_pose(arrival_over(xy, cfg, origin[3:]), turn)
+            targets.append(
+                Target(f"{label} turned {turn:.1f} deg to the die", tuple(turned), approach_from=origin, floor=floor)
+            )
     return targets

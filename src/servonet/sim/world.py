@@ -198,6 +198,10 @@ class SimWorld:
         """Die centre (x, y) in mm, or None when absent."""
         return None if self._die_xy_yaw is None else np.array(self._die_xy_yaw[:2])
 
+    def drawn_die_yaw_deg(self) -> float:
+        """The yaw the drawn die factor adds to every placement, deg (0 in the nominal world)."""
+        return float(self._appearance.die_yaw_offset_deg())
+
     def die_yaw_deg(self) -> float | None:
         """The die's yaw as it lies, deg: the placement's plus the drawn die factor's (None when absent)."""
         if self._die_xy_yaw is None:
