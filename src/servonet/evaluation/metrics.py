@@ -44,7 +44,7 @@ def episode_metrics(
     Returns:
         ``success``, ``reached``, ``stop_reason``, ``final_error_mm`` (NaN
         without die), ``final_yaw_error_deg`` (fingers vs the die's faces mod 90°, NaN
-        without die), ``die_yaw_deg`` (as it lay at the end, NaN without), ``final_dx_mm``, ``final_dy_mm`` (TCP − die),
+        without die), ``final_dx_mm``, ``final_dy_mm`` (TCP − die),
         ``final_x_mm``, ``final_y_mm``, ``final_z_mm``, ``die_final_x_mm``,
         ``die_final_y_mm`` (where the die ended, NaN without), ``time_to_target_s``
         (NaN unless reached), ``duration_s``, ``steps``, ``path_length_mm``,
