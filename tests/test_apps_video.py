@@ -31,7 +31,20 @@ def _interrupting(writer, on_call: int):
     return writer
 
 
-def test_ctrl_c_mid_write_finishes_the_frame_then_raises(tmp_path, monkeypatch):
+@pytest.fixture
+def sigint_before(request):
+    """Installs ``request.param`` as the SIGINT disposition for one test; puts the original back after.
+
+    The test must not depend on how pytest was started: an interactive shell gives Python's
+    ``default_int_handler``, a background job or a CI runner ``SIG_IGN``.
+    """
+    original = signal.signal(signal.SIGINT, request.param)
+    yield request.param
+    signal.signal(signal.SIGINT, original)
+
+
+@pytest.mark.parametrize("sigint_before", [signal.default_int_handler], indirect=True, ids=["default_int_handler"])
+def test_ctrl_c_mid_write_finishes_the_frame_then_raises(sigint_before, tmp_path, monkeypatch):
     get_writer = imageio.get_writer
     monkeypatch.setattr(imageio, "get_writer", lambda *a, **k: _interrupting(get_writer(*a, **k), on_call=2))
     rec = VideoRecorder(tmp_path, fps=20.0, scene=False, overlay=False)
@@ -42,6 +55,20 @@ def test_ctrl_c_mid_write_finishes_the_frame_then_raises(tmp_path, monkeypatch):
     (path,) = rec.close()
     with imageio.get_reader(path) as reader:  # opens: the index was written
         assert reader.count_frames() == 2  # the interrupted frame is in it
+
+
+@pytest.mark.parametrize("sigint_before", [signal.SIG_IGN], indirect=True, ids=["SIG_IGN"])
+def test_an_ignored_ctrl_c_stays_ignored(sigint_before, tmp_path, monkeypatch):
+    """Started from a background job: the SIGINT is ignored, every frame is written, SIG_IGN stays."""
+    get_writer = imageio.get_writer
+    monkeypatch.setattr(imageio, "get_writer", lambda *a, **k: _interrupting(get_writer(*a, **k), on_call=2))
+    rec = VideoRecorder(tmp_path, fps=20.0, scene=False, overlay=False)
+    for _ in range(3):
+        rec.add(_Frame(), None, {})  # nothing raised
+    assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    (path,) = rec.close()
+    with imageio.get_reader(path) as reader:
+        assert reader.count_frames() == 3
 
 
 def test_a_handler_that_stops_the_arm_is_never_held(tmp_path, monkeypatch):

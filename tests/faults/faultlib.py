@@ -36,17 +36,27 @@ def servo_overrides(policies: Any, out: Path) -> list[str]:
 
 
 def cli(app: str, *args: str, tmp_path: Path, **popen) -> subprocess.Popen:
-    """Starts ``servonet-<app> *args`` (Hydra's run dir under ``tmp_path``, SIGINT deliverable)."""
-    if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:  # a background shell's: children would inherit it
-        signal.signal(signal.SIGINT, signal.default_int_handler)  # handlers (unlike SIG_IGN) reset at exec
-    return subprocess.Popen(
-        [str(BIN / f"servonet-{app}"), *args, f"hydra.run.dir={tmp_path / 'hydra' / app}"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        env={**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")},
-        **popen,
-    )
+    """Starts ``servonet-<app> *args`` (Hydra's run dir under ``tmp_path``, SIGINT deliverable).
+
+    A background shell starts pytest with SIGINT ignored, which a child inherits through exec
+    (a handler does not: it resets to the default). The disposition is changed only around the
+    fork, so this process's (and every later test's) SIGINT handling stays what it was.
+    """
+    previous = signal.getsignal(signal.SIGINT)
+    if previous == signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        return subprocess.Popen(
+            [str(BIN / f"servonet-{app}"), *args, f"hydra.run.dir={tmp_path / 'hydra' / app}"],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env={**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")},
+            **popen,
+        )
+    finally:
+        if previous == signal.SIG_IGN:
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def run_cli(app: str, *args: str, tmp_path: Path, timeout_s: float = 300) -> subprocess.CompletedProcess:
