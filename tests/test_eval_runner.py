@@ -53,7 +53,7 @@ def test_robustness_selects_one_scenario_per_factor_and_all():
 
     cfg = compose_app("evaluate", ["scenario=robustness", "out=x"])
     assert sorted(cfg.scenarios) == sorted([f"vary_{f}" for f in FACTORS] + ["vary_all"])
-    with pytest.raises(Exception, match=r"ScenarioConfig.vary\[0\]='lite' is not one of"):
+    with pytest.raises(ConfigError, match=r"ScenarioConfig.vary\[0\]='lite' is not one of"):
         OmegaConf.to_object(compose_app("evaluate", ["scenarios.nominal.vary=[lite]", "out=x"]).scenarios.nominal)
 
 

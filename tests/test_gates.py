@@ -40,3 +40,15 @@ def test_the_package_ships_its_pep_561_marker():
     package_data = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]
     assert "py.typed" in package_data["servonet"]
     assert (REPO / "src" / "servonet" / "py.typed").is_file()
+
+
+def test_no_test_expects_a_bare_exception():
+    """``pytest.raises(Exception, ...)`` passes on any bug that raises: each test names the error type."""
+    blind = re.compile(r"pytest\.raises\(\s*(?:Base)?Exception\b")
+    found = [
+        f"{path.relative_to(REPO)}:{n}"
+        for path in sorted((REPO / "tests").rglob("*.py"))
+        for n, line in enumerate(path.read_text().splitlines(), 1)
+        if blind.search(line) and path.name != "test_gates.py"
+    ]
+    assert not found, "name the error type (ConfigError, HardwareError, ...): " + ", ".join(found)

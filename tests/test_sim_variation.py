@@ -93,7 +93,7 @@ def test_ranges_are_validated_naming_the_key():
         ClutterVariation(shapes=["cone"])
     from conftest import compose_app
 
-    with pytest.raises(Exception, match=r"jpeg_quality\[0\]=0 is out of range"):
+    with pytest.raises(ConfigError, match=r"CameraVariation.jpeg_quality\[0\]=0 is out of range"):
         from omegaconf import OmegaConf
 
         OmegaConf.to_object(compose_app("collect", ["world.randomize.camera.jpeg_quality=[0,90]"]).world)
