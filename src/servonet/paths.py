@@ -26,7 +26,7 @@ from omegaconf import MISSING, OmegaConf
 from servonet.conf import CONF_DIR
 from servonet.config_utils import as_schema
 
-__all__ = ["ROOT_ENV", "PathsConfig", "runs_root", "default_paths", "register"]
+__all__ = ["ROOT_ENV", "PathsConfig", "runs_root", "default_paths", "claim_out_folder", "register"]
 
 ROOT_ENV = "SERVONET_ROOT"
 ROOT_RESOLVER = "servonet.root"
@@ -70,6 +70,31 @@ def default_paths() -> PathsConfig:
     """``conf/paths/default.yaml`` resolved, for code outside a composed config."""
     node = OmegaConf.load(CONF_DIR / "paths" / "default.yaml")
     return as_schema({k: v for k, v in node.items() if k != "defaults"}, PathsConfig)
+
+
+def claim_out_folder(out: str | Path, record: str) -> Path:
+    """Refuses an ``out`` that already holds anything: a record is never overwritten.
+
+    Args:
+        out: the folder a command is about to write its record into.
+        record: what it writes, for the message (``"a servo record"``, ``"an evaluation report"``).
+
+    Returns:
+        ``out`` as a Path (it may not exist yet: nothing is created here).
+
+    Raises:
+        ConfigError: ``out`` exists and is not an empty folder (nothing was written).
+    """
+    from servonet.errors import ConfigError
+
+    out = Path(out)
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        held = sorted(p.name for p in out.iterdir())[:4] if out.is_dir() else ["a file"]
+        raise ConfigError(
+            f"out={out} already holds {', '.join(held)}: {record} is never overwritten and nothing was "
+            "written. Give a new out= (the default is a fresh timestamped folder) or remove that one"
+        )
+    return out
 
 
 def register(cs: ConfigStore) -> None:

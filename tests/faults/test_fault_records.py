@@ -137,3 +137,27 @@ def test_out_holding_a_record_is_refused_and_left_untouched(tiny_policies, tmp_p
     with pytest.raises(ConfigError, match="never overwritten"):
         servo(_servo_cfg(tiny_policies, out, "control.max_steps=5"))
     assert file_digests(out) == before
+
+
+def test_evaluate_out_holding_a_report_is_refused_before_anything_runs(tmp_path, monkeypatch):
+    """``servonet-evaluate out=`` an earlier report: it was overwritten (episodes.csv, report.json) without a word."""
+    from servonet.evaluation import evaluate
+    from servonet.evaluation.plan import EpisodePlan
+
+    monkeypatch.setattr(EpisodePlan, "load_policies", lambda self: pytest.fail("policies loaded"))
+    out = tmp_path / "eval"
+    out.mkdir()
+    (out / "report.json").write_text('{"success_rate": 0.98}')
+    (out / "episodes.csv").write_text("scenario,baseline,success\nnominal,IBVS,True\n")
+    before = file_digests(out)
+    cfg = compose_app("evaluate", ["baseline=ibvs", "episodes=1", "progress=false", "mlflow.enabled=false"])
+    cfg.out = str(out)
+    with pytest.raises(ConfigError, match=r"already holds episodes.csv, report.json: an evaluation report is never"):
+        evaluate(cfg)
+    assert file_digests(out) == before
+    cfg.out = str(tmp_path / "hardware")  # a refusal of the settings comes first and writes nothing either
+    cfg.robot = compose_app("evaluate", ["robot=meca500"]).robot
+    cfg.workers = 2
+    with pytest.raises(ConfigError, match=r"workers=2 needs a simulated rig"):
+        evaluate(cfg)
+    assert not (tmp_path / "hardware").exists()

@@ -22,12 +22,13 @@ from servonet.control.episode import EpisodeResult, run_episode
 from servonet.control.policies import PolicyPair, check_heads
 from servonet.control.record import write_record
 from servonet.control.targets import episode_targets
-from servonet.errors import ConfigError, InterruptedRunError, PolicyError
+from servonet.errors import InterruptedRunError, PolicyError
 from servonet.evaluation.events import EventsConfig, ScriptedEvents
 from servonet.kinematics import MECA500
+from servonet.paths import claim_out_folder
 from servonet.workspace import WorkspaceConfig, check_targets
 
-__all__ = ["EXIT_NOT_REACHED", "claim_record_folder", "exit_code", "log_to_mlflow", "outcome_line", "servo"]
+__all__ = ["EXIT_NOT_REACHED", "exit_code", "log_to_mlflow", "outcome_line", "servo"]
 
 EXIT_NOT_REACHED = 3
 """``servonet-servo``'s exit code when the run ended without reaching the die (any stop but
@@ -95,20 +96,6 @@ def log_to_mlflow(cfg: DictConfig, result: EpisodeResult, out: Path, status: str
     )
 
 
-def claim_record_folder(out: Path) -> None:
-    """Refuses an ``out`` that already holds anything: a record is never overwritten.
-
-    Raises:
-        ConfigError: ``out`` exists and is not an empty folder (nothing was written).
-    """
-    if out.exists() and (not out.is_dir() or any(out.iterdir())):
-        held = sorted(p.name for p in out.iterdir())[:4] if out.is_dir() else ["a file"]
-        raise ConfigError(
-            f"out={out} already holds {', '.join(held)}: a servo record is never overwritten and nothing was "
-            "written. Give a new out= (the default is a fresh timestamped folder) or remove that one"
-        )
-
-
 def servo(cfg: DictConfig) -> EpisodeResult:
     """One recorded run from a composed ``conf/servo.yaml``.
 
@@ -130,7 +117,7 @@ def servo(cfg: DictConfig) -> EpisodeResult:
     from servonet.vision.mount import MountCorrection
 
     out = Path(cfg.out)
-    claim_record_folder(out)
+    claim_out_folder(out, "a servo record")
     validate_config(cfg)
     control = cast(ControlConfig, OmegaConf.to_object(cfg.control))
     events_cfg = cast(EventsConfig, OmegaConf.to_object(cfg.events))

@@ -26,7 +26,7 @@ from omegaconf import DictConfig, OmegaConf
 from servonet.data.recorders import resolve_workers, simulated_rig
 from servonet.errors import ConfigError
 
-__all__ = ["run_episodes"]
+__all__ = ["check_workers", "run_episodes"]
 
 Task = tuple[str, str, int]
 _PLAN: Any = None  # the worker process's EpisodePlan
@@ -118,6 +118,19 @@ def _ray(cfg: DictConfig, tasks: list[Task], workers: int, on_row: Callable[[dic
             ray.shutdown()
 
 
+def check_workers(cfg: DictConfig) -> None:
+    """Refuses ``workers`` / ``ray.address`` that the rig cannot run, before anything is written or loaded.
+
+    Raises:
+        ConfigError: ``workers`` < 1, or > 1 (or Ray) with a real robot, camera or force sensor.
+    """
+    if cfg.ray.address and not simulated_rig(cfg):
+        raise ConfigError(
+            f"ray.address={cfg.ray.address} needs a simulated rig (robot=sim camera=sim): a real rig has one arm"
+        )
+    resolve_workers(cfg, 1)
+
+
 def run_episodes(cfg: DictConfig, plan: Any, tasks: list[Task], on_row: Callable[[dict], None]) -> list[dict]:
     """The report rows of ``tasks``, in that order, run where ``cfg.workers`` / ``cfg.ray.address`` say.
 
@@ -130,12 +143,9 @@ def run_episodes(cfg: DictConfig, plan: Any, tasks: list[Task], on_row: Callable
     Raises:
         ConfigError: ``workers`` > 1 (or Ray) with a real robot, camera or force sensor.
     """
+    check_workers(cfg)
     workers = resolve_workers(cfg, len(tasks)) if tasks else 1
     if cfg.ray.address:
-        if not simulated_rig(cfg):
-            raise ConfigError(
-                f"ray.address={cfg.ray.address} needs a simulated rig (robot=sim camera=sim): a real rig has one arm"
-            )
         return _ray(cfg, tasks, workers, on_row)
     if workers == 1:
         rows = []

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from contextlib import contextmanager
-from pathlib import Path
 from typing import Any
 
 import pandas as pd
@@ -20,10 +19,11 @@ from omegaconf import DictConfig
 from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from servonet.evaluation.mlflow_run import log_evaluation
-from servonet.evaluation.parallel import run_episodes
+from servonet.evaluation.parallel import check_workers, run_episodes
 from servonet.evaluation.placements import write_placements
 from servonet.evaluation.plan import EpisodePlan, check_plan
 from servonet.evaluation.report import write_report
+from servonet.paths import claim_out_folder
 from servonet.progress import open_progress
 
 __all__ = ["evaluate"]
@@ -48,6 +48,8 @@ def _progress(enabled: bool, total: int) -> Iterator[tuple[Any, Any]]:
 def evaluate(cfg: DictConfig, command: str = "") -> dict:
     """Runs every selected scenario × baseline × placement; writes the report into ``cfg.out``.
 
+    ``cfg.out`` must not exist yet, or be empty: a report is never overwritten.
+
     Episodes run in this process (``workers=1``), in ``workers`` local processes, or on a
     Ray cluster (``ray.address``) (:func:`servonet.evaluation.parallel.run_episodes`): the
     same rows in the same order either way.
@@ -58,10 +60,14 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
 
     Returns:
         The report dict (as in ``report.json``).
+
+    Raises:
+        ConfigError: a setting the rig cannot run, or ``out`` already holds files (nothing written).
     """
-    out = Path(cfg.out)
-    out.mkdir(parents=True, exist_ok=True)
     episodes = EpisodePlan(cfg)
+    check_workers(cfg)
+    out = claim_out_folder(cfg.out, "an evaluation report")
+    out.mkdir(parents=True, exist_ok=True)
     scenarios, plan, policies = episodes.scenarios, episodes.placements, episodes.policies
     for n, pls in plan.items():
         write_placements(out / f"placements_{n}.csv", pls)
