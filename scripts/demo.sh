@@ -58,6 +58,7 @@ fi
 
 step "6/7 evaluate: coarse-only vs two-network vs IBVS on unseen placements (conf/demo/evaluate.yaml),"
 echo "    then the two-network scheme vs IBVS under each variation factor (conf/demo/evaluate_robustness.yaml)"
+rm -rf "$OUT/eval" "$OUT/eval_robustness"  # servonet-evaluate never overwrites a report either
 $B/servonet-evaluate "${POLICIES[@]}" +demo=evaluate out="$OUT/eval"
 $B/servonet-evaluate "${POLICIES[@]}" +demo=evaluate_robustness out="$OUT/eval_robustness"
 
