@@ -67,6 +67,33 @@ UNSAFE_OTHER_APPS = [
 ]
 
 
+# The fast lane (scripts/test.sh --fast) keeps the rows as filed (and one per group); every other
+# row composes a whole app config (~0.5 s each on a loaded 2-core machine) and runs in the full lane.
+FAST_ROWS = {
+    "control.safety.speed_limit_fraction=5",
+    "control.ema_alpha=2",
+    "control.vel_timeout_periods=100",
+    "robot=meca500 robot.vel_timeout_s=5",
+    "collect grid.speed_mm_s=5000",
+    "twin port=70000",
+}
+
+
+def _lanes(cases: list, ids: list[str]) -> list:
+    """``cases`` as pytest params with ``ids``; those not in ``FAST_ROWS`` marked slow."""
+    return [
+        pytest.param(*case, id=name, marks=() if name in FAST_ROWS else pytest.mark.slow)
+        for case, name in zip(cases, ids, strict=True)
+    ]
+
+
+def test_every_fast_row_names_a_row():
+    """A misspelt FAST_ROWS entry would quietly move its row out of the fast lane."""
+    ids = [o for o, _ in UNSAFE_SERVO] + [" ".join(o) for o, _ in UNSAFE_HARDWARE]
+    ids += [f"{a} {o[0]}" for a, o, _ in UNSAFE_OTHER_APPS]
+    assert set(ids) >= FAST_ROWS, FAST_ROWS - set(ids)
+
+
 @pytest.fixture
 def no_rig(monkeypatch):
     """Fails the test if anything opens a rig (i.e. could move the arm)."""
@@ -77,7 +104,7 @@ def no_rig(monkeypatch):
     monkeypatch.setattr("servonet.rig.open_rig", refuse)
 
 
-@pytest.mark.parametrize(("override", "field"), UNSAFE_SERVO, ids=[o for o, _ in UNSAFE_SERVO])
+@pytest.mark.parametrize(("override", "field"), _lanes(UNSAFE_SERVO, [o for o, _ in UNSAFE_SERVO]))
 def test_unsafe_servo_setting_is_refused_before_the_rig_opens(override, field, no_rig, tmp_path):
     from servonet.apps.servo import servo
 
@@ -87,7 +114,7 @@ def test_unsafe_servo_setting_is_refused_before_the_rig_opens(override, field, n
     assert not (tmp_path / "run").exists()  # nothing written either
 
 
-@pytest.mark.parametrize(("overrides", "field"), UNSAFE_HARDWARE, ids=[" ".join(o) for o, _ in UNSAFE_HARDWARE])
+@pytest.mark.parametrize(("overrides", "field"), _lanes(UNSAFE_HARDWARE, [" ".join(o) for o, _ in UNSAFE_HARDWARE]))
 def test_unsafe_hardware_setting_is_refused_before_connecting(overrides, field, no_rig, tmp_path):
     from servonet.apps.servo import servo
 
@@ -97,7 +124,7 @@ def test_unsafe_hardware_setting_is_refused_before_connecting(overrides, field, 
 
 
 @pytest.mark.parametrize(
-    ("app", "overrides", "field"), UNSAFE_OTHER_APPS, ids=[f"{a} {o[0]}" for a, o, _ in UNSAFE_OTHER_APPS]
+    ("app", "overrides", "field"), _lanes(UNSAFE_OTHER_APPS, [f"{a} {o[0]}" for a, o, _ in UNSAFE_OTHER_APPS])
 )
 def test_unsafe_collect_and_twin_settings_are_refused(app, overrides, field, tmp_path):
     with pytest.raises(ConfigError, match=field):
