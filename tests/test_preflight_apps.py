@@ -108,6 +108,7 @@ def test_evaluate_refuses_an_unreachable_placements_file_before_any_motion(tmp_p
         "[-115, 115] (margin 1 deg) (2 of "
     )
     assert motions == []
+    assert not (tmp_path / "eval").exists()  # nothing written: the same out= takes the corrected file
 
 
 def test_evaluate_refuses_a_start_pose_below_the_floor(tmp_path, motions):
@@ -117,6 +118,7 @@ def test_evaluate_refuses_a_start_pose_below_the_floor(tmp_path, motions):
     with pytest.raises(ReachabilityError, match=r"row 2: start \[230.0, 0.0, 2.0\] is below the floor z = 14 mm"):
         evaluate(cfg)
     assert motions == []
+    assert not (tmp_path / "eval").exists()
 
 
 # ------------------------------------------------------------------ servo

@@ -63,20 +63,22 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
 
     Raises:
         ConfigError: a setting the rig cannot run, or ``out`` already holds files (nothing written).
+        ReachabilityError, PolicyError: a placement or a policy refused before any motion (nothing written).
     """
     episodes = EpisodePlan(cfg)
     check_workers(cfg)
     out = claim_out_folder(cfg.out, "an evaluation report")
-    out.mkdir(parents=True, exist_ok=True)
     scenarios, plan, policies = episodes.scenarios, episodes.placements, episodes.policies
-    for n, pls in plan.items():
-        write_placements(out / f"placements_{n}.csv", pls)
     baselines = list(episodes.baselines.items())
     check_plan(cfg, scenarios, plan, baselines)
     episodes.load_policies()
     heights = episodes.calibration_heights_mm()  # the policies' reference heights
     if heights is not None:  # the mount calibration's views, before anything moves
         check_plan(cfg, scenarios, {n: [] for n in plan}, baselines, heights)
+    # written once every check passed: a refused plan leaves no folder that would block its rerun
+    out.mkdir(parents=True, exist_ok=True)
+    for n, pls in plan.items():
+        write_placements(out / f"placements_{n}.csv", pls)
     tasks = episodes.tasks()
     with _progress(bool(cfg.progress), len(tasks)) as (progress, task):
         ok = 0
