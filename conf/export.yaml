@@ -5,6 +5,7 @@ defaults:
   - export_schema
   - paths: default
   - hydra: default
+  - detect@reference_view.detect: die
   - _self_
 
 checkpoint: ???
@@ -37,8 +38,4 @@ reference_view:     # the die's image with the TCP over it, from the training da
   radius_mm: 3.0    # ... and within this xy distance of their die
   min_frames: 10
   trim_mads: 3.0
-  detect:           # the IBVS detector's thresholds (baselines.ibvs.ibvs)
-    value_min: 170
-    saturation_max: 60
-    min_area_px: 30
-    morph_kernel_px: 3
+  # detect: the die detector's thresholds, from conf/detect/die.yaml (the IBVS peer's too)

@@ -159,3 +159,20 @@ def test_every_demo_preset_composes_onto_its_app(preset):
     assert root in _root_configs(), f"conf/demo/{preset}.yaml names no app"
     _, body = _choices_and_body(_compose(CONF, root, [f"+demo={preset}"], with_hydra=True))
     assert body != _plain(root)[1]
+
+
+def test_the_ibvs_peer_and_the_reference_view_detect_with_the_one_detector_config(tmp_path):
+    # conf/detect/die.yaml is the only home of the thresholds: the reference view measured at export
+    # (then stored in policy.json and used by the mount calibration) must find the die as IBVS does
+    detect = yaml.safe_load((CONF / "detect" / "die.yaml").read_text())
+    assert set(detect) == {"value_min", "saturation_max", "min_area_px", "morph_kernel_px"}
+    _, export = _plain("export")
+    assert export["reference_view"]["detect"] == detect
+    ibvs = _compose(CONF, "evaluate", ["baseline=ibvs"]).baselines.ibvs.ibvs
+    assert {k: ibvs[k] for k in detect} == detect
+    # an edit of that one file reaches both
+    conf = tmp_path / "conf"
+    shutil.copytree(CONF, conf)
+    (conf / "detect" / "die.yaml").write_text(yaml.safe_dump({**detect, "value_min": 150}))
+    assert _compose(conf, "export", []).reference_view.detect.value_min == 150
+    assert _compose(conf, "evaluate", ["baseline=ibvs"]).baselines.ibvs.ibvs.value_min == 150
