@@ -133,7 +133,7 @@ def test_offset_law_servoes_yaw_to_the_die_faces_at_rate_k():
 
 
 @pytest.mark.slow  # a 16 s direction-head descent on the sim
-def test_direction_law_turns_at_its_gain_and_a_policy_without_rotation_holds_the_yaw():
+def test_direction_law_turns_at_its_gain_and_a_policy_without_rotation_does_not_turn():
     cfg = ControlConfig(success_yaw_threshold_deg=1.0)
     die = (250.0, 8.0, 12.0)
     results = {}
@@ -146,7 +146,9 @@ def test_direction_law_turns_at_its_gain_and_a_policy_without_rotation_holds_the
     assert turned.summary["final_yaw_error_deg"] < 0.2  # bang-bang at 1-2 deg/s: ~0.1 deg per tick
     wz = turned.steps["twist_wz_deg_s"].to_numpy()
     assert np.abs(wz[:20]) == pytest.approx(cfg.gains.coarse.angular_deg_s)  # the thesis's coarse yaw rate
-    assert held.summary["final_yaw_error_deg"] == pytest.approx(12.0, abs=0.05)  # the orientation was held
+    # not turned: 12° left but for the damped inverse's drift (policies without rotation are not held)
+    assert held.summary["final_yaw_error_deg"] == pytest.approx(12.0, abs=1.0)
+    assert np.all(held.steps[["twist_wx_deg_s", "twist_wy_deg_s", "twist_wz_deg_s"]].to_numpy() == 0.0)
     assert held.summary["stop_reason"] == "arrived_off_target"  # the yaw rule refuses it, the position is fine
     assert held.summary["final_error_mm"] < cfg.success_threshold_mm
 

@@ -18,7 +18,7 @@ dls: true                # false: plain inverse J^-1 (the §6.3.3 comparison)
 damping: 0.03
 length_scale_mm: 100.0   # characteristic length L of the unit-consistent Jacobian
 ema_alpha: 0.5           # EMA on joint rates, applied after saturation (eq. 4.10)
-hold_orientation_gain_per_s: 5.0 # the rotations no policy servoes (x, y; the yaw without rotation data) held to the first tick's, from FK
+hold_orientation_gain_per_s: 5.0 # a turning policy's x, y rotations held to the first tick's, from FK (1/s)
 vel_timeout_periods: 2.5 # SetVelTimeout = vel_timeout_periods x dt_s at the start of every run (0.125 s at 0.05 s)
 max_steps: 3000
 max_duration_s: 150.0    # rig clock

@@ -204,10 +204,10 @@ class ControlConfig:
         length_scale_mm: characteristic length L of the unit-consistent
             Jacobian, mm.
         ema_alpha: EMA smoothing coefficient (eq. 4.10), after saturation.
-        hold_orientation_gain_per_s: the rotations no policy servoes (x and y always, the yaw
-            for a policy without rotation in its data) are driven back to the working
-            orientation (the first tick's) from FK at this rate, 1/s (ours;
-            :mod:`servonet.control.orientation`); 0 leaves them to the damped inverse's drift.
+        hold_orientation_gain_per_s: while a policy trained with rotation turns the yaw, the x
+            and y rotations are driven back to the working orientation (the first tick's) from FK
+            at this rate, 1/s (ours; :mod:`servonet.control.orientation`); 0 leaves them to the
+            damped inverse's drift. Policies without rotation are not held.
         vel_timeout_periods: the robot's velocity watchdog (SetVelTimeout), in
             loop periods: ``run_episode`` sets it to ``vel_timeout_periods * dt_s``
             before the first command (2-3: one late tick does not stop the arm,

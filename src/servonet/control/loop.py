@@ -10,8 +10,9 @@ a 2.4/s slow pole instead of 2/s). The law follows the head of the network that 
 Rotation: only the yaw about base z is servoed, and only by a policy trained with rotation
 (its head's ``yaw``: direction, the sign of its angular z output at the role's angular gain;
 offset, the proportional law); the x and y rotations are not in the data: their outputs are
-dropped and FK holds the working orientation (:mod:`servonet.control.orientation`), the yaw too
-for a policy without rotation in its data (its angular outputs are noise).
+dropped and, for a policy that turns, FK holds the tilt at the working orientation
+(:mod:`servonet.control.orientation`); a policy without rotation in its data commands no rotation
+at all (its angular outputs are noise).
 The admittance branch replaces the network twist while a push is felt.
 :func:`servonet.control.episode.run_episode` feeds it from a rig.
 """
@@ -243,7 +244,8 @@ class ServoController:
                     yaw_only = np.array([0.0, 0.0, finite[5] if head.yaw else 0.0])  # x, y turns: not in the data
                     twist = normalize_twist(np.concatenate([finite[:3], yaw_only]), cfg.eta_linear, cfg.eta_angular)
                     twist = twist * np.array([lin] * 3 + [ang] * 3)
-                twist = self.orientation.correct(twist, tcp[:3, :3], head.yaw)
+                if head.yaw:  # held for turning policies only (module docstring of control.orientation)
+                    twist = self.orientation.correct(twist, tcp[:3, :3])
             if self._handback_left > 0:
                 s = 1.0 - (self._handback_left - 1) / self._ramp_steps
                 twist = (1.0 - s) * self._handback_from + s * twist
