@@ -1,7 +1,9 @@
-"""Every option of every config group composes; a typo in a key fails at composition.
+"""Every option of every config group composes and passes validation; a typo in a key fails at composition.
 
 The matrix is read from conf/ itself, so a new root config or group option is
-covered without touching this file.
+covered without touching this file. Each composed row is also validated
+(``validate_config``: every schema's range check), so no shipped option or demo
+preset is falsely refused (the "unsafe setting" rows in tests/faults check the refusals).
 """
 
 from __future__ import annotations
@@ -17,13 +19,22 @@ from hydra import compose, initialize_config_dir
 from hydra.core.config_store import ConfigStore
 from hydra.core.global_hydra import GlobalHydra
 from hydra.errors import HydraException
-from omegaconf import OmegaConf
+from omegaconf import OmegaConf, open_dict
 from omegaconf.errors import OmegaConfBaseException
 
 from servonet.conf import CONF_DIR
+from servonet.config_utils import validate_config
 from servonet.schemas import register_all
 
 CONF = CONF_DIR
+# The values a root leaves mandatory (``???``), given as a user would, so that its composed config validates.
+MANDATORY = {
+    "servo": ["policy.coarse=/nonexistent/policy"],
+    "evaluate": ["policy.coarse=/nonexistent/policy"],
+    "export": ["checkpoint=x.ckpt", "out=x"],
+    "calibrate": ["policy=x"],
+    "data_tools": ["cmd=check", "dir=x"],
+}
 # Groups whose nodes are `_target_` specs for Lightning/Hydra objects or sweeper
 # settings: deliberately untyped (the instantiated class validates them).
 UNTYPED_GROUPS = {"trainer", "logger", "callbacks", "hparams_search", "launcher"}
@@ -76,6 +87,16 @@ def _compose(conf_dir: Path, root: str, overrides: list[str], with_hydra: bool =
         return compose(config_name=root, overrides=overrides, return_hydra_config=with_hydra)
 
 
+def _compose_row(root: str, overrides: list[str]):
+    """``root`` composed with its mandatory values, ``overrides`` and Hydra's node; its app config validated."""
+    cfg = _compose(CONF, root, [*MANDATORY.get(root, []), *overrides], with_hydra=True)
+    app = cfg.copy()
+    with open_dict(app):
+        del app["hydra"]
+    validate_config(app)  # no false refusal: the ranges accept what conf/ ships
+    return cfg
+
+
 def _choices_and_body(cfg) -> tuple[dict, dict]:
     """Hydra's record of the group options chosen (hydra's own groups left out), and the app's config."""
     body = cast(dict, OmegaConf.to_container(cfg, resolve=False))
@@ -84,10 +105,19 @@ def _choices_and_body(cfg) -> tuple[dict, dict]:
     return choices, body
 
 
+def _plugins(cfg) -> tuple:
+    """Hydra's sweeper and launcher nodes (what a sweep preset or a launcher option changes)."""
+    return OmegaConf.to_container(cfg.hydra.sweeper), OmegaConf.to_container(cfg.hydra.launcher)
+
+
 @functools.cache
-def _plain(root: str) -> tuple[dict, dict]:
-    """``_choices_and_body`` of the root composed without overrides, once per root (callers must not mutate it)."""
-    return _choices_and_body(_compose(CONF, root, [], with_hydra=True))
+def _plain(root: str) -> tuple[dict, dict, tuple]:
+    """Choices, body and plugins of the root composed with its mandatory values only, once per root.
+
+    Callers must not mutate them.
+    """
+    cfg = _compose_row(root, [])
+    return (*_choices_and_body(cfg), _plugins(cfg))
 
 
 def test_the_matrix_is_not_empty():
@@ -97,7 +127,7 @@ def test_the_matrix_is_not_empty():
 
 @pytest.mark.parametrize("root", _root_configs())
 def test_every_root_config_composes(root):
-    choices, body = _plain(root)
+    choices, body, _ = _plain(root)
     # typed by its schema (the defaults list's first entry): exactly the schema's keys, none dropped or added
     schema = _defaults(root)[0]
     assert schema == f"{root}_schema"
@@ -110,17 +140,15 @@ def test_every_root_config_composes(root):
 @pytest.mark.slow  # the exhaustive matrix: every option of every group under every root (~20 s CPU)
 @pytest.mark.parametrize(("root", "group", "option"), MATRIX)
 def test_every_group_option_composes(root, group, option):
-    cfg = _compose(CONF, root, [f"{group}={option}"], with_hydra=True)
+    cfg = _compose_row(root, [f"{group}={option}"])
     choices, body = _choices_and_body(cfg)
-    _, plain = _plain(root)
+    _, plain, plain_plugins = _plain(root)
     assert choices[group] == option
     # the option lands: the config changes unless the option is what the defaults list selects already;
     # a sweep preset or a launcher may change only Hydra's sweeper or launcher node
     default = _group_defaults(root)[group]
     is_default = option == default or default == [option]
-    plugins = OmegaConf.to_container(cfg.hydra.sweeper), OmegaConf.to_container(cfg.hydra.launcher)
-    base = _compose(CONF, root, [], with_hydra=True).hydra
-    same = body == plain and plugins == (OmegaConf.to_container(base.sweeper), OmegaConf.to_container(base.launcher))
+    same = body == plain and _plugins(cfg) == plain_plugins
     assert same is is_default
 
 
@@ -157,7 +185,7 @@ PRESETS = sorted(p.stem for p in (CONF / "demo").glob("*.yaml"))
 def test_every_demo_preset_composes_onto_its_app(preset):
     root = preset.split("_")[0]  # collect_coarse -> collect, train_refine -> train, servo, evaluate
     assert root in _root_configs(), f"conf/demo/{preset}.yaml names no app"
-    _, body = _choices_and_body(_compose(CONF, root, [f"+demo={preset}"], with_hydra=True))
+    _, body = _choices_and_body(_compose_row(root, [f"+demo={preset}"]))
     assert body != _plain(root)[1]
 
 
@@ -166,7 +194,7 @@ def test_the_ibvs_peer_and_the_reference_view_detect_with_the_one_detector_confi
     # (then stored in policy.json and used by the mount calibration) must find the die as IBVS does
     detect = yaml.safe_load((CONF / "detect" / "die.yaml").read_text())
     assert set(detect) == {"value_min", "saturation_max", "min_area_px", "morph_kernel_px"}
-    _, export = _plain("export")
+    _, export, _ = _plain("export")
     assert export["reference_view"]["detect"] == detect
     ibvs = _compose(CONF, "evaluate", ["baseline=ibvs"]).baselines.ibvs.ibvs
     assert {k: ibvs[k] for k in detect} == detect

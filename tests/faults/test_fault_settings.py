@@ -2,18 +2,18 @@
 
 Every setting that protects the hardware is range-checked by its
 schema, and refused before anything moves (before the rig opens), with one line and exit code 2.
+The converse, no false refusal (every shipped group option and demo preset validates), is checked
+on each row of tests/test_configs.py's composition matrix.
 """
 
 from __future__ import annotations
 
 import re
-from pathlib import Path
 
 import pytest
-import yaml
 from faultlib import assert_one_line_error, run_cli
 
-from conftest import CONF_DIR, compose_app
+from conftest import compose_app
 from servonet.config_utils import validate_config
 from servonet.errors import ConfigError
 
@@ -138,38 +138,6 @@ def test_collect_refuses_a_too_fast_grid_before_recording(monkeypatch, tmp_path)
     with pytest.raises(ConfigError, match=r"GridConfig\.speed_mm_s"):
         collect_module.collect(compose_app("collect", ["grid.speed_mm_s=5000", f"out={tmp_path / 'ds'}"]))
     assert not (tmp_path / "ds").exists()
-
-
-def _every_shipped_config() -> list[tuple[str, list[str]]]:
-    conf = Path(CONF_DIR)
-    mandatory = {
-        "servo": SERVO,
-        "evaluate": SERVO,
-        "export": ["checkpoint=x.ckpt", "out=x"],
-        "calibrate": ["policy=x"],
-        "data_tools": ["cmd=check", "dir=x"],
-    }
-    out = []
-    for root in sorted(p.stem for p in conf.glob("*.yaml")):
-        base = mandatory.get(root, [])
-        out.append((root, base))
-        for entry in yaml.safe_load((conf / f"{root}.yaml").read_text()).get("defaults", []):
-            group = next(iter(entry)) if isinstance(entry, dict) else None
-            if group and (conf / group).is_dir() and group not in ("hydra", "hparams_search"):
-                out += [(root, [*base, f"{group}={p.stem}"]) for p in sorted((conf / group).glob("*.yaml"))]
-    for preset in sorted((conf / "demo").glob("*.yaml")):
-        app = {"collect": "collect", "train": "train", "servo": "servo", "evaluate": "evaluate"}[
-            preset.stem.split("_")[0]
-        ]
-        out.append((app, [*mandatory.get(app, []), f"+demo={preset.stem}"]))
-    return out
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize(("root", "overrides"), _every_shipped_config(), ids=lambda v: str(v))
-def test_every_shipped_option_and_preset_passes_validation(root, overrides):
-    """No false refusal: the ranges accept every option and demo preset in conf/."""
-    validate_config(compose_app(root, overrides))
 
 
 @pytest.mark.slow
