@@ -14,6 +14,7 @@ the fast lane keeps one composition and one typo check per app). ``scripts/test.
 from __future__ import annotations
 
 import hashlib
+import re
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -57,9 +58,24 @@ HEAVY_FIXTURES = frozenset(
         "tiny_checkpoint",
         "tiny_policies",
         "deploy_mlflow_uri",
+        "two_sweeps",
         "start_twin",
     }
 )
+
+
+# A test module that marks itself slow as a whole (``pytestmark = pytest.mark.slow`` or a list that starts
+# with it) is not even imported by the fast lane: its imports (torch, lightning, mlflow, onnx) cost seconds.
+_WHOLLY_SLOW = re.compile(r"^pytestmark = \[?pytest\.mark\.slow\b", re.MULTILINE)
+
+
+def pytest_ignore_collect(collection_path: Path, config: pytest.Config) -> bool | None:
+    """Under ``-m "not slow"``, skips the test modules marked slow as a whole (read as text, not imported)."""
+    if config.getoption("markexpr") != "not slow" or collection_path.suffix != ".py":
+        return None
+    if not collection_path.name.startswith("test_"):
+        return None
+    return True if _WHOLLY_SLOW.search(collection_path.read_text()) else None
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
@@ -288,6 +304,26 @@ def tiny_checkpoint(tmp_path_factory, tiny_train_dataset):
         val_loss=val_loss,
         cfg=cfg,
     )
+
+
+@pytest.fixture(scope="session")
+def two_sweeps(tmp_path_factory, tiny_checkpoint):
+    """One MLflow store with two sweeps of ``tiny_checkpoint``'s data, 3 epochs per run, run once per session.
+
+    First a one-point sweep (``model.dense_units=8``), then the thesis capacity ladder
+    (``hparams_search=capacity``, 4 runs): what the tests that read sweeps back (the capacity tags,
+    the compare notebook, the MLflow UI) look at. Returns an object with ``.uri`` (the store) and
+    ``.capacity_dir`` (the capacity sweep's Hydra folder). Readers must not write to the store.
+    """
+    from types import SimpleNamespace
+
+    root = tmp_path_factory.mktemp("two_sweeps")
+    uri = f"sqlite:///{root / 'store' / 'mlflow.db'}"
+    common = quick_train_args(tiny_checkpoint, uri, "trainer.max_epochs=3")
+    with pytest.MonkeyPatch.context() as monkeypatch:
+        run_train_cli(monkeypatch, "-m", "model.dense_units=8", *common, f"hydra.sweep.dir={root / 'other'}")
+        run_train_cli(monkeypatch, "-m", "hparams_search=capacity", *common, f"hydra.sweep.dir={root / 'capacity'}")
+    return SimpleNamespace(uri=uri, capacity_dir=root / "capacity")
 
 
 @pytest.fixture

@@ -11,6 +11,8 @@ from servonet.deploy import Policy
 from servonet.errors import PolicyError, RobotError
 from servonet.rig import open_rig
 
+pytestmark = pytest.mark.slow  # every test here uses a heavy fixture (the fast lane skips the module)
+
 SIM = {"robot": {"kind": "sim"}, "camera": {"kind": "sim"}, "world": {}, "force_sensor": {"kind": "none"}}
 START = [236.0, 4.0, 52.0, 0.0, 90.0, 0.0]
 

@@ -6,10 +6,13 @@ import json
 
 import cv2
 import numpy as np
+import pytest
 
 from servonet.data.check import load_dataset
 from servonet.data.config import StatsConfig
 from servonet.data.stats import write_stats
+
+pytestmark = pytest.mark.slow  # every test here uses a heavy fixture (the fast lane skips the module)
 
 
 def test_stats_outputs(tiny_coarse_dataset, tmp_path):

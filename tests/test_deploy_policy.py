@@ -12,6 +12,8 @@ import torch
 from servonet.deploy import Policy, dataset_frames, export_policy, load_network, register_policy
 from servonet.errors import ExportError, PolicyError
 
+pytestmark = pytest.mark.slow  # every test here uses a heavy fixture (the fast lane skips the module)
+
 
 def test_export_writes_checked_onnx_torchscript_and_metadata(tiny_policies):
     folder = tiny_policies.coarse

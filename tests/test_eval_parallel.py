@@ -45,19 +45,25 @@ def _same(a: dict, b: dict) -> None:
     assert {k: v for k, v in a.items() if k != "command"} == {k: v for k, v in b.items() if k != "command"}
 
 
-def test_two_workers_give_the_serial_report(tiny_policies, tmp_path, capsys):
-    serial, rows1, wall1 = _evaluate(tiny_policies, tmp_path / "w1", "workers=1")
+@pytest.fixture(scope="module")
+def serial(tiny_policies, tmp_path_factory) -> tuple[dict, pd.DataFrame, float]:
+    """The serial run (``workers=1``, both baselines) that every other run here is compared with."""
+    return _evaluate(tiny_policies, tmp_path_factory.mktemp("serial"), "workers=1")
+
+
+def test_two_workers_give_the_serial_report(serial, tiny_policies, tmp_path, capsys):
+    report, rows1, wall1 = serial
     parallel, rows2, wall2 = _evaluate(tiny_policies, tmp_path / "w2", "workers=2")
     pd.testing.assert_frame_equal(rows1, rows2)  # every episode, every metric, same order
-    _same(serial, parallel)
-    assert len(rows1) == 6 and set(serial["by_baseline"]) == {"two-network", "IBVS"}
-    assert json.loads((tmp_path / "w2" / "report.json").read_text())["by_baseline"] == serial["by_baseline"]
+    _same(report, parallel)
+    assert len(rows1) == 6 and set(report["by_baseline"]) == {"two-network", "IBVS"}
+    assert json.loads((tmp_path / "w2" / "report.json").read_text())["by_baseline"] == report["by_baseline"]
     with capsys.disabled():
         print(f"\nevaluate 6 episodes: workers=1 {wall1:.1f} s, workers=2 {wall2:.1f} s, ratio {wall2 / wall1:.2f}")
 
 
-def test_an_episode_does_not_depend_on_the_ones_before_it(tiny_policies, tmp_path):
-    _, rows, _ = _evaluate(tiny_policies, tmp_path / "all")
+def test_an_episode_does_not_depend_on_the_ones_before_it(serial, tiny_policies, tmp_path):
+    _, rows, _ = serial
     _, alone, _ = _evaluate(tiny_policies, tmp_path / "ibvs", "baseline=ibvs")  # IBVS first, nothing before it
     pd.testing.assert_frame_equal(rows[rows["baseline"] == "IBVS"].reset_index(drop=True), alone)
 
@@ -73,11 +79,11 @@ def test_workers_need_a_simulated_rig(tiny_policies, tmp_path):
 
 
 @pytest.mark.timeout(600)
-def test_a_local_ray_gives_the_serial_report(tiny_policies, tmp_path):
+def test_a_local_ray_gives_the_serial_report(serial, tiny_policies, tmp_path):
     pytest.importorskip("ray", reason="ray is the cluster extra (scripts/test.sh installs it)")
-    serial, rows1, _ = _evaluate(tiny_policies, tmp_path / "w1", "baseline=two_network")
+    report, rows1, _ = serial
     ray_report, rows2, _ = _evaluate(
-        tiny_policies, tmp_path / "ray", "baseline=two_network", "ray.address=local", "ray.num_cpus=2", "workers=2"
+        tiny_policies, tmp_path / "ray", "ray.address=local", "ray.num_cpus=2", "workers=2"
     )
     pd.testing.assert_frame_equal(rows1, rows2)
-    _same(serial, ray_report)
+    _same(report, ray_report)

@@ -17,7 +17,7 @@ from servonet.errors import HardwareError, RobotError
 from servonet.hardware import Meca500Config, Meca500Robot
 from servonet.kinematics import MECA500, forward_kinematics, pose_to_matrix, tcp_velocity
 
-pytestmark = pytest.mark.timeout(60)
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(60)]  # every test here uses a heavy fixture
 
 
 @pytest.fixture

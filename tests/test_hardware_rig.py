@@ -17,7 +17,7 @@ from servonet.devices import WallClock
 from servonet.hardware import BotaForceSensor, Meca500Robot, UsbCamera
 from servonet.rig import open_rig
 
-pytestmark = pytest.mark.timeout(60)
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(60)]  # every test here uses a heavy fixture
 
 
 @pytest.mark.parametrize("confirm", [False, True])

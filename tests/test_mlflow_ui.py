@@ -58,19 +58,11 @@ def _wait_http(url: str, timeout_s: float, proc: subprocess.Popen) -> None:
 
 
 @pytest.mark.timeout(900)
-def test_the_ui_shows_the_capacity_sweep_as_one_selection_with_val_mae_curves(
-    tiny_checkpoint, tmp_path, monkeypatch, free_port
-):
+def test_the_ui_shows_the_capacity_sweep_as_one_selection_with_val_mae_curves(two_sweeps, tmp_path, free_port):
     _browser_or_skip()
     from playwright.sync_api import sync_playwright
 
-    from conftest import quick_train_args, run_train_cli
-
-    uri = f"sqlite:///{tmp_path / 'store' / 'mlflow.db'}"
-    common = quick_train_args(tiny_checkpoint, uri, "trainer.max_epochs=3")
-    # another sweep in the same experiment first: the selection must leave it out
-    run_train_cli(monkeypatch, "-m", "model.dense_units=8", *common, f"hydra.sweep.dir={tmp_path / 'other'}")
-    run_train_cli(monkeypatch, "-m", "hparams_search=capacity", *common, f"hydra.sweep.dir={tmp_path / 'cap'}")
+    uri = two_sweeps.uri  # another sweep in the same experiment first: the selection must leave it out
     client = MlflowClient(uri)
     exp = client.get_experiment_by_name("servonet-coarse")
     assert exp is not None and exp.tags["mlflow.experimentKind"] == "custom_model_development"

@@ -60,25 +60,20 @@ def test_dataset_explorer_on_tiny_dataset(tiny_coarse_dataset, tmp_path):
     assert _images(nb) == 4  # frames per cell, label fields, trajectories, sample frames
 
 
-def test_compare_runs_selects_one_sweep_and_its_best_values(tiny_checkpoint, tmp_path, monkeypatch):
+def test_compare_runs_selects_one_sweep_and_its_best_values(two_sweeps, tmp_path):
     """Two sweeps in one store: the notebook compares the newest one, its runs and best values only."""
     from mlflow import MlflowClient
 
-    from conftest import quick_train_args, run_train_cli
-
-    uri = f"sqlite:///{tmp_path / 'store' / 'mlflow.db'}"
-    common = quick_train_args(tiny_checkpoint, uri, "model=small", "trainer.max_epochs=2")
-    for name, values in (("old", "8"), ("new", "16,32")):
-        run_train_cli(monkeypatch, "-m", *common, f"model.dense_units={values}", f"hydra.sweep.dir={tmp_path / name}")
+    uri = two_sweeps.uri
     client = MlflowClient(uri)
     runs = client.search_runs([client.get_experiment_by_name("servonet-coarse").experiment_id])
-    new = [r for r in runs if r.data.params["model.dense_units"] in ("16", "32")]
+    new = [r for r in runs if r.data.tags.get("servonet.sweep") == "capacity"]  # the sweep run last
     (sweep_id,) = {r.data.tags["servonet.sweep_id"] for r in new}
     cwd = tmp_path / "elsewhere"  # not the repository: paths come from the config
     cwd.mkdir()
     nb = _run("compare_runs.ipynb", {"SERVONET_TRACKING_URI": uri}, cwd)
     text = _text(nb)
-    assert f"2 sweeps; comparing {sweep_id}: 2 runs" in text
+    assert f"2 sweeps; comparing {sweep_id}: 4 runs" in text
     best = min(new, key=lambda r: r.data.metrics["best_val_loss"])
     assert f"best of the sweep: {best.info.run_name} best_val_loss={best.data.metrics['best_val_loss']:.6g}" in text
     assert _images(nb) >= 2  # learning curves + best values

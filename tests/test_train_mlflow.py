@@ -18,6 +18,8 @@ from servonet.data import VelocityDataModule
 from servonet.models import VelocityRegressor, linear_direction_angle_deg
 from servonet.training import predict_dataloader
 
+pytestmark = pytest.mark.slow  # every test here uses a heavy fixture (the fast lane skips the module)
+
 COMPONENT_METRICS = [f"val_mae_v{k}" for k in range(1, 7)]
 # CLI runs sized for the test budget: tiny input, one thread, no progress bar.
 FAST = [
@@ -153,11 +155,21 @@ def test_the_console_shows_each_lightning_line_once(tiny_checkpoint, tmp_path):
     assert "`max_epochs=1` reached" in next((tmp_path / "run").glob("*.log")).read_text()  # and in the job log
 
 
+def test_the_capacity_sweep_runs_the_thesis_ladder_as_one_selection(two_sweeps):
+    client = MlflowClient(two_sweeps.uri)
+    runs = client.search_runs([client.get_experiment_by_name("servonet-coarse").experiment_id])
+    capacity = [r for r in runs if r.data.tags.get("servonet.sweep") == "capacity"]
+    assert sorted(int(r.data.params["model.dense_units"]) for r in capacity) == [50, 100, 250, 500]
+    ladder = {"c10-d50", "c10.50.100-d100", "c10.50.100.180-d250", "c10.50.100.180.250-d500"}  # thesis §6.1
+    assert {r.info.run_name.split("-", 3)[3] for r in capacity} == ladder  # capacity-<job>-<model>-<rung>
+    assert len({r.data.tags["servonet.sweep_id"] for r in capacity}) == 1
+    assert all(r.info.status == "FINISHED" for r in runs) and len(runs) == 5  # and the one-point sweep
+
+
 @pytest.mark.slow
-def test_capacity_and_optuna_sweeps_run(tiny_checkpoint, tmp_path, monkeypatch):
+def test_optuna_sweep_gives_the_sweeper_the_value_mlflow_shows(tiny_checkpoint, tmp_path, monkeypatch):
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
     common = quick_train_args(tiny_checkpoint, uri, "trainer.max_epochs=1")
-    run_train_cli(monkeypatch, "-m", "hparams_search=capacity", *common, f"hydra.sweep.dir={tmp_path / 'cap'}")
     run_train_cli(
         monkeypatch,
         "-m",
@@ -169,11 +181,9 @@ def test_capacity_and_optuna_sweeps_run(tiny_checkpoint, tmp_path, monkeypatch):
     )
     client = MlflowClient(uri)
     runs = client.search_runs([client.get_experiment_by_name("servonet-coarse").experiment_id])
-    capacity = [r for r in runs if r.data.tags.get("servonet.sweep") == "capacity"]
-    assert sorted(int(r.data.params["model.dense_units"]) for r in capacity) == [50, 100, 250, 500]
-    assert len({r.data.tags["servonet.sweep_id"] for r in capacity}) == 1
     optuna = [r for r in runs if r.data.tags.get("servonet.sweep") == "optuna"]
-    assert len(optuna) == 2 and all(0.3 <= float(r.data.params["model.dropout"]) <= 0.5 for r in optuna)
+    assert len(runs) == 2 and len(optuna) == 2
+    assert all(0.3 <= float(r.data.params["model.dropout"]) <= 0.5 for r in optuna)
     assert all(r.info.status == "FINISHED" for r in runs)
     results = OmegaConf.load(tmp_path / "opt" / "optimization_results.yaml")  # the sweeper got train()'s value
     best = min(optuna, key=lambda r: r.data.metrics["best_val_loss"])

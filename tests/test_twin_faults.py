@@ -21,7 +21,7 @@ from polling import holds_for, wait_until
 from servonet.errors import HardwareError
 from servonet.hardware import Meca500Config, Meca500Robot
 
-pytestmark = pytest.mark.timeout(60)
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(60)]  # every test here uses a heavy fixture
 
 VEL_TIMEOUT_S = 0.125  # conf/robot/meca500.yaml
 J1_SPEED, J1_ACCEL = 40.0, 600.0  # deg/s commanded; conf/robot/sim.yaml joint_accel_deg_s2[0]

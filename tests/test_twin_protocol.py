@@ -17,7 +17,7 @@ import pytest
 from polling import holds_for, wait_until
 from servonet.kinematics import MECA500, forward_kinematics, matrix_to_pose, tcp_velocity
 
-pytestmark = pytest.mark.timeout(60)
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(60)]  # every test here uses a heavy fixture
 
 J1_ACCEL = 600.0  # conf/robot/sim.yaml joint_accel_deg_s2[0], deg/s^2
 

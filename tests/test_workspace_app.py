@@ -15,6 +15,8 @@ from conftest import compose_app
 from servonet.apps.workspace import workspace_report
 from servonet.kinematics import MECA500, inverse_kinematics
 
+pytestmark = pytest.mark.slow  # every test here uses a heavy fixture (the fast lane skips the module)
+
 WIDE = replace(MECA500, joint_limits_deg=np.array([[-359.0, 359.0]] * 5 + [[-36000.0, 36000.0]]))
 BASE = np.array([255.0, 0.0, 190.0, 0.0, 90.0, 0.0])
 

@@ -14,7 +14,7 @@ from faultlib import TwinSocket
 from polling import holds_for, wait_until
 from servonet.hardware import Meca500Config, Meca500Robot
 
-pytestmark = pytest.mark.timeout(60)
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(60)]  # every test here uses a heavy fixture
 
 
 def test_stale_moves_of_a_previous_client_do_not_replay_on_connect(start_twin):
