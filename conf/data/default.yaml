@@ -20,3 +20,27 @@ augment:                  # train split only (ch. 7)
   blur_sigma_px: 0.0      # Gaussian blur sigma drawn in [0, this], px at image_hw
   shift_px: 4             # px at image_hw
   noise_std: 0.01         # Gaussian, image in [0, 1]
+  distractors:            # objects drawn onto each augmented frame, kept off the die (issue 11's clutter)
+    enabled: false
+    probability: 0.8      # share of augmented frames that get any
+    count: [1, 2]         # objects on such a frame
+    distance_mm: [20.0, 70.0]   # centre to die centre on the table (as world.randomize.clutter)
+    clearance_mm: 4.0
+    radius_mm: [3.0, 14.0]
+    height_mm: [2.0, 12.0]
+    aspect: [0.4, 1.0]    # a box's short / long side
+    shapes: [box, cylinder]
+    colours:              # the varied world's clutter palette (conf/world/sim.yaml)
+      - [0.80, 0.12, 0.10]
+      - [0.12, 0.30, 0.80]
+      - [0.15, 0.60, 0.20]
+      - [0.90, 0.78, 0.12]
+      - [0.05, 0.05, 0.06]
+      - [0.62, 0.62, 0.64]
+      - [0.72, 0.56, 0.26]
+      - [0.92, 0.92, 0.90]
+    shade: [0.4, 1.1]     # top-face brightness on the colour
+    side_shade: [0.45, 0.8]   # side brightness on the top face's
+    keep_out_px: 1.5      # least gap of any drawn pixel to the die's image, px at image_hw
+    supersample: 4        # antialiasing
+    tries: 20             # placements tried per object

@@ -18,11 +18,20 @@ import numpy as np
 import torch
 
 from servonet.data.config import AugmentConfig
+from servonet.data.distractors import paste_distractors
+from servonet.data.frame_view import FrameViews
 
 __all__ = ["augment_image"]
 
 
-def augment_image(image: torch.Tensor, cfg: AugmentConfig, generator: torch.Generator | None = None) -> torch.Tensor:
+def augment_image(
+    image: torch.Tensor,
+    cfg: AugmentConfig,
+    generator: torch.Generator | None = None,
+    *,
+    views: FrameViews | None = None,
+    row: int = 0,
+) -> torch.Tensor:
     """Randomly perturbed copy of one image.
 
     Args:
@@ -30,9 +39,12 @@ def augment_image(image: torch.Tensor, cfg: AugmentConfig, generator: torch.Gene
         cfg: ranges (see :class:`AugmentConfig`); ``enabled`` is not consulted here.
         generator: torch RNG (None = torch's global one, seeded per DataLoader worker);
             one integer is drawn from it per image and seeds the image's draws.
+        views: every row's camera and die; needed when ``cfg.distractors.enabled``.
+        row: the image's row in ``views``.
 
     Returns:
-        (3, H, W) float32 in [0, 1]: contrast ``c ~ U(1±contrast)`` about the
+        (3, H, W) float32 in [0, 1]: first, where ``cfg.distractors.enabled``, objects drawn
+        off the die (:func:`servonet.data.distractors.paste_distractors`); then contrast ``c ~ U(1±contrast)`` about the
         mean, brightness offset ``b ~ U(±brightness)``, per-channel gains
         ``U(1±colour_jitter)``, a Gaussian blur of sigma ``U(0, blur_sigma_px)``
         (none below 0.1 px), an integer shift of at most ``shift_px`` in each
@@ -40,6 +52,11 @@ def augment_image(image: torch.Tensor, cfg: AugmentConfig, generator: torch.Gene
     """
     rng = np.random.default_rng(int(torch.randint(0, 2**31 - 1, (), generator=generator)))
     out = np.ascontiguousarray(image.numpy().transpose(1, 2, 0), dtype=np.float32)  # (H, W, 3)
+
+    if cfg.distractors.enabled:
+        if views is None:
+            raise ValueError("augment.distractors is enabled: give the frames' views (servonet.data.frame_view)")
+        out, _ = paste_distractors(out, views, row, cfg.distractors, rng)
 
     def uniform(half_width: float, size: int | None = None) -> Any:
         return rng.uniform(-half_width, half_width, size)

@@ -18,6 +18,7 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from servonet.data.distractor_config import DistractorConfig
 from servonet.devices import SETTING_RANGES
 from servonet.paths import PathsConfig
 from servonet.validation import check_length, check_range
@@ -26,6 +27,7 @@ __all__ = [
     "GridConfig",
     "CollectConfig",
     "AugmentConfig",
+    "DistractorConfig",
     "DataConfig",
     "StatsConfig",
     "DataToolsConfig",
@@ -161,6 +163,7 @@ class AugmentConfig:
         shift_px: largest translation, px at ``image_hw`` (edges replicated); the
             fingertips move with the die, as under a camera-mount tilt.
         noise_std: std of additive Gaussian noise (image in [0, 1]).
+        distractors: objects drawn onto the frame off the die, before the photometric changes.
     """
 
     enabled: bool = False
@@ -170,6 +173,7 @@ class AugmentConfig:
     blur_sigma_px: float = 0.0
     shift_px: int = 4
     noise_std: float = 0.01
+    distractors: DistractorConfig = field(default_factory=DistractorConfig)
 
     def __post_init__(self) -> None:
         check_range(self, "brightness", 0.0, 1.0)

@@ -28,6 +28,7 @@ from servonet.data.cache import open_cache
 from servonet.data.check import LabelTable, load_dataset
 from servonet.data.config import AugmentConfig, DataConfig
 from servonet.data.format import content_hash
+from servonet.data.frame_view import FrameViews, frame_views
 from servonet.data.image import check_aspect
 from servonet.data.offset import offset_labels
 from servonet.errors import ConfigError, DatasetError
@@ -87,15 +88,25 @@ class FrameDataset(Dataset):
         labels: (N, 6) float32, all folders concatenated.
         indices: global sample indices this dataset serves.
         augment: augmentation ranges, or None for none.
+        views: every row's camera and die (all folders concatenated), needed when
+            ``augment.distractors.enabled`` (:mod:`servonet.data.distractors`).
     """
 
     def __init__(
-        self, cache_paths: list[Path], labels: np.ndarray, indices: np.ndarray, augment: AugmentConfig | None = None
+        self,
+        cache_paths: list[Path],
+        labels: np.ndarray,
+        indices: np.ndarray,
+        augment: AugmentConfig | None = None,
+        views: FrameViews | None = None,
     ):
         self.cache_paths = [Path(p) for p in cache_paths]
         self.labels = labels
         self.indices = np.asarray(indices, dtype=np.int64)
         self.augment = augment
+        if augment is not None and augment.distractors.enabled and views is None:
+            raise ValueError("augment.distractors is enabled but no frame views were given")
+        self.views = views
         self._arrays: list[np.ndarray] | None = None
         sizes = [int(np.load(p, mmap_mode="r").shape[0]) for p in self.cache_paths]
         self._starts = np.concatenate([[0], np.cumsum(sizes)])
@@ -115,7 +126,7 @@ class FrameDataset(Dataset):
         f = int(np.searchsorted(self._starts, g, side="right") - 1)
         image = image_tensor(self._arrays[f][g - self._starts[f]])
         if self.augment is not None:
-            image = augment_image(image, self.augment)
+            image = augment_image(image, self.augment, views=self.views, row=g)
         return image, torch.from_numpy(self.labels[g].copy())
 
 
@@ -172,6 +183,7 @@ class VelocityDataModule(pl.LightningDataModule):
             hashes.append(h)
         self._folders = [Path(p) for p in self.cfg.paths]
         self._tables: list[LabelTable] = tables
+        self._metas = metas
         self._hashes = hashes
         self.labels = self._targets(metas, tables).astype(np.float32)
         groups = np.concatenate([t.ints["trajectory"] + (k << 32) for k, t in enumerate(tables)])
@@ -252,7 +264,12 @@ class VelocityDataModule(pl.LightningDataModule):
                 for f, t, h in zip(self._folders, self._tables, self._hashes, strict=True)
             ]
         augment = self.cfg.augment if self.cfg.augment.enabled else None
-        self.train_set = FrameDataset(self._cache_paths, self.labels, self.train_indices, augment)
+        views = None
+        if augment is not None and augment.distractors.enabled:
+            views = FrameViews.concatenate(
+                [frame_views(m, t, f) for m, t, f in zip(self._metas, self._tables, self._folders, strict=True)]
+            )
+        self.train_set = FrameDataset(self._cache_paths, self.labels, self.train_indices, augment, views)
         self.val_set = FrameDataset(self._cache_paths, self.labels, self.val_indices, None)
 
     def _loader(self, dataset: FrameDataset, shuffle: bool) -> DataLoader:
