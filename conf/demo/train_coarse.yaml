@@ -1,8 +1,13 @@
 # @package _global_
 # Demo preset of `servonet-train +demo=train_coarse data.paths=[...]`: the CPU-sized
-# net at 48 x 64 px (the die is ~5 px wide from the base pose, 48 px on the 640 x 480 frame).
+# net at 48 x 64 px (the die is ~5 px wide from the base pose, 48 px on the 640 x 480 frame),
+# twice as wide in its last layers (issue 11's clutter: with distractors pasted per frame,
+# vary_clutter 90 % -> 100 % of 50, README Results), and distractors drawn onto its frames.
 defaults:
   - override /model: small
+model:
+  conv_filters: [16, 32, 64, 64]
+  dense_units: 128
 data:
   image_hw: [48, 64]
   augment:                # on top of the varied world (world=varied datasets)
@@ -10,6 +15,8 @@ data:
     colour_jitter: 0.1
     blur_sigma_px: 0.5
     shift_px: 0           # a shifted image with the same label teaches position blindness
+    distractors:          # clutter drawn off the die (conf/data/default.yaml, servonet.data.distractors)
+      enabled: true
   batch_size: 32
 trainer:
   max_epochs: 8

@@ -10,6 +10,8 @@ data:
     colour_jitter: 0.1
     blur_sigma_px: 0.5
     shift_px: 0           # a shifted image with the same label teaches position blindness
+    distractors:          # clutter drawn off the die (conf/data/default.yaml, servonet.data.distractors)
+      enabled: true
   batch_size: 32
 trainer:
   max_epochs: 8
