@@ -17,6 +17,9 @@ from servonet._lazy import lazy_exports
 _EXPORTS = {
     **{name: "servonet.data.check" for name in ("LabelTable", "Problem", "check_dataset", "load_dataset")},
     **{name: "servonet.data.config" for name in ("AugmentConfig", "CollectConfig", "DataConfig", "GridConfig")},
+    "DistractorConfig": "servonet.data.distractor_config",
+    **{name: "servonet.data.frame_view" for name in ("FrameViews", "frame_views", "project_points")},
+    "paste_distractors": "servonet.data.distractors",
     **{name: "servonet.data.format" for name in ("HEADER", "LABEL_COLUMNS", "content_hash", "frame_name", "read_meta")},
     **{name: "servonet.data.image" for name in ("decode_png", "encode_png", "preprocess_image")},
     **{
