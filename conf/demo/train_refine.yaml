@@ -10,8 +10,9 @@ data:
     colour_jitter: 0.1
     blur_sigma_px: 0.5
     shift_px: 0           # a shifted image with the same label teaches position blindness
-    distractors:          # clutter drawn off the die (conf/data/default.yaml, servonet.data.distractors)
-      enabled: true
+    # no pasted distractors (data.augment.distractors): with the wide coarse net they changed nothing
+    # measurable in the refine net (vary_clutter 100 % of 50 either way, p95 0.272 / 0.283 mm) and its
+    # demo stage took 172 s with them, 129 s without (the 2-core machine, 2026-12-21)
   batch_size: 32
 trainer:
   max_epochs: 8
