@@ -204,3 +204,19 @@ def test_the_ibvs_peer_and_the_reference_view_detect_with_the_one_detector_confi
     (conf / "detect" / "die.yaml").write_text(yaml.safe_dump({**detect, "value_min": 150}))
     assert _compose(conf, "export", []).reference_view.detect.value_min == 150
     assert _compose(conf, "evaluate", ["baseline=ibvs"]).baselines.ibvs.ibvs.value_min == 150
+
+
+def test_the_world_clutter_and_the_pasted_distractors_draw_from_the_one_palette(tmp_path):
+    # conf/clutter/palette.yaml is the only home of the colours: the distractors pasted in training must
+    # look like the objects of the varied world they stand in for
+    from servonet.sim.variation_config import clutter_palette
+
+    palette = yaml.safe_load((CONF / "clutter" / "palette.yaml").read_text())["colours"]
+    assert palette == clutter_palette() and len(palette) == 8  # the schemas' default (library use without Hydra)
+    assert _plain("collect")[1]["world"]["randomize"]["clutter"]["colours"] == palette
+    assert _plain("train")[1]["data"]["augment"]["distractors"]["colours"] == palette
+    conf = tmp_path / "conf"
+    shutil.copytree(CONF, conf)
+    (conf / "clutter" / "palette.yaml").write_text(yaml.safe_dump({"colours": [[0.5, 0.5, 0.5]]}))
+    assert _compose(conf, "collect", []).world.randomize.clutter.colours == [[0.5, 0.5, 0.5]]  # an edit reaches both
+    assert _compose(conf, "train", []).data.augment.distractors.colours == [[0.5, 0.5, 0.5]]

@@ -1,6 +1,7 @@
 # VelocityDataModule settings; the train app includes this as `- data: default`.
 defaults:
   - schema
+  - /clutter@augment.distractors: palette   # colours
   - _self_
 
 paths: ['${paths.data_dir}/coarse'] # dataset folders (one or more; coarse and refine are separate datasets)
@@ -30,15 +31,7 @@ augment:                  # train split only (ch. 7)
     height_mm: [2.0, 12.0]
     aspect: [0.4, 1.0]    # a box's short / long side
     shapes: [box, cylinder]
-    colours:              # the varied world's clutter palette (conf/world/sim.yaml)
-      - [0.80, 0.12, 0.10]
-      - [0.12, 0.30, 0.80]
-      - [0.15, 0.60, 0.20]
-      - [0.90, 0.78, 0.12]
-      - [0.05, 0.05, 0.06]
-      - [0.62, 0.62, 0.64]
-      - [0.72, 0.56, 0.26]
-      - [0.92, 0.92, 0.90]
+    # colours: the varied world's clutter palette, conf/clutter/palette.yaml (defaults list)
     shade: [0.4, 1.1]     # top-face brightness on the colour
     side_shade: [0.45, 0.8]   # side brightness on the top face's
     keep_out_px: 1.5      # least gap of any drawn pixel to the die's image, px at image_hw

@@ -1,6 +1,7 @@
 # Simulated Meca500 cell (schema: servonet.sim.config.WorldConfig).
 defaults:
   - sim_schema
+  - /clutter@randomize.clutter: palette   # colours
   - _self_
 
 kind: sim
@@ -115,12 +116,4 @@ randomize:
     radius_mm: [3.0, 14.0]        # footprint radius
     height_mm: [2.0, 12.0]
     shapes: [box, cylinder, capsule, sphere]
-    colours:                      # red, blue, green, yellow caps; black cable; steel; brass; white eraser
-      - [0.80, 0.12, 0.10]
-      - [0.12, 0.30, 0.80]
-      - [0.15, 0.60, 0.20]
-      - [0.90, 0.78, 0.12]
-      - [0.05, 0.05, 0.06]
-      - [0.62, 0.62, 0.64]
-      - [0.72, 0.56, 0.26]
-      - [0.92, 0.92, 0.90]
+    # colours: conf/clutter/palette.yaml (defaults list)

@@ -21,7 +21,15 @@ from typing import Any
 
 from servonet.errors import ConfigError
 
-__all__ = ["check_choice", "check_each_choice", "check_each_in_range", "check_interval", "check_length", "check_range"]
+__all__ = [
+    "check_choice",
+    "check_colours",
+    "check_each_choice",
+    "check_each_in_range",
+    "check_interval",
+    "check_length",
+    "check_range",
+]
 
 
 def _interval(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool) -> str:
@@ -148,3 +156,17 @@ def check_each_choice(owner: Any, name: str, choices: Sequence[Any]) -> None:
     for i, v in enumerate(values):
         if v not in choices:
             raise ConfigError(f"{_field(owner, name)}[{i}]={v!r} is not one of {list(choices)}")
+
+
+def check_colours(owner: Any, name: str) -> None:
+    """Raises unless ``owner.name`` is a non-empty list of ``[r, g, b]`` colours, each channel in [0, 1].
+
+    Raises:
+        ConfigError: naming ``Schema.field[i]`` and the colour (or the empty list).
+    """
+    colours = list(getattr(owner, name))
+    if not colours:
+        raise ConfigError(f"{_field(owner, name)} is empty; give at least one [r, g, b] in [0, 1]")
+    for i, rgb in enumerate(colours):
+        if len(rgb) != 3 or not all(0.0 <= float(c) <= 1.0 for c in rgb):
+            raise ConfigError(f"{_field(owner, name)}[{i}]={list(rgb)} must be [r, g, b] with each in [0, 1]")

@@ -8,24 +8,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from servonet.errors import ConfigError
-from servonet.validation import check_each_choice, check_interval, check_range
+from servonet.sim.variation_config import clutter_palette
+from servonet.validation import check_colours, check_each_choice, check_interval, check_range
 
 __all__ = ["DistractorConfig"]
-
-
-def _clutter_palette() -> list[list[float]]:
-    """The varied world's clutter colours (``conf/world/sim.yaml`` ``randomize.clutter.colours``)."""
-    return [
-        [0.80, 0.12, 0.10],
-        [0.12, 0.30, 0.80],
-        [0.15, 0.60, 0.20],
-        [0.90, 0.78, 0.12],
-        [0.05, 0.05, 0.06],
-        [0.62, 0.62, 0.64],
-        [0.72, 0.56, 0.26],
-        [0.92, 0.92, 0.90],
-    ]
 
 
 @dataclass
@@ -64,7 +50,7 @@ class DistractorConfig:
     height_mm: list[float] = field(default_factory=lambda: [2.0, 12.0])
     aspect: list[float] = field(default_factory=lambda: [0.4, 1.0])
     shapes: list[str] = field(default_factory=lambda: ["box", "cylinder"])
-    colours: list[list[float]] = field(default_factory=_clutter_palette)
+    colours: list[list[float]] = field(default_factory=clutter_palette)
     shade: list[float] = field(default_factory=lambda: [0.4, 1.1])
     side_shade: list[float] = field(default_factory=lambda: [0.45, 0.8])
     keep_out_px: float = 1.5
@@ -80,11 +66,7 @@ class DistractorConfig:
         check_interval(self, "height_mm", 0.5, 100.0)
         check_interval(self, "aspect", 0.05, 1.0)
         check_each_choice(self, "shapes", ["box", "cylinder"])
-        if not self.colours:
-            raise ConfigError("DistractorConfig.colours is empty; give at least one [r, g, b] in [0, 1]")
-        for i, rgb in enumerate(self.colours):
-            if len(rgb) != 3 or not all(0.0 <= float(v) <= 1.0 for v in rgb):
-                raise ConfigError(f"DistractorConfig.colours[{i}]={list(rgb)} must be [r, g, b] with each in [0, 1]")
+        check_colours(self, "colours")
         check_interval(self, "shade", 0.0, 2.0)
         check_interval(self, "side_shade", 0.0, 1.0)
         check_range(self, "keep_out_px", 1.5, 100.0)

@@ -12,8 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
 
-from servonet.errors import ConfigError
-from servonet.validation import check_each_choice, check_interval, check_range
+from servonet.validation import check_colours, check_each_choice, check_interval, check_range
 
 __all__ = [
     "CLUTTER_SHAPES",
@@ -27,6 +26,7 @@ __all__ = [
     "MountVariation",
     "RandomizeConfig",
     "TableVariation",
+    "clutter_palette",
 ]
 
 FACTORS = ("die", "light", "table", "camera", "latency", "mount", "clutter")
@@ -211,7 +211,8 @@ class MountVariation:
         check_range(self, "offset_mm", 0.0, 5.0)
 
 
-def _default_clutter_colours() -> list[list[float]]:
+def clutter_palette() -> list[list[float]]:
+    """The clutter colours, RGB in [0, 1] (``conf/clutter/palette.yaml``): the world's and the pasted distractors'."""
     return [
         [0.80, 0.12, 0.10],  # red cap
         [0.12, 0.30, 0.80],  # blue cap
@@ -247,7 +248,7 @@ class ClutterVariation:
     radius_mm: list[float] = field(default_factory=lambda: [3.0, 14.0])
     height_mm: list[float] = field(default_factory=lambda: [2.0, 12.0])
     shapes: list[str] = field(default_factory=lambda: list(CLUTTER_SHAPES))
-    colours: list[list[float]] = field(default_factory=_default_clutter_colours)
+    colours: list[list[float]] = field(default_factory=clutter_palette)
 
     def __post_init__(self) -> None:
         check_interval(self, "count", 0, 2)
@@ -256,11 +257,7 @@ class ClutterVariation:
         check_interval(self, "radius_mm", 0.5, 100.0)
         check_interval(self, "height_mm", 0.5, 100.0)
         check_each_choice(self, "shapes", CLUTTER_SHAPES)
-        if not self.colours:
-            raise ConfigError("ClutterVariation.colours is empty; give at least one [r, g, b] in [0, 1]")
-        for i, rgb in enumerate(self.colours):
-            if len(rgb) != 3 or not all(0.0 <= float(c) <= 1.0 for c in rgb):
-                raise ConfigError(f"ClutterVariation.colours[{i}]={list(rgb)} must be [r, g, b] with each in [0, 1]")
+        check_colours(self, "colours")
 
 
 @dataclass
