@@ -3,7 +3,7 @@
 # Usage: scripts/mlflow_ui.sh [PORT] [TRACKING_URI]
 #   defaults: port 5000, paths.mlflow_uri of conf/paths/default.yaml (where every app logs)
 # One server process (MLFLOW_UI_WORKERS overrides): mlflow's default of 4 each import the whole
-# server, which on a 2-core machine took the UI 36 s to answer instead of ~10 s, for one person browsing.
+# server: on the 2-core machine (load 7-9) the UI answered after 36 s with 4, after 25 s with 1.
 # Artifacts are read from where each experiment stored them (runs/mlartifacts by default).
 set -euo pipefail
 cd "$(dirname "$0")/.."

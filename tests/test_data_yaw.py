@@ -78,12 +78,23 @@ def test_without_rotation_the_plan_and_fingerprint_are_those_of_before():
         _grid("grid.yaw_range_deg=50")  # beyond 45 the remaining turn is ambiguous under the die's symmetry
 
 
-def test_plan_with_rotation_arrives_parallel_to_the_die_as_the_world_lays_it():
+def _turned_plan(yaw_range_deg: float) -> tuple:
+    """(collect config, its grid, its plan) of the coarse grid turning within ``yaw_range_deg``, die yaw varied."""
     cfg = compose_app(
-        "collect", ["grid=coarse", "grid.yaw_range_deg=40", "world.randomize.die.enabled=true", "blank_fraction=0.2"]
+        "collect",
+        [
+            "grid=coarse",
+            f"grid.yaw_range_deg={yaw_range_deg}",
+            "world.randomize.die.enabled=true",
+            "blank_fraction=0.2",
+        ],
     )
     g = cast(GridConfig, OmegaConf.to_object(cfg.grid))
-    plan = plan_of(cfg, g)
+    return cfg, g, plan_of(cfg, g)
+
+
+def test_plan_with_rotation_arrives_parallel_to_the_die_as_the_world_lays_it():
+    cfg, _, plan = _turned_plan(40)
     from servonet.sim.variation import draw_variation
     from servonet.sim.world_config import WorldConfig
 
@@ -109,11 +120,7 @@ def test_plan_with_rotation_arrives_parallel_to_the_die_as_the_world_lays_it():
 
 @pytest.mark.slow  # the workspace check of 62 turned trajectories (~4 s)
 def test_every_turned_pose_of_a_plan_passes_the_workspace_checks():
-    cfg = compose_app(
-        "collect", ["grid=coarse", "grid.yaw_range_deg=45", "world.randomize.die.enabled=true", "blank_fraction=0.2"]
-    )
-    g = cast(GridConfig, OmegaConf.to_object(cfg.grid))
-    plan = plan_of(cfg, g)
+    cfg, g, plan = _turned_plan(45)
     # every turned pose of the plan passes the workspace checks (the real J5 and J6 ranges) before motion
     ws = cast(WorkspaceConfig, OmegaConf.to_object(cfg.workspace))
     targets = grid_targets(g, table_floor(ws), plan)

@@ -31,3 +31,18 @@ def test_the_fast_lane_skips_exactly_the_modules_marked_slow_as_a_whole():
     skipped = {p.name for p in modules if _WHOLLY_SLOW.search(p.read_text())}
     assert {"test_mlflow_ui.py", "test_twin_servo.py", "test_deploy_policy.py"} <= skipped
     assert "test_configs.py" not in skipped
+
+
+def test_the_hook_skips_a_wholly_slow_module_only_in_the_fast_lane():
+    from types import SimpleNamespace
+
+    from conftest import pytest_ignore_collect
+
+    def lane(markexpr: str):
+        return SimpleNamespace(getoption=lambda name: markexpr if name == "markexpr" else None)
+
+    slow, fast = TESTS / "test_mlflow_ui.py", TESTS / "test_configs.py"
+    assert pytest_ignore_collect(slow, lane("not slow")) is True
+    assert pytest_ignore_collect(fast, lane("not slow")) is None  # collected, its slow tests deselected by mark
+    assert pytest_ignore_collect(slow, lane("")) is None  # the full lane imports everything
+    assert pytest_ignore_collect(TESTS / "conftest.py", lane("not slow")) is None
