@@ -7,6 +7,10 @@
 #   (no flag)  the gates and the full suite, as CI runs it (.ci/run)
 #   --fast     the edit-test lane: ruff gates, then -m "not slow" (no sim collections, training,
 #              MLflow store or twin); skips mypy (~20 s warm, over a minute cold, on 2 cores)
+# Both lanes run pytest on SERVONET_TEST_WORKERS processes (pytest-xdist; default 2, this machine's
+# cores; 0 = one process, as when a test needs a debugger), each first given a contiguous half of the
+# tests (--dist worksteal: neighbours share session fixtures) and then the other's when idle; each worker
+# builds the session fixtures its tests use.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 fast=0
@@ -14,18 +18,9 @@ if [ "${1:-}" = "--fast" ]; then
   fast=1
   shift
 fi
-source scripts/venv.sh  # creates .venv if missing (after a free-space check)
-# (Re)installs in CI and whenever pyproject.toml changed since the last install here
-# (pip's resolve alone takes ~20 s, a third of the fast lane's budget).
-stamp=.venv/.servonet-pyproject.sha256
-want="$(cat pyproject.toml constraints.txt | sha256sum | cut -d' ' -f1)"
-if [ "${CI:-}" = "true" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
-  .venv/bin/python -m pip install -q --upgrade pip >/dev/null
-  # torch/torchvision are capped in pyproject.toml and pinned in constraints.txt; pip takes them from
-  # this machine's disk. viewer (rerun-sdk) and cluster (Hydra launchers, ray) are tested here too.
-  .venv/bin/python -m pip install -q -c constraints.txt -e '.[dev,hardware,viewer,cluster]'
-  echo "$want" >"$stamp"
-fi
+source scripts/venv.sh  # creates .venv if missing (after a free-space check); install_servonet
+# viewer (rerun-sdk) and cluster (Hydra launchers, ray) are tested here too.
+install_servonet dev,hardware,viewer,cluster
 # tests/test_mlflow_ui.py opens the MLflow UI in Debian's headless Chromium; CI installs it when
 # missing (apt, ~130 MB download, ~1-2 min) instead of letting the test skip.
 if [ "${CI:-}" = "true" ] && [ ! -x /usr/bin/chromium ] && [ "$fast" -eq 0 ]; then
@@ -43,9 +38,9 @@ fi
 echo "== pytest" >&2
 export MUJOCO_GL="${MUJOCO_GL:-egl}"
 export PYOPENGL_PLATFORM="${PYOPENGL_PLATFORM:-egl}"
-lane=()
+lane=(-n "${SERVONET_TEST_WORKERS:-2}" --dist worksteal)
 if [ "$fast" -eq 1 ]; then
-  lane=(-m "not slow")
+  lane+=(-m "not slow")
 fi
 set +e
 .venv/bin/python -m pytest "${lane[@]}" "$@"
