@@ -13,10 +13,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 T0=$(date +%s)
 OUT="${DEMO_OUT:-runs/demo}"
-source scripts/venv.sh  # creates .venv if missing (after a free-space check)
-.venv/bin/python -m pip install -q --upgrade pip >/dev/null
-# The exact set of constraints.txt; torch/torchvision come from this machine's disk.
-.venv/bin/python -m pip install -q -c constraints.txt -e '.[hardware,viewer]'
+source scripts/venv.sh  # creates .venv if missing (after a free-space check); install_servonet
+install_servonet hardware,viewer
 export MUJOCO_GL="${MUJOCO_GL:-egl}" PYOPENGL_PLATFORM="${PYOPENGL_PLATFORM:-egl}"
 B=.venv/bin
 step() { echo; echo "== [$(( $(date +%s) - T0 )) s] $*"; }

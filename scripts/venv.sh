@@ -11,3 +11,17 @@ if [ ! -x .venv/bin/python ]; then
   fi
   python3.11 -m venv .venv 2>/dev/null || python3 -m venv .venv
 fi
+
+# install_servonet EXTRAS: pip install -c constraints.txt -e ".[EXTRAS]" (the exact set of
+# constraints.txt; torch/torchvision come from this machine's disk), skipped when this .venv has had
+# that install since pyproject.toml and constraints.txt last changed (pip's resolve alone takes ~20 s);
+# always run with CI=true.
+install_servonet() {
+  local stamp=".venv/.servonet-install-$1.sha256" want
+  want="$(cat pyproject.toml constraints.txt | sha256sum | cut -d' ' -f1)"
+  if [ "${CI:-}" = "true" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
+    .venv/bin/python -m pip install -q --upgrade pip >/dev/null
+    .venv/bin/python -m pip install -q -c constraints.txt -e ".[$1]"
+    echo "$want" >"$stamp"
+  fi
+}

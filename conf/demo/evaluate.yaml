@@ -9,6 +9,7 @@ defaults:
   - override /baseline: all
 episodes: 51
 seed: 2026
+workers: 2             # episode processes: the same report as serial (tests/test_eval_parallel.py), on the demo's 2 free cores
 baselines:
   coarse_only:
     episodes: 9
