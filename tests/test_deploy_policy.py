@@ -9,7 +9,7 @@ import onnx
 import pytest
 import torch
 
-from servonet.deploy import Policy, dataset_frames, export_policy, load_network, register_policy
+from servonet.deploy import Policy, dataset_frames, export_policy, load_network, model_requirements, register_policy
 from servonet.errors import ExportError, PolicyError
 
 pytestmark = pytest.mark.slow  # every test here uses a heavy fixture (the fast lane skips the module)
@@ -127,6 +127,13 @@ def test_registry_round_trip(tiny_policies, tmp_path, deploy_mlflow_uri):
     )
     policy = Policy.load("models:/servonet-refine@test", cache_dir=tmp_path / "dl", tracking_uri=uri)
     assert (policy.folder / "MLmodel").is_file() and (policy.folder / "extra_files" / "policy.json").is_file()
+    # the pinned requirements are those MLflow writes when it infers them itself (its oracle, ~4 s):
+    # what loading the model imports, the onnx flavour's defaults and mlflow
+    from mlflow.utils.requirements_utils import _infer_requirements
+
+    inferred = {*_infer_requirements(str(policy.folder), "onnx"), *mlflow.onnx.get_default_pip_requirements()}
+    expected = sorted(inferred | {f"mlflow=={mlflow.__version__}"})
+    assert (policy.folder / "requirements.txt").read_text().split() == expected == model_requirements()
     assert policy.registered.version == reg["version"] and policy.registered.run_id == reg["run_id"]
     assert Policy.load(f"models:/servonet-refine/{reg['version']}", cache_dir=tmp_path / "v", tracking_uri=uri).role
     with pytest.raises(PolicyError, match="registry") as err:

@@ -30,6 +30,7 @@ _EXPORTS = {
     "RegisteredPolicy": "servonet.deploy.fetch",
     "fetch_policy": "servonet.deploy.fetch",
     "log_policy": "servonet.deploy.registry",
+    "model_requirements": "servonet.deploy.registry",
     "register_policy": "servonet.deploy.registry",
     "registered_name": "servonet.deploy.registry",
 }

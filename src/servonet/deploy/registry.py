@@ -22,12 +22,23 @@ from servonet.deploy.files import ONNX_FILE, POLICY_FILE
 from servonet.errors import ConfigError
 from servonet.tracking import experiment_id, mlflow_dataset, run_tags, store_lock
 
-__all__ = ["log_policy", "register_policy", "registered_name"]
+__all__ = ["log_policy", "model_requirements", "register_policy", "registered_name"]
+
+# What loading the onnx flavour needs: the packages MLflow's own inference finds for it, given
+# here so that logging skips that inference (a subprocess that loads the model, ~4 s of each export).
+MODEL_REQUIREMENTS = ("mlflow", "numpy", "onnx", "onnxruntime")
 
 
 def registered_name(role: str) -> str:
     """Registry name of a role: ``servonet-coarse`` / ``servonet-refine``."""
     return f"servonet-{role}"
+
+
+def model_requirements() -> list[str]:
+    """``MODEL_REQUIREMENTS`` pinned at the versions installed here (``name==version``)."""
+    from importlib.metadata import version
+
+    return [f"{name}=={version(name)}" for name in MODEL_REQUIREMENTS]
 
 
 def _signature(meta: dict) -> Any:
@@ -90,6 +101,7 @@ def log_policy(folder: str | Path, tracking_uri: str, experiment: str, run_id: s
                 name=registered_name(role),
                 signature=_signature(meta),
                 input_example=_input_example(folder, meta),
+                pip_requirements=model_requirements(),
                 extra_files=[str(folder / POLICY_FILE)],
                 save_as_external_data=False,
                 params={k: json.dumps(meta[k]) for k in ("input_hw", "frame_hw", "model", "opset")},
