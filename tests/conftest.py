@@ -14,6 +14,7 @@ the fast lane keeps one composition and one typo check per app). ``scripts/test.
 from __future__ import annotations
 
 import hashlib
+import logging
 import re
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -103,6 +104,24 @@ def pytest_terminal_summary(terminalreporter: pytest.TerminalReporter) -> None:
         terminalreporter.section(f"not marked slow, call over {FAST_LANE_CALL_BUDGET_S:g} s (fast-lane budget)")
         for duration, nodeid in sorted(_over_budget, reverse=True):
             terminalreporter.write_line(f"{duration:6.2f} s  {nodeid}")
+
+
+@pytest.fixture(autouse=True)
+def _root_logger_restored():
+    """Gives the root logger back its handlers and level after each test.
+
+    A Hydra app run in-process (``run_train_cli``, ``main()``) configures the root logger with a handler on
+    that test's captured stdout; left there, a later log line from any thread (a twin's control loop
+    noting a client gone) goes to the closed capture file and prints a "Logging error" into the run.
+    """
+    root = logging.getLogger()
+    handlers, level = list(root.handlers), root.level
+    yield
+    for handler in list(root.handlers):
+        if handler not in handlers and type(handler).__module__ != "_pytest.logging":  # pytest's: per phase
+            root.removeHandler(handler)
+            handler.close()
+    root.setLevel(level)
 
 
 def compose_app(config_name: str, overrides: list[str]) -> DictConfig:
