@@ -11,7 +11,7 @@ import pytest
 from conftest import TINY_TRAIN_OVERRIDES, compose_app
 from servonet.config_utils import as_schema
 from servonet.control import ControlConfig, ServoController, run_episode
-from servonet.control.offset_law import OffsetLawConfig, offset_twist
+from servonet.control.offset_law import OffsetLawConfig, direction_offset, offset_twist
 from servonet.data import load_dataset
 from servonet.data.offset import offset_labels, rotation_vector_deg
 from servonet.errors import ConfigError, DatasetError, PolicyError
@@ -35,6 +35,16 @@ class OffsetOracle:
     def predict(self, image):
         pose = np.asarray(self.rig.robot.pose(), dtype=float)
         return np.r_[self.goal_mm - pose[:3], 0.0, 0.0, 0.0]
+
+
+class DirectionOracle(OffsetOracle):
+    """The true unit direction to the hover pose (what a perfect direction network outputs)."""
+
+    head = HeadSpec()
+
+    def predict(self, image):
+        offset = super().predict(image)[:3]
+        return np.r_[offset / np.linalg.norm(offset), 0.0, 0.0, 0.0]
 
 
 # ---------------------------------------------------------------- labels
@@ -120,13 +130,33 @@ def test_offset_twist_caps_far_is_proportional_near_and_holds_on_a_blank_table()
     assert offset_twist(np.zeros(6), 150.0, no_gate)[2] < 0
 
 
+def test_a_direction_gives_the_offset_along_its_line_from_the_height():
+    u = np.array([3.0, 4.0, -12.0])  # |u| = 13: any norm, the line is what counts
+    assert np.allclose(direction_offset(u * 0.37, 12.0, 0.3), [3.0, 4.0, -12.0])
+    assert np.allclose(direction_offset(u, 0.0, 0.3), 0.0)  # at z_a nothing is left
+    assert direction_offset(np.array([1.0, 0.0, -0.2]), 12.0, 0.3) is None  # too flat: -u_z = 0.196 < 0.3
+    assert direction_offset(np.array([0.0, 0.0, 1.0]), 12.0, 0.3) is None  # upwards
+    assert direction_offset(np.zeros(3), 12.0, 0.3) is None and direction_offset(np.full(3, np.nan), 12.0, 0.3) is None
+    with pytest.raises(ConfigError, match="direction_law"):
+        ControlConfig(direction_law="fk")
+    with pytest.raises(ConfigError, match="direction_min_descent"):
+        ControlConfig(direction_min_descent=0.0)
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("dt_s", [0.05, 1 / 30])  # the thesis's 20 Hz, and the camera's 30 fps
-def test_proportional_law_converges_exponentially_at_rate_k(dt_s):
-    cfg = ControlConfig(dt_s=dt_s)
+@pytest.mark.parametrize(
+    ("dt_s", "oracle_type", "direction_law"),
+    [
+        (0.05, OffsetOracle, "gains"),  # the thesis's 20 Hz
+        (1 / 30, OffsetOracle, "gains"),  # the camera's 30 fps
+        (0.05, DirectionOracle, "fk_height"),  # a direction network, its offset from FK's height
+    ],
+)
+def test_proportional_law_converges_exponentially_at_rate_k(dt_s, oracle_type, direction_law):
+    cfg = ControlConfig(dt_s=dt_s, direction_law=direction_law)
     die = (262.0, -12.0, 0.0)
     with open_rig(SIM) as rig:
-        oracle = OffsetOracle(rig, [die[0], die[1], cfg.arrival_z_mm])
+        oracle = oracle_type(rig, [die[0], die[1], cfg.arrival_z_mm])
         res = run_episode(rig, {"coarse": oracle, "refine": oracle}, cfg, start_pose=BASE, die=die)
     s, df = res.summary, res.steps
     assert s["stop_reason"] == "reached" and s["final_error_mm"] < 0.1

@@ -38,6 +38,11 @@ offset:                  # the offset head's proportional law (policy.json head=
   presence_fraction: 0.5 # zero twist while the predicted descent < this x the FK height above z_a (blank table)
   presence_above_mm: 5.0 #   only that high above z_a
   z_source: network      # the vertical offset: network (the predicted dz) | fk (exact height above z_a)
+# A direction network's speed: gains (the thesis: its unit direction at the constant gains above) |
+# fk_height (issue 12: the offset left along its direction from FK's height above z_a, u * h / -u_z,
+# driven by the offset law above: fast far away, exponential near, no EMA)
+direction_law: gains
+direction_min_descent: 0.3 # fk_height applies where the unit direction descends at least this (-u_z), else gains
 
 switching:               # coarse while z > h, refine once z <= h; back to coarse above h + hysteresis
   refine_below_mm: 40.0

@@ -13,10 +13,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from hydra.core.config_store import ConfigStore
 
-from servonet.control.offset_law import OffsetLawConfig
+from servonet.control.offset_law import DIRECTION_LAWS, OffsetLawConfig
 from servonet.devices import SETTING_RANGES, TCP_ANGULAR_SPEED_LIMIT_DEG_S, TCP_SPEED_LIMIT_MM_S
 from servonet.errors import ConfigError
-from servonet.validation import check_each_in_range, check_length, check_range
+from servonet.validation import check_choice, check_each_in_range, check_length, check_range
 
 __all__ = [
     "GainConfig",
@@ -219,6 +219,12 @@ class ControlConfig:
         gains: the direction head's speeds (the thesis law), per network role; ``angular_deg_s``
             is the yaw rate of a policy trained with rotation (the sign of its angular z output).
         offset: the offset head's proportional law.
+        direction_law: how fast a direction network drives: ``gains`` (the thesis: its unit
+            direction at the role's constant speed) or ``fk_height`` (ours, issue 12: the
+            offset left along that direction from FK's height above z_a, :func:`direction_offset`,
+            driven by ``offset``'s proportional law: the cap far away, exponential convergence near).
+        direction_min_descent: with ``fk_height``, the least downward component of the unit direction
+            it applies to (dimensionless, (0, 1]); a flatter direction keeps ``gains``.
         mount_correction: a ``servonet-calibrate`` JSON file: every frame is shifted by its
             correction at the TCP's height before the networks see it (the record keeps the
             camera's frame); null: none. Checked (file, frame size) before the arm moves.
@@ -244,6 +250,8 @@ class ControlConfig:
     mount_correction: str | None = None
     gains: GainsConfig = field(default_factory=GainsConfig)
     offset: OffsetLawConfig = field(default_factory=OffsetLawConfig)
+    direction_law: str = "gains"
+    direction_min_descent: float = 0.3
     switching: SwitchingConfig = field(default_factory=SwitchingConfig)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     admittance: AdmittanceConfig = field(default_factory=AdmittanceConfig)
@@ -268,6 +276,8 @@ class ControlConfig:
         check_range(self, "max_steps", 1)
         check_range(self, "max_duration_s", 0.0, lo_open=True)
         check_range(self, "ort_threads", 1)
+        check_choice(self, "direction_law", DIRECTION_LAWS)
+        check_range(self, "direction_min_descent", 0.0, 1.0, lo_open=True)
         if self.offset.aim_below_mm >= self.safety.z_floor_margin_mm:
             raise ConfigError(
                 f"ControlConfig.offset.aim_below_mm={self.offset.aim_below_mm} must be below "

@@ -2,17 +2,17 @@
 
 frame -> network (by TCP z) -> renormalize -> gains -> twist -> DLS on the
 unit-consistent Jacobian -> joint rates -> safety -> EMA -> command (deg/s).
-A network with the offset head (:mod:`servonet.heads`) replaces renormalize and
-gains by the proportional law (:mod:`servonet.control.offset_law`) and skips the
-EMA: the law is smooth by itself, and the EMA's lag would make its closed loop
-second order, decaying faster than K and overshooting (K = 2/s, α = 0.5 at 50 ms:
-a 2.4/s slow pole instead of 2/s). The law follows the head of the network that runs.
-Rotation: only the yaw about base z is servoed, and only by a policy trained with rotation
-(its head's ``yaw``: direction, the sign of its angular z output at the role's angular gain;
-offset, the proportional law); the x and y rotations are not in the data: their outputs are
-dropped and, for a policy that turns, FK holds the tilt at the working orientation
-(:mod:`servonet.control.orientation`); a policy without rotation in its data commands no rotation
-at all (its angular outputs are noise).
+A network with the offset head (:mod:`servonet.heads`), or a direction network under
+``control.direction_law=fk_height`` (its line's offset from FK's height), replaces renormalize and
+gains by the proportional law (:mod:`servonet.control.offset_law`) and skips the EMA: the law is
+smooth by itself, and the EMA's lag would make its closed loop second order, decaying faster than
+K and overshooting (K = 2/s, α = 0.5 at 50 ms: a 2.4/s slow pole instead of 2/s). The law follows
+the head of the network that runs. Rotation: only the yaw about base z is servoed, and only by a
+policy trained with rotation (its head's ``yaw``: direction, the sign of its angular z output at
+the role's angular gain; offset, the proportional law); the x and y rotations are not in the data:
+their outputs are dropped and, for a policy that turns, FK holds the tilt at the working
+orientation (:mod:`servonet.control.orientation`); a policy without rotation in its data commands
+no rotation at all (its angular outputs are noise).
 The admittance branch replaces the network twist while a push is felt.
 :func:`servonet.control.episode.run_episode` feeds it from a rig.
 """
@@ -26,7 +26,7 @@ import numpy as np
 
 from servonet.control.admittance import AdmittanceBranch
 from servonet.control.config import ControlConfig
-from servonet.control.offset_law import offset_twist
+from servonet.control.offset_law import direction_offset, offset_twist
 from servonet.control.orientation import OrientationHold
 from servonet.control.policies import ImageCorrection, as_policy_pair, check_heads
 from servonet.control.safety import SafetyStatus, SafetySupervisor, SafetyVerdict, all_finite
@@ -244,6 +244,11 @@ class ServoController:
                     yaw_only = np.array([0.0, 0.0, finite[5] if head.yaw else 0.0])  # x, y turns: not in the data
                     twist = normalize_twist(np.concatenate([finite[:3], yaw_only]), cfg.eta_linear, cfg.eta_angular)
                     twist = twist * np.array([lin] * 3 + [ang] * 3)
+                    if cfg.direction_law == "fk_height":
+                        along = direction_offset(finite[:3], z_mm - cfg.arrival_z_mm, cfg.direction_min_descent)
+                        if along is not None:  # the offset law on the line's offset left; the yaw as above
+                            law = offset_twist(np.r_[along, 0, 0, 0], z_mm - cfg.arrival_z_mm, cfg.offset)
+                            twist, proportional = np.r_[law[:3], twist[3:]], True
                 if head.yaw:  # held for turning policies only (module docstring of control.orientation)
                     twist = self.orientation.correct(twist, tcp[:3, :3])
             if self._handback_left > 0:

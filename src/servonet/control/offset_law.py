@@ -7,6 +7,10 @@ stay at the working orientation; without rotation in the data ω = 0), each spee
 (direction kept): the cap far away, then exponential convergence with rate K, as IBVS;
 the loop's DLS and safety supervisor follow as for every twist. A prediction that places the arrival much nearer than FK
 says it is (a blank table predicts ~0 anywhere) holds the arm still.
+
+:func:`direction_offset` gives a direction network the same law (``control.direction_law=fk_height``):
+its unit output is the collection's MoveLin line toward the hover pose, and FK knows how far above
+z_a the TCP is, so the remaining offset along that line is ``u * height / -u_z``.
 """
 
 from __future__ import annotations
@@ -19,9 +23,10 @@ from servonet.devices import TCP_ANGULAR_SPEED_LIMIT_DEG_S, TCP_SPEED_LIMIT_MM_S
 from servonet.twist import clip_twist
 from servonet.validation import check_choice, check_range
 
-__all__ = ["OffsetLawConfig", "Z_SOURCES", "offset_twist"]
+__all__ = ["DIRECTION_LAWS", "OffsetLawConfig", "Z_SOURCES", "direction_offset", "offset_twist"]
 
 Z_SOURCES = ("fk", "network")
+DIRECTION_LAWS = ("gains", "fk_height")
 
 
 @dataclass
@@ -105,3 +110,29 @@ def offset_twist(offset: np.ndarray, height_mm: float, cfg: OffsetLawConfig, yaw
     omega = np.array([0.0, 0.0, cfg.angular_gain_per_s * off[5] if yaw else 0.0])
     twist = np.concatenate([cfg.gain_per_s * aim, omega])
     return clip_twist(twist, cfg.max_linear_mm_s, cfg.max_angular_deg_s)
+
+
+def direction_offset(direction: np.ndarray, height_mm: float, min_descent: float) -> np.ndarray | None:
+    """The remaining offset along a direction network's line, from FK's height above z_a.
+
+    A direction label is the unit linear velocity of the MoveLin toward the hover pose, so the
+    TCP lies on that line ``height_mm / -u_z`` mm before it (``u`` the unit direction).
+
+    Args:
+        direction: (3,) the network's linear output (any norm > 0), base frame.
+        height_mm: the TCP's height above z_a from FK, mm.
+        min_descent: the least downward component ``-u_z`` of the unit direction this applies to
+            (a line that hardly descends says little about the distance left).
+
+    Returns:
+        (3,) offset to the arrival pose, mm (its z is ``-height_mm``), or None when the direction
+        descends less than ``min_descent`` (then the caller keeps the constant-speed law).
+    """
+    d = np.asarray(direction, dtype=float)
+    norm = float(np.linalg.norm(d))
+    if not np.isfinite(norm) or norm == 0.0:
+        return None
+    u = d / norm
+    if -u[2] < min_descent:
+        return None
+    return u * (max(height_mm, 0.0) / -u[2])
