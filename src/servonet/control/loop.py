@@ -26,7 +26,7 @@ import numpy as np
 
 from servonet.control.admittance import AdmittanceBranch
 from servonet.control.config import ControlConfig
-from servonet.control.offset_law import direction_offset, offset_twist
+from servonet.control.offset_law import FK_HEIGHT, direction_offset, offset_twist
 from servonet.control.orientation import OrientationHold
 from servonet.control.policies import ImageCorrection, as_policy_pair, check_heads
 from servonet.control.safety import SafetyStatus, SafetySupervisor, SafetyVerdict, all_finite
@@ -244,7 +244,7 @@ class ServoController:
                     yaw_only = np.array([0.0, 0.0, finite[5] if head.yaw else 0.0])  # x, y turns: not in the data
                     twist = normalize_twist(np.concatenate([finite[:3], yaw_only]), cfg.eta_linear, cfg.eta_angular)
                     twist = twist * np.array([lin] * 3 + [ang] * 3)
-                    if cfg.direction_law == "fk_height":
+                    if cfg.direction_law == FK_HEIGHT:
                         along = direction_offset(finite[:3], z_mm - cfg.arrival_z_mm, cfg.direction_min_descent)
                         if along is not None:  # the offset law on the line's offset left; the yaw as above
                             law = offset_twist(np.r_[along, 0, 0, 0], z_mm - cfg.arrival_z_mm, cfg.offset)

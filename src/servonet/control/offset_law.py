@@ -23,10 +23,11 @@ from servonet.devices import TCP_ANGULAR_SPEED_LIMIT_DEG_S, TCP_SPEED_LIMIT_MM_S
 from servonet.twist import clip_twist
 from servonet.validation import check_choice, check_range
 
-__all__ = ["DIRECTION_LAWS", "OffsetLawConfig", "Z_SOURCES", "direction_offset", "offset_twist"]
+__all__ = ["DIRECTION_LAWS", "FK_HEIGHT", "OffsetLawConfig", "Z_SOURCES", "direction_offset", "offset_twist"]
 
 Z_SOURCES = ("fk", "network")
-DIRECTION_LAWS = ("gains", "fk_height")
+FK_HEIGHT = "fk_height"  # control.direction_law: a direction network driven by this law (direction_offset)
+DIRECTION_LAWS = ("gains", FK_HEIGHT)
 
 
 @dataclass
