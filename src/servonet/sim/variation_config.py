@@ -11,6 +11,7 @@ Units are in the field names (mm, deg, px, grey levels 0-255, 1/m, 1/m^2).
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
+from functools import cache
 
 from servonet.validation import check_colours, check_each_choice, check_interval, check_range
 
@@ -212,17 +213,22 @@ class MountVariation:
 
 
 def clutter_palette() -> list[list[float]]:
-    """The clutter colours, RGB in [0, 1] (``conf/clutter/palette.yaml``): the world's and the pasted distractors'."""
-    return [
-        [0.80, 0.12, 0.10],  # red cap
-        [0.12, 0.30, 0.80],  # blue cap
-        [0.15, 0.60, 0.20],  # green cap
-        [0.90, 0.78, 0.12],  # yellow
-        [0.05, 0.05, 0.06],  # black cable
-        [0.62, 0.62, 0.64],  # steel
-        [0.72, 0.56, 0.26],  # brass
-        [0.92, 0.92, 0.90],  # white eraser
-    ]
+    """The clutter colours, RGB in [0, 1], read from ``conf/clutter/palette.yaml`` (their one home).
+
+    The schemas' default (library use without Hydra) for the world's objects and the pasted
+    distractors alike; a fresh list per call.
+    """
+    return [list(rgb) for rgb in _palette_file()]
+
+
+@cache
+def _palette_file() -> tuple[tuple[float, ...], ...]:
+    import yaml
+
+    from servonet.conf import CONF_DIR
+
+    colours = yaml.safe_load((CONF_DIR / "clutter" / "palette.yaml").read_text())["colours"]
+    return tuple(tuple(float(c) for c in rgb) for rgb in colours)
 
 
 @dataclass
