@@ -138,3 +138,55 @@ def test_controller_switches_to_admittance_and_back_without_a_jump():
     _, branches0, twists0 = _push_run(cfg)
     back0 = branches0.index("cnn", 60)
     assert np.abs(np.diff(twists0[back0 - 1 : back0 + 15, 2])).max() == pytest.approx(7.5, rel=0.05)
+
+
+def _pushed_in_refine(cfg: ControlConfig, start_z_mm: float, ticks: int = 160):
+    """Both networks straight down at 15 / 5 mm/s; a 4 N push along base y on ticks 10-39."""
+    down = Scripted([0.0, 0.0, -1.0, 0.0, 0.0, 0.0])
+    ctl = ServoController({"coarse": down, "refine": down}, cfg)
+    q = inverse_kinematics(np.array([255.0, 0.0, start_z_mm, 0.0, 90.0, 0.0]), np.zeros(6))
+    img = np.zeros((8, 8, 3), np.uint8)
+    rows, t = [], 0.0
+    for k in range(ticks):
+        f = np.array([0.0, 4.0, 0.0]) if 10 <= k < 40 else np.zeros(3)
+        wrench = Wrench(sensor_force_for_base(f, forward_kinematics(q)[:3, :3]), np.zeros(3), t)
+        out = ctl.tick(q, Frame(img, t, k), wrench, t)
+        rows.append((out.record["branch"], out.record["network"], forward_kinematics(q)[2, 3], *ctl.last_twist[:3]))
+        q = q + out.qdot_deg_s * DT
+        t += DT
+    return rows
+
+
+def test_a_push_that_ends_in_the_refine_range_rises_into_the_coarse_view_first():
+    cfg = ControlConfig()
+    cfg.switching.rise_after_push_to_mm = 60.0
+    rows = _pushed_in_refine(cfg, start_z_mm=38.0)
+    branches = [r[0] for r in rows]
+    assert branches[:10] == ["cnn"] * 10 and rows[5][1] == "refine"
+    back = next(i for i in range(40, len(rows)) if branches[i] != "admittance")
+    end = branches.index("cnn", back)
+    assert set(branches[back:end]) == {"rise"} and end - back > 10
+    assert rows[end - 1][2] < 60.0 <= rows[end][2]  # it rose to 60 mm, then
+    assert rows[end][1] == "coarse"  # the coarse net drives from there (above h + hysteresis)
+    ramp_and_ema = 10  # the hand-back ramp (5 ticks) and the EMA settle inside 10 ticks
+    assert np.allclose(np.array(rows[back + ramp_and_ema : end])[:, 3:].astype(float), [0.0, 0.0, 30.0], atol=0.6)
+    later = [r for r in rows[end:] if r[0] == "cnn" and r[2] < 40.0]
+    assert later and later[0][1] == "refine"  # and down again into the refine range
+    # without the setting the refine net resumes where the push left the arm
+    plain = _pushed_in_refine(ControlConfig(), start_z_mm=38.0, ticks=60)
+    back0 = next(i for i in range(40, 60) if plain[i][0] != "admittance")
+    assert "rise" not in [r[0] for r in plain] and plain[back0][1] == "refine"
+    # a push that ends above h: no rise
+    high = _pushed_in_refine(cfg, start_z_mm=120.0, ticks=60)
+    assert "rise" not in [r[0] for r in high]
+
+
+def test_the_rise_must_end_above_the_coarse_hysteresis():
+    from servonet.control.switching import SwitchingConfig
+    from servonet.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="rise_after_push_to_mm"):
+        SwitchingConfig(refine_below_mm=40.0, hysteresis_mm=5.0, rise_after_push_to_mm=45.0)
+    with pytest.raises(ConfigError, match="rise_speed_mm_s"):
+        SwitchingConfig(rise_after_push_to_mm=60.0, rise_speed_mm_s=0.0)
+    assert SwitchingConfig(rise_after_push_to_mm=45.1).rise_after_push_to_mm == 45.1

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from servonet.evaluation.config import IBVSConfig
+from servonet.evaluation.baselines import IBVSConfig
 from servonet.evaluation.ibvs import IBVSPolicy, adaptive_gain, detect_die
 from servonet.kinematics import inverse_kinematics
 

@@ -35,7 +35,7 @@ def test_every_scenario_and_baseline_composes(scenario):
     cfg = compose_app("evaluate", [f"scenario={scenario}", "baseline=all", "out=x"])
     assert list(cfg.baselines) == ["two_network", "coarse_only", "ibvs"]
     assert set(cfg.scenarios) == GROUPS.get(scenario, {scenario})
-    assert set(BASELINES) == {"all", "two_network", "coarse_only", "ibvs"}
+    assert set(BASELINES) == {"all", "two_network", "coarse_only", "ibvs", "two_network_fk", "offset_head"}
 
 
 def test_typos_fail_at_composition():

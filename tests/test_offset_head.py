@@ -130,6 +130,58 @@ def test_offset_twist_caps_far_is_proportional_near_and_holds_on_a_blank_table()
     assert offset_twist(np.zeros(6), 150.0, no_gate)[2] < 0
 
 
+def test_the_speed_floor_lifts_only_slow_twists_direction_kept():
+    cfg = OffsetLawConfig(gain_per_s=5.0, min_linear_mm_s=10.0, aim_below_mm=0.1)
+    near = offset_twist(np.array([0.3, -0.4, -1.0, 0.0, 0.0, 0.0]), 1.0, cfg)  # K |aim| = 6.04 mm/s
+    aim = np.array([0.3, -0.4, -1.1])
+    assert np.linalg.norm(near[:3]) == pytest.approx(10.0)
+    assert np.allclose(near[:3] / 10.0, aim / np.linalg.norm(aim))
+    mid = offset_twist(np.array([3.0, -4.0, -10.0, 0.0, 0.0, 0.0]), 10.0, cfg)  # K |aim| = 56.1 mm/s: unchanged
+    assert np.allclose(mid[:3], 5.0 * np.array([3.0, -4.0, -10.1]))
+    far = offset_twist(np.array([30.0, -40.0, -150.0, 0, 0, 0]), 150.0, cfg)
+    assert np.linalg.norm(far[:3]) == pytest.approx(cfg.max_linear_mm_s)
+    assert np.all(offset_twist(np.zeros(6), 150.0, cfg) == 0)  # the gate's hold is not lifted
+    assert np.allclose(
+        offset_twist(np.array([0.3, -0.4, -1.0, 0, 0, 0]), 1.0, OffsetLawConfig(gain_per_s=5.0, aim_below_mm=0.1))[:3],
+        5.0 * aim,
+    )
+    with pytest.raises(ConfigError, match="min_linear_mm_s"):
+        OffsetLawConfig(min_linear_mm_s=-1.0)
+    with pytest.raises(ConfigError, match="min_linear_mm_s"):
+        OffsetLawConfig(max_linear_mm_s=30.0, min_linear_mm_s=40.0)
+
+
+@pytest.mark.slow
+def test_the_speed_floor_ends_the_descent_at_a_constant_speed_sooner():
+    """An oracle direction under fk_height, K = 5/s: with a 10 mm/s floor the last floor/K = 2 mm run at 10 mm/s."""
+    die, runs = (248.0, 21.0, 0.0), {}
+    for floor in (0.0, 10.0):
+        cfg = ControlConfig(
+            dt_s=1 / 30,
+            direction_law="fk_height",
+            offset=OffsetLawConfig(gain_per_s=5.0, aim_below_mm=0.1, min_linear_mm_s=floor),
+        )
+        with open_rig(SIM) as rig:
+            oracle = DirectionOracle(rig, [die[0], die[1], cfg.arrival_z_mm])
+            runs[floor] = run_episode(rig, {"coarse": oracle, "refine": oracle}, cfg, start_pose=BASE, die=die)
+    for res in runs.values():
+        assert res.summary["stop_reason"] == "reached" and res.summary["final_error_mm"] < 0.1
+    df = runs[10.0].steps
+    cnn = (df["branch"] == "cnn").to_numpy()
+    height = df["tcp_z_mm"].to_numpy() - 17.0
+    speed = np.linalg.norm(df[["twist_vx_mm_s", "twist_vy_mm_s", "twist_vz_mm_s"]].to_numpy(), axis=1)
+    last = cnn & (height < 1.5)  # inside the floor's 2 mm (the line is near vertical here)
+    assert last.sum() >= 3 and np.allclose(speed[last], 10.0, rtol=1e-6)
+    above = cnn & (height > 3.0) & (speed < 79.0)
+    assert above.sum() >= 5 and (speed[above] > 10.0).all()  # the exponential part is untouched
+    # from 2 mm short of the aim (where K e = the floor) the sampled law e <- (1 - K dt) e needs
+    # ln(2.1 / 0.1) / rate to cross z_a (0.1 mm short of the aim), the floor 1.9 mm / 10 mm/s
+    dt = 1 / 30
+    rate = -np.log(1 - 5.0 * dt) / dt
+    saved = runs[0.0].summary["time_to_target_s"] - runs[10.0].summary["time_to_target_s"]
+    assert saved == pytest.approx(np.log(21.0) / rate - 0.19, abs=1.5 * dt)
+
+
 def test_a_direction_gives_the_offset_along_its_line_from_the_height():
     u = np.array([3.0, 4.0, -12.0])  # |u| = 13: any norm, the line is what counts
     assert np.allclose(direction_offset(u * 0.37, 12.0, 0.3), [3.0, 4.0, -12.0])

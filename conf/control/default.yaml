@@ -34,6 +34,7 @@ offset:                  # the offset head's proportional law (policy.json head=
   angular_gain_per_s: 3.0 # yaw about base z (policies trained with rotation only; x, y turns held): 0 holds it
   max_linear_mm_s: 80.0  # speed cap far from the target (the supervisor's joint limits hold too)
   max_angular_deg_s: 30.0 # yaw rate cap, deg/s
+  min_linear_mm_s: 0.0   # speed floor (0: none): the last floor/K mm at this constant speed, direction kept
   aim_below_mm: 0.5      # aim under z_a so the exponential crosses it in finite time (< safety.z_floor_margin_mm)
   presence_fraction: 0.5 # zero twist while the predicted descent < this x the FK height above z_a (blank table)
   presence_above_mm: 5.0 #   only that high above z_a
@@ -47,6 +48,8 @@ direction_min_descent: 0.3 # fk_height applies where the unit direction descends
 switching:               # coarse while z > h, refine once z <= h; back to coarse above h + hysteresis
   refine_below_mm: 40.0
   hysteresis_mm: 5.0
+  rise_after_push_to_mm: null # a push ending at z <= h: rise straight up to this z (> h + hysteresis) first; null: no rise (thesis)
+  rise_speed_mm_s: 30.0
 
 safety:                  # MoveIt Servo's rules (servonet.control.safety)
   speed_limit_fraction: 1.0   # uniform scale to this fraction of the Table 3.1 speeds (direction kept)

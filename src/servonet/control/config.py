@@ -14,6 +14,7 @@ import numpy as np
 from hydra.core.config_store import ConfigStore
 
 from servonet.control.offset_law import DIRECTION_LAWS, OffsetLawConfig
+from servonet.control.switching import SwitchingConfig
 from servonet.devices import SETTING_RANGES, TCP_ANGULAR_SPEED_LIMIT_DEG_S, TCP_SPEED_LIMIT_MM_S
 from servonet.errors import ConfigError
 from servonet.validation import check_choice, check_each_in_range, check_length, check_range
@@ -21,7 +22,6 @@ from servonet.validation import check_choice, check_each_in_range, check_length,
 __all__ = [
     "GainConfig",
     "GainsConfig",
-    "SwitchingConfig",
     "SafetyConfig",
     "OffsetLawConfig",
     "AdmittanceConfig",
@@ -53,23 +53,6 @@ class GainsConfig:
 
     coarse: GainConfig = field(default_factory=lambda: GainConfig(15.0, 2.0))
     refine: GainConfig = field(default_factory=lambda: GainConfig(5.0, 1.0))
-
-
-@dataclass
-class SwitchingConfig:
-    """Coarse/refine choice by TCP z (thesis §6.2) with a hysteresis band.
-
-    Attributes:
-        refine_below_mm: h; refine takes over once z <= h, mm.
-        hysteresis_mm: coarse comes back only once z > h + hysteresis, mm.
-    """
-
-    refine_below_mm: float = 40.0
-    hysteresis_mm: float = 5.0
-
-    def __post_init__(self) -> None:
-        check_range(self, "refine_below_mm")
-        check_range(self, "hysteresis_mm", 0.0)
 
 
 @dataclass

@@ -13,7 +13,9 @@ the role's angular gain; offset, the proportional law); the x and y rotations ar
 their outputs are dropped and, for a policy that turns, FK holds the tilt at the working
 orientation (:mod:`servonet.control.orientation`); a policy without rotation in its data commands
 no rotation at all (its angular outputs are noise).
-The admittance branch replaces the network twist while a push is felt.
+The admittance branch replaces the network twist while a push is felt; a push that leaves the
+arm in the refine range may be followed by a straight rise before a network drives again
+(``control.switching.rise_after_push_to_mm``).
 :func:`servonet.control.episode.run_episode` feeds it from a rig.
 """
 
@@ -26,6 +28,7 @@ import numpy as np
 
 from servonet.control.admittance import AdmittanceBranch
 from servonet.control.config import ControlConfig
+from servonet.control.joint_rates import twist_to_joint_rates
 from servonet.control.offset_law import FK_HEIGHT, direction_offset, offset_twist
 from servonet.control.orientation import OrientationHold
 from servonet.control.policies import ImageCorrection, as_policy_pair, check_heads
@@ -36,56 +39,28 @@ from servonet.control.step import (
     BRANCH_ARRIVED,
     BRANCH_CNN,
     BRANCH_NONE,
+    BRANCH_RISE,
     BRANCH_STOP,
     StepDecision,
     step_record,
 )
-from servonet.control.switching import REFINE, NetworkSwitch
+from servonet.control.switching import REFINE, RISE, NetworkSwitch
 from servonet.control.timing import SectionTimer
 from servonet.devices import Frame, Wrench
-from servonet.errors import KinematicsError, PolicyError
+from servonet.errors import PolicyError
 from servonet.heads import OFFSET, head_of
 from servonet.kinematics import (
     MECA500,
     ArmModel,
-    damped_least_squares_solve,
     forward_kinematics,
     geometric_jacobian,
-    plain_inverse_solve,
     tcp_velocity,
     unit_consistent_jacobian,
 )
 from servonet.twist import normalize_twist
 from servonet.workspace import WorkspaceConfig, episode_floor
 
-__all__ = ["ServoController", "TickResult", "twist_to_joint_rates"]
-
-
-def twist_to_joint_rates(
-    q_deg: np.ndarray, twist: np.ndarray, cfg: ControlConfig, arm: ArmModel = MECA500
-) -> tuple[np.ndarray, np.ndarray]:
-    """Inverts the unit-consistent Jacobian for a base-frame twist.
-
-    Args:
-        q_deg: (6,) joint positions, deg.
-        twist: (6,) ``[mm/s, deg/s]`` base-frame TCP twist.
-        cfg: ``dls``, ``damping`` (dimensionless on the scaled J), ``length_scale_mm``.
-        arm: the arm model.
-
-    Returns:
-        ``(qdot_deg_s (6,), jac_uc (6, 6))``; inf rates when the plain inverse
-        meets an exactly singular Jacobian.
-    """
-    jac_uc = unit_consistent_jacobian(geometric_jacobian(q_deg, arm), cfg.length_scale_mm)
-    twist_uc = np.concatenate([np.asarray(twist[:3], float) / cfg.length_scale_mm, np.deg2rad(twist[3:])])
-    if cfg.dls:
-        qdot_rad_s = damped_least_squares_solve(jac_uc, twist_uc, cfg.damping)
-    else:
-        try:
-            qdot_rad_s = plain_inverse_solve(jac_uc, twist_uc)
-        except KinematicsError:
-            qdot_rad_s = np.full(6, np.inf)
-    return np.rad2deg(qdot_rad_s), jac_uc
+__all__ = ["ServoController", "TickResult"]
 
 
 @dataclass(frozen=True)
@@ -214,15 +189,18 @@ class ServoController:
             wrench_vec = adm.wrench_base
         if self._was_engaged and not adm_engaged:
             self._handback_from, self._handback_left = self.last_twist.copy(), self._ramp_steps
+            self.switch.pushed(z_mm)  # left in the refine range: rise first, where set
         self._was_engaged = adm_engaged
         frame_age = None
         v_pred = np.full(6, np.nan)
         network = "none"
         if adm_engaged:
             branch, twist = BRANCH_ADMITTANCE, adm.twist
+        elif (role := self.switch.select(z_mm)) == RISE:
+            branch, twist = BRANCH_RISE, np.array([0.0, 0.0, cfg.switching.rise_speed_mm_s, 0.0, 0.0, 0.0])
         else:
             branch = BRANCH_CNN
-            network, policy = self.policies.for_role(self.switch.select(z_mm))
+            network, policy = self.policies.for_role(role)
             head = head_of(policy)
             proportional = head.kind == OFFSET
             if frame is None:
@@ -251,10 +229,10 @@ class ServoController:
                             twist, proportional = np.r_[law[:3], twist[3:]], True
                 if head.yaw:  # held for turning policies only (module docstring of control.orientation)
                     twist = self.orientation.correct(twist, tcp[:3, :3])
-            if self._handback_left > 0:
-                s = 1.0 - (self._handback_left - 1) / self._ramp_steps
-                twist = (1.0 - s) * self._handback_from + s * twist
-                self._handback_left -= 1
+        if branch != BRANCH_ADMITTANCE and self._handback_left > 0:
+            s = 1.0 - (self._handback_left - 1) / self._ramp_steps
+            twist = (1.0 - s) * self._handback_from + s * twist
+            self._handback_left -= 1
         with timer.section("kinematics"):
             qdot_raw, jac_uc = twist_to_joint_rates(q, twist, cfg, self.arm)
             inferred = v_pred if branch == BRANCH_CNN and frame is not None else None

@@ -1,12 +1,12 @@
 """The offset head's proportional law (issue 12) and its settings (``control.offset``).
 
 ``v = K * (offset - aim)`` with ``aim = [0, 0, aim_below_mm]`` below the arrival pose (the
-vertical offset predicted, or from FK: ``z_source``) and ``ω = [0, 0, K_ang * yaw]`` for a
-policy trained with rotation (its head's ``yaw``; the x and y rotations are not in the data and
-stay at the working orientation; without rotation in the data ω = 0), each speed capped
-(direction kept): the cap far away, then exponential convergence with rate K, as IBVS;
-the loop's DLS and safety supervisor follow as for every twist. A prediction that places the arrival much nearer than FK
-says it is (a blank table predicts ~0 anywhere) holds the arm still.
+vertical offset predicted, or from FK: ``z_source``), never slower than ``min_linear_mm_s``, and
+``ω = [0, 0, K_ang * yaw]`` for a policy trained with rotation (its head's ``yaw``; the x and y
+rotations are not in the data and stay at the working orientation; without rotation in the data
+ω = 0), each speed capped (direction kept): the cap far away, then exponential convergence with
+rate K, as IBVS; the loop's DLS and safety supervisor follow as for every twist. A prediction that
+places the arrival much nearer than FK says it is (a blank table predicts ~0 anywhere) holds the arm still.
 
 :func:`direction_offset` gives a direction network the same law (``control.direction_law=fk_height``):
 its unit output is the collection's MoveLin line toward the hover pose, and FK knows how far above
@@ -36,8 +36,9 @@ class OffsetLawConfig:
 
     ``v = gain_per_s * (offset - aim_below_mm * z)`` and ``ω = [0, 0, angular_gain_per_s * yaw]``
     (policies trained with rotation; ω = 0 otherwise), capped at ``max_linear_mm_s`` and
-    ``max_angular_deg_s`` (direction kept):
-    the cap when far, exponential slowing with rate K when near; the safety supervisor's
+    ``max_angular_deg_s`` and held above ``min_linear_mm_s`` (direction kept):
+    the cap when far, exponential slowing with rate K when near, then the floor's constant
+    speed for the last ``min_linear_mm_s / K`` mm; the safety supervisor's
     joint limits hold as for every twist. It drives the policies whose ``policy.json``
     head is ``offset``; a direction policy keeps ``gains`` (the thesis law).
 
@@ -50,6 +51,12 @@ class OffsetLawConfig:
             data never turns (its angular outputs are noise); 0 holds the yaw for every policy.
         max_linear_mm_s: TCP speed cap, mm/s (the schedule's far end).
         max_angular_deg_s: TCP angular speed cap, deg/s (the yaw rate far from the arrival yaw).
+        min_linear_mm_s: TCP speed floor, mm/s (0: none, the pure exponential): a linear twist
+            slower than this is scaled up to it, direction kept, so the last ``floor / K`` mm run
+            at a constant speed like the thesis law. The pure exponential's lateral speed
+            shrinks with the distance left, so the lateral error the network still sees near
+            z_a is corrected ever more slowly; at the floor it is corrected at the floor's speed
+            times the direction's lateral part up to z_a. Below ``max_linear_mm_s``.
         aim_below_mm: the law aims this far below the arrival pose, mm, so the TCP crosses
             z_a (the arrival rule) in finite time: an exponential never reaches its target.
             From d mm above z_a, below the cap, arrival takes ln((d + aim) / aim) / K s; the
@@ -73,6 +80,7 @@ class OffsetLawConfig:
     angular_gain_per_s: float = 3.0
     max_linear_mm_s: float = 80.0
     max_angular_deg_s: float = 30.0
+    min_linear_mm_s: float = 0.0
     aim_below_mm: float = 0.5
     presence_fraction: float = 0.5
     presence_above_mm: float = 5.0
@@ -84,6 +92,7 @@ class OffsetLawConfig:
         check_range(self, "angular_gain_per_s", 0.0, 20.0)
         check_range(self, "max_linear_mm_s", 0.0, TCP_SPEED_LIMIT_MM_S, lo_open=True)
         check_range(self, "max_angular_deg_s", 0.0, TCP_ANGULAR_SPEED_LIMIT_DEG_S)
+        check_range(self, "min_linear_mm_s", 0.0, self.max_linear_mm_s)
         check_range(self, "aim_below_mm", 0.0, lo_open=True)
         check_range(self, "presence_fraction", 0.0, 1.0)
         check_range(self, "presence_above_mm", 0.0)
@@ -110,6 +119,9 @@ def offset_twist(offset: np.ndarray, height_mm: float, cfg: OffsetLawConfig, yaw
     aim = np.array([off[0], off[1], dz - cfg.aim_below_mm])
     omega = np.array([0.0, 0.0, cfg.angular_gain_per_s * off[5] if yaw else 0.0])
     twist = np.concatenate([cfg.gain_per_s * aim, omega])
+    speed = float(np.linalg.norm(twist[:3]))
+    if 0.0 < speed < cfg.min_linear_mm_s:
+        twist[:3] *= cfg.min_linear_mm_s / speed
     return clip_twist(twist, cfg.max_linear_mm_s, cfg.max_angular_deg_s)
 
 

@@ -19,6 +19,7 @@ __all__ = [
     "BRANCH_ARRIVED",
     "BRANCH_CNN",
     "BRANCH_NONE",
+    "BRANCH_RISE",
     "BRANCH_STOP",
     "StepDecision",
     "step_record",
@@ -28,6 +29,7 @@ BRANCH_CNN = "cnn"
 BRANCH_ADMITTANCE = "admittance"
 BRANCH_ARRIVED = "arrived"
 BRANCH_NONE = "none"
+BRANCH_RISE = "rise"  # straight up after a push ended in the refine range (switching.rise_after_push_to_mm)
 BRANCH_STOP = "stop"
 """The row :meth:`~servonet.control.loop.ServoController.stop_record` adds: the zero command that ended a run."""
 

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from servonet.control.safety import SafetyStatus
-from servonet.control.step import BRANCH_ADMITTANCE
+from servonet.control.step import BRANCH_ADMITTANCE, BRANCH_RISE
 from servonet.kinematics import euler_xyz_to_matrix, fold_yaw_deg, yaw_deg
 
 __all__ = ["ARRIVED", "FINGERS_REFERENCE_DEG", "STOP_REASONS", "arrival_outcome", "final_yaw_error_deg", "summarize"]
@@ -168,5 +168,6 @@ def summarize(
         "path_length_mm": float(np.linalg.norm(np.diff(xyz, axis=0), axis=1).sum()),
         "safety_events": events,
         "admittance_steps": int((steps["branch"] == BRANCH_ADMITTANCE).sum()),
+        "rise_steps": int((steps["branch"] == BRANCH_RISE).sum()),
         "network_steps": {k: int(v) for k, v in steps["network"].value_counts().items() if k != "none"},
     }

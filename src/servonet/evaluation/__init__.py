@@ -14,11 +14,12 @@ schema registration) does not load the rig, OpenCV or matplotlib.
 from servonet._lazy import lazy_exports
 
 _EXPORTS = {
-    "BASELINE_KINDS": "servonet.evaluation.config",
-    "BaselineConfig": "servonet.evaluation.config",
+    "BASELINE_KINDS": "servonet.evaluation.baselines",
+    "BaselineConfig": "servonet.evaluation.baselines",
+    "IBVSConfig": "servonet.evaluation.baselines",
+    "PolicyPathsConfig": "servonet.evaluation.baselines",
     "DieMoveConfig": "servonet.evaluation.config",
     "EvaluateConfig": "servonet.evaluation.config",
-    "IBVSConfig": "servonet.evaluation.config",
     "RegionConfig": "servonet.evaluation.config",
     "SamplingConfig": "servonet.evaluation.config",
     "ScenarioConfig": "servonet.evaluation.config",
@@ -45,6 +46,8 @@ _EXPORTS = {
     "EpisodePlan": "servonet.evaluation.plan",
     "check_plan": "servonet.evaluation.plan",
     "control_for": "servonet.evaluation.plan",
+    "named_baselines": "servonet.evaluation.plan",
+    "PolicySlots": "servonet.evaluation.policy_slots",
     "rig_config_for": "servonet.evaluation.plan",
     "scenario_events": "servonet.evaluation.plan",
     "scenario_placements": "servonet.evaluation.plan",

@@ -7,7 +7,7 @@ Registered by :func:`register` (called from :func:`servonet.schemas.register_all
   are config groups whose options land under ``scenarios.<name>`` and
   ``baselines.<name>``, so ``scenario=[nominal,start_y]`` or ``baseline=ibvs``
   selects one or several; each node is typed (:class:`ScenarioConfig`,
-  :class:`BaselineConfig`), so a mistyped key fails at composition.
+  :class:`~servonet.evaluation.baselines.BaselineConfig`), so a mistyped key fails at composition.
 """
 
 from __future__ import annotations
@@ -18,29 +18,23 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from servonet.evaluation.baselines import BaselineConfig, PolicyPathsConfig
 from servonet.evaluation.events import EventsConfig, PushEvent
 from servonet.paths import PathsConfig
 from servonet.sim.variation_config import FACTORS
 from servonet.validation import check_each_choice
-from servonet.vision.config import DieDetectConfig
 
 __all__ = [
     "RegionConfig",
     "SamplingConfig",
     "DieMoveConfig",
     "ScenarioConfig",
-    "IBVSConfig",
-    "BaselineConfig",
-    "PolicyPathsConfig",
     "SuccessConfig",
     "MlflowConfig",
     "RayConfig",
     "EvaluateConfig",
-    "BASELINE_KINDS",
     "register",
 ]
-
-BASELINE_KINDS = ("two_network", "coarse_only", "ibvs")
 
 
 @dataclass
@@ -125,68 +119,6 @@ class ScenarioConfig:
     def __post_init__(self) -> None:
         if self.vary:
             check_each_choice(self, "vary", (*FACTORS, "all"))
-
-
-@dataclass
-class IBVSConfig(DieDetectConfig):
-    """Classical image-based visual servoing peer (OpenCV die detection, :class:`DieDetectConfig`'s thresholds).
-
-    Features: centroid ``(x, y)`` in normalized image coordinates and the area
-    feature ``a_n = Z* sqrt(a*/a)`` (mm), whose interaction matrix for a
-    translating camera over a plane parallel to the image is
-    ``[[-1/Z, 0, x/Z], [0, -1/Z, y/Z], [0, 0, -1]]`` with ``Z = a_n``.
-
-    Attributes:
-        teach_step_mm: TCP displacement of the teach/calibration moves, mm.
-        gain_zero: adaptive gain λ(0) at zero error, 1/s.
-        gain_inf: adaptive gain λ(∞) at large error, 1/s.
-        gain_slope: λ'(0), slope of the gain at zero error.
-        move_timeout_s: limit of each teach move, s.
-    """
-
-    teach_step_mm: float = 3.0
-    gain_zero: float = 4.0
-    gain_inf: float = 0.5
-    gain_slope: float = 30.0
-    move_timeout_s: float = 30.0
-
-
-@dataclass
-class BaselineConfig:
-    """One controller compared in the same world.
-
-    Attributes:
-        kind: ``two_network`` (coarse above h, refine below), ``coarse_only``
-            (the coarse network all the way), or ``ibvs`` (classical peer).
-        label: name in the report's tables and plots.
-        episodes: run only the first this many placements of each scenario
-            (null: all), so a slow peer can share the same world on fewer episodes.
-        ibvs: settings of the ``ibvs`` kind (its detector and move timeout also serve the mount calibration).
-        calibrate_mount: network kinds: run the mount calibration
-            (:func:`servonet.evaluation.mount_calibration.calibrate_mount`) on each episode's rig, in
-            its world, before servoing, and shift every frame by the correction; the policy that
-            ends the approach (refine, else coarse) must carry a ``reference_view``. ``ibvs``: its
-            teach step (its own calibration) sees the episode's mount, else the nominal cell.
-    """
-
-    kind: str = MISSING
-    label: str = ""
-    episodes: int | None = None
-    ibvs: IBVSConfig = field(default_factory=IBVSConfig)
-    calibrate_mount: bool = False
-
-
-@dataclass
-class PolicyPathsConfig:
-    """Exported policies (folders or ``models:/name@alias``).
-
-    Attributes:
-        coarse: the coarse policy.
-        refine: the refine policy (needed by ``two_network``).
-    """
-
-    coarse: str | None = None
-    refine: str | None = None
 
 
 @dataclass

@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from servonet.errors import PolicyError
-from servonet.evaluation.config import IBVSConfig
+from servonet.evaluation.baselines import IBVSConfig
 from servonet.vision.config import DieDetectConfig
 from servonet.vision.die import DieFeatures, detect_die
 

@@ -50,7 +50,7 @@ def episode_metrics(
         (NaN unless reached), ``duration_s``, ``steps``, ``path_length_mm``,
         ``max_travel_mm``, ``max_joint_speed_ratio``, ``min_manipulability``,
         ``max_kappa``, ``safety_events`` (ticks summed over rules),
-        ``safety_codes`` (``RULE:ticks;...``), ``admittance_steps``, ``refine_steps``.
+        ``safety_codes`` (``RULE:ticks;...``), ``admittance_steps``, ``rise_steps`` (after a push), ``refine_steps``.
     """
     s = result.summary
     steps = result.steps
@@ -96,6 +96,7 @@ def episode_metrics(
         "safety_events": int(sum(events.values())),
         "safety_codes": ";".join(f"{k}:{v}" for k, v in sorted(events.items())),
         "admittance_steps": int(s.get("admittance_steps", 0)),
+        "rise_steps": int(s.get("rise_steps", 0)),
         "refine_steps": int((s.get("network_steps") or {}).get("refine", 0)),
     }
 

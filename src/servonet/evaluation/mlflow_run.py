@@ -7,6 +7,7 @@ logged through :func:`servonet.tracking.log_run` into ``cfg.mlflow``'s store.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -53,6 +54,11 @@ def log_evaluation(cfg: DictConfig, report: Mapping[str, Any], out: Path) -> str
         "control.gains.coarse.linear_mm_s": cfg.control.gains.coarse.linear_mm_s,
         "control.gains.refine.linear_mm_s": cfg.control.gains.refine.linear_mm_s,
         "control.dls": cfg.control.dls,
+        **{f"policy.{slot}": path for slot, path in report.get("policies", {}).items() if "." in slot},
+        **{
+            f"baselines.{label}.control": json.dumps(c, sort_keys=True)
+            for label, c in report.get("baseline_control", {}).items()
+        },
     }
     run_id = log_run(
         cfg.mlflow.tracking_uri,

@@ -27,20 +27,23 @@ from servonet.config_utils import as_schema
 from servonet.control import ControlConfig, EpisodeResult, run_episode
 from servonet.control.policies import PolicyPair, check_heads
 from servonet.control.targets import episode_floor_of, episode_targets
-from servonet.errors import ConfigError
-from servonet.evaluation.config import BASELINE_KINDS, BaselineConfig, SamplingConfig, ScenarioConfig
+from servonet.errors import ConfigError, PolicyError
+from servonet.evaluation.baselines import BASELINE_KINDS, BaselineConfig
+from servonet.evaluation.config import SamplingConfig, ScenarioConfig
 from servonet.evaluation.events import DieMoveEvent, EventsConfig, ScriptedEvents
 from servonet.evaluation.ibvs import IBVSPolicy, teach_poses
 from servonet.evaluation.metrics import episode_metrics
 from servonet.evaluation.mount_calibration import calibration_targets, calibration_world, episode_mount_correction
 from servonet.evaluation.placements import Placement, draw_placements, read_placements
+from servonet.evaluation.policy_slots import PolicySlots
+from servonet.heads import head_of
 from servonet.rig import open_rig
 from servonet.sim.variation_config import FACTORS
 from servonet.workspace import Preflight, Target, WorkspaceConfig, check_targets
 
 __all__ = [
     "EpisodePlan",
-    "baselines_of",
+    "named_baselines",
     "check_plan",
     "control_for",
     "ibvs_goal",
@@ -59,14 +62,20 @@ def scenario_placements(cfg: DictConfig, name: str, scenario: ScenarioConfig) ->
     return draw_placements(n, sampling, scenario.start_poses, seed=[int(cfg.seed), zlib.crc32(name.encode())])
 
 
-def control_for(cfg: DictConfig, scenario: ScenarioConfig) -> ControlConfig:
-    """The control settings with the scenario's overrides merged (typed: a bad key is a ConfigError)."""
-    try:
-        node = OmegaConf.merge(cfg.control, scenario.control) if scenario.control else cfg.control
-    except Exception as exc:  # omegaconf raises several error types
-        raise ConfigError(
-            f"scenario control overrides {scenario.control} do not fit the control config: {exc}"
-        ) from exc
+def control_for(cfg: DictConfig, scenario: ScenarioConfig, baseline: BaselineConfig | None = None) -> ControlConfig:
+    """The control settings of one baseline in one scenario (typed: a bad key is a ConfigError).
+
+    The root ``control``, then the baseline's overrides, then the scenario's (its condition
+    holds for every baseline).
+    """
+    node = cfg.control
+    for owner, overrides in (("baseline", baseline.control if baseline else {}), ("scenario", scenario.control)):
+        if not overrides:
+            continue
+        try:
+            node = OmegaConf.merge(node, overrides)
+        except Exception as exc:  # omegaconf raises several error types
+            raise ConfigError(f"{owner} control overrides {overrides} do not fit the control config: {exc}") from exc
     return as_schema(node, ControlConfig)
 
 
@@ -103,57 +112,13 @@ def scenario_events(scenario: ScenarioConfig, placement: Placement, region: Any)
     return EventsConfig(name="evaluate", die_moves=moves, pushes=list(scenario.pushes))
 
 
-class _Policies:
-    """Loads exported policies once, on first use."""
-
-    def __init__(self, paths: DictConfig, ort_threads: int, tracking_uri: str, cache_dir: Path):
-        self.paths = paths
-        self.ort_threads = ort_threads
-        self.tracking_uri, self.cache_dir = tracking_uri, cache_dir  # where models:/ URIs resolve and download
-        self._loaded: dict[str, Any] = {}
-
-    def get(self, role: str) -> Any:
-        if role not in self._loaded:
-            path = self.paths.get(role)
-            if not path:
-                raise ConfigError(f"policy.{role} is not set; give policy.{role}=DIR (an exported policy folder)")
-            from servonet.deploy import Policy
-
-            policy = Policy.load(
-                str(path), threads=self.ort_threads, tracking_uri=self.tracking_uri, cache_dir=self.cache_dir
-            )
-            if policy.role != role:
-                raise ConfigError(
-                    f"policy.{role}={path} is a {policy.role} policy (policy.json role); pass the {role} policy"
-                )
-            self._loaded[role] = policy
-        return self._loaded[role]
-
-    def info(self) -> dict[str, dict]:
-        """Slot -> what was loaded.
-
-        Each: ``source``, the resolved registry version (``registered``) and the measured presence gate
-        (``presence_threshold``).
-        """
-        return {
-            role: {
-                "source": str(self.paths.get(role)),
-                "registered": p.registered and p.registered.as_dict(),
-                "presence_threshold": p.presence_threshold,
-            }
-            for role, p in self._loaded.items()
-        }
-
-
 def _predictors(
-    baseline: BaselineConfig, policies: _Policies, rig: Any, cfg: DictConfig, control: ControlConfig
+    label: str, baseline: BaselineConfig, policies: PolicySlots, rig: Any, cfg: DictConfig, control: ControlConfig
 ) -> Any:
     """What ``run_episode`` drives with: the networks, or the IBVS peer taught on this rig."""
-    if baseline.kind == "two_network":
-        return {"coarse": policies.get("coarse"), "refine": policies.get("refine")}
-    if baseline.kind == "coarse_only":
-        return {"coarse": policies.get("coarse")}
-    return IBVSPolicy.teach(rig, baseline.ibvs, ibvs_goal(cfg, control), settle_s=control.dt_s)
+    if baseline.kind == "ibvs":
+        return IBVSPolicy.teach(rig, baseline.ibvs, ibvs_goal(cfg, control), settle_s=control.dt_s)
+    return policies.predictors(label, baseline.kind)
 
 
 def _reference_role(baseline: BaselineConfig) -> str:
@@ -200,36 +165,63 @@ def check_plan(
     workspace = as_schema(cfg.workspace, WorkspaceConfig)
     targets: list[Target] = []
     for sname, scenario in scenarios.items():
-        control = control_for(cfg, scenario)
-        for i, pl in enumerate(plan[sname]):
-            prefix = f"placements file {cfg.placements} row {i + 2}: " if cfg.placements else f"{sname} placement {i}: "
-            dies = []
-            if scenario.die:
-                moves = scenario_events(scenario, pl, cfg.sampling.region).die_moves
-                dies = [(pl.die_x_mm, pl.die_y_mm)] + [m.die[:2] for m in moves]
-            targets += episode_targets(prefix, pl.start_pose, dies, control, workspace)
-        if any(b.kind == "ibvs" for _, b in baselines):
-            goal, floor = ibvs_goal(cfg, control), episode_floor_of(control, workspace)
-            step = max(b.ibvs.teach_step_mm for _, b in baselines if b.kind == "ibvs")
-            targets.append(Target("IBVS teach goal", tuple(goal), floor=floor))
-            targets += [
-                Target("IBVS teach pose", tuple(p), approach_from=tuple(goal), floor=floor)
-                for p in teach_poses(goal, step)
-            ]
-        if calibration_heights_mm is not None and any(_calibrates(b, scenario) for _, b in baselines):
+        by_control: dict[str, tuple[ControlConfig, list[BaselineConfig]]] = {}  # baselines sharing overrides
+        for _, b in baselines:
+            key = json.dumps(b.control, sort_keys=True, default=str)
+            by_control.setdefault(key, (control_for(cfg, scenario, b), []))[1].append(b)
+        for control, group in by_control.values():
+            targets += _scenario_targets(cfg, sname, scenario, plan[sname], control, workspace)
             floor = episode_floor_of(control, workspace)
-            targets += calibration_targets(ibvs_goal(cfg, control), calibration_heights_mm, floor)
+            ibvs = [b for b in group if b.kind == "ibvs"]
+            if ibvs:
+                goal = ibvs_goal(cfg, control)
+                targets.append(Target("IBVS teach goal", tuple(goal), floor=floor))
+                targets += [
+                    Target("IBVS teach pose", tuple(p), approach_from=tuple(goal), floor=floor)
+                    for p in teach_poses(goal, max(b.ibvs.teach_step_mm for b in ibvs))
+                ]
+            if calibration_heights_mm is not None and any(_calibrates(b, scenario) for b in group):
+                targets += calibration_targets(ibvs_goal(cfg, control), calibration_heights_mm, floor)
     return check_targets(targets, workspace)
 
 
-def baselines_of(cfg: DictConfig) -> list[tuple[str, BaselineConfig]]:
-    """``(label, baseline)`` of every selected baseline, kinds checked."""
-    out = []
+def _scenario_targets(
+    cfg: DictConfig,
+    sname: str,
+    scenario: ScenarioConfig,
+    placements: list[Placement],
+    control: ControlConfig,
+    workspace: WorkspaceConfig,
+) -> list[Target]:
+    """Every placement's start, arrivals (its die and each scripted move) and lines, under ``control``."""
+    targets: list[Target] = []
+    for i, pl in enumerate(placements):
+        prefix = f"placements file {cfg.placements} row {i + 2}: " if cfg.placements else f"{sname} placement {i}: "
+        dies = []
+        if scenario.die:
+            moves = scenario_events(scenario, pl, cfg.sampling.region).die_moves
+            dies = [(pl.die_x_mm, pl.die_y_mm)] + [m.die[:2] for m in moves]
+        targets += episode_targets(prefix, pl.start_pose, dies, control, workspace)
+    return targets
+
+
+def named_baselines(cfg: DictConfig) -> dict[str, tuple[str, BaselineConfig]]:
+    """``label -> (config key under baselines, baseline)`` of every selected baseline, kinds checked.
+
+    Raises:
+        ConfigError: an unknown kind, no baseline, or two baselines with one label (one report row each).
+    """
+    out: dict[str, tuple[str, BaselineConfig]] = {}
     for name, node in cfg.baselines.items():
         b = cast(BaselineConfig, OmegaConf.to_object(node))
         if b.kind not in BASELINE_KINDS:
             raise ConfigError(f"baselines.{name}.kind={b.kind!r} is not one of {list(BASELINE_KINDS)}")
-        out.append((b.label or name, b))
+        label = b.label or name
+        if label in out:
+            raise ConfigError(
+                f"baselines.{name} and baselines.{out[label][0]} share the label {label!r}; give one a label"
+            )
+        out[label] = (str(name), b)
     if not out:
         raise ConfigError("no baseline selected; use e.g. baseline=two_network or baseline=all")
     return out
@@ -250,14 +242,17 @@ class EpisodePlan:
 
     def __init__(self, cfg: DictConfig):
         self.cfg = cfg
-        self.baselines = dict(baselines_of(cfg))
+        named = named_baselines(cfg)
+        self.baselines = {label: b for label, (_, b) in named.items()}
         self.scenarios = {n: cast(ScenarioConfig, OmegaConf.to_object(s)) for n, s in cfg.scenarios.items()}
         if not self.scenarios:
             raise ConfigError("no scenario selected; use e.g. scenario=nominal or scenario=all")
         self.placements = {n: scenario_placements(cfg, n, s) for n, s in self.scenarios.items()}
         self.workspace = as_schema(cfg.workspace, WorkspaceConfig)
         models = Path(cfg.paths.cache_dir) / "models"
-        self.policies = _Policies(cfg.policy, int(cfg.control.ort_threads), str(cfg.mlflow.tracking_uri), models)
+        self.policies = PolicySlots(
+            cfg.policy, named, int(cfg.control.ort_threads), str(cfg.mlflow.tracking_uri), models
+        )
 
     def tasks(self) -> list[tuple[str, str, int]]:
         """``(scenario, baseline label, index)`` of every episode, in report order."""
@@ -271,18 +266,26 @@ class EpisodePlan:
     def load_policies(self) -> None:
         """Loads (and checks) every policy a selected baseline drives with, before anything moves.
 
+        Each network baseline's pair must be drivable under its control in every scenario (its z_a
+        for an offset head: :func:`servonet.control.policies.check_heads`).
+
         Raises:
             PolicyError: a policy does not load, or a ``calibrate_mount`` baseline's policy has no reference view.
+            ConfigError: a policy slot a baseline needs is not set, or holds another role.
         """
-        kinds = {b.kind for b in self.baselines.values()}
-        roles = (["coarse"] if kinds & {"two_network", "coarse_only"} else []) + (
-            ["refine"] if "two_network" in kinds else []
-        )
-        loaded = {role: self.policies.get(role) for role in roles}
-        if loaded:
-            pair = PolicyPair(loaded["coarse"], loaded.get("refine"))
-            for scenario in self.scenarios.values():  # each scenario's control (its z_a) must drive the heads
-                check_heads(pair, control_for(self.cfg, scenario))
+        for label, baseline in self.baselines.items():
+            loaded = self.policies.predictors(label, baseline.kind)
+            for role, policy in loaded.items():
+                if baseline.head is not None and head_of(policy).kind != baseline.head:
+                    raise PolicyError(
+                        f"baseline {label!r} drives {baseline.head}-head policies, but its {role} policy "
+                        f"({self.policies.source(role, label)}) has the {head_of(policy).kind} head; "
+                        f"set its policy.{role}"
+                    )
+            if loaded:
+                pair = PolicyPair(loaded["coarse"], loaded.get("refine"))
+                for scenario in self.scenarios.values():
+                    check_heads(pair, control_for(self.cfg, scenario, baseline))
         self.calibration_heights_mm()
 
     def calibration_heights_mm(self) -> tuple[float, ...] | None:
@@ -291,9 +294,9 @@ class EpisodePlan:
         None when no baseline calibrates. Raises PolicyError when a reference view is missing.
         """
         heights: set[float] = set()
-        for b in self.baselines.values():
+        for label, b in self.baselines.items():
             if any(_calibrates(b, s) for s in self.scenarios.values()):
-                heights.update(self.policies.get(_reference_role(b)).reference_view().heights_mm)
+                heights.update(self.policies.get(_reference_role(b), label).reference_view().heights_mm)
         return tuple(sorted(heights)) if heights else None
 
     def episode(self, task: tuple[str, str, int]) -> dict:
@@ -301,7 +304,7 @@ class EpisodePlan:
         sname, label, i = task
         cfg, scenario, baseline = self.cfg, self.scenarios[sname], self.baselines[label]
         pl = self.placements[sname][i]
-        control = control_for(cfg, scenario)
+        control = control_for(cfg, scenario, baseline)
         max_duration = scenario.max_duration_s if scenario.max_duration_s is not None else cfg.max_duration_s
         anchor = (pl.die_x_mm, pl.die_y_mm)
         with open_rig(rig_config_for(cfg, scenario)) as rig:
@@ -311,11 +314,11 @@ class EpisodePlan:
             correction = None  # the frames' mount correction, in this episode's world (network kinds)
             if baseline.kind == "ibvs":  # its teach is its calibration: under this episode's mount where it calibrates
                 with calibration_world(rig, anchor, mount=_teaches_under_mount(baseline, scenario)):
-                    predictors = _predictors(baseline, self.policies, rig, cfg, control)
+                    predictors = _predictors(label, baseline, self.policies, rig, cfg, control)
             else:
-                predictors = _predictors(baseline, self.policies, rig, cfg, control)
+                predictors = _predictors(label, baseline, self.policies, rig, cfg, control)
                 calibrates = _calibrates(baseline, scenario)
-                reference = self.policies.get(_reference_role(baseline)).reference_view() if calibrates else None
+                reference = self.policies.get(_reference_role(baseline), label).reference_view() if calibrates else None
                 goal, timeout_s = ibvs_goal(cfg, control), baseline.ibvs.move_timeout_s
                 correction = episode_mount_correction(rig, control, goal, timeout_s, reference, anchor)
             if not scenario.die:

@@ -93,7 +93,8 @@ def evaluate(cfg: DictConfig, command: str = "") -> dict:
     extra = {
         "command": command,
         "success_threshold_mm": float(cfg.control.success_threshold_mm),
-        "policies": {k: (str(v) if v else None) for k, v in cfg.policy.items()},
+        "policies": policies.sources(),
+        "baseline_control": {label: b.control for label, b in baselines if b.control},
         "policies_loaded": policies.info(),
         "scenarios": {n: s.description for n, s in scenarios.items()},
         "placements": cfg.placements or [f"placements_{n}.csv" for n in scenarios],
