@@ -50,6 +50,8 @@ def test_bad_baseline_policies_and_labels_are_refused_before_motion(tiny_policie
         named_baselines(
             compose_app("evaluate", ["baseline=[ibvs,two_network]", "baselines.two_network.label=IBVS", "out=x"])
         )
+    with pytest.raises(ConfigError, match=r"baselines\.ibvs\.label='a\+b': use letters"):
+        named_baselines(compose_app("evaluate", ["baseline=ibvs", "baselines.ibvs.label=a+b", "out=x"]))
     root = [f"policy.coarse={tiny_policies.coarse}", f"policy.refine={tiny_policies.refine}", "out=x"]
     with pytest.raises(
         PolicyError,

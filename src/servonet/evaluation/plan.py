@@ -15,6 +15,7 @@ teach and the mount calibration included) are one plan and read together.
 from __future__ import annotations
 
 import json
+import re
 import zlib
 from collections.abc import Mapping
 from pathlib import Path
@@ -205,11 +206,15 @@ def _scenario_targets(
     return targets
 
 
+_MLFLOW_NAME = re.compile(r"[\w\-. :/]+")
+
+
 def named_baselines(cfg: DictConfig) -> dict[str, tuple[str, BaselineConfig]]:
     """``label -> (config key under baselines, baseline)`` of every selected baseline, kinds checked.
 
     Raises:
-        ConfigError: an unknown kind, no baseline, or two baselines with one label (one report row each).
+        ConfigError: an unknown kind, no baseline, a label MLflow cannot name, or two baselines with
+            one label (one report row each).
     """
     out: dict[str, tuple[str, BaselineConfig]] = {}
     for name, node in cfg.baselines.items():
@@ -217,6 +222,10 @@ def named_baselines(cfg: DictConfig) -> dict[str, tuple[str, BaselineConfig]]:
         if b.kind not in BASELINE_KINDS:
             raise ConfigError(f"baselines.{name}.kind={b.kind!r} is not one of {list(BASELINE_KINDS)}")
         label = b.label or name
+        if not _MLFLOW_NAME.fullmatch(label):  # it names the baseline's MLflow metrics and params
+            raise ConfigError(
+                f"baselines.{name}.label={label!r}: use letters, digits, spaces and _ - . : / only (MLflow names)"
+            )
         if label in out:
             raise ConfigError(
                 f"baselines.{name} and baselines.{out[label][0]} share the label {label!r}; give one a label"
