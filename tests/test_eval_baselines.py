@@ -31,7 +31,9 @@ def test_each_baseline_gets_its_own_control_and_the_scenario_still_holds():
     fast = control_for(cfg, start_y, named["two-network fk_height"][1])
     assert (fast.direction_law, fast.offset.min_linear_mm_s, fast.offset.gain_per_s) == ("fk_height", 20.0, 5.0)
     assert fast.dt_s == pytest.approx(1 / 30, rel=1e-5) and fast.dls is True
-    for label in ("two-network", "IBVS", "offset head"):  # the root control: the thesis law
+    offset = control_for(cfg, start_y, named["offset head"][1])  # the same law's settings (its defaults list)
+    assert (offset.offset.min_linear_mm_s, offset.switching.rise_after_push_to_mm) == (20.0, 90.0)
+    for label in ("two-network", "IBVS"):  # the root control: the thesis law
         ctl = control_for(cfg, start_y, named[label][1])
         assert (ctl.direction_law, ctl.dt_s, ctl.offset.min_linear_mm_s) == ("gains", 0.05, 0.0)
     # the scenario's condition is merged after the baseline's: the plain inverse for every baseline

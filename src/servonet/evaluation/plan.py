@@ -206,7 +206,7 @@ def _scenario_targets(
     return targets
 
 
-_MLFLOW_NAME = re.compile(r"[\w\-. :/]+")
+_MLFLOW_NAME = re.compile(r"[\w\-. :/]+", re.ASCII)
 
 
 def named_baselines(cfg: DictConfig) -> dict[str, tuple[str, BaselineConfig]]:
