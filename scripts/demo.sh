@@ -54,7 +54,7 @@ elif [ "$rc" -ne 0 ]; then
   exit "$rc"
 fi
 
-step "6/7 evaluate: coarse-only vs two-network vs IBVS on unseen placements (conf/demo/evaluate.yaml),"
+step "6/7 evaluate: coarse-only vs two-network (thesis law and fast law) vs IBVS on unseen placements (conf/demo/evaluate.yaml),"
 echo "    then the two-network scheme vs IBVS under each variation factor (conf/demo/evaluate_robustness.yaml)"
 rm -rf "$OUT/eval" "$OUT/eval_robustness"  # servonet-evaluate never overwrites a report either
 $B/servonet-evaluate "${POLICIES[@]}" +demo=evaluate out="$OUT/eval"

@@ -230,7 +230,8 @@ def test_demo_presets_compose(app, preset, extra):
     cfg = compose_app(app, [f"+demo={preset}", *extra])
     if preset == "evaluate":
         assert cfg.episodes >= 50 and cfg.baselines.two_network.episodes is None  # the issue: >= 50 episodes
-        assert set(cfg.baselines) == {"two_network", "coarse_only", "ibvs"} and list(cfg.scenarios) == ["start_y"]
+        assert set(cfg.baselines) == {"two_network", "two_network_fk", "coarse_only", "ibvs"}
+        assert cfg.baselines.two_network_fk.episodes is None and list(cfg.scenarios) == ["start_y"]
     if preset.startswith("collect"):
         assert cfg.grid.rows * cfg.grid.cols >= (100 if preset == "collect_refine" else 52)  # full grids or more
     script = (CONF.parent / "scripts" / "demo.sh").read_text()
