@@ -58,11 +58,15 @@ def test_activation_applies_settings_and_reads_match_the_arm(adapter):
     wait_until(lambda: np.allclose(sim.joint_vel_deg_s(), qdot), 5.0, "the arm at qdot")
     q = robot.joints_deg()
     np.testing.assert_allclose(q, sim.joints_deg(), atol=0.5)
-    # the two reads are a round trip apart while the arm moves; near beta = 90 deg the Euler angles amplify
-    # that gap by 1/cos(beta) (~200x), so the orientation is compared as a rotation matrix (0.01 ~ 0.6 deg)
-    read, fk = pose_to_matrix(robot.pose()), forward_kinematics(q, MECA500)
-    np.testing.assert_allclose(read[:3, 3], fk[:3, 3], atol=0.5)
-    np.testing.assert_allclose(read[:3, :3], fk[:3, :3], atol=0.01)
+    # the reads are round trips apart while the arm moves (longer on a loaded machine), so the pose read
+    # between two joint reads must match FK somewhere between them; near beta = 90 deg the Euler angles
+    # amplify the gap by 1/cos(beta) (~200x), so the orientation is compared as a rotation matrix (0.01 ~ 0.6 deg)
+    pose = pose_to_matrix(robot.pose())
+    q_after = robot.joints_deg()
+    fks = [forward_kinematics(q + s * (q_after - q), MECA500) for s in np.linspace(0.0, 1.0, 41)]
+    best = min(fks, key=lambda fk: float(np.linalg.norm(fk[:3, 3] - pose[:3, 3])))
+    np.testing.assert_allclose(pose[:3, 3], best[:3, 3], atol=0.05)
+    np.testing.assert_allclose(pose[:3, :3], best[:3, :3], atol=0.01)
     np.testing.assert_allclose(robot.cart_vel(), tcp_velocity(q, qdot, MECA500), atol=0.5)
     robot.stop()
     assert _speed(twin) == 0.0
