@@ -27,6 +27,7 @@ _EXPORTS = {
     "OffsetLawConfig": "servonet.control.offset_law",
     "offset_twist": "servonet.control.offset_law",
     "check_heads": "servonet.control.policies",
+    "PresenceLatch": "servonet.control.presence",
     "period_stats": "servonet.control.timing",
     "EpisodeResult": "servonet.control.episode",
     "run_episode": "servonet.control.episode",

@@ -196,6 +196,9 @@ class ControlConfig:
             its data at export (policy.json ``presence``,
             :mod:`servonet.deploy.presence`), where it has one; false = always
             ``presence_threshold``.
+        presence_release_fraction: the gate's hysteresis (:mod:`servonet.control.presence`): once
+            the gate has let the arm move, it keeps moving while the norm is at least this x the
+            gate; under it, held until the full gate is reached again. 1 = the plain gate.
         dls: damped least squares (true) or the plain inverse (false, §6.3.3).
         damping: DLS lambda, dimensionless: it acts on the unit-consistent
             Jacobian (linear rows divided by ``length_scale_mm``), whose
@@ -238,6 +241,7 @@ class ControlConfig:
     eta_angular: float = 0.1
     presence_threshold: float = 0.25
     presence_from_policy: bool = True
+    presence_release_fraction: float = 1.0
     dls: bool = True
     damping: float = 0.03
     length_scale_mm: float = 100.0
@@ -260,6 +264,7 @@ class ControlConfig:
         check_range(self, "dt_s", 0.001, 0.5)  # the Meca500's 1 ms cycle .. a loop that still servos
         for name in ("eta_linear", "eta_angular", "presence_threshold"):
             check_range(self, name, 0.0, 1.0)  # on unit-norm network outputs
+        check_range(self, "presence_release_fraction", 0.0, 1.0, lo_open=True)
         check_range(self, "damping", 0.0)
         check_range(self, "length_scale_mm", 0.0, lo_open=True)
         check_range(self, "ema_alpha", 0.0, 1.0, lo_open=True)

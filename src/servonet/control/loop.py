@@ -29,6 +29,7 @@ from servonet.control.config import ControlConfig
 from servonet.control.offset_law import FK_HEIGHT, direction_offset, offset_twist
 from servonet.control.orientation import OrientationHold
 from servonet.control.policies import ImageCorrection, as_policy_pair, check_heads
+from servonet.control.presence import PresenceLatch
 from servonet.control.safety import SafetyStatus, SafetySupervisor, SafetyVerdict, all_finite
 from servonet.control.smoothing import EmaFilter
 from servonet.control.step import (
@@ -151,14 +152,13 @@ class ServoController:
         )
         self._ramp_steps = max(1, round(cfg.admittance.handback_ramp_s / cfg.dt_s))
         self.presence = self.policies.presence_thresholds(cfg.presence_threshold, cfg.presence_from_policy)
+        self.presence_latch = PresenceLatch(self.presence, cfg.presence_release_fraction)
         self.reset()
 
     def reset(self) -> None:
         """Forgets all state (rest, coarse/refine undecided, not engaged)."""
-        self.switch.reset()
-        self.admittance.reset()
-        self.ema.reset()
-        self.orientation.reset()
+        for part in (self.switch, self.admittance, self.ema, self.orientation, self.presence_latch):
+            part.reset()
         self.last_twist = np.zeros(6)
         self._handback_from = np.zeros(6)
         self._handback_left = 0
@@ -237,8 +237,8 @@ class ServoController:
                 finite = np.nan_to_num(v_pred)
                 if proportional:
                     twist = offset_twist(v_pred, z_mm - cfg.arrival_z_mm, cfg.offset, yaw=head.yaw)
-                elif np.linalg.norm(finite[:3]) < self.presence[network]:
-                    twist = np.zeros(6)  # no target in view: hold still (ch. 7)
+                elif not self.presence_latch.allows(network, float(np.linalg.norm(finite[:3]))):
+                    twist = np.zeros(6)  # no target in view: hold still (ch. 7; control.presence)
                 else:
                     lin, ang = self._gain(network)
                     yaw_only = np.array([0.0, 0.0, finite[5] if head.yaw else 0.0])  # x, y turns: not in the data
