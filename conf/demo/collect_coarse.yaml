@@ -1,11 +1,9 @@
 # @package _global_
 # Demo preset of `servonet-collect grid=coarse +demo=collect_coarse`: the 4 x 13
-# coarse grid widened to 5 x 15 cells (10 mm; x centres 235-275, so the arrivals span
-# the whole die region x in [235, 275] instead of 240-270; y centres +-70, so the
-# evaluation region's edge cells at y = +-60 are interior), at a faster MoveLin, one
-# frame every 3 mm (neighbouring frames are near-duplicates), plus 10 % blank trajectories.
+# coarse grid widened to 4 x 15 cells (10 mm; y centres +-70, so the evaluation
+# region's edge cells at y = +-60 are interior), at a faster MoveLin, one frame
+# every 3 mm (neighbouring frames are near-duplicates), plus 10 % blank trajectories.
 grid:
-  rows: 5
   cols: 15
   speed_mm_s: 30.0
   log_period_s: 0.1
