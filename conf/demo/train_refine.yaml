@@ -3,6 +3,9 @@
 # net at 48 x 64 px (near the die, 1 mm is ~4 px at this size).
 defaults:
   - override /model: small
+model:                    # twice as wide in its last layers, as the coarse preset (vary_all 94 % vs 92 %,
+  conv_filters: [16, 32, 64, 64] # nominal 200 p95 0.242 vs 0.306 mm, README Results)
+  dense_units: 128
 data:
   image_hw: [48, 64]
   augment:                # on top of the varied world (world=varied datasets)
