@@ -116,6 +116,21 @@ def _start_collection(cfg, tmp_path) -> subprocess.Popen:
     )
 
 
+def _staged_bytes(staging: Path) -> int:
+    """Bytes of staged rows now; a stage committed (moved away) while we look counts 0 (the next poll sees it)."""
+    try:
+        staged = list(staging.rglob(STAGE_ROWS_FILE)) if staging.exists() else []
+    except FileNotFoundError:  # a stage folder moved away during the walk
+        return 0
+    total = 0
+    for rows in staged:
+        try:
+            total += rows.stat().st_size
+        except FileNotFoundError:  # committed by the collection while we looked
+            continue
+    return total
+
+
 def _wait_mid_trajectory(child: subprocess.Popen, out: Path) -> None:
     """Returns once trajectory 0 is committed and a later one has > 2 kB of rows in its stage."""
 
@@ -125,12 +140,7 @@ def _wait_mid_trajectory(child: subprocess.Popen, out: Path) -> None:
             done = json.loads((out / "progress.json").read_text())["trajectories_done"]
         except (OSError, ValueError):
             done = 0
-        staged = (
-            sum(p.stat().st_size for p in (out / STAGING_DIR).rglob(STAGE_ROWS_FILE))
-            if (out / STAGING_DIR).exists()
-            else 0
-        )
-        return done >= 1 and staged > 2000
+        return done >= 1 and _staged_bytes(out / STAGING_DIR) > 2000
 
     wait_until(mid_trajectory, 120.0, "trajectory 0 committed and a later one staging rows", period_s=0.01)
 
