@@ -126,9 +126,16 @@ class ServoController:
             arm=arm,
         )
         self._ramp_steps = max(1, round(cfg.admittance.handback_ramp_s / cfg.dt_s))
-        self.presence = self.policies.presence_thresholds(cfg.presence_threshold, cfg.presence_from_policy)
-        self.presence_latch = PresenceLatch(self.presence, cfg.presence_release_fraction)
+        self.presence_latch = PresenceLatch(
+            self.policies.presence_thresholds(cfg.presence_threshold, cfg.presence_from_policy),
+            cfg.presence_release_fraction,
+        )
         self.reset()
+
+    @property
+    def presence(self) -> dict[str, float]:
+        """Role -> the presence gate's start threshold on ``||raw linear output||`` (unitless)."""
+        return self.presence_latch.thresholds
 
     def reset(self) -> None:
         """Forgets all state (rest, coarse/refine undecided, not engaged)."""
