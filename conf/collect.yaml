@@ -20,6 +20,7 @@ out: ${paths.data_dir}/${grid.kind}
 seed: 0
 die_yaw_deg: 0.0          # nominal die yaw at every cell, deg
 die_yaw_jitter_deg: 0.0   # uniform jitter half-width, deg (ch. 7)
+die_xy_jitter_mm: 0.0     # each die (and its hover pose) uniform within this of its cell centre in x and y, mm (<= step / 2)
 blank_fraction: 0.0       # extra die-absent trajectories (zero label) per grid cell (ch. 7)
 png_compression: 1        # zlib level 0-9 (1 = fast)
 png_filter: none          # PNG row filter: none (fast) | sub | up | avg | paeth | all (libpng adaptive)

@@ -39,7 +39,7 @@ from servonet.data.format import (
     content_hash,
     write_json_atomic,
 )
-from servonet.data.grid import Trajectory, arrival_pose, grid_targets, make_plan, start_pose
+from servonet.data.grid import Trajectory, grid_targets, make_plan, start_pose, trajectory_arrival
 from servonet.data.guard import confirm_complete, folder_lock
 from servonet.data.image import PNG_FILTERS
 from servonet.data.recorders import open_recorder, resolve_workers, simulated_rig
@@ -91,7 +91,9 @@ def _drawn_die_yaw(cfg: DictConfig) -> Callable[[int], float] | None:
 def plan_of(cfg: DictConfig, grid: GridConfig) -> list[Trajectory]:
     """The collection plan of ``cfg`` (with rotation: the arrival yaws of the dice as the world lays them)."""
     drawn = _drawn_die_yaw(cfg) if grid.yaw_range_deg > 0 else None
-    return make_plan(grid, cfg.seed, cfg.die_yaw_deg, cfg.die_yaw_jitter_deg, cfg.blank_fraction, drawn)
+    return make_plan(
+        grid, cfg.seed, cfg.die_yaw_deg, cfg.die_yaw_jitter_deg, cfg.blank_fraction, drawn, cfg.die_xy_jitter_mm
+    )
 
 
 def _meta(cfg: DictConfig, grid: GridConfig, rig_description: dict, plan: list[Trajectory], config: dict) -> dict:
@@ -107,6 +109,7 @@ def _meta(cfg: DictConfig, grid: GridConfig, rig_description: dict, plan: list[T
         "blank_fraction": float(cfg.blank_fraction),
         "die_yaw_deg": float(cfg.die_yaw_deg),
         "die_yaw_jitter_deg": float(cfg.die_yaw_jitter_deg),
+        "die_xy_jitter_mm": float(cfg.die_xy_jitter_mm),
         "variation_factors": _variation_factors(cfg),
         "world": rig_description["world"],
         "trajectories": [t.as_dict() for t in plan],
@@ -119,7 +122,7 @@ def _meta(cfg: DictConfig, grid: GridConfig, rig_description: dict, plan: list[T
 def _expected_frames(grid: GridConfig, traj: Trajectory) -> int:
     """Rough frame count of one approach (path length / speed / T_l), for the progress bar."""
     start = start_pose(grid, traj.start_yaw_deg)[:3]
-    end = arrival_pose(grid, traj.cell_row, traj.cell_col, traj.arrival_yaw_deg)[:3]
+    end = trajectory_arrival(grid, traj)[:3]
     return int(np.linalg.norm(end - start) / grid.speed_mm_s / grid.log_period_s)
 
 

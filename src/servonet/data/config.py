@@ -106,6 +106,11 @@ class CollectConfig:
         seed: seed of every random choice (yaw jitter, blanks, each trajectory's world seed).
         die_yaw_deg: nominal die yaw at every cell, deg.
         die_yaw_jitter_deg: half-width of the uniform yaw jitter, deg (0 = none).
+        die_xy_jitter_mm: half-width of the uniform jitter of each trajectory's die about its
+            cell centre, in x and in y, mm, at most half the cell pitch (0 = none: the die and the
+            hover/arrival pose at the centre, the thesis's scan). Above 0 the arrivals cover the
+            cells' whole area instead of their centres, so a die anywhere in the region is inside
+            the data (issue 11: dies between the outer row's centre and the region's edge).
         blank_fraction: extra trajectories with the die absent (zero labels),
             as a fraction of the number of cells (ch. 7); rounded.
         png_compression: PNG zlib level 0–9 (1 = fast).
@@ -131,6 +136,7 @@ class CollectConfig:
     seed: int = 0
     die_yaw_deg: float = 0.0
     die_yaw_jitter_deg: float = 0.0
+    die_xy_jitter_mm: float = 0.0
     blank_fraction: float = 0.0
     png_compression: int = 1
     png_filter: str = "none"
@@ -143,6 +149,8 @@ class CollectConfig:
 
     def __post_init__(self) -> None:
         check_range(self, "die_yaw_jitter_deg", 0.0, 180.0)
+        if isinstance(self.grid, GridConfig):  # the cells tile the region: a die stays in its own
+            check_range(self, "die_xy_jitter_mm", 0.0, self.grid.step_mm / 2.0)
         check_range(self, "blank_fraction", 0.0)
         check_range(self, "png_compression", 0, 9)
         check_range(self, "writer_queue", 1)

@@ -1,9 +1,10 @@
 """The offset head's label (issue 12), computed from what a dataset folder already stores.
 
-Every trajectory ends at its cell's arrival (hover) pose, which meta.json's ``grid`` fixes
-(:func:`servonet.data.grid.arrival_pose`) with the trajectory's arrival yaw (meta.json
-``trajectories[k].arrival_yaw_deg``; absent, before collection with rotation: 0), and every
-row records the measured TCP pose. The
+Every trajectory ends at its arrival (hover) pose, which meta.json's ``grid`` fixes
+(:func:`servonet.data.grid.arrival_pose`) over the trajectory's die (meta.json
+``trajectories[k].die_x_mm / die_y_mm``: its cell's centre, or jittered about it with
+``die_xy_jitter_mm``; absent: the cell's centre) with its arrival yaw (``arrival_yaw_deg``;
+absent, before collection with rotation: 0), and every row records the measured TCP pose. The
 label of a row is the offset from that pose to the arrival pose, base frame:
 ``[dx, dy, dz]`` (mm) and the rotation vector ``[rx, ry, rz]`` (deg) of
 ``R_arrival · R_tcpᵀ``; blank rows (die absent) are zero, like their direction labels.
@@ -54,17 +55,25 @@ def grid_of(meta: Mapping[str, Any], folder: Path) -> GridConfig:
         raise DatasetError(f"{Path(folder) / META_FILE}: grid {dict(grid)} is not a valid scan ({exc})") from None
 
 
-def _arrival_yaws(meta: Mapping[str, Any], table: LabelTable, folder: Path) -> np.ndarray:
-    """(N,) each row's arrival yaw, deg (meta.json ``trajectories``; 0 where not recorded)."""
-    trajs = meta.get("trajectories") or []
-    by_index = {int(t["trajectory"]): float(t.get("arrival_yaw_deg", 0.0)) for t in trajs if "trajectory" in t}
+def _arrivals(meta: Mapping[str, Any], table: LabelTable, folder: Path, grid: GridConfig) -> np.ndarray:
+    """(N, 6) each row's arrival pose, mm and deg: over its trajectory's die, at its arrival yaw.
+
+    From meta.json ``trajectories`` (the cell's centre and yaw 0 where a folder does not record them).
+    """
+    trajs = {int(t["trajectory"]): t for t in meta.get("trajectories") or [] if "trajectory" in t}
     index = table.ints["trajectory"]
-    if not by_index:
-        return np.zeros(len(index))
-    unknown = [int(k) for k in np.unique(index) if int(k) not in by_index]
+    if not len(index):
+        return np.zeros((0, 6))
+    unknown = [int(k) for k in np.unique(index) if int(k) not in trajs] if trajs else []
     if unknown:
         raise DatasetError(f"{Path(folder) / META_FILE}: trajectories {unknown[:5]} of labels.csv are not in its plan")
-    return np.array([by_index[int(k)] for k in index])
+    cells = zip(index, table.ints["cell_row"], table.ints["cell_col"], strict=True)
+    poses = {}
+    for k, r, c in {(int(k), int(r), int(c)) for k, r, c in cells}:
+        t = trajs.get(k, {})
+        xy = (float(t["die_x_mm"]), float(t["die_y_mm"])) if "die_x_mm" in t and "die_y_mm" in t else None
+        poses[k] = arrival_pose(grid, r, c, float(t.get("arrival_yaw_deg", 0.0)), xy)
+    return np.stack([poses[int(k)] for k in index])
 
 
 def offset_labels(meta: Mapping[str, Any], table: LabelTable, folder: Path) -> np.ndarray:
@@ -88,8 +97,7 @@ def offset_labels(meta: Mapping[str, Any], table: LabelTable, folder: Path) -> n
             f"the {grid.rows}x{grid.cols} grid of meta.json"
         )
     pose = np.stack([table.floats[c] for c in POSE_COLUMNS], axis=1)
-    yaws = _arrival_yaws(meta, table, folder)
-    arrival = np.stack([arrival_pose(grid, int(r), int(c), y) for r, c, y in zip(rows, cols, yaws, strict=True)])
+    arrival = _arrivals(meta, table, folder, grid)
     r_arrival = np.stack([euler_xyz_to_matrix(a) for a in arrival[:, 3:]])
     r_tcp = np.stack([euler_xyz_to_matrix(p) for p in pose[:, 3:]])
     out = np.concatenate([arrival[:, :3] - pose[:, :3], rotation_vector_deg(r_arrival @ r_tcp.transpose(0, 2, 1))], 1)

@@ -26,7 +26,7 @@ from omegaconf import DictConfig
 
 from servonet.data.config import GridConfig
 from servonet.data.format import JOINT_COLUMNS, POSE_COLUMNS, TWIST_COLUMNS
-from servonet.data.grid import DIE_SYMMETRY_DEG, Trajectory, arrival_pose, start_pose
+from servonet.data.grid import DIE_SYMMETRY_DEG, Trajectory, start_pose, trajectory_arrival
 from servonet.data.writer import StageWriter
 from servonet.errors import DatasetError
 from servonet.kinematics import fold_yaw_deg
@@ -86,8 +86,8 @@ def record_trajectory(
     """
     robot, clock = rig.robot, rig.clock
     base = start_pose(grid, traj.start_yaw_deg)
-    arrival = arrival_pose(grid, traj.cell_row, traj.cell_col, traj.arrival_yaw_deg)
-    robot.move_pose(arrival)  # hover pose at z_a over the cell
+    arrival = trajectory_arrival(grid, traj)
+    robot.move_pose(arrival)  # hover pose at z_a over the die's place
     robot.wait_idle(cfg.move_timeout_s)
     if traj.blank:
         rig.clear_target()

@@ -51,7 +51,8 @@ STAGING_DIR = ".staging"
 def collection_config(cfg: DictConfig) -> dict:
     """The resolved config that defines a dataset's content (operational keys and hydra removed).
 
-    ``grid.yaw_range_deg`` at 0 (no rotation, the scans from before issue 12) is left out, so a
+    ``grid.yaw_range_deg`` at 0 (no rotation, the scans from before issue 12) and
+    ``die_xy_jitter_mm`` at 0 (dice at the cell centres, the scans from before it) are left out, so a
     folder collected before the key existed keeps its fingerprint and resumes or confirms.
     """
     plain = cast(dict[str, Any], OmegaConf.to_container(cfg, resolve=True))
@@ -60,6 +61,8 @@ def collection_config(cfg: DictConfig) -> dict:
     grid = plain.get("grid")
     if isinstance(grid, dict) and grid.get("yaw_range_deg", None) == 0:
         grid.pop("yaw_range_deg")
+    if plain.get("die_xy_jitter_mm", None) == 0:
+        plain.pop("die_xy_jitter_mm")
     return json.loads(json.dumps(plain))
 
 
