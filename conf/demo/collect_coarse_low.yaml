@@ -13,3 +13,4 @@ grid:
   speed_mm_s: 30.0
   log_period_s: 0.1
 blank_fraction: 0.1
+die_xy_jitter_mm: 5.0       # as conf/demo/collect_coarse.yaml
