@@ -12,8 +12,8 @@ data:
   image_hw: [48, 64]
   augment:                # on top of the varied world (world=varied datasets)
     enabled: true
-    brightness: 0.25      # twice the defaults' photometric range: the world's light x gain spans
-    contrast: 0.3         # 0.45-1.8x (vary_all: the held-out val_loss 0.00116 vs 0.00159 on the same data)
+    brightness: 0.25      # 2.5x / 3x the defaults' ranges: the world's light x gain spans 0.45-1.8x (on the
+    contrast: 0.3         # demo's data: held-out val_loss 0.00116 vs 0.00159; vary_all 94 vs 92 % of 50)
     colour_jitter: 0.1
     blur_sigma_px: 0.5
     shift_px: 0           # a shifted image with the same label teaches position blindness
