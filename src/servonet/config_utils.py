@@ -26,7 +26,9 @@ def as_schema(node: Any, schema: type[T]) -> T:
     """A config node (dataclass, dict or DictConfig) as a validated ``schema`` instance.
 
     A DictConfig's interpolations are resolved where the node sits (``${paths.root_dir}``
-    points outside it), before it is merged into the schema.
+    points outside it), before it is merged into the schema; a DictConfig already typed
+    as ``schema`` (a node Hydra composed against it) is built directly, running the same
+    ``__post_init__`` checks.
 
     Raises:
         ConfigError: a key is unknown or a value has the wrong type.
@@ -34,6 +36,9 @@ def as_schema(node: Any, schema: type[T]) -> T:
     if isinstance(node, schema):
         return node
     try:
+        if isinstance(node, DictConfig) and OmegaConf.get_type(node) is schema:
+            # composed against this schema already (keys and types checked): build it, ~30x faster than a merge
+            return cast(T, OmegaConf.to_object(node))
         if isinstance(node, DictConfig):  # resolve ${paths.root_dir} & co. against the whole config first
             node = OmegaConf.to_container(node, resolve=True)
         merged = OmegaConf.merge(OmegaConf.structured(schema), node)

@@ -258,6 +258,8 @@ class EpisodePlan:
             raise ConfigError("no scenario selected; use e.g. scenario=nominal or scenario=all")
         self.placements = {n: scenario_placements(cfg, n, s) for n, s in self.scenarios.items()}
         self.workspace = as_schema(cfg.workspace, WorkspaceConfig)
+        # each scenario's rig config merged once, not per episode
+        self.rig_configs = {n: rig_config_for(cfg, s) for n, s in self.scenarios.items()}
         models = Path(cfg.paths.cache_dir) / "models"
         self.policies = PolicySlots(
             cfg.policy, named, int(cfg.control.ort_threads), str(cfg.mlflow.tracking_uri), models
@@ -316,7 +318,7 @@ class EpisodePlan:
         control = control_for(cfg, scenario, baseline)
         max_duration = scenario.max_duration_s if scenario.max_duration_s is not None else cfg.max_duration_s
         anchor = (pl.die_x_mm, pl.die_y_mm)
-        with open_rig(rig_config_for(cfg, scenario)) as rig:
+        with open_rig(self.rig_configs[sname]) as rig:
             world = None  # this episode's world, drawn from the placement's seed (sim)
             if rig.world is not None:
                 world = rig.world.vary(pl.seed, anchor_xy_mm=anchor)

@@ -101,13 +101,9 @@ def geometric_jacobian(q_deg: np.ndarray, arm: ArmModel = MECA500) -> np.ndarray
         ``[v_x, v_y, v_z (mm/s), w_x, w_y, w_z (rad/s)]``.
     """
     frames = link_frames(q_deg, arm)
-    p_e = frames[6][:3, 3]
-    jac = np.empty((6, 6))
-    for i in range(6):
-        z = frames[i][:3, 2]
-        jac[:3, i] = np.cross(z, p_e - frames[i][:3, 3])
-        jac[3:, i] = z
-    return jac
+    z = frames[:6, :3, 2]  # (6, 3) joint axes z_{i-1}
+    arms = frames[6, :3, 3] - frames[:6, :3, 3]  # (6, 3) from each joint's origin to the TCP, mm
+    return np.vstack([np.cross(z, arms).T, z.T])
 
 
 def tcp_velocity(q_deg: np.ndarray, qdot_deg_s: np.ndarray, arm: ArmModel = MECA500) -> np.ndarray:
