@@ -35,6 +35,21 @@ def test_fraction_one_is_the_plain_gate_and_reset_forgets():
     assert not latch.allows("coarse", float("nan"))
 
 
+def test_the_release_never_goes_under_the_floor_nor_over_the_gate():
+    """A policy's blank max floors the release: a frame as weak as a blank table holds the arm."""
+    latch = PresenceLatch({"coarse": 0.55, "refine": 0.4}, release_fraction=0.25, floors={"coarse": 0.25})
+    assert latch.release_threshold("coarse") == pytest.approx(0.25)  # 0.25 x 0.55 = 0.1375 floored
+    assert latch.release_threshold("refine") == pytest.approx(0.1)  # no floor given: 0
+    norms = [0.56, 0.30, 0.26, 0.249, 0.30]
+    # starts at 0.56, continues at 0.30 / 0.26 (>= 0.25), 0.249 looks blank: held and re-armed, 0.30 < 0.55 held
+    assert [latch.allows("coarse", n) for n in norms] == [True, True, True, False, False]
+    capped = PresenceLatch({"coarse": 0.5}, release_fraction=0.5, floors={"coarse": 0.7})
+    assert capped.release_threshold("coarse") == pytest.approx(0.5)  # a floor above the gate: the plain gate
+    for floors in ({"coarse": -0.1}, {"coarse": float("nan")}):
+        with pytest.raises(ConfigError, match="floors"):
+            PresenceLatch({"coarse": 0.5}, 0.5, floors)
+
+
 @pytest.mark.parametrize("fraction", [0.0, -0.1, 1.01, float("nan")])
 def test_release_fraction_outside_zero_one_is_refused(fraction):
     with pytest.raises(ConfigError, match="presence_release_fraction"):
@@ -46,9 +61,11 @@ def test_release_fraction_outside_zero_one_is_refused(fraction):
 class Sequence:
     """A predictor whose raw linear output is straight down at a scripted norm per call."""
 
-    def __init__(self, norms):
+    def __init__(self, norms, threshold=None, blank_max=None):
         self.norms = list(norms)
         self.calls = 0
+        self.presence_threshold = threshold  # a measured gate, as an exported policy carries it
+        self.presence_blank_max = blank_max
 
     def predict(self, image):
         n = self.norms[min(self.calls, len(self.norms) - 1)]
@@ -56,9 +73,9 @@ class Sequence:
         return np.array([0.0, 0.0, -n, 0.0, 0.0, 0.0])
 
 
-def _speeds(cfg: ControlConfig, norms) -> list[float]:
+def _speeds(cfg: ControlConfig, norms, predictor=None) -> list[float]:
     """The commanded TCP z speed per tick, mm/s, the arm held at the base pose."""
-    ctl = ServoController({"coarse": Sequence(norms)}, cfg)
+    ctl = ServoController({"coarse": predictor or Sequence(norms)}, cfg)
     q = inverse_kinematics(BASE, np.zeros(6))
     out = [
         abs(ctl.tick(q, Frame(IMG, k * cfg.dt_s, k), None, k * cfg.dt_s).record["twist_vz_mm_s"])
@@ -78,3 +95,20 @@ def test_controller_sags_under_the_gate_keep_moving_only_with_the_hysteresis():
     assert plain == pytest.approx([0, v, 0, 0, 0, 0, 0])
     # 0.52 >= 0.48 continues; 0.30 holds and re-arms, so the next 0.52 holds; reset re-arms too.
     assert latched == pytest.approx([0, v, v, v, 0, 0, 0])
+
+
+def test_controller_releases_at_the_policys_blank_max_not_under_it():
+    """A measured gate 0.55 with blank max 0.25: at a 0.25 fraction the release is the blank max, not 0.1375."""
+    norms = [0.60, 0.30, 0.20, 0.30]
+    v = ControlConfig().gains.coarse.linear_mm_s
+    cfg = ControlConfig(presence_release_fraction=0.25)
+    floored = _speeds(cfg, norms, Sequence(norms, threshold=0.55, blank_max=0.25))
+    unfloored = _speeds(cfg, norms, Sequence(norms, threshold=0.55))
+    ignored = _speeds(  # presence_from_policy=false: the configured gate, no floor
+        ControlConfig(presence_release_fraction=0.25, presence_from_policy=False, presence_threshold=0.55),
+        norms,
+        Sequence(norms, threshold=0.9, blank_max=0.5),
+    )
+    assert floored == pytest.approx([v, v, 0, 0, 0])  # 0.20 < 0.25 holds and re-arms; 0.30 < 0.55 then
+    assert unfloored == pytest.approx([v, v, v, v, 0])  # 0.20 >= 0.1375 continues
+    assert ignored == unfloored

@@ -181,7 +181,8 @@ class ControlConfig:
             ``presence_threshold``.
         presence_release_fraction: the gate's hysteresis (:mod:`servonet.control.presence`): once
             the gate has let the arm move, it keeps moving while the norm is at least this x the
-            gate; under it, held until the full gate is reached again. 1 = the plain gate.
+            gate, and never below the policy's measured ``blank_max`` (its largest norm on a blank
+            training frame); under it, held until the full gate is reached again. 1 = the plain gate.
         dls: damped least squares (true) or the plain inverse (false, §6.3.3).
         damping: DLS lambda, dimensionless: it acts on the unit-consistent
             Jacobian (linear rows divided by ``length_scale_mm``), whose

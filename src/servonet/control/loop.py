@@ -129,6 +129,7 @@ class ServoController:
         self.presence_latch = PresenceLatch(
             self.policies.presence_thresholds(cfg.presence_threshold, cfg.presence_from_policy),
             cfg.presence_release_fraction,
+            self.policies.presence_floors(cfg.presence_from_policy),
         )
         self.reset()
 

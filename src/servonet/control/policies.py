@@ -3,7 +3,8 @@
 Anything with ``predict(image) -> (6,)`` is a predictor: an exported policy
 (:class:`servonet.deploy.Policy`), the IBVS peer, a script in a test. A
 predictor may carry its own "no target, no motion" gate as a
-``presence_threshold`` attribute (float, or None: none measured). A predictor
+``presence_threshold`` attribute (float, or None: none measured), and with it the
+largest norm it gave on a blank table, ``presence_blank_max``. A predictor
 with a ``head`` (:class:`servonet.heads.HeadSpec`) of kind ``offset`` predicts the
 offset to the arrival pose and is driven by the proportional law; any other is a
 direction predictor. The two heads may be paired (each network drives with its own
@@ -64,6 +65,19 @@ class PolicyPair:
         for role, p in ((COARSE, self.coarse), (REFINE, self.refine)):
             own = getattr(p, "presence_threshold", None) if from_policy else None
             out[role] = fallback if own is None else float(own)
+        return out
+
+    def presence_floors(self, from_policy: bool) -> dict[str, float]:
+        """Role -> the norm the gate's release never goes under (:class:`~servonet.control.presence.PresenceLatch`).
+
+        A predictor's ``presence_blank_max`` (the largest norm it gave on its blank training frames)
+        where it has a measured gate and ``from_policy``, else 0.
+        """
+        out = {}
+        for role, p in ((COARSE, self.coarse), (REFINE, self.refine)):
+            own = getattr(p, "presence_threshold", None) if from_policy else None
+            blank = getattr(p, "presence_blank_max", None) if own is not None else None
+            out[role] = 0.0 if blank is None else float(blank)
         return out
 
 

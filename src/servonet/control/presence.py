@@ -9,7 +9,9 @@ against a 0.581 gate), and the arm is then held until the time limit with the di
 
 The latch keeps the start rule and relaxes only the continuation: motion starts when the norm
 reaches the threshold; once started, it continues while the norm stays at least
-``release_fraction`` x the threshold; under that, the arm is held and the full threshold is
+``release_fraction`` x the threshold, and never below a role's floor (an exported policy's
+``blank_max``: the largest norm it gave on a blank table of its training data, so a frame that
+looks blank to it still holds the arm); under that, the arm is held and the full threshold is
 needed again. ``release_fraction = 1`` is the plain gate. A blank table is held as before: its
 norm must reach the full threshold to start. State is per network role and cleared by
 :meth:`PresenceLatch.reset` (every episode).
@@ -31,18 +33,29 @@ class PresenceLatch:
         thresholds: role -> the start threshold on ``||raw linear output||`` (unitless, >= 0;
             0 disables the gate for that role).
         release_fraction: continuing needs ``release_fraction`` x the role's threshold, in (0, 1].
+        floors: role -> the norm the release never goes under (unitless, >= 0; a role left
+            out: 0); above its threshold, the threshold (the plain gate).
 
     Raises:
-        ConfigError: ``release_fraction`` outside (0, 1] or a negative threshold.
+        ConfigError: ``release_fraction`` outside (0, 1], a negative threshold or floor.
     """
 
-    def __init__(self, thresholds: Mapping[str, float], release_fraction: float = 1.0):
+    def __init__(
+        self,
+        thresholds: Mapping[str, float],
+        release_fraction: float = 1.0,
+        floors: Mapping[str, float] | None = None,
+    ):
         if not 0.0 < release_fraction <= 1.0:
             raise ConfigError(f"presence release_fraction={release_fraction} must be in (0, 1]")
         if any(t < 0 for t in thresholds.values()):
             raise ConfigError(f"presence thresholds must be >= 0, got {dict(thresholds)}")
+        floors = dict(floors or {})
+        if any(not f >= 0 for f in floors.values()):  # NaN refused too
+            raise ConfigError(f"presence release floors must be >= 0, got {floors}")
         self.thresholds = dict(thresholds)
         self.release_fraction = float(release_fraction)
+        self.floors = {role: float(floors.get(role, 0.0)) for role in self.thresholds}
         self._moving: dict[str, bool] = {}
         self.reset()
 
@@ -51,8 +64,9 @@ class PresenceLatch:
         self._moving = {role: False for role in self.thresholds}
 
     def release_threshold(self, role: str) -> float:
-        """The norm under which a moving ``role`` is held (unitless)."""
-        return self.thresholds[role] * self.release_fraction
+        """The norm under which a moving ``role`` is held (unitless): the fraction, floored, at most the gate."""
+        gate = self.thresholds[role]
+        return min(gate, max(gate * self.release_fraction, self.floors[role]))
 
     def allows(self, role: str, norm: float) -> bool:
         """Whether ``role``'s output of raw linear norm ``norm`` may move the arm this tick.

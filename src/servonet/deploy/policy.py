@@ -61,7 +61,8 @@ class Policy:
 
     Use :meth:`load`. Attributes: ``folder``, ``meta`` (policy.json), ``role``,
     ``input_hw``, ``head`` (:class:`~servonet.heads.HeadSpec`), ``presence_threshold`` (the gate
-    measured at export, :mod:`servonet.deploy.presence`; None when not measured), ``registered`` (the resolved
+    measured at export, :mod:`servonet.deploy.presence`; None when not measured), ``presence_blank_max``
+    (its largest norm on a blank training frame, or None), ``registered`` (the resolved
     :class:`~servonet.deploy.fetch.RegisteredPolicy` of a ``models:/`` URI, else None).
     """
 
@@ -77,6 +78,7 @@ class Policy:
         self._scale = np.float32(meta["scale"])
         gate = meta.get("presence") or {}
         self.presence_threshold: float | None = gate.get("threshold")
+        self.presence_blank_max: float | None = gate.get("blank_max")
 
     @classmethod
     def load(

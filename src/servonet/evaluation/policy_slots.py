@@ -96,13 +96,14 @@ class PolicySlots:
         """Slot -> what was loaded.
 
         Each: ``source``, the resolved registry version (``registered``) and the measured presence gate
-        (``presence_threshold``).
+        (``presence_threshold``, and the blank-frame norm its release never goes under, ``presence_blank_max``).
         """
         return {
             slot: {
                 "source": str(self._where[slot][1]),
                 "registered": p.registered and p.registered.as_dict(),
                 "presence_threshold": p.presence_threshold,
+                "presence_blank_max": p.presence_blank_max,
             }
             for slot, p in self._loaded.items()
         }
