@@ -90,7 +90,7 @@ def test_controller_sags_under_the_gate_keep_moving_only_with_the_hysteresis():
     """The vary_all miss (b): the norm sags from 0.65 to 0.52 mid-approach under a 0.6 gate."""
     norms = [0.40, 0.65, 0.52, 0.52, 0.30, 0.52]
     v = ControlConfig().gains.coarse.linear_mm_s
-    plain = _speeds(ControlConfig(presence_threshold=0.6), norms)
+    plain = _speeds(ControlConfig(presence_threshold=0.6, presence_release_fraction=1.0), norms)
     latched = _speeds(ControlConfig(presence_threshold=0.6, presence_release_fraction=0.8), norms)
     assert plain == pytest.approx([0, v, 0, 0, 0, 0, 0])
     # 0.52 >= 0.48 continues; 0.30 holds and re-arms, so the next 0.52 holds; reset re-arms too.

@@ -12,7 +12,8 @@ eta_linear: 0.01         # renormalize thresholds on the network output (eta_1, 
 eta_angular: 0.1
 presence_threshold: 0.25 # ||raw linear output|| below this -> zero twist: no target, no motion (ch. 7, blank frames)
 presence_from_policy: true # a policy's own gate, measured on its data at export, replaces the line above
-presence_release_fraction: 1.0 # hysteresis: once moving, keep moving while ||output|| >= this x the gate (1: plain gate)
+presence_release_fraction: 0.5 # hysteresis: once moving, keep moving while ||output|| >= this x the gate, and at least
+                               # the policy's blank max (1: the thesis's plain gate; issue 11: an over-exposed die sags under it)
 dls: true                # false: plain inverse J^-1 (the §6.3.3 comparison)
 # DLS lambda, dimensionless: it damps the unit-consistent Jacobian (linear rows / length_scale_mm),
 # whose singular values are rad-like; joint-rate gain <= 1/(2*lambda) ~ 16.7 rad/s per scaled twist unit.

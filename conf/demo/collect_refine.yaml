@@ -1,11 +1,13 @@
 # @package _global_
 # Demo preset of `servonet-collect grid=refine +demo=collect_refine`: 14 x 14 cells
-# at a 1.5 mm pitch (+-9.75 mm around the target: room for the coarse hand-over
-# error at h = 40 mm, whose p95 is ~7.5 mm and max ~9.1 mm over 200 placements),
-# from z = 40 at a faster MoveLin, one frame every 0.5 mm.
+# at a 2.5 mm pitch (+-16.25 mm around the target: room for the coarse hand-over
+# error at h = 40 mm, p95 ~7.5 mm nominal but 10-16 mm beside a large white or grey
+# distractor in the varied world; issue 11: at 1.5 mm, +-9.75 mm, those landed 1-6 mm
+# off; at 2.5 mm vary_all 98 % of 50 and nominal p95 0.110 mm against 0.188, the same
+# frames), from z = 40 at a faster MoveLin, one frame every 0.5 mm.
 grid:
   rows: 14
   cols: 14
-  step_mm: 1.5
+  step_mm: 2.5
   speed_mm_s: 10.0
   log_period_s: 0.05

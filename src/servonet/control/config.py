@@ -225,7 +225,7 @@ class ControlConfig:
     eta_angular: float = 0.1
     presence_threshold: float = 0.25
     presence_from_policy: bool = True
-    presence_release_fraction: float = 1.0
+    presence_release_fraction: float = 0.5
     dls: bool = True
     damping: float = 0.03
     length_scale_mm: float = 100.0
