@@ -4,8 +4,8 @@ from dataclasses import asdict
 
 import pytest
 from omegaconf import OmegaConf
-from tests.conftest import compose_app
 
+from conftest import compose_app
 from servonet.config_utils import as_schema
 from servonet.control import ControlConfig
 from servonet.errors import ConfigError
