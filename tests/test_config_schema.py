@@ -46,3 +46,16 @@ def test_a_node_typed_as_another_schema_still_merges_and_fails_on_its_keys():
     cfg = compose_app("evaluate", [])
     with pytest.raises(ConfigError, match="SimRobotConfig"):
         as_schema(cfg.control, SimRobotConfig)
+
+
+def test_a_typed_node_is_built_without_a_merge(monkeypatch):
+    """The typed path skips the merge (the evaluation builds every rig's nodes per episode: ~0.1 s each merged)."""
+    cfg = compose_app("evaluate", ["world=varied"])
+
+    def no_merge(*args, **kwargs):
+        raise AssertionError("merged")
+
+    monkeypatch.setattr(OmegaConf, "merge", no_merge)
+    assert isinstance(as_schema(cfg.world, WorldConfig), WorldConfig)
+    with pytest.raises(ConfigError, match="merged"):  # a plain dict still goes through the merge
+        as_schema(OmegaConf.to_container(cfg.world, resolve=True), WorldConfig)

@@ -126,11 +126,8 @@ class ServoController:
             arm=arm,
         )
         self._ramp_steps = max(1, round(cfg.admittance.handback_ramp_s / cfg.dt_s))
-        self.presence_latch = PresenceLatch(
-            self.policies.presence_thresholds(cfg.presence_threshold, cfg.presence_from_policy),
-            cfg.presence_release_fraction,
-            self.policies.presence_floors(cfg.presence_from_policy),
-        )
+        gates, floors = self.policies.presence_gates(cfg.presence_threshold, cfg.presence_from_policy)
+        self.presence_latch = PresenceLatch(gates, cfg.presence_release_fraction, floors)
         self.reset()
 
     @property

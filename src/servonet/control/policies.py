@@ -56,29 +56,21 @@ class PolicyPair:
         """The predictors present."""
         return [p for p in (self.coarse, self.refine) if p is not None]
 
-    def presence_thresholds(self, fallback: float, from_policy: bool) -> dict[str, float]:
-        """Role -> the gate on ``||raw linear output||``.
+    def presence_gates(self, fallback: float, from_policy: bool) -> tuple[dict[str, float], dict[str, float]]:
+        """Role -> the gate on ``||raw linear output||``, and role -> the floor of its release.
 
-        The predictor's own (``presence_threshold``) where it has one and ``from_policy``, else ``fallback``.
+        The predictor's own gate (``presence_threshold``) where it has one and ``from_policy``, its
+        release floored at its ``presence_blank_max`` (the largest norm it gave on its blank training
+        frames; 0 without one); else ``fallback`` and no floor (0). Both feed
+        :class:`~servonet.control.presence.PresenceLatch`.
         """
-        out = {}
-        for role, p in ((COARSE, self.coarse), (REFINE, self.refine)):
-            own = getattr(p, "presence_threshold", None) if from_policy else None
-            out[role] = fallback if own is None else float(own)
-        return out
-
-    def presence_floors(self, from_policy: bool) -> dict[str, float]:
-        """Role -> the norm the gate's release never goes under (:class:`~servonet.control.presence.PresenceLatch`).
-
-        A predictor's ``presence_blank_max`` (the largest norm it gave on its blank training frames)
-        where it has a measured gate and ``from_policy``, else 0.
-        """
-        out = {}
+        gates, floors = {}, {}
         for role, p in ((COARSE, self.coarse), (REFINE, self.refine)):
             own = getattr(p, "presence_threshold", None) if from_policy else None
             blank = getattr(p, "presence_blank_max", None) if own is not None else None
-            out[role] = 0.0 if blank is None else float(blank)
-        return out
+            gates[role] = fallback if own is None else float(own)
+            floors[role] = 0.0 if blank is None else float(blank)
+        return gates, floors
 
 
 def as_policy_pair(policies: Any) -> PolicyPair:
