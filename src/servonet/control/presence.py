@@ -32,7 +32,8 @@ class PresenceLatch:
     Args:
         thresholds: role -> the start threshold on ``||raw linear output||`` (unitless, >= 0;
             0 disables the gate for that role).
-        release_fraction: continuing needs ``release_fraction`` x the role's threshold, in (0, 1].
+        release_fraction: continuing needs ``release_fraction`` x the role's threshold, in (0, 1]
+            (no default here: ``control.presence_release_fraction`` is its one home).
         floors: role -> the norm the release never goes under (unitless, >= 0; a role left
             out: 0); above its threshold, the threshold (the plain gate).
 
@@ -43,7 +44,7 @@ class PresenceLatch:
     def __init__(
         self,
         thresholds: Mapping[str, float],
-        release_fraction: float = 1.0,
+        release_fraction: float,
         floors: Mapping[str, float] | None = None,
     ):
         if not 0.0 < release_fraction <= 1.0:
