@@ -3,7 +3,7 @@
 # collect the coarse and refine datasets in a varied world (world=varied: every
 # trajectory its own die, light, table, camera, latency and clutter; the mount error
 # is left out of the data, see NOMOUNT below) plus one coarse set in the nominal
-# world, train both networks with augmentation, export them, servo once with video,
+# world, train both networks with augmentation side by side, export them, servo once with video,
 # evaluate >= 50 unseen placements and every variation factor (the mount's too),
 # print the summary.
 # Sizes live in conf/demo/*.yaml (the +demo=... presets), not here.
@@ -16,6 +16,7 @@ OUT="${DEMO_OUT:-runs/demo}"
 source scripts/venv.sh  # creates .venv if missing (after a free-space check); install_servonet
 install_servonet hardware,viewer
 export MUJOCO_GL="${MUJOCO_GL:-egl}" PYOPENGL_PLATFORM="${PYOPENGL_PLATFORM:-egl}"
+export PYTHONUNBUFFERED=1  # the side-by-side stages' lines appear as they are printed
 B=.venv/bin
 step() { echo; echo "== [$(( $(date +%s) - T0 )) s] $*"; }
 best_ckpt() { ls -t "$1"/checkpoints/best-*.ckpt | head -n 1; }
@@ -31,17 +32,29 @@ step "2/7 collect the refine dataset in the varied world (conf/demo/collect_refi
 $B/servonet-collect grid=refine "${VARIED[@]}" +demo=collect_refine out="$OUT/data/refine"
 
 declare -A DATA=([coarse]="$OUT/data/coarse,$OUT/data/coarse_low" [refine]="$OUT/data/refine")
-for role in coarse refine; do
+# Each network is trained and then exported in its own process, the two side by side on the
+# 2 cores (torch_threads: 1 in the train presets); their lines carry [coarse] / [refine].
+train_and_export() {
+  local role=$1
   step "3/7 train the $role network (conf/demo/train_$role.yaml)"
   rm -rf "$OUT/train/$role"
   $B/servonet-train +demo=train_$role "data.paths=[${DATA[$role]}]" out_dir="$OUT/train/$role" \
     callbacks.progress_bar.leave=false
-done
-
-for role in coarse refine; do
   step "4/7 export the $role policy (an MLflow model of its training run, registered as servonet-$role@champion)"
   $B/servonet-export checkpoint="$(best_ckpt "$OUT/train/$role")" out="$OUT/policies/$role" role=$role register=true
+}
+step "3-4/7 train and export the coarse and the refine network side by side"
+pids=()
+for role in coarse refine; do
+  ( train_and_export "$role" 2>&1 | while IFS= read -r line; do printf '[%s] %s\n' "$role" "$line"; done ) &
+  pids+=($!)
 done
+rc=0
+for pid in "${pids[@]}"; do wait "$pid" || rc=$?; done  # both end before the script does, even on a failure
+if [ "$rc" -ne 0 ]; then
+  echo "training or export failed (exit $rc): see the [coarse] / [refine] lines above" >&2
+  exit "$rc"
+fi
 POLICIES=(policy.coarse="$OUT/policies/coarse" policy.refine="$OUT/policies/refine")
 
 step "5/7 servo once with video (die at an unseen spot)"
