@@ -28,10 +28,11 @@ VARIED=(world=varied world.randomize.mount.enabled=false)
 step "1/7 collect the coarse datasets: varied world, and nominal from a lower base pose (conf/demo/collect_coarse*.yaml)"
 $B/servonet-collect grid=coarse "${VARIED[@]}" +demo=collect_coarse out="$OUT/data/coarse"
 $B/servonet-collect grid=coarse +demo=collect_coarse_low out="$OUT/data/coarse_low"
-step "2/7 collect the refine dataset in the varied world (conf/demo/collect_refine.yaml)"
+step "2/7 collect the refine datasets in the varied world, from z = 40 and from z = 25 (conf/demo/collect_refine*.yaml)"
 $B/servonet-collect grid=refine "${VARIED[@]}" +demo=collect_refine out="$OUT/data/refine"
+$B/servonet-collect grid=refine "${VARIED[@]}" +demo=collect_refine_low out="$OUT/data/refine_low"
 
-declare -A DATA=([coarse]="$OUT/data/coarse,$OUT/data/coarse_low" [refine]="$OUT/data/refine")
+declare -A DATA=([coarse]="$OUT/data/coarse,$OUT/data/coarse_low" [refine]="$OUT/data/refine,$OUT/data/refine_low")
 # Each network is trained and then exported in its own process, the two side by side on the
 # 2 cores (torch_threads: 1 in the train presets); their lines carry [coarse] / [refine].
 train_and_export() {
