@@ -19,5 +19,4 @@ data:
   batch_size: 32
 trainer:
   max_epochs: 8
-torch_threads: 1         # scripts/demo.sh trains the two nets side by side, a core each: at 2 threads one
-                         # net used ~1.1 cores (coarse: 16 s an epoch vs 19 s at 1 thread, 2026-12-24)
+torch_threads: 1         # side by side with the coarse net, a core each (conf/demo/train_coarse.yaml)
