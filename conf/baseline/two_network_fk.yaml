@@ -1,10 +1,13 @@
 # @package baselines.two_network_fk
-# The direction pair at the offset law's speed (issue 12), beside the thesis law and IBVS in one
-# evaluation, each under its own control: baseline=[two_network,two_network_fk,ibvs]
-# (the root control drives the other two). Tuned on 30 unseen nominal placements (README).
+# Fast and aligned (issue 12): the direction pair at the offset law's speed, the fingers turned to the
+# die's faces from its image, beside the thesis law and IBVS in one evaluation, each under its own
+# control: baseline=[two_network,two_network_fk,ibvs] (the root control drives the other two).
+# The law tuned on 30 unseen nominal placements (README).
 kind: two_network
-label: two-network fk_height
+label: two-network fk_height image-yaw
 control:
+  image_yaw:
+    enabled: true          # the yaw from the die's edges in the frame (control.image_yaw)
   dt_s: 0.0333333          # the loop at the camera's 30 fps
   direction_law: fk_height # the offset left along the network's line from FK's height (control.direction_law)
   offset:

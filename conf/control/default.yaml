@@ -2,6 +2,7 @@
 # Thesis values: dt, z_a, h, eta, lambda, alpha (§4.3-4.5, §6.2), admittance (ch. 5, §6.3.4).
 defaults:
   - default_schema
+  - /detect@image_yaw.detect: die   # the one set of die-detector thresholds (conf/detect/die.yaml)
   - _self_
 
 dt_s: 0.05               # loop period on the rig's clock
@@ -41,6 +42,11 @@ offset:                  # the offset head's proportional law (policy.json head=
   presence_fraction: 0.5 # zero twist while the predicted descent < this x the FK height above z_a (blank table)
   presence_above_mm: 5.0 #   only that high above z_a
   z_source: network      # the vertical offset: network (the predicted dz) | fk (exact height above z_a)
+image_yaw:               # the yaw from the die's edges in the frame (ours, issue 12; servonet.control.image_yaw)
+  enabled: false         # true: turn the fingers to the die's faces (refused with a policy trained with rotation)
+  gain_per_s: 4.0        # K: the yaw error decays as exp(-K t) below the cap
+  max_deg_s: 45.0        # yaw rate cap (J4 at <= 0.69 of its limit from the start poses; 60: 0.92)
+  goal_angle_deg: 0.0    # the die's edge angle in the frame with the fingers parallel to its faces (image axes = tool's)
 # A direction network's speed: gains (the thesis: its unit direction at the constant gains above) |
 # fk_height (issue 12: the offset left along its direction from FK's height above z_a, u * h / -u_z,
 # driven by the offset law above: fast far away, exponential near, no EMA)

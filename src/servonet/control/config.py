@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from hydra.core.config_store import ConfigStore
 
+from servonet.control.image_yaw import ImageYawConfig
 from servonet.control.offset_law import DIRECTION_LAWS, OffsetLawConfig
 from servonet.control.switching import SwitchingConfig
 from servonet.devices import SETTING_RANGES, TCP_ANGULAR_SPEED_LIMIT_DEG_S, TCP_SPEED_LIMIT_MM_S
@@ -191,10 +192,10 @@ class ControlConfig:
         length_scale_mm: characteristic length L of the unit-consistent
             Jacobian, mm.
         ema_alpha: EMA smoothing coefficient (eq. 4.10), after saturation.
-        hold_orientation_gain_per_s: while a policy trained with rotation turns the yaw, the x
-            and y rotations are driven back to the working orientation (the first tick's) from FK
-            at this rate, 1/s (ours; :mod:`servonet.control.orientation`); 0 leaves them to the
-            damped inverse's drift. Policies without rotation are not held.
+        hold_orientation_gain_per_s: while a policy trained with rotation (or ``image_yaw``) turns
+            the yaw, the x and y rotations are driven back to the working orientation (the first
+            tick's) from FK at this rate, 1/s (ours; :mod:`servonet.control.orientation`); 0 leaves
+            them to the damped inverse's drift. A loop that does not turn is not held.
         vel_timeout_periods: the robot's velocity watchdog (SetVelTimeout), in
             loop periods: ``run_episode`` sets it to ``vel_timeout_periods * dt_s``
             before the first command (2-3: one late tick does not stop the arm,
@@ -210,6 +211,8 @@ class ControlConfig:
             direction at the role's constant speed) or ``fk_height`` (ours, issue 12: the
             offset left along that direction from FK's height above z_a, :func:`direction_offset`,
             driven by ``offset``'s proportional law: the cap far away, exponential convergence near).
+        image_yaw: the yaw servoed from the die's edges in the frame (ours, issue 12,
+            :mod:`servonet.control.image_yaw`); off by default.
         direction_min_descent: with ``fk_height``, the least downward component of the unit direction
             it applies to (dimensionless, (0, 1]); a flatter direction keeps ``gains``.
         mount_correction: a ``servonet-calibrate`` JSON file: every frame is shifted by its
@@ -238,6 +241,7 @@ class ControlConfig:
     mount_correction: str | None = None
     gains: GainsConfig = field(default_factory=GainsConfig)
     offset: OffsetLawConfig = field(default_factory=OffsetLawConfig)
+    image_yaw: ImageYawConfig = field(default_factory=ImageYawConfig)
     direction_law: str = "gains"
     direction_min_descent: float = 0.3
     switching: SwitchingConfig = field(default_factory=SwitchingConfig)

@@ -150,7 +150,7 @@ def run_episode(
     q_now = robot.joints_deg()
     target = die[:2] if die is not None else _target_xy(rig)
     current = matrix_to_pose(forward_kinematics(q_now, arm))
-    turns = any(head_of(p).yaw for p in pair.all())
+    turns = cfg.image_yaw.enabled or any(head_of(p).yaw for p in pair.all())
     lying = _planned_die_yaw(rig, die) if turns else None
     targets = episode_targets(
         "", start_pose, [] if target is None else [target], cfg, ws, current_pose=current, die_yaw_deg=lying

@@ -12,7 +12,9 @@ policy trained with rotation (its head's ``yaw``: direction, the sign of its ang
 the role's angular gain; offset, the proportional law); the x and y rotations are not in the data:
 their outputs are dropped and, for a policy that turns, FK holds the tilt at the working
 orientation (:mod:`servonet.control.orientation`); a policy without rotation in its data commands
-no rotation at all (its angular outputs are noise).
+no rotation at all (its angular outputs are noise). With ``control.image_yaw`` the yaw comes from
+the die's edges in the frame instead (:mod:`servonet.control.image_yaw`): the tool turns to the
+die's faces, held as above, and every network's linear output is turned by the tool's yaw.
 The admittance branch replaces the network twist while a push is felt; a push that leaves the
 arm in the refine range may be followed by a straight rise before a network drives again
 (``control.switching.rise_after_push_to_mm``).
@@ -28,6 +30,7 @@ import numpy as np
 
 from servonet.control.admittance import AdmittanceBranch
 from servonet.control.config import ControlConfig
+from servonet.control.image_yaw import ImageYaw
 from servonet.control.joint_rates import twist_to_joint_rates
 from servonet.control.offset_law import FK_HEIGHT, direction_offset, offset_twist
 from servonet.control.orientation import OrientationHold
@@ -116,6 +119,7 @@ class ServoController:
         self.admittance = AdmittanceBranch(cfg.admittance, cfg.dt_s)
         self.ema = EmaFilter(cfg.ema_alpha)
         self.orientation = OrientationHold(cfg.hold_orientation_gain_per_s)
+        self.image_yaw = ImageYaw(cfg.image_yaw)
         ws = WorkspaceConfig() if workspace is None else workspace
         self.safety = SafetySupervisor(
             cfg.safety,
@@ -137,7 +141,7 @@ class ServoController:
 
     def reset(self) -> None:
         """Forgets all state (rest, coarse/refine undecided, not engaged)."""
-        for part in (self.switch, self.admittance, self.ema, self.orientation, self.presence_latch):
+        for part in (self.switch, self.admittance, self.ema, self.orientation, self.image_yaw, self.presence_latch):
             part.reset()
         self.last_twist = np.zeros(6)
         self._handback_from = np.zeros(6)
@@ -217,9 +221,10 @@ class ServoController:
                     v_pred = np.asarray(policy.predict(image), dtype=float).reshape(-1)
                 if v_pred.shape != (6,):
                     raise PolicyError(f"the {network} policy returned shape {v_pred.shape}, expected (6,)")
-                finite = np.nan_to_num(v_pred)
+                v_base, turn = self.image_yaw.apply(v_pred, image, self.orientation.yaw_deg(tcp[:3, :3]))
+                finite = np.nan_to_num(v_base)
                 if proportional:
-                    twist = offset_twist(v_pred, z_mm - cfg.arrival_z_mm, cfg.offset, yaw=head.yaw)
+                    twist = offset_twist(v_base, z_mm - cfg.arrival_z_mm, cfg.offset, yaw=head.yaw)
                 elif not self.presence_latch.allows(network, float(np.linalg.norm(finite[:3]))):
                     twist = np.zeros(6)  # no target in view: hold still (ch. 7; control.presence)
                 else:
@@ -232,7 +237,9 @@ class ServoController:
                         if along is not None:  # the offset law on the line's offset left; the yaw as above
                             law = offset_twist(np.r_[along, 0, 0, 0], z_mm - cfg.arrival_z_mm, cfg.offset)
                             twist, proportional = np.r_[law[:3], twist[3:]], True
-                if head.yaw:  # held for turning policies only (module docstring of control.orientation)
+                if turn is not None and np.any(twist[:3]):  # turns only while it moves (no target: still)
+                    twist[5] = turn
+                if head.yaw or cfg.image_yaw.enabled:  # held while turning only (docstring of control.orientation)
                     twist = self.orientation.correct(twist, tcp[:3, :3])
         if branch != BRANCH_ADMITTANCE and self._handback_left > 0:
             s = 1.0 - (self._handback_left - 1) / self._ramp_steps

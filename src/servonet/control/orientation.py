@@ -3,7 +3,8 @@
 The grid scans turn the tool about base z at most (``grid.yaw_range_deg``), so a policy never
 says anything about the x and y rotations. While a policy trained with rotation turns the yaw, the
 loop commands those two from FK: back to the working orientation (the TCP's orientation at the
-episode's first tick, turned by the yaw reached), at rate ``control.hold_orientation_gain_per_s``.
+episode's first tick, turned by the yaw reached), at rate ``control.hold_orientation_gain_per_s``;
+the same while ``control.image_yaw`` turns the tool (:mod:`servonet.control.image_yaw`).
 Without it the damped inverse leaves the camera tilted: measured on the sim with an oracle offset
 predictor from [255, 0, 190] (``tests/test_control_yaw.py``), 3.0° after a descent that turned 23°
 at the 30 deg/s cap; held at 5/s: at most 1.65° on the way, 0.0002° at the end.
@@ -43,6 +44,10 @@ class OrientationHold:
         """The TCP's (3, 3) orientation this tick; the first one after a reset is the working orientation."""
         if self.working is None:
             self.working = np.asarray(rot, dtype=float).copy()
+
+    def yaw_deg(self, rot: np.ndarray) -> float:
+        """The TCP's yaw about base z from the working orientation, deg (0 before it is known)."""
+        return 0.0 if self.working is None else yaw_deg(np.asarray(rot, dtype=float), self.working)
 
     def correct(self, twist: np.ndarray, rot: np.ndarray) -> np.ndarray:
         """(6,) ``twist`` ``[mm/s, deg/s]`` of a turning policy with the held tilt added.

@@ -92,8 +92,15 @@ def as_policy_pair(policies: Any) -> PolicyPair:
     raise ConfigError(f"cannot use {type(policies).__name__} as policies: give coarse (and refine) predictors")
 
 
+def _files(predictor: Predictor) -> str:
+    where = getattr(predictor, "folder", None)
+    return f"{where}/policy.json + model.onnx" if where is not None else repr(predictor)
+
+
 def check_heads(pair: PolicyPair, control: Any) -> None:
     """Refuses a policy whose head the loop cannot drive with ``control``, before anything moves.
+
+    A policy trained with rotation turns the yaw itself: refused under ``control.image_yaw``.
 
     An offset policy servoes to the arrival height of its training data (policy.json
     ``head.arrival_z_mm``): under another ``control.arrival_z_mm`` its law converges above
@@ -104,17 +111,22 @@ def check_heads(pair: PolicyPair, control: Any) -> None:
         control: the :class:`~servonet.control.config.ControlConfig`.
 
     Raises:
-        PolicyError: naming the policy's files and both heights.
+        PolicyError: naming the policy's files and both heights, or the two yaw sources.
     """
     for role, predictor in (("coarse", pair.coarse), ("refine", pair.refine)):
         head = head_of(predictor)
+        if predictor is not None and head.yaw and control.image_yaw.enabled:
+            raise PolicyError(
+                f"the {role} policy ({_files(predictor)}) was trained with rotation and turns the yaw itself, "
+                "but control.image_yaw.enabled servoes the yaw from the die's image: set "
+                "control.image_yaw.enabled=false or drive with policies collected without rotation"
+            )
         if predictor is None or head.kind != OFFSET or head.arrival_z_mm is None:
             continue
         if abs(head.arrival_z_mm - control.arrival_z_mm) > _Z_TOLERANCE_MM:
-            where = getattr(predictor, "folder", None)
-            files = f"{where}/policy.json + model.onnx" if where is not None else repr(predictor)
             raise PolicyError(
-                f"the {role} policy ({files}) has an offset head that servoes to z_a = {head.arrival_z_mm:g} mm "
+                f"the {role} policy ({_files(predictor)}) has an offset head that servoes to "
+                f"z_a = {head.arrival_z_mm:g} mm "
                 f"(its training data's grid.z_arrival_mm), but control.arrival_z_mm = {control.arrival_z_mm:g}: "
                 f"its proportional law cannot end at the arrival rule; set control.arrival_z_mm="
                 f"{head.arrival_z_mm:g} or retrain on data collected at z_a = {control.arrival_z_mm:g} mm"

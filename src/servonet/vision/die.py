@@ -1,7 +1,14 @@
 """The die in one image: OpenCV blob detection (HSV threshold, largest blob, holes filled).
 
 Shared by the IBVS peer (:mod:`servonet.evaluation.ibvs`), the policies' reference
-view (:mod:`servonet.vision.reference`, at export) and the mount calibration.
+view (:mod:`servonet.vision.reference`, at export), the mount calibration and the yaw
+servoed from the image (:mod:`servonet.control.image_yaw`), which reads the blob's edge
+orientation: the angle of its minimum-area rectangle (``cv2.minAreaRect``), folded into
+[-45, 45) deg (a die's top face is a square). Seen from above by a camera that does not
+mirror, it grows as the camera turns about base z (counter-clockwise from above) and
+shrinks as the die does. On the sim at the default thresholds it is within 0.2 deg of
+that geometry from z = 190 to the arrival, the die anywhere in view not touching the
+border (``tests/test_image_yaw.py``); a blob cut by the border (``on_border``) is not a square.
 """
 
 from __future__ import annotations
@@ -11,6 +18,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from servonet.kinematics import fold_yaw_deg
 from servonet.vision.config import DieDetectConfig
 
 __all__ = ["DieFeatures", "detect_die"]
@@ -24,11 +32,16 @@ class DieFeatures:
         u_px: centroid column, px.
         v_px: centroid row, px.
         area_px: blob area (holes filled), px².
+        angle_deg: edge orientation of the blob's minimum-area rectangle in image coordinates
+            (u right, v down), folded into [-45, 45), deg.
+        on_border: the blob touches the image's border (its outline is cut there).
     """
 
     u_px: float
     v_px: float
     area_px: float
+    angle_deg: float
+    on_border: bool
 
 
 def detect_die(image_rgb: np.ndarray, cfg: DieDetectConfig) -> DieFeatures | None:
@@ -41,6 +54,7 @@ def detect_die(image_rgb: np.ndarray, cfg: DieDetectConfig) -> DieFeatures | Non
     Returns:
         The blob's features, or None when no blob reaches ``min_area_px``.
     """
+    height, width = image_rgb.shape[:2]
     hsv = cv2.cvtColor(np.ascontiguousarray(image_rgb), cv2.COLOR_RGB2HSV)
     mask = cv2.inRange(hsv, (0, 0, cfg.value_min), (180, cfg.saturation_max, 255))
     if cfg.morph_kernel_px > 1:
@@ -53,4 +67,7 @@ def detect_die(image_rgb: np.ndarray, cfg: DieDetectConfig) -> DieFeatures | Non
     m = cv2.moments(blob)
     if m["m00"] < cfg.min_area_px:
         return None
-    return DieFeatures(m["m10"] / m["m00"], m["m01"] / m["m00"], m["m00"])
+    angle = float(fold_yaw_deg(cv2.minAreaRect(blob)[2]))
+    x, y, w, h = cv2.boundingRect(blob)
+    on_border = x <= 0 or y <= 0 or x + w >= width or y + h >= height
+    return DieFeatures(m["m10"] / m["m00"], m["m01"] / m["m00"], m["m00"], angle, bool(on_border))

@@ -1,0 +1,124 @@
+"""The yaw servoed from the die's image (issue 12; ours): geometric knowledge in the loop.
+
+The die's top face is a square, so its edges in the frame say how far the fingers are turned
+from its faces, modulo 90°: the blob's edge angle (:func:`servonet.vision.detect_die`,
+``angle_deg``) minus the angle it has with the fingers parallel (``goal_angle_deg``), folded into
+[-45, 45), is the tool's yaw past the nearest aligned yaw (the endoscope looks down the tool's
+axis, so a turn about base z turns the image by the same angle). The first measurement
+commits to that aligned yaw; later ones update it to their nearest equivalent (modulo 90°) of
+the committed one, so a die near 45° does not flip the turn from tick to tick; a frame without
+the die, or with its outline cut by the border, keeps the commitment. The rate is
+``ω_z = K (ψ_target − ψ)``, capped: the yaw error decays as exp(−K t).
+
+While the tool turns, the networks (trained at the working yaw: their data never turned) see
+the scene turned about the image centre; their linear output is in the working yaw's frame, so
+the loop turns it by the tool's yaw to the base frame (:func:`to_base_frame`). The same holds for
+IBVS, whose image Jacobian was taught at the working yaw.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from servonet import vision  # lazy: OpenCV loads at the first detection, not with the schemas
+from servonet.devices import TCP_ANGULAR_SPEED_LIMIT_DEG_S
+from servonet.kinematics import fold_yaw_deg
+from servonet.validation import check_range
+from servonet.vision.config import DieDetectConfig
+
+__all__ = ["ImageYaw", "ImageYawConfig", "to_base_frame"]
+
+_DIE_SYMMETRY_DEG = 90.0
+
+
+@dataclass
+class ImageYawConfig:
+    """``control.image_yaw``: the yaw servoed from the die's edges in the frame.
+
+    Attributes:
+        enabled: servo the yaw about base z from the image (false: the policies' own yaw, if any).
+            Refused with a policy trained with rotation (it turns by itself).
+        gain_per_s: K, 1/s: the yaw error decays as exp(−K t) below the cap.
+        max_deg_s: yaw rate cap, deg/s. A turn about base z at the working orientation is a wrist
+            motion (the flange axis is horizontal): from the §6.3.2 start poses J4 runs at up to
+            ~4.6x the yaw rate (0.69 of its limit at 45 deg/s, 0.92 at 60; 200 placements).
+        goal_angle_deg: the die's edge angle in the frame (``angle_deg``) with the fingers parallel
+            to its faces, deg in [-45, 45): 0 for an endoscope whose image axes are the tool's.
+        detect: the die detector's thresholds (``conf/detect/die.yaml``).
+    """
+
+    enabled: bool = False
+    gain_per_s: float = 4.0
+    max_deg_s: float = 45.0
+    goal_angle_deg: float = 0.0
+    detect: DieDetectConfig = field(default_factory=DieDetectConfig)
+
+    def __post_init__(self) -> None:
+        check_range(self, "gain_per_s", 0.0, 10.0, lo_open=True)  # K dt <= 0.5 at 50 ms
+        check_range(self, "max_deg_s", 0.0, TCP_ANGULAR_SPEED_LIMIT_DEG_S, lo_open=True)
+        check_range(self, "goal_angle_deg", -45.0, 45.0)
+
+
+def to_base_frame(linear: np.ndarray, yaw_deg: float) -> np.ndarray:
+    """(3,) a linear output in the working yaw's frame turned by the tool's yaw ``yaw_deg`` about base z."""
+    c, s = np.cos(np.deg2rad(yaw_deg)), np.sin(np.deg2rad(yaw_deg))
+    v = np.asarray(linear, dtype=float)
+    return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]])
+
+
+class ImageYaw:
+    """The committed aligned yaw and the rate toward it.
+
+    Args:
+        cfg: the settings.
+    """
+
+    def __init__(self, cfg: ImageYawConfig):
+        self.cfg = cfg
+        self.reset()
+
+    def reset(self) -> None:
+        """Forgets the committed yaw (the next measurement commits)."""
+        self.target_deg: float | None = None
+
+    def apply(self, v_pred: np.ndarray, image: np.ndarray, yaw_deg: float) -> tuple[np.ndarray, float | None]:
+        """``(v_pred, None)`` when off; else its linear part in the base frame and this tick's yaw rate.
+
+        Args:
+            v_pred: (6,) a network's output (its linear part in the working yaw's frame).
+            image: (H, W, 3) uint8 the frame the network saw.
+            yaw_deg: the tool's yaw from the working orientation (FK), deg.
+
+        Returns:
+            ``(v, rate_deg_s)``: ``v`` with ``to_base_frame`` applied, and :meth:`rate_deg_s` of the
+            die's edge angle in ``image`` (None when unseen or cut by the border).
+        """
+        if not self.cfg.enabled:
+            return v_pred, None
+        seen = vision.detect_die(image, self.cfg.detect)
+        rate = self.rate_deg_s(None if seen is None or seen.on_border else seen.angle_deg, yaw_deg)
+        return np.r_[to_base_frame(v_pred[:3], yaw_deg), v_pred[3:]], rate
+
+    def rate_deg_s(self, angle_deg: float | None, yaw_deg: float) -> float:
+        """The yaw rate about base z this tick, deg/s.
+
+        Args:
+            angle_deg: the die's edge angle in this frame (``DieFeatures.angle_deg``), deg;
+                None: no usable outline (not seen, or cut by the border).
+            yaw_deg: the tool's yaw from the working orientation now (FK), deg.
+
+        Returns:
+            ``K (ψ_target − ψ)`` capped at ``max_deg_s``; 0 before the first measurement.
+        """
+        if angle_deg is not None:
+            past = float(fold_yaw_deg(angle_deg - self.cfg.goal_angle_deg, _DIE_SYMMETRY_DEG))
+            aligned = yaw_deg - past
+            if self.target_deg is not None:  # the equivalent nearest the committed one
+                aligned += _DIE_SYMMETRY_DEG * round((self.target_deg - aligned) / _DIE_SYMMETRY_DEG)
+            self.target_deg = aligned
+        if self.target_deg is None:
+            return 0.0
+        rate = self.cfg.gain_per_s * (self.target_deg - yaw_deg)
+        return float(np.clip(rate, -self.cfg.max_deg_s, self.cfg.max_deg_s))
