@@ -7,6 +7,7 @@ import pytest
 
 from servonet.control import ControlConfig, ServoController, run_episode
 from servonet.control.image_yaw import ImageYaw, ImageYawConfig, to_base_frame
+from servonet.devices import Frame
 from servonet.errors import ConfigError, PolicyError
 from servonet.heads import DIRECTION, HeadSpec
 from servonet.kinematics import euler_xyz_to_matrix, fold_yaw_deg, inverse_kinematics, yaw_deg, yawed_pose
@@ -16,6 +17,7 @@ from servonet.vision.config import DieDetectConfig
 
 SIM = {"robot": {"kind": "sim"}, "camera": {"kind": "sim"}, "world": {}, "force_sensor": {"kind": "none"}}
 BASE = [255.0, 0.0, 190.0, 0.0, 90.0, 0.0]
+IMG = np.zeros((4, 4, 3), np.uint8)
 SEED_Q = np.array([0.0, -7.93, 36.36, 0.0, -28.43, 0.0])
 _REF = euler_xyz_to_matrix([0.0, 90.0, 0.0])
 
@@ -83,13 +85,11 @@ def test_outputs_in_the_working_yaw_frame_are_turned_to_the_base():
     np.testing.assert_allclose(to_base_frame(np.array([1.0, 1.0, 0.0]), -45.0), [np.sqrt(2), 0.0, 0.0], atol=1e-12)
     v = np.array([0.3, -0.4, -0.8])
     assert np.array_equal(
-        ImageYaw(ImageYawConfig()).apply(np.r_[v, 0, 0, 0], np.zeros((4, 4, 3), np.uint8), 30.0)[0][:3], v
+        ImageYaw(ImageYawConfig()).apply(np.r_[v, 0, 0, 0], Frame(IMG, 0.0, 0), IMG, 30.0, 0.0)[0][:3], v
     )
 
 
 def test_a_tick_turns_the_networks_output_by_the_tool_yaw_and_turns_only_while_moving(world):
-    from servonet.devices import Frame
-
     cfg = ControlConfig()
     cfg.image_yaw.enabled = True
     out = np.array([0.6, 0.0, -0.8, 0.0, 0.0, 0.0])  # toward +x of the working yaw's frame, descending
@@ -106,6 +106,17 @@ def test_a_tick_turns_the_networks_output_by_the_tool_yaw_and_turns_only_while_m
     assert heading == pytest.approx(30.0, abs=1e-6)  # the base frame: turned with the tool
     assert rec["twist_wz_deg_s"] == pytest.approx(-cfg.image_yaw.gain_per_s * 8.0, abs=1.0)
     assert abs(rec["twist_wx_deg_s"]) < 1.0 and abs(rec["twist_wy_deg_s"]) < 1.0  # the tilt hold only
+    # a frame taken 0.05 s ago, before the turn: its network output is in the frame of the tool as it was
+    late = ServoController({"coarse": type("Fixed", (), {"predict": lambda self, image: out})()}, cfg)
+    world.set_joints(working)
+    world.place_die(255.0, 0.0, 25.0)
+    old_frame = Frame(world.render_endoscope(), 0.0, 0)  # the die's faces 25 deg ahead of the fingers then
+    late.tick(working, old_frame, None, 0.0)
+    rec = late.tick(turned, old_frame, None, 0.05).record
+    assert np.degrees(np.arctan2(rec["twist_vy_mm_s"], rec["twist_vx_mm_s"])) == pytest.approx(0.0, abs=1e-6)
+    assert rec["twist_wz_deg_s"] == pytest.approx(-cfg.image_yaw.gain_per_s * 5.0, abs=0.5)  # 5 past at 30 now
+    world.set_joints(turned)
+    world.place_die(255.0, 0.0, 22.0)
     still = ServoController({"coarse": type("Blank", (), {"predict": lambda self, image: np.zeros(6)})()}, cfg)
     rec = still.tick(turned, Frame(world.render_endoscope(), 0.0, 0), None, 0.0).record
     assert rec["twist_wz_deg_s"] == 0.0  # no target, no motion: not even a turn

@@ -92,12 +92,43 @@ def test_head_and_law_settings_are_validated():
     assert split_model(arch)[1] == HeadSpec()  # a checkpoint from before issue 12: direction
     with pytest.raises(ConfigError, match="offset_scale_mm"):
         as_schema({**arch, "head": "offset", "offset_scale_mm": 0}, ModelConfig)
+    with pytest.raises(ConfigError, match=r"offset_near_mm=2.0 weighs the offset head's loss; head='direction'"):
+        as_schema({**arch, "offset_near_mm": 2.0}, ModelConfig)
+    near = as_schema({**arch, "head": "offset", "offset_near_mm": 2.0}, ModelConfig)
+    assert "offset_near_mm" not in split_model(vars(near))[0]  # a loss setting, not the architecture
     with pytest.raises(ConfigError, match="gain_per_s"):
         OffsetLawConfig(gain_per_s=0.0)
     with pytest.raises(ConfigError, match="z_source"):
         OffsetLawConfig(z_source="camera")
     with pytest.raises(ConfigError, match="aim_below_mm"):  # an aim under the safety floor
         ControlConfig(offset=OffsetLawConfig(aim_below_mm=3.0))
+
+
+def test_the_near_weighted_loss_counts_the_last_millimetres_as_the_far_ones():
+    import torch
+
+    from servonet.models import VelocityRegressor
+
+    optim = {"lr": 1e-3, "plateau_factor": 0.5, "plateau_patience": 1, "min_lr": 1e-6}
+    arch = {
+        "conv_filters": [4],
+        "kernel_size": 3,
+        "dense_units": 8,
+        "dropout": 0.0,
+        "head": "offset",
+        "offset_scale_mm": 25.0,
+    }
+    plain = VelocityRegressor(arch, [16, 16], optim)
+    near = VelocityRegressor({**arch, "offset_near_mm": 2.0}, [16, 16], optim)
+    # two rows, 20 mm and 0 mm above the arrival (labels in network units: mm / 25), each 0.1 off in x
+    labels = torch.tensor([[0.0, 0.0, -20.0 / 25.0, 0.0, 0.0, 0.0], [0.0] * 6])
+    pred = labels + torch.tensor([[0.1, 0, 0, 0, 0, 0], [0.1, 0, 0, 0, 0, 0]])
+    w_far, w_near = (2.0 / 22.0) ** 2, 1.0
+    assert near._near_weighted_mse(pred, labels).item() == pytest.approx((w_far + w_near) * 0.01 / 6 / (w_far + w_near))
+    skewed = labels + torch.tensor([[0.3, 0, 0, 0, 0, 0], [0.1, 0, 0, 0, 0, 0]])  # the far row 3x off
+    want = (w_far * 0.09 + w_near * 0.01) / 6 / (w_far + w_near)
+    assert near._near_weighted_mse(skewed, labels).item() == pytest.approx(want)
+    assert plain.near_mm is None and near.near_mm == 2.0
 
 
 # ---------------------------------------------------------------- the law

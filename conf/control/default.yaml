@@ -45,7 +45,7 @@ offset:                  # the offset head's proportional law (policy.json head=
 image_yaw:               # the yaw from the die's edges in the frame (ours, issue 12; servonet.control.image_yaw)
   enabled: false         # true: turn the fingers to the die's faces (refused with a policy trained with rotation)
   gain_per_s: 4.0        # K: the yaw error decays as exp(-K t) below the cap
-  max_deg_s: 45.0        # yaw rate cap (J4 at <= 0.69 of its limit from the start poses; 60: 0.92)
+  max_deg_s: 45.0        # yaw rate cap (J4 at <= 0.71 of its limit from the start poses; 60: 0.92)
   goal_angle_deg: 0.0    # the die's edge angle in the frame with the fingers parallel to its faces (image axes = tool's)
 # A direction network's speed: gains (the thesis: its unit direction at the constant gains above) |
 # fk_height (issue 12: the offset left along its direction from FK's height above z_a, u * h / -u_z,

@@ -35,8 +35,8 @@ __all__ = ["HEADS", "DIRECTION", "OFFSET", "HEAD_KEYS", "HeadSpec", "split_model
 DIRECTION = "direction"
 OFFSET = "offset"
 HEADS = (DIRECTION, OFFSET)
-HEAD_KEYS = ("head", "offset_scale_mm", "offset_scale_deg")
-"""The model config keys that describe the head, not the architecture."""
+HEAD_KEYS = ("head", "offset_scale_mm", "offset_scale_deg", "offset_near_mm")
+"""The model config keys that describe the head (its outputs and their loss), not the architecture."""
 
 
 @dataclass(frozen=True)

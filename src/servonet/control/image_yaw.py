@@ -13,17 +13,23 @@ the die, or with its outline cut by the border, keeps the commitment. The rate i
 While the tool turns, the networks (trained at the working yaw: their data never turned) see
 the scene turned about the image centre; their linear output is in the working yaw's frame, so
 the loop turns it by the tool's yaw to the base frame (:func:`to_base_frame`). The same holds for
-IBVS, whose image Jacobian was taught at the working yaw.
+IBVS, whose image Jacobian was taught at the working yaw. A frame is some camera periods old when
+it arrives (a USB endoscope: 1-3 at 30 fps), so both use the yaw the tool had when the frame was
+taken (FK's yaw of the ticks before, interpolated at the frame's time), not the yaw now.
+Turning each frame back instead (a warp by −ψ about the centre: on the sim the view at the working
+yaw within 0.1 px, the corners lost) did no better in the varied world (vary_all: 92 % of 50
+against 94 %), and turning only in the refine range, fast, much worse (44 %; README).
 """
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from servonet import vision  # lazy: OpenCV loads at the first detection, not with the schemas
-from servonet.devices import TCP_ANGULAR_SPEED_LIMIT_DEG_S
+from servonet.devices import TCP_ANGULAR_SPEED_LIMIT_DEG_S, Frame
 from servonet.kinematics import fold_yaw_deg
 from servonet.validation import check_range
 from servonet.vision.config import DieDetectConfig
@@ -31,6 +37,7 @@ from servonet.vision.config import DieDetectConfig
 __all__ = ["ImageYaw", "ImageYawConfig", "to_base_frame"]
 
 _DIE_SYMMETRY_DEG = 90.0
+_HISTORY_TICKS = 32  # the yaw of the last ticks (>= the safety's stale-frame limit of 4 periods)
 
 
 @dataclass
@@ -43,7 +50,7 @@ class ImageYawConfig:
         gain_per_s: K, 1/s: the yaw error decays as exp(−K t) below the cap.
         max_deg_s: yaw rate cap, deg/s. A turn about base z at the working orientation is a wrist
             motion (the flange axis is horizontal): from the §6.3.2 start poses J4 runs at up to
-            ~4.6x the yaw rate (0.69 of its limit at 45 deg/s, 0.92 at 60; 200 placements).
+            ~4.6x the yaw rate (0.71 of its limit at 45 deg/s, 0.92 at 60, over 200 placements).
         goal_angle_deg: the die's edge angle in the frame (``angle_deg``) with the fingers parallel
             to its faces, deg in [-45, 45): 0 for an endoscope whose image axes are the tool's.
         detect: the die detector's thresholds (``conf/detect/die.yaml``).
@@ -80,41 +87,58 @@ class ImageYaw:
         self.reset()
 
     def reset(self) -> None:
-        """Forgets the committed yaw (the next measurement commits)."""
+        """Forgets the committed yaw (the next measurement commits) and the yaw history."""
         self.target_deg: float | None = None
+        self._times_s: deque[float] = deque(maxlen=_HISTORY_TICKS)
+        self._yaws_deg: deque[float] = deque(maxlen=_HISTORY_TICKS)
 
-    def apply(self, v_pred: np.ndarray, image: np.ndarray, yaw_deg: float) -> tuple[np.ndarray, float | None]:
+    def yaw_at(self, t_s: float) -> float:
+        """The tool's yaw at rig time ``t_s`` (s), deg: FK's of the ticks seen, interpolated (clamped at the ends)."""
+        return float(np.interp(t_s, self._times_s, self._yaws_deg))
+
+    def apply(
+        self, v_pred: np.ndarray, frame: Frame, image: np.ndarray, yaw_deg: float, now_s: float
+    ) -> tuple[np.ndarray, float | None]:
         """``(v_pred, None)`` when off; else its linear part in the base frame and this tick's yaw rate.
 
         Args:
-            v_pred: (6,) a network's output (its linear part in the working yaw's frame).
-            image: (H, W, 3) uint8 the frame the network saw.
-            yaw_deg: the tool's yaw from the working orientation (FK), deg.
+            v_pred: (6,) a network's output (its linear part in the working yaw's frame, as the tool was
+                when ``frame`` was taken).
+            frame: the camera frame (its capture time ``t_s``).
+            image: (H, W, 3) uint8 the image the network saw (``frame``'s, corrected or not).
+            yaw_deg: the tool's yaw from the working orientation now (FK), deg.
+            now_s: the rig's clock now, s.
 
         Returns:
-            ``(v, rate_deg_s)``: ``v`` with ``to_base_frame`` applied, and :meth:`rate_deg_s` of the
-            die's edge angle in ``image`` (None when unseen or cut by the border).
+            ``(v, rate_deg_s)``: ``v`` with ``to_base_frame`` applied at the frame's yaw, and
+            :meth:`rate_deg_s` of the die's edge angle in ``image`` (None when unseen or cut by the
+            border).
         """
         if not self.cfg.enabled:
             return v_pred, None
+        self._times_s.append(now_s)
+        self._yaws_deg.append(yaw_deg)
+        seen_at = self.yaw_at(frame.t_s)
+        v = np.r_[to_base_frame(v_pred[:3], seen_at), v_pred[3:]]
         seen = vision.detect_die(image, self.cfg.detect)
-        rate = self.rate_deg_s(None if seen is None or seen.on_border else seen.angle_deg, yaw_deg)
-        return np.r_[to_base_frame(v_pred[:3], yaw_deg), v_pred[3:]], rate
+        rate = self.rate_deg_s(None if seen is None or seen.on_border else seen.angle_deg, yaw_deg, seen_at)
+        return v, rate
 
-    def rate_deg_s(self, angle_deg: float | None, yaw_deg: float) -> float:
+    def rate_deg_s(self, angle_deg: float | None, yaw_deg: float, seen_at_deg: float | None = None) -> float:
         """The yaw rate about base z this tick, deg/s.
 
         Args:
             angle_deg: the die's edge angle in this frame (``DieFeatures.angle_deg``), deg;
                 None: no usable outline (not seen, or cut by the border).
             yaw_deg: the tool's yaw from the working orientation now (FK), deg.
+            seen_at_deg: the tool's yaw when the frame was taken, deg (None: ``yaw_deg``).
 
         Returns:
             ``K (ψ_target − ψ)`` capped at ``max_deg_s``; 0 before the first measurement.
         """
         if angle_deg is not None:
             past = float(fold_yaw_deg(angle_deg - self.cfg.goal_angle_deg, _DIE_SYMMETRY_DEG))
-            aligned = yaw_deg - past
+            aligned = (yaw_deg if seen_at_deg is None else seen_at_deg) - past
             if self.target_deg is not None:  # the equivalent nearest the committed one
                 aligned += _DIE_SYMMETRY_DEG * round((self.target_deg - aligned) / _DIE_SYMMETRY_DEG)
             self.target_deg = aligned

@@ -221,7 +221,8 @@ class ServoController:
                     v_pred = np.asarray(policy.predict(image), dtype=float).reshape(-1)
                 if v_pred.shape != (6,):
                     raise PolicyError(f"the {network} policy returned shape {v_pred.shape}, expected (6,)")
-                v_base, turn = self.image_yaw.apply(v_pred, image, self.orientation.yaw_deg(tcp[:3, :3]))
+                yaw = self.orientation.yaw_deg(tcp[:3, :3])
+                v_base, turn = self.image_yaw.apply(v_pred, frame, image, yaw, now_s)
                 finite = np.nan_to_num(v_base)
                 if proportional:
                     twist = offset_twist(v_base, z_mm - cfg.arrival_z_mm, cfg.offset, yaw=head.yaw)

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from servonet.errors import ConfigError
 from servonet.heads import HEADS
 from servonet.validation import check_choice, check_range
 
@@ -35,6 +36,10 @@ class ModelConfig:
         offset_scale_mm: offset head: the linear outputs are offset_mm / this, mm (~ the
             largest offsets of the data: 100 for the coarse grid's ~175 mm descent, 25 for refine).
         offset_scale_deg: offset head: the angular outputs are rotation_deg / this, deg.
+        offset_near_mm: offset head: each frame's squared error is weighted by
+            ``(c / (|dz| + c))²`` with ``c`` this and ``dz`` its label's height left to the
+            arrival, mm, so the last millimetres (whose offsets are a tiny part of a plain MSE)
+            count as much as the far frames: a relative error. null: the plain MSE.
     """
 
     conv_filters: list[int] = MISSING
@@ -44,11 +49,17 @@ class ModelConfig:
     head: str = "direction"
     offset_scale_mm: float = 100.0
     offset_scale_deg: float = 10.0
+    offset_near_mm: float | None = None
 
     def __post_init__(self) -> None:
         check_choice(self, "head", HEADS)
         check_range(self, "offset_scale_mm", 0.0, lo_open=True)
         check_range(self, "offset_scale_deg", 0.0, lo_open=True)
+        check_range(self, "offset_near_mm", 0.0, lo_open=True, allow_none=True)
+        if self.offset_near_mm is not None and self.head != "offset":
+            raise ConfigError(
+                f"ModelConfig.offset_near_mm={self.offset_near_mm} weighs the offset head's loss; head={self.head!r}"
+            )
 
 
 def register(cs: ConfigStore) -> None:

@@ -33,7 +33,8 @@ def _plain(value: Any) -> Any:
 class VelocityRegressor(L.LightningModule):
     """MSE regression of the 6-D head output (:mod:`servonet.heads`) from one RGB frame.
 
-    Logs per epoch ``{train,val}_loss`` (MSE), ``{train,val}_mae`` and
+    Logs per epoch ``{train,val}_loss`` (MSE; for an offset head with ``offset_near_mm`` the
+    height-weighted MSE it trains on), ``{train,val}_mae`` and
     ``{train,val}_mae_v1 … _v6`` (per-component MAE, network units), and
     ``val_lin_angle_deg`` (mean angle between predicted and labelled linear
     direction, deg, rows with a non-zero linear label; for the offset head the
@@ -58,6 +59,8 @@ class VelocityRegressor(L.LightningModule):
         model, input_hw, optim = _plain(model), [int(v) for v in _plain(input_hw)], _plain(optim)
         self.save_hyperparameters({"model": model, "input_hw": input_hw, "optim": optim}, logger=False)
         arch, self.head = split_model(model)
+        near = model.get("offset_near_mm")
+        self.near_mm = None if near is None or self.head.kind != OFFSET else float(near)
         self.net = VelocityCNN(**arch, input_hw=input_hw)
         self.val_lin_angle = MeanMetric()
         self.val_offset_error = MeanMetric()
@@ -69,7 +72,7 @@ class VelocityRegressor(L.LightningModule):
     def _step(self, batch: tuple[torch.Tensor, torch.Tensor], stage: str) -> tuple[torch.Tensor, torch.Tensor]:
         images, labels = batch
         pred = self(images)
-        loss = F.mse_loss(pred, labels)
+        loss = F.mse_loss(pred, labels) if self.near_mm is None else self._near_weighted_mse(pred, labels)
         abs_err = (pred - labels).abs().mean(dim=0)
         metrics = {f"{stage}_loss": loss, f"{stage}_mae": abs_err.mean()}
         metrics |= {f"{stage}_mae_v{k + 1}": abs_err[k] for k in range(OUTPUT_DIM)}
@@ -84,6 +87,13 @@ class VelocityRegressor(L.LightningModule):
                 prog_bar=prog_bar,
             )
         return loss, pred
+
+    def _near_weighted_mse(self, pred: torch.Tensor, labels: torch.Tensor) -> torch.Tensor:
+        """The offset head's MSE with each row weighted by ``(c / (|dz| + c))²`` (``model.offset_near_mm``)."""
+        assert self.near_mm is not None
+        dz_mm = labels[:, 2].abs() * self.head.offset_scale_mm
+        w = (self.near_mm / (dz_mm + self.near_mm)) ** 2
+        return (w[:, None] * (pred - labels) ** 2).mean(dim=1).sum() / w.sum()
 
     def training_step(self, batch: tuple[torch.Tensor, torch.Tensor], batch_idx: int) -> torch.Tensor:
         """MSE of one batch; logs the train metrics."""
