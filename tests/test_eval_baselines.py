@@ -34,6 +34,8 @@ def test_each_baseline_gets_its_own_control_and_the_scenario_still_holds():
     assert fast.dt_s == pytest.approx(1 / 30, rel=1e-5) and fast.dls is True
     offset = control_for(cfg, start_y, named["offset head"][1])  # the same law's settings (its defaults list)
     assert (offset.offset.min_linear_mm_s, offset.switching.rise_after_push_to_mm) == (20.0, 90.0)
+    assert (offset.offset.presence_fraction, offset.offset.presence_above_mm) == (0.25, 10.0)  # its own rule
+    assert (fast.offset.presence_fraction, fast.offset.presence_above_mm) == (0.5, 5.0)
     for label in ("two-network", "IBVS"):  # the root control: the thesis law
         ctl = control_for(cfg, start_y, named[label][1])
         assert (ctl.direction_law, ctl.dt_s, ctl.offset.min_linear_mm_s) == ("gains", 0.05, 0.0)

@@ -73,11 +73,31 @@ def test_the_turn_commits_to_one_aligned_yaw_and_decays_at_k():
     rates = [servo.rate_deg_s(a, 0.0) for a in (44.8, -44.9, 44.95, -44.7)]
     assert rates[0] == pytest.approx(-60.0) and all(r == pytest.approx(-60.0) for r in rates)
     assert servo.target_deg == pytest.approx(-45.3)  # the last one's equivalent on the first one's side
+    # noisy readings cannot walk the commitment out of the checked range (+-45 + hysteresis)
+    servo.reset()
+    for angle in (30.0, -30.0, 40.0, -40.0, 35.0):
+        servo.rate_deg_s(angle, 0.0)
+        assert abs(servo.target_deg) <= 45.0 + cfg.hysteresis_deg
     shifted = ImageYaw(ImageYawConfig(enabled=True, goal_angle_deg=3.0))
     assert shifted.rate_deg_s(3.0, 0.0) == 0.0  # the goal angle is where the fingers are parallel
-    for bad in ({"gain_per_s": 0.0}, {"max_deg_s": -1.0}, {"goal_angle_deg": 50.0}):
+    for bad in ({"gain_per_s": 0.0}, {"max_deg_s": -1.0}, {"goal_angle_deg": 50.0}, {"hysteresis_deg": 30.0}):
         with pytest.raises(ConfigError):
             ImageYawConfig(**bad)
+
+
+def test_a_blob_too_small_to_read_does_not_commit():
+    import cv2
+
+    def square(side_px: float) -> np.ndarray:
+        img = np.zeros((240, 320, 3), np.uint8)
+        box = cv2.boxPoints(((160.0, 120.0), (side_px, side_px), 20.0)).astype(np.int32)
+        return cv2.fillPoly(img, [box], (255, 255, 255))
+
+    cfg = ImageYawConfig(enabled=True)
+    for side, want in ((12.0, 0.0), (40.0, -cfg.max_deg_s)):  # 144 px² < min_area_px; 1600 px²: 20 deg past
+        servo = ImageYaw(cfg)
+        assert servo.apply(np.zeros(6), Frame(square(side), 0.0, 0), square(side), 0.0, 0.0)[1] == pytest.approx(want)
+        assert (servo.target_deg is None) == (want == 0.0)
 
 
 def test_outputs_in_the_working_yaw_frame_are_turned_to_the_base():

@@ -10,3 +10,7 @@ defaults:
 kind: two_network
 label: offset head
 head: offset
+control:
+  offset:                    # its presence rule (control.offset), looser than the fast law's: an offset net's
+    presence_fraction: 0.25  # predicted descent runs short near the top (at 0.5: 2 of 50 held at z = 114, 183 mm)
+    presence_above_mm: 10.0  # and near z_a (down to 5 mm: 9 of 50 held ~5 mm above z_a; README)

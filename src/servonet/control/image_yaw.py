@@ -7,8 +7,11 @@ from its faces, modulo 90°: the blob's edge angle (:func:`servonet.vision.detec
 axis, so a turn about base z turns the image by the same angle). The first measurement
 commits to that aligned yaw; later ones update it to their nearest equivalent (modulo 90°) of
 the committed one, so a die near 45° does not flip the turn from tick to tick; a frame without
-the die, or with its outline cut by the border, keeps the commitment. The rate is
-``ω_z = K (ψ_target − ψ)``, capped: the yaw error decays as exp(−K t).
+the die, with its outline cut by the border, or smaller than ``min_area_px`` (a blob a few pixels
+across reads tens of degrees of noise) keeps the commitment, and the committed yaw stays within
+``45 + hysteresis_deg`` of the working orientation (past it: the equivalent nearest the working yaw),
+the range the episode's preflight checked. The rate is ``ω_z = K (ψ_target − ψ)``, capped: the yaw
+error decays as exp(−K t).
 
 While the tool turns, the networks (trained at the working yaw: their data never turned) see
 the scene turned about the image centre; their linear output is in the working yaw's frame, so
@@ -53,6 +56,11 @@ class ImageYawConfig:
             ~4.6x the yaw rate (0.71 of its limit at 45 deg/s, 0.92 at 60, over 200 placements).
         goal_angle_deg: the die's edge angle in the frame (``angle_deg``) with the fingers parallel
             to its faces, deg in [-45, 45): 0 for an endoscope whose image axes are the tool's.
+        min_area_px: the smallest die blob whose angle counts, px² (the die is ~2000 px² from the
+            highest start): in the varied world a 36–200 px² blob read −36° to +27° from frame to
+            frame, and snapping each reading to the nearest equivalent walked the commitment to 118°.
+        hysteresis_deg: how far past ±45° from the working orientation the committed yaw may stay
+            (a die near 45° keeps one side), deg; the preflight checks the arrival turned by at most 45°.
         detect: the die detector's thresholds (``conf/detect/die.yaml``).
     """
 
@@ -60,12 +68,16 @@ class ImageYawConfig:
     gain_per_s: float = 4.0
     max_deg_s: float = 45.0
     goal_angle_deg: float = 0.0
+    min_area_px: float = 400.0
+    hysteresis_deg: float = 5.0
     detect: DieDetectConfig = field(default_factory=DieDetectConfig)
 
     def __post_init__(self) -> None:
         check_range(self, "gain_per_s", 0.0, 10.0, lo_open=True)  # K dt <= 0.5 at 50 ms
         check_range(self, "max_deg_s", 0.0, TCP_ANGULAR_SPEED_LIMIT_DEG_S, lo_open=True)
         check_range(self, "goal_angle_deg", -45.0, 45.0)
+        check_range(self, "min_area_px", 0.0)
+        check_range(self, "hysteresis_deg", 0.0, 20.0)
 
 
 def to_base_frame(linear: np.ndarray, yaw_deg: float) -> np.ndarray:
@@ -111,8 +123,8 @@ class ImageYaw:
 
         Returns:
             ``(v, rate_deg_s)``: ``v`` with ``to_base_frame`` applied at the frame's yaw, and
-            :meth:`rate_deg_s` of the die's edge angle in ``image`` (None when unseen or cut by the
-            border).
+            :meth:`rate_deg_s` of the die's edge angle in ``image`` (None when unseen, cut by the
+            border or under ``min_area_px``).
         """
         if not self.cfg.enabled:
             return v_pred, None
@@ -121,7 +133,8 @@ class ImageYaw:
         seen_at = self.yaw_at(frame.t_s)
         v = np.r_[to_base_frame(v_pred[:3], seen_at), v_pred[3:]]
         seen = vision.detect_die(image, self.cfg.detect)
-        rate = self.rate_deg_s(None if seen is None or seen.on_border else seen.angle_deg, yaw_deg, seen_at)
+        usable = seen is not None and not seen.on_border and seen.area_px >= self.cfg.min_area_px
+        rate = self.rate_deg_s(seen.angle_deg if usable and seen is not None else None, yaw_deg, seen_at)
         return v, rate
 
     def rate_deg_s(self, angle_deg: float | None, yaw_deg: float, seen_at_deg: float | None = None) -> float:
@@ -141,6 +154,8 @@ class ImageYaw:
             aligned = (yaw_deg if seen_at_deg is None else seen_at_deg) - past
             if self.target_deg is not None:  # the equivalent nearest the committed one
                 aligned += _DIE_SYMMETRY_DEG * round((self.target_deg - aligned) / _DIE_SYMMETRY_DEG)
+            if abs(aligned) > _DIE_SYMMETRY_DEG / 2 + self.cfg.hysteresis_deg:  # out of the checked range
+                aligned = float(fold_yaw_deg(aligned, _DIE_SYMMETRY_DEG))
             self.target_deg = aligned
         if self.target_deg is None:
             return 0.0
