@@ -53,7 +53,7 @@ class ImageYawConfig:
         gain_per_s: K, 1/s: the yaw error decays as exp(−K t) below the cap.
         max_deg_s: yaw rate cap, deg/s. A turn about base z at the working orientation is a wrist
             motion (the flange axis is horizontal): from the §6.3.2 start poses J4 runs at up to
-            ~4.6x the yaw rate (0.71 of its limit at 45 deg/s, 0.92 at 60, over 200 placements).
+            ~4.6-4.8x the yaw rate (0.71 of its limit at 45 deg/s, 0.92 at 60, over 200 placements).
         goal_angle_deg: the die's edge angle in the frame (``angle_deg``) with the fingers parallel
             to its faces, deg in [-45, 45): 0 for an endoscope whose image axes are the tool's.
         min_area_px: the smallest die blob whose angle counts, px² (the die is ~2000 px² from the
