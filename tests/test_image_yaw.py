@@ -98,6 +98,9 @@ def test_a_blob_too_small_to_read_does_not_commit():
         servo = ImageYaw(cfg)
         assert servo.apply(np.zeros(6), Frame(square(side), 0.0, 0), square(side), 0.0, 0.0)[1] == pytest.approx(want)
         assert (servo.target_deg is None) == (want == 0.0)
+    cut = np.roll(square(40.0), 150, axis=1)  # the same square, its outline cut by the right border
+    servo = ImageYaw(cfg)
+    assert servo.apply(np.zeros(6), Frame(cut, 0.0, 0), cut, 0.0, 0.0)[1] == 0.0 and servo.target_deg is None
 
 
 def test_outputs_in_the_working_yaw_frame_are_turned_to_the_base():
@@ -190,6 +193,10 @@ def test_the_loop_turns_the_fingers_to_the_die_from_its_image_and_lands_on_it():
         yaw = np.array([_tool_yaw(e) for e in df[["tcp_alpha_deg", "tcp_beta_deg", "tcp_gamma_deg"]].to_numpy()])
         assert yaw[-1] == pytest.approx(aligned, abs=0.3)  # the nearest parallel yaw, one way (no flip at 44)
         assert np.all(np.diff(np.sign(yaw[np.abs(yaw) > 1.0])) == 0)
+        euler = df[["tcp_alpha_deg", "tcp_beta_deg", "tcp_gamma_deg"]].to_numpy()
+        down = np.array([euler_xyz_to_matrix(e)[:, 0] for e in euler])  # the camera axis (tool x)
+        tilt = np.degrees(np.arccos(np.clip(-down[:, 2], -1, 1)))
+        assert tilt[-1] < 0.05  # the x, y rotations held from FK while the image yaw turns the tool
         wz = df["twist_wz_deg_s"].to_numpy()
         assert np.abs(wz[:3]).max() == pytest.approx(cfg.image_yaw.max_deg_s)  # far: the cap
         left = np.abs(yaw - aligned)

@@ -47,7 +47,7 @@ image_yaw:               # the yaw from the die's edges in the frame (ours, issu
   gain_per_s: 4.0        # K: the yaw error decays as exp(-K t) below the cap
   max_deg_s: 45.0        # yaw rate cap (J4 at <= 0.71 of its limit from the start poses; 60: 0.92)
   goal_angle_deg: 0.0    # the die's edge angle in the frame with the fingers parallel to its faces (image axes = tool's)
-  min_area_px: 400.0     # a smaller die blob's angle does not count (px^2; ~2000 from the highest start)
+  min_area_px: 400.0     # a smaller die blob's angle does not count (px^2; ~2200 from the highest start)
   hysteresis_deg: 5.0    # the committed yaw may stay this far past +-45 deg from the working orientation
 # A direction network's speed: gains (the thesis: its unit direction at the constant gains above) |
 # fk_height (issue 12: the offset left along its direction from FK's height above z_a, u * h / -u_z,

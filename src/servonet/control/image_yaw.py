@@ -20,8 +20,9 @@ IBVS, whose image Jacobian was taught at the working yaw. A frame is some camera
 it arrives (a USB endoscope: 1-3 at 30 fps), so both use the yaw the tool had when the frame was
 taken (FK's yaw of the ticks before, interpolated at the frame's time), not the yaw now.
 Turning each frame back instead (a warp by −ψ about the centre: on the sim the view at the working
-yaw within 0.1 px, the corners lost) did no better in the varied world (vary_all: 92 % of 50
-against 94 %), and turning only in the refine range, fast, much worse (44 %; README).
+yaw within 0.1 px, the corners lost) did no better in the varied world (vary_all, the first 50
+placements: 92 %, against 94 % for the output's turn then and 92 % with this module's blob rule),
+and turning only in the refine range, fast, much worse (44 %; README).
 """
 
 from __future__ import annotations
@@ -56,8 +57,8 @@ class ImageYawConfig:
             ~4.6-4.8x the yaw rate (0.71 of its limit at 45 deg/s, 0.92 at 60, over 200 placements).
         goal_angle_deg: the die's edge angle in the frame (``angle_deg``) with the fingers parallel
             to its faces, deg in [-45, 45): 0 for an endoscope whose image axes are the tool's.
-        min_area_px: the smallest die blob whose angle counts, px² (the die is ~2000 px² from the
-            highest start): in the varied world a 36–200 px² blob read −36° to +27° from frame to
+        min_area_px: the smallest die blob whose angle counts, px² (the die is ~2200 px² from the
+            highest start, z = 195 mm): in the varied world a 36–200 px² blob read −36° to +27° from frame to
             frame, and snapping each reading to the nearest equivalent walked the commitment to 118°.
         hysteresis_deg: how far past ±45° from the working orientation the committed yaw may stay
             (a die near 45° keeps one side), deg; the preflight checks the arrival turned by at most 45°.

@@ -12,7 +12,7 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from servonet.errors import ConfigError
-from servonet.heads import HEADS
+from servonet.heads import HEADS, OFFSET
 from servonet.validation import check_choice, check_range
 
 __all__ = ["ModelConfig", "register"]
@@ -56,7 +56,7 @@ class ModelConfig:
         check_range(self, "offset_scale_mm", 0.0, lo_open=True)
         check_range(self, "offset_scale_deg", 0.0, lo_open=True)
         check_range(self, "offset_near_mm", 0.0, lo_open=True, allow_none=True)
-        if self.offset_near_mm is not None and self.head != "offset":
+        if self.offset_near_mm is not None and self.head != OFFSET:
             raise ConfigError(
                 f"ModelConfig.offset_near_mm={self.offset_near_mm} weighs the offset head's loss; head={self.head!r}"
             )
