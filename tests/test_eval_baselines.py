@@ -23,14 +23,15 @@ def test_each_baseline_gets_its_own_control_and_the_scenario_still_holds():
     named = named_baselines(cfg)
     assert {label: key for label, (key, _) in named.items()} == {
         "two-network": "two_network",
-        "two-network fk_height image-yaw": "two_network_fk",
+        "two-network fk_height image-yaw image-xy": "two_network_fk",
         "offset head": "offset_head",
         "IBVS": "ibvs",
     }
     start_y, nodls = (OmegaConf.to_object(cfg.scenarios[s]) for s in ("start_y", "start_z300_nodls"))
-    fast = control_for(cfg, start_y, named["two-network fk_height image-yaw"][1])
+    fast = control_for(cfg, start_y, named["two-network fk_height image-yaw image-xy"][1])
     assert (fast.direction_law, fast.offset.min_linear_mm_s, fast.offset.gain_per_s) == ("fk_height", 20.0, 5.0)
     assert fast.image_yaw.enabled and fast.image_yaw.detect == control_for(cfg, start_y, None).image_yaw.detect
+    assert fast.image_xy.enabled and offset_uses_it(cfg, start_y, named)
     assert fast.dt_s == pytest.approx(1 / 30, rel=1e-5) and fast.dls is True
     offset = control_for(cfg, start_y, named["offset head"][1])  # the same law's settings (its defaults list)
     assert (offset.offset.min_linear_mm_s, offset.switching.rise_after_push_to_mm) == (20.0, 90.0)
@@ -39,7 +40,7 @@ def test_each_baseline_gets_its_own_control_and_the_scenario_still_holds():
     for label in ("two-network", "IBVS"):  # the root control: the thesis law
         ctl = control_for(cfg, start_y, named[label][1])
         assert (ctl.direction_law, ctl.dt_s, ctl.offset.min_linear_mm_s) == ("gains", 0.05, 0.0)
-        assert not ctl.image_yaw.enabled
+        assert not ctl.image_yaw.enabled and not ctl.image_xy.enabled
     # the scenario's condition is merged after the baseline's: the plain inverse for every baseline
     both = BaselineConfig(kind="two_network", control={"dls": True, "direction_law": "fk_height"})
     assert control_for(cfg, nodls, both).dls is False and control_for(cfg, nodls, both).direction_law == "fk_height"
@@ -47,6 +48,11 @@ def test_each_baseline_gets_its_own_control_and_the_scenario_still_holds():
         control_for(cfg, start_y, BaselineConfig(kind="two_network", control={"direction_laww": "gains"}))
     with pytest.raises(ConfigError, match=r"ControlConfig\.direction_law='fk'"):
         control_for(cfg, start_y, BaselineConfig(kind="two_network", control={"direction_law": "fk"}))
+
+
+def offset_uses_it(cfg, scenario, named) -> bool:
+    """The offset preset inherits the fast law's image xy (its defaults list)."""
+    return control_for(cfg, scenario, named["offset head"][1]).image_xy.enabled
 
 
 def test_bad_baseline_policies_and_labels_are_refused_before_motion(tiny_policies):

@@ -96,11 +96,12 @@ def test_a_blob_too_small_to_read_does_not_commit():
     cfg = ImageYawConfig(enabled=True)
     for side, want in ((12.0, 0.0), (40.0, -cfg.max_deg_s)):  # 144 px² < min_area_px; 1600 px²: 20 deg past
         servo = ImageYaw(cfg)
-        assert servo.apply(np.zeros(6), Frame(square(side), 0.0, 0), square(side), 0.0, 0.0)[1] == pytest.approx(want)
+        seen = detect_die(square(side), cfg.detect)
+        assert servo.apply(np.zeros(6), seen, 0.0, 0.0)[1] == pytest.approx(want)
         assert (servo.target_deg is None) == (want == 0.0)
     cut = np.roll(square(40.0), 150, axis=1)  # the same square, its outline cut by the right border
     servo = ImageYaw(cfg)
-    assert servo.apply(np.zeros(6), Frame(cut, 0.0, 0), cut, 0.0, 0.0)[1] == 0.0 and servo.target_deg is None
+    assert servo.apply(np.zeros(6), detect_die(cut, cfg.detect), 0.0, 0.0)[1] == 0.0 and servo.target_deg is None
 
 
 def test_outputs_in_the_working_yaw_frame_are_turned_to_the_base():
@@ -108,7 +109,7 @@ def test_outputs_in_the_working_yaw_frame_are_turned_to_the_base():
     np.testing.assert_allclose(to_base_frame(np.array([1.0, 1.0, 0.0]), -45.0), [np.sqrt(2), 0.0, 0.0], atol=1e-12)
     v = np.array([0.3, -0.4, -0.8])
     assert np.array_equal(
-        ImageYaw(ImageYawConfig()).apply(np.r_[v, 0, 0, 0], Frame(IMG, 0.0, 0), IMG, 30.0, 0.0)[0][:3], v
+        ImageYaw(ImageYawConfig()).apply(np.r_[v, 0, 0, 0], detect_die(IMG, DieDetectConfig()), 30.0, 30.0)[0][:3], v
     )
 
 

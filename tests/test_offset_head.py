@@ -176,6 +176,13 @@ def test_the_speed_floor_lifts_only_slow_twists_direction_kept():
         offset_twist(np.array([0.3, -0.4, -1.0, 0, 0, 0]), 1.0, OffsetLawConfig(gain_per_s=5.0, aim_below_mm=0.1))[:3],
         5.0 * aim,
     )
+    # one period at the floor never passes the aim: 0.05 mm aside and 0.02 mm above it at 30 Hz
+    # (20 mm/s: 0.67 mm a period) moves exactly onto it, the proportional part (K dt < 1) is kept
+    last = OffsetLawConfig(gain_per_s=5.0, min_linear_mm_s=20.0, aim_below_mm=0.01)
+    step = offset_twist(np.array([0.05, 0.0, -0.01, 0, 0, 0]), 0.01, last, dt_s=1 / 30)[:3] / 30
+    assert step == pytest.approx([0.05, 0.0, -0.02])
+    assert np.linalg.norm(offset_twist(np.array([0.05, 0.0, -0.01, 0, 0, 0]), 0.01, last)[:3]) == pytest.approx(20.0)
+    assert np.allclose(offset_twist(np.array([0.3, -0.4, -1.0, 0, 0, 0]), 1.0, cfg, dt_s=1 / 30), near)
     with pytest.raises(ConfigError, match="min_linear_mm_s"):
         OffsetLawConfig(min_linear_mm_s=-1.0)
     with pytest.raises(ConfigError, match="min_linear_mm_s"):
@@ -202,7 +209,9 @@ def test_the_speed_floor_ends_the_descent_at_a_constant_speed_sooner():
     height = df["tcp_z_mm"].to_numpy() - 17.0
     speed = np.linalg.norm(df[["twist_vx_mm_s", "twist_vy_mm_s", "twist_vz_mm_s"]].to_numpy(), axis=1)
     last = cnn & (height < 1.5)  # inside the floor's 2 mm (the line is near vertical here)
-    assert last.sum() >= 3 and np.allclose(speed[last], 10.0, rtol=1e-6)
+    assert last.sum() >= 3 and np.allclose(speed[last][:-1], 10.0, rtol=1e-6)
+    # the last period would pass the aim at the floor's speed: it moves onto the aim instead
+    assert speed[last][-1] < 10.0 and speed[last][-1] * (1 / 30) == pytest.approx(height[last][-1] + 0.1, rel=0.02)
     above = cnn & (height > 3.0) & (speed < 79.0)
     assert above.sum() >= 5 and (speed[above] > 10.0).all()  # the exponential part is untouched
     # from 2 mm short of the aim (where K e = the floor) the sampled law e <- (1 - K dt) e needs

@@ -4,10 +4,12 @@
 # control: baseline=[two_network,two_network_fk,ibvs] (the root control drives the other two).
 # The law tuned on 30 unseen nominal placements (README).
 kind: two_network
-label: two-network fk_height image-yaw
+label: two-network fk_height image-yaw image-xy
 control:
   image_yaw:
     enabled: true          # the yaw from the die's edges in the frame (control.image_yaw)
+  image_xy:
+    enabled: true          # the last 16 mm's lateral offset from the die's image (control.image_xy)
   dt_s: 0.0333333          # the loop at the camera's 30 fps
   direction_law: fk_height # the offset left along the network's line from FK's height (control.direction_law)
   offset:

@@ -49,6 +49,12 @@ image_yaw:               # the yaw from the die's edges in the frame (ours, issu
   goal_angle_deg: 0.0    # the die's edge angle in the frame with the fingers parallel to its faces (image axes = tool's)
   min_area_px: 400.0     # a smaller die blob's angle does not count (px^2; ~2200 from the highest start)
   hysteresis_deg: 5.0    # the committed yaw may stay this far past +-45 deg from the working orientation
+image_xy:                # the last mm's lateral offset from the die's image (ours, issue 12; servonet.control.image_xy)
+  enabled: false         # true: below below_mm the proportional law drives on it (the policy's reference view)
+  below_mm: 16.0         # height above z_a, mm (the reference view's heights reach 16: 0, 8, 16)
+  max_offset_mm: 3.0     # a detection implying more does not count (the networks' to fix)
+  area_tolerance: 0.5    # nor one whose blob area is off the reference's at that height by more than this fraction
+  hold_s: 0.3            # a frame whose detection does not count keeps the last that did, this long after it was taken
 # A direction network's speed: gains (the thesis: its unit direction at the constant gains above) |
 # fk_height (issue 12: the offset left along its direction from FK's height above z_a, u * h / -u_z,
 # driven by the offset law above: fast far away, exponential near, no EMA)

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from hydra.core.config_store import ConfigStore
 
+from servonet.control.image_xy import ImageXYConfig
 from servonet.control.image_yaw import ImageYawConfig
 from servonet.control.offset_law import DIRECTION_LAWS, OffsetLawConfig
 from servonet.control.switching import SwitchingConfig
@@ -213,6 +214,8 @@ class ControlConfig:
             driven by ``offset``'s proportional law: the cap far away, exponential convergence near).
         image_yaw: the yaw servoed from the die's edges in the frame (ours, issue 12,
             :mod:`servonet.control.image_yaw`); off by default.
+        image_xy: the last millimetres' lateral offset from the die's image and the policy's
+            reference view (ours, issue 12, :mod:`servonet.control.image_xy`); off by default.
         direction_min_descent: with ``fk_height``, the least downward component of the unit direction
             it applies to (dimensionless, (0, 1]); a flatter direction keeps ``gains``.
         mount_correction: a ``servonet-calibrate`` JSON file: every frame is shifted by its
@@ -242,6 +245,7 @@ class ControlConfig:
     gains: GainsConfig = field(default_factory=GainsConfig)
     offset: OffsetLawConfig = field(default_factory=OffsetLawConfig)
     image_yaw: ImageYawConfig = field(default_factory=ImageYawConfig)
+    image_xy: ImageXYConfig = field(default_factory=ImageXYConfig)
     direction_law: str = "gains"
     direction_min_descent: float = 0.3
     switching: SwitchingConfig = field(default_factory=SwitchingConfig)

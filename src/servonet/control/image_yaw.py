@@ -18,7 +18,8 @@ the scene turned about the image centre; their linear output is in the working y
 the loop turns it by the tool's yaw to the base frame (:func:`to_base_frame`). The same holds for
 IBVS, whose image Jacobian was taught at the working yaw. A frame is some camera periods old when
 it arrives (a USB endoscope: 1-3 at 30 fps), so both use the yaw the tool had when the frame was
-taken (FK's yaw of the ticks before, interpolated at the frame's time), not the yaw now.
+taken (FK's yaw of the ticks before, interpolated at the frame's time:
+:class:`~servonet.control.tcp_history.TcpHistory`), not the yaw now.
 Turning each frame back instead (a warp by −ψ about the centre: on the sim the view at the working
 yaw within 0.1 px, the corners lost) did no better in the varied world (vary_all, the first 50
 placements: 92 %, against 94 % for the output's turn then and 92 % with this module's blob rule),
@@ -27,21 +28,22 @@ and turning only in the refine range, fast, much worse (44 %; README).
 
 from __future__ import annotations
 
-from collections import deque
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from servonet import vision  # lazy: OpenCV loads at the first detection, not with the schemas
-from servonet.devices import TCP_ANGULAR_SPEED_LIMIT_DEG_S, Frame
+from servonet.devices import TCP_ANGULAR_SPEED_LIMIT_DEG_S
 from servonet.kinematics import fold_yaw_deg
 from servonet.validation import check_range
 from servonet.vision.config import DieDetectConfig
 
+if TYPE_CHECKING:
+    from servonet.vision.die import DieFeatures
+
 __all__ = ["ImageYaw", "ImageYawConfig", "to_base_frame"]
 
 _DIE_SYMMETRY_DEG = 90.0
-_HISTORY_TICKS = 32  # the yaw of the last ticks (>= the safety's stale-frame limit of 4 periods)
 
 
 @dataclass
@@ -100,43 +102,36 @@ class ImageYaw:
         self.reset()
 
     def reset(self) -> None:
-        """Forgets the committed yaw (the next measurement commits) and the yaw history."""
+        """Forgets the committed yaw (the next measurement commits)."""
         self.target_deg: float | None = None
-        self._times_s: deque[float] = deque(maxlen=_HISTORY_TICKS)
-        self._yaws_deg: deque[float] = deque(maxlen=_HISTORY_TICKS)
 
-    def yaw_at(self, t_s: float) -> float:
-        """The tool's yaw at rig time ``t_s`` (s), deg: FK's of the ticks seen, interpolated (clamped at the ends)."""
-        return float(np.interp(t_s, self._times_s, self._yaws_deg))
+    def usable(self, seen: DieFeatures | None) -> bool:
+        """Whether a detection's edge angle counts: seen, not cut by the border, ``min_area_px`` or more."""
+        return seen is not None and not seen.on_border and seen.area_px >= self.cfg.min_area_px
 
     def apply(
-        self, v_pred: np.ndarray, frame: Frame, image: np.ndarray, yaw_deg: float, now_s: float
+        self, v_pred: np.ndarray, seen: DieFeatures | None, yaw_deg: float, seen_at_deg: float
     ) -> tuple[np.ndarray, float | None]:
         """``(v_pred, None)`` when off; else its linear part in the base frame and this tick's yaw rate.
 
         Args:
             v_pred: (6,) a network's output (its linear part in the working yaw's frame, as the tool was
-                when ``frame`` was taken).
-            frame: the camera frame (its capture time ``t_s``).
-            image: (H, W, 3) uint8 the image the network saw (``frame``'s, corrected or not).
+                when the frame was taken).
+            seen: the die in the image the network saw (:func:`servonet.vision.detect_die` at
+                ``cfg.detect``), None: not found.
             yaw_deg: the tool's yaw from the working orientation now (FK), deg.
-            now_s: the rig's clock now, s.
+            seen_at_deg: the tool's yaw when the frame was taken, deg
+                (:class:`~servonet.control.tcp_history.TcpHistory`).
 
         Returns:
             ``(v, rate_deg_s)``: ``v`` with ``to_base_frame`` applied at the frame's yaw, and
-            :meth:`rate_deg_s` of the die's edge angle in ``image`` (None when unseen, cut by the
-            border or under ``min_area_px``).
+            :meth:`rate_deg_s` of the die's edge angle (None when not :meth:`usable`).
         """
         if not self.cfg.enabled:
             return v_pred, None
-        self._times_s.append(now_s)
-        self._yaws_deg.append(yaw_deg)
-        seen_at = self.yaw_at(frame.t_s)
-        v = np.r_[to_base_frame(v_pred[:3], seen_at), v_pred[3:]]
-        seen = vision.detect_die(image, self.cfg.detect)
-        usable = seen is not None and not seen.on_border and seen.area_px >= self.cfg.min_area_px
-        rate = self.rate_deg_s(seen.angle_deg if usable and seen is not None else None, yaw_deg, seen_at)
-        return v, rate
+        v = np.r_[to_base_frame(v_pred[:3], seen_at_deg), v_pred[3:]]
+        angle = seen.angle_deg if seen is not None and self.usable(seen) else None
+        return v, self.rate_deg_s(angle, yaw_deg, seen_at_deg)
 
     def rate_deg_s(self, angle_deg: float | None, yaw_deg: float, seen_at_deg: float | None = None) -> float:
         """The yaw rate about base z this tick, deg/s.

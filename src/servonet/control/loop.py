@@ -15,6 +15,8 @@ orientation (:mod:`servonet.control.orientation`); a policy without rotation in 
 no rotation at all (its angular outputs are noise). With ``control.image_yaw`` the yaw comes from
 the die's edges in the frame instead (:mod:`servonet.control.image_yaw`): the tool turns to the
 die's faces, held as above, and every network's linear output is turned by the tool's yaw.
+With ``control.image_xy`` the last millimetres' lateral offset comes from the die's image too
+(:mod:`servonet.control.image_xy`, the driving policy's reference view), driving the proportional law.
 The admittance branch replaces the network twist while a push is felt; a push that leaves the
 arm in the refine range may be followed by a straight rise before a network drives again
 (``control.switching.rise_after_push_to_mm``).
@@ -30,11 +32,12 @@ import numpy as np
 
 from servonet.control.admittance import AdmittanceBranch
 from servonet.control.config import ControlConfig
+from servonet.control.image_xy import ImageXY, reference_of
 from servonet.control.image_yaw import ImageYaw
 from servonet.control.joint_rates import twist_to_joint_rates
 from servonet.control.offset_law import FK_HEIGHT, direction_offset, offset_twist
 from servonet.control.orientation import OrientationHold
-from servonet.control.policies import ImageCorrection, as_policy_pair, check_heads
+from servonet.control.policies import ImageCorrection, as_policy_pair, check_heads, describe_predictor
 from servonet.control.presence import PresenceLatch
 from servonet.control.safety import SafetyStatus, SafetySupervisor, SafetyVerdict, all_finite
 from servonet.control.smoothing import EmaFilter
@@ -49,6 +52,7 @@ from servonet.control.step import (
     step_record,
 )
 from servonet.control.switching import REFINE, RISE, NetworkSwitch
+from servonet.control.tcp_history import TcpHistory
 from servonet.control.timing import SectionTimer
 from servonet.devices import Frame, Wrench
 from servonet.errors import PolicyError
@@ -99,7 +103,9 @@ class ServoController:
             recorded, is untouched. None: the camera's frames as they are.
 
     Raises:
-        PolicyError: a policy's head cannot be driven with ``cfg`` (:func:`check_heads`).
+        PolicyError: a policy's head cannot be driven with ``cfg`` (:func:`check_heads`), or
+            ``cfg.image_xy`` is on and the refine policy (the coarse one without it) has no
+            reference view that reaches (:class:`~servonet.control.image_xy.ImageXY`).
     """
 
     def __init__(
@@ -120,6 +126,10 @@ class ServoController:
         self.ema = EmaFilter(cfg.ema_alpha)
         self.orientation = OrientationHold(cfg.hold_orientation_gain_per_s)
         self.image_yaw = ImageYaw(cfg.image_yaw)
+        _, finisher = self.policies.for_role(REFINE)
+        reference = reference_of(finisher) if cfg.image_xy.enabled else None
+        self.image_xy = ImageXY(cfg.image_xy, reference, cfg.arrival_z_mm, describe_predictor(finisher))
+        self.history = TcpHistory()
         ws = WorkspaceConfig() if workspace is None else workspace
         self.safety = SafetySupervisor(
             cfg.safety,
@@ -141,7 +151,8 @@ class ServoController:
 
     def reset(self) -> None:
         """Forgets all state (rest, coarse/refine undecided, not engaged)."""
-        for part in (self.switch, self.admittance, self.ema, self.orientation, self.image_yaw, self.presence_latch):
+        parts = (self.switch, self.admittance, self.ema, self.orientation, self.image_yaw, self.image_xy)
+        for part in (*parts, self.history, self.presence_latch):
             part.reset()
         self.last_twist = np.zeros(6)
         self._handback_from = np.zeros(6)
@@ -185,6 +196,8 @@ class ServoController:
             tcp = forward_kinematics(q, self.arm)
         z_mm = float(tcp[2, 3])
         self.orientation.observe(tcp[:3, :3])
+        yaw = self.orientation.yaw_deg(tcp[:3, :3])
+        self.history.observe(now_s, tcp[:3, 3], yaw)
         if z_mm <= cfg.arrival_z_mm:
             self.ema.reset()
             self.last_twist = np.zeros(6)
@@ -201,6 +214,7 @@ class ServoController:
             self.switch.pushed(z_mm)  # left in the refine range: rise first, where set
         self._was_engaged = adm_engaged
         frame_age = None
+        image_offset = None
         v_pred = np.full(6, np.nan)
         network = "none"
         if adm_engaged:
@@ -221,11 +235,15 @@ class ServoController:
                     v_pred = np.asarray(policy.predict(image), dtype=float).reshape(-1)
                 if v_pred.shape != (6,):
                     raise PolicyError(f"the {network} policy returned shape {v_pred.shape}, expected (6,)")
-                yaw = self.orientation.yaw_deg(tcp[:3, :3])
-                v_base, turn = self.image_yaw.apply(v_pred, frame, image, yaw, now_s)
+                then = self.history.at(frame.t_s)
+                seen_yaw, seen_xy = self._detect(image, z_mm)
+                v_base, turn = self.image_yaw.apply(v_pred, seen_yaw, yaw, float(then[3]))
+                if self.image_xy.applies(z_mm):
+                    image_offset = self.image_xy.offset_mm(seen_xy, then, tcp[:2, 3], frame.t_s)
                 finite = np.nan_to_num(v_base)
                 if proportional:
-                    twist = offset_twist(v_base, z_mm - cfg.arrival_z_mm, cfg.offset, yaw=head.yaw)
+                    offset = v_base if image_offset is None else np.r_[image_offset, v_base[2:]]
+                    twist = offset_twist(offset, z_mm - cfg.arrival_z_mm, cfg.offset, yaw=head.yaw, dt_s=cfg.dt_s)
                 elif not self.presence_latch.allows(network, float(np.linalg.norm(finite[:3]))):
                     twist = np.zeros(6)  # no target in view: hold still (ch. 7; control.presence)
                 else:
@@ -234,9 +252,14 @@ class ServoController:
                     twist = normalize_twist(np.concatenate([finite[:3], yaw_only]), cfg.eta_linear, cfg.eta_angular)
                     twist = twist * np.array([lin] * 3 + [ang] * 3)
                     if cfg.direction_law == FK_HEIGHT:
-                        along = direction_offset(finite[:3], z_mm - cfg.arrival_z_mm, cfg.direction_min_descent)
+                        height = z_mm - cfg.arrival_z_mm
+                        along = (
+                            direction_offset(finite[:3], height, cfg.direction_min_descent)
+                            if image_offset is None
+                            else np.r_[image_offset, -height]
+                        )
                         if along is not None:  # the offset law on the line's offset left; the yaw as above
-                            law = offset_twist(np.r_[along, 0, 0, 0], z_mm - cfg.arrival_z_mm, cfg.offset)
+                            law = offset_twist(np.r_[along, 0, 0, 0], height, cfg.offset, dt_s=cfg.dt_s)
                             twist, proportional = np.r_[law[:3], twist[3:]], True
                 if turn is not None and np.any(twist[:3]):  # turns only while it moves (no target: still)
                     twist[5] = turn
@@ -259,8 +282,23 @@ class ServoController:
             else:
                 qdot_cmd = self.ema.update(verdict.qdot_deg_s)
             self.last_twist = tcp_velocity(q, qdot_cmd, self.arm)
-        decision = StepDecision(branch, network, v_pred, twist, qdot_raw, qdot_cmd, frame_age)
+        decision = StepDecision(branch, network, v_pred, twist, qdot_raw, qdot_cmd, frame_age, image_offset)
         return self._finish(decision, verdict, q, tcp, jac_uc, wrench_vec)
+
+    def _detect(self, image: np.ndarray, z_mm: float) -> tuple[Any, Any]:
+        """The die in ``image`` for the image yaw and for the image xy (None each where off or not found).
+
+        One detection where both use the same thresholds (the image xy: its reference view's).
+        """
+        from servonet.vision import detect_die  # lazy: OpenCV loads at the first detection
+
+        yaw_cfg = self.cfg.image_yaw.detect if self.cfg.image_yaw.enabled else None
+        reference = self.image_xy.reference
+        xy_cfg = reference.detect if reference is not None and self.image_xy.applies(z_mm) else None
+        seen_yaw = detect_die(image, yaw_cfg) if yaw_cfg is not None else None
+        if xy_cfg is None:
+            return seen_yaw, None
+        return seen_yaw, seen_yaw if xy_cfg == yaw_cfg else detect_die(image, xy_cfg)
 
     def stop_record(self, q_deg: np.ndarray) -> dict:
         """The step-table row of the zero command sent when a run ends, at joints ``q_deg`` (deg, (6,)).

@@ -98,8 +98,15 @@ class OffsetLawConfig:
         check_range(self, "presence_above_mm", 0.0)
 
 
-def offset_twist(offset: np.ndarray, height_mm: float, cfg: OffsetLawConfig, yaw: bool = False) -> np.ndarray:
+def offset_twist(
+    offset: np.ndarray, height_mm: float, cfg: OffsetLawConfig, yaw: bool = False, dt_s: float | None = None
+) -> np.ndarray:
     """The commanded twist for a predicted offset.
+
+    The floor never carries the TCP past its aim within one loop period (``dt_s``): a twist the
+    floor lifts is held to ``|aim| / dt_s``. Near z_a the aim is mostly the lateral offset left,
+    and at the floor's speed one period would overshoot it (at 20 mm/s and 30 Hz: 0.67 mm, where
+    0.05 mm were left; the proportional part alone, ``K dt < 1``, never does).
 
     Args:
         offset: (6,) predicted offset to the arrival pose, base frame ``[mm, deg]``
@@ -108,6 +115,7 @@ def offset_twist(offset: np.ndarray, height_mm: float, cfg: OffsetLawConfig, yaw
             offset with ``z_source=fk``).
         cfg: the law's settings.
         yaw: the policy was trained with rotation: servo the z rotation (else ω = 0).
+        dt_s: the loop period, s (None: the floor is not held to it).
 
     Returns:
         (6,) twist ``[mm/s, deg/s]``; zeros when the presence gate holds the arm.
@@ -121,7 +129,10 @@ def offset_twist(offset: np.ndarray, height_mm: float, cfg: OffsetLawConfig, yaw
     twist = np.concatenate([cfg.gain_per_s * aim, omega])
     speed = float(np.linalg.norm(twist[:3]))
     if 0.0 < speed < cfg.min_linear_mm_s:
-        twist[:3] *= cfg.min_linear_mm_s / speed
+        floor = cfg.min_linear_mm_s
+        if dt_s is not None:
+            floor = min(floor, float(np.linalg.norm(aim)) / dt_s)
+        twist[:3] *= max(floor, speed) / speed
     return clip_twist(twist, cfg.max_linear_mm_s, cfg.max_angular_deg_s)
 
 

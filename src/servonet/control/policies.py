@@ -19,11 +19,12 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from servonet.control.offset_law import FK_HEIGHT
 from servonet.control.switching import COARSE, REFINE
 from servonet.errors import ConfigError, PolicyError
 from servonet.heads import OFFSET, head_of
 
-__all__ = ["ImageCorrection", "PolicyPair", "Predictor", "as_policy_pair", "check_heads"]
+__all__ = ["ImageCorrection", "PolicyPair", "Predictor", "as_policy_pair", "check_heads", "describe_predictor"]
 
 ImageCorrection = Callable[[np.ndarray, float], np.ndarray]
 """``(image (H, W, 3) uint8, TCP z mm) -> image`` the predictors see (the mount correction)."""
@@ -92,7 +93,8 @@ def as_policy_pair(policies: Any) -> PolicyPair:
     raise ConfigError(f"cannot use {type(policies).__name__} as policies: give coarse (and refine) predictors")
 
 
-def _files(predictor: Predictor) -> str:
+def describe_predictor(predictor: Predictor) -> str:
+    """The predictor's files (``<folder>/policy.json + model.onnx``), or its repr, for error messages."""
     where = getattr(predictor, "folder", None)
     return f"{where}/policy.json + model.onnx" if where is not None else repr(predictor)
 
@@ -101,6 +103,8 @@ def check_heads(pair: PolicyPair, control: Any) -> None:
     """Refuses a policy whose head the loop cannot drive with ``control``, before anything moves.
 
     A policy trained with rotation turns the yaw itself: refused under ``control.image_yaw``.
+    ``control.image_xy`` feeds a proportional law: a direction policy under ``direction_law=gains``
+    (its constant speed, no offset to replace) is refused under it.
 
     An offset policy servoes to the arrival height of its training data (policy.json
     ``head.arrival_z_mm``): under another ``control.arrival_z_mm`` its law converges above
@@ -117,15 +121,22 @@ def check_heads(pair: PolicyPair, control: Any) -> None:
         head = head_of(predictor)
         if predictor is not None and head.yaw and control.image_yaw.enabled:
             raise PolicyError(
-                f"the {role} policy ({_files(predictor)}) was trained with rotation and turns the yaw itself, "
-                "but control.image_yaw.enabled servoes the yaw from the die's image: set "
+                f"the {role} policy ({describe_predictor(predictor)}) was trained with rotation and turns the yaw "
+                "itself, but control.image_yaw.enabled servoes the yaw from the die's image: set "
                 "control.image_yaw.enabled=false or drive with policies collected without rotation"
+            )
+        constant_speed = head.kind != OFFSET and control.direction_law != FK_HEIGHT
+        if predictor is not None and constant_speed and control.image_xy.enabled:
+            raise PolicyError(
+                f"the {role} policy ({describe_predictor(predictor)}) is a direction policy driven at constant gains "
+                "(control.direction_law=gains), but control.image_xy feeds the proportional law: set "
+                "control.direction_law=fk_height or control.image_xy.enabled=false"
             )
         if predictor is None or head.kind != OFFSET or head.arrival_z_mm is None:
             continue
         if abs(head.arrival_z_mm - control.arrival_z_mm) > _Z_TOLERANCE_MM:
             raise PolicyError(
-                f"the {role} policy ({_files(predictor)}) has an offset head that servoes to "
+                f"the {role} policy ({describe_predictor(predictor)}) has an offset head that servoes to "
                 f"z_a = {head.arrival_z_mm:g} mm "
                 f"(its training data's grid.z_arrival_mm), but control.arrival_z_mm = {control.arrival_z_mm:g}: "
                 f"its proportional law cannot end at the arrival rule; set control.arrival_z_mm="

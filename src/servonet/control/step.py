@@ -56,6 +56,8 @@ class StepDecision:
         qdot_raw_deg_s: (6,) joint rates before safety and EMA, deg/s.
         qdot_cmd_deg_s: (6,) the command sent, deg/s.
         frame_age_s: age of the frame the network saw, s (None: no frame used).
+        image_offset_mm: (2,) the die's xy offset from the image that drove the law
+            (:mod:`servonet.control.image_xy`), mm; None: the network's drove.
     """
 
     branch: str
@@ -65,6 +67,7 @@ class StepDecision:
     qdot_raw_deg_s: np.ndarray = field(default_factory=_zeros)
     qdot_cmd_deg_s: np.ndarray = field(default_factory=_zeros)
     frame_age_s: float | None = None
+    image_offset_mm: np.ndarray | None = None
 
 
 def _vec(prefix: str, values: np.ndarray, names: tuple[str, ...]) -> dict:
@@ -103,6 +106,8 @@ def step_record(
     rec.update(_vec("pred_v", decision.v_pred, _J))
     rec.update(_vec("twist_", decision.twist, _TWIST))
     rec.update(_vec("wrench_", wrench, _WRENCH))
+    image_xy = np.full(2, np.nan) if decision.image_offset_mm is None else decision.image_offset_mm
+    rec.update(_vec("image_", image_xy, ("dx_mm", "dy_mm")))
     rec.update(
         manipulability=float(manip),
         kappa=float(kappa),

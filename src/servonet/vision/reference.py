@@ -9,9 +9,11 @@ goal view from the training data itself, camera-model-free:
 for each reference height (TCP z, base frame), the frames whose TCP z lies within
 ``band_mm`` of it and whose TCP is within ``radius_mm`` (xy) of the trajectory's die
 (meta.json ``trajectories``) are searched for the die (:func:`~servonet.vision.die.detect_die`);
-the die's image position is fit as ``p = p0 + B (die - tcp)_xy`` (least squares, once
+the die's image position is fit as ``p = p0 + J (die - tcp)_xy`` (least squares, once
 more without the points beyond ``trim_mads`` robust deviations) and ``p0``, the image
-position with the TCP exactly over the die, is the median of ``p - B (die - tcp)_xy``.
+position with the TCP exactly over the die, is the median of ``p - J (die - tcp)_xy``.
+``J`` (px/mm) is kept too: with it a die seen in a frame says how far it lies from under
+the TCP (:mod:`servonet.control.image_xy`).
 """
 
 from __future__ import annotations
@@ -79,6 +81,8 @@ class ReferenceView:
         spread_px: (K,) robust deviation of the frames' centroids around the fit, px.
         image_hw: frame size ``(H, W)``, px.
         detect: the detector's thresholds it was measured with (the calibration uses the same).
+        jacobian_px_mm: (K, 2, 2) ``J`` per height: ``(u, v) - (u0, v0) = J (die - tcp)_xy``,
+            px/mm (base-frame xy at the working orientation). None: exported before it was kept.
     """
 
     heights_mm: tuple[float, ...]
@@ -89,6 +93,7 @@ class ReferenceView:
     spread_px: tuple[float, ...]
     image_hw: tuple[int, int]
     detect: DieDetectConfig
+    jacobian_px_mm: tuple[tuple[tuple[float, float], tuple[float, float]], ...] | None = None
 
     def uv_px(self) -> np.ndarray:
         """(K, 2) die centroids ``(u, v)``, px."""
@@ -103,7 +108,7 @@ class ReferenceView:
 
     def as_dict(self) -> dict:
         """Plain JSON-ready dict (policy.json ``reference_view``), units in the keys."""
-        return {k: (v if isinstance(v, dict) else list(v)) for k, v in asdict(self).items()}
+        return {k: (v if isinstance(v, dict) or v is None else list(v)) for k, v in asdict(self).items()}
 
     @classmethod
     def from_dict(cls, data: Any, where: str) -> ReferenceView:
@@ -122,19 +127,30 @@ class ReferenceView:
                 spread_px=tuple(float(x) for x in data["spread_px"]),
                 image_hw=(int(data["image_hw"][0]), int(data["image_hw"][1])),
                 detect=DieDetectConfig(**data["detect"]),
+                jacobian_px_mm=_jacobians(data.get("jacobian_px_mm")),
             )
         except (KeyError, TypeError, ValueError, IndexError, ServonetError) as exc:
             raise PolicyError(f"{where}: reference_view is malformed ({exc!r}); re-export the policy") from None
         k = len(view.heights_mm)
-        if k < 2 or any(len(getattr(view, n)) != k for n in ("u_px", "v_px", "area_px", "count", "spread_px")):
+        lengths = [len(getattr(view, n)) for n in ("u_px", "v_px", "area_px", "count", "spread_px")]
+        if view.jacobian_px_mm is not None:
+            lengths.append(len(view.jacobian_px_mm))
+        if k < 2 or any(n != k for n in lengths):
             raise PolicyError(f"{where}: reference_view needs >= 2 heights with one value each; re-export the policy")
         return view
+
+
+def _jacobians(data: Any) -> tuple[tuple[tuple[float, float], tuple[float, float]], ...] | None:
+    """policy.json's ``jacobian_px_mm`` ((K, 2, 2) nested lists) as tuples; None stays None."""
+    if data is None:
+        return None
+    return tuple(((float(j[0][0]), float(j[0][1])), (float(j[1][0]), float(j[1][1]))) for j in data)
 
 
 def _height_stats(
     uv: np.ndarray, offsets_mm: np.ndarray, areas: np.ndarray, trim_mads: float
 ) -> tuple[float, float, float, float, int]:
-    """``(u0, v0, area, spread_px, count)`` of the robust fit ``uv = p0 + offsets B``."""
+    """``(u0, v0, area, spread_px, count)`` of the robust fit ``uv = p0 + offsets J^T``."""
     design = np.column_stack([np.ones(len(uv)), offsets_mm])
     keep = np.ones(len(uv), bool)
     for _ in range(2):
@@ -145,6 +161,35 @@ def _height_stats(
     p0 = np.median(uv[keep] - offsets_mm[keep] @ coef[1:], axis=0)
     spread = _MAD_TO_STD * float(np.median(np.linalg.norm(uv[keep] - design[keep] @ coef, axis=1)))
     return float(p0[0]), float(p0[1]), float(np.median(areas[keep])), spread, int(keep.sum())
+
+
+def _scaled_jacobians(found: list[np.ndarray], stats: list[tuple], trim_mads: float) -> list[np.ndarray]:
+    """(2, 2) ``J`` per height from one fit over all heights: ``J_k = sqrt(area_k) M``.
+
+    The image's px per mm goes as 1/depth, as the die's linear size does, so one matrix ``M``
+    scaled by ``sqrt(area)`` serves every height; fit by least squares on ``uv - p0_k =
+    sqrt(area_k) M (die - tcp)``, once more without the residuals beyond ``trim_mads`` robust
+    deviations, over the frames whose blob is not cut by the border. One fit, not one per
+    height: the lines converge on the die, so at z_a the offsets are too small to fit J alone
+    (on the sim, per height: up to 36 % off at z_a, 4 % at 16 mm above).
+
+    Args:
+        found: per height, (N, 6) ``u, v, area, dx, dy, on_border`` rows.
+        stats: per height, ``(z, u0, v0, area, ...)`` (:func:`_height_stats`).
+        trim_mads: see :class:`ReferenceViewConfig`.
+    """
+    x_rows, r_rows = [], []
+    for a, (_, u0, v0, area, *_) in zip(found, stats, strict=True):
+        inside = a[a[:, 5] == 0]
+        x_rows.append(np.sqrt(area) * inside[:, 3:5])
+        r_rows.append(inside[:, :2] - np.array([u0, v0]))
+    x, r = np.concatenate(x_rows), np.concatenate(r_rows)
+    keep = np.ones(len(x), bool)
+    for _ in range(2):
+        coef, *_ = np.linalg.lstsq(x[keep], r[keep], rcond=None)
+        resid = np.linalg.norm(r - x @ coef, axis=1)
+        keep = resid <= trim_mads * max(_MAD_TO_STD * float(np.median(resid[keep])), 0.5)
+    return [np.sqrt(st[3]) * coef.T for st in stats]
 
 
 def reference_view(datasets: list[str | Path], cfg: ReferenceViewConfig) -> ReferenceView:
@@ -182,14 +227,14 @@ def reference_view(datasets: list[str | Path], cfg: ReferenceViewConfig) -> Refe
     if len(sizes) != 1 or len(arrivals) != 1:
         raise ExportError(f"reference view: datasets {datasets} differ in frame size {sizes} or z_a {arrivals}")
     z_a = arrivals.pop()
-    stats = []
+    stats, per_height = [], []
     for h in sorted(z_a + d for d in cfg.heights_above_arrival_mm):
         found = []
         for z, offset, png in rows:
             if abs(z - h) <= cfg.band_mm:
                 f = detect_die(decode_png(png.read_bytes(), str(png)), cfg.detect)
                 if f is not None:
-                    found.append((f.u_px, f.v_px, f.area_px, *offset))
+                    found.append((f.u_px, f.v_px, f.area_px, *offset, float(f.on_border)))
         if len(found) < cfg.min_frames:
             raise ExportError(
                 f"reference view: {len(found)} frames of {datasets} show the die at TCP z = {h:.1f} +- "
@@ -197,7 +242,9 @@ def reference_view(datasets: list[str | Path], cfg: ReferenceViewConfig) -> Refe
                 "reference_view.heights_above_arrival_mm / band_mm / radius_mm or the detector thresholds"
             )
         a = np.asarray(found)
-        stats.append((h, *_height_stats(a[:, :2], a[:, 3:], a[:, 2], cfg.trim_mads)))
+        per_height.append(a)
+        stats.append((h, *_height_stats(a[:, :2], a[:, 3:5], a[:, 2], cfg.trim_mads)))
+    jacobians = _scaled_jacobians(per_height, stats, cfg.trim_mads)
     cols = list(zip(*stats, strict=True))
     return ReferenceView(
         heights_mm=tuple(cols[0]),
@@ -208,4 +255,5 @@ def reference_view(datasets: list[str | Path], cfg: ReferenceViewConfig) -> Refe
         count=tuple(int(c) for c in cols[5]),
         image_hw=sizes.pop(),  # type: ignore[arg-type]
         detect=cfg.detect,
+        jacobian_px_mm=_jacobians([j.tolist() for j in jacobians]),
     )

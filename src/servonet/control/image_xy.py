@@ -1,0 +1,180 @@
+"""The last millimetres' lateral offset from the die's image (issue 12; ours): geometric knowledge in the loop.
+
+Near the arrival the die fills much of the frame and where its image sits says where it is, far
+better than a network's direction does there (the refine net's lateral output near z_a limits the
+precision: README). The policy's reference view (:mod:`servonet.vision.reference`, measured on its
+training data at export, camera-model-free) gives per TCP height z the die's image with the TCP over
+it, ``p0(z)``, and how it moves per mm of offset, ``J(z)``; a die seen at ``p`` in a frame taken at
+TCP height z then lies ``J(z)^-1 (p - p0(z))`` mm from under the TCP (base xy at the working yaw;
+turned by the tool's yaw then, as the networks' output is, :func:`~servonet.control.image_yaw.to_base_frame`:
+the image turns about ``p0``, the tool axis). The frame is some periods old (a USB endoscope: 1-3 at
+30 fps): the offset now is that minus the TCP's move since (:class:`~servonet.control.tcp_history.TcpHistory`).
+Below ``below_mm`` above z_a the proportional law (the offset head's, or ``fk_height``'s) drives on
+this lateral offset instead of the network's, the descent FK's height (``fk_height``) or the
+network's (offset head) as before; the networks still gate presence.
+
+A detection counts only where it can be the die: not cut by the border, its area within
+``area_tolerance`` of the reference's at that height, the offset it implies within
+``max_offset_mm`` (a hand-over that far off stays the networks' to fix; a bright distractor in
+view never drives). A frame whose detection does not count keeps the last one that did, for up
+to ``hold_s`` after it was taken (the die does not move: that offset minus the TCP's move since);
+past it the network's offset drives, as without this module.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from servonet.control.image_yaw import to_base_frame
+from servonet.errors import PolicyError
+from servonet.validation import check_range
+
+if TYPE_CHECKING:
+    from servonet.vision.die import DieFeatures
+    from servonet.vision.reference import ReferenceView
+
+__all__ = ["ImageXY", "ImageXYConfig", "reference_of"]
+
+_HEIGHT_SLACK_MM = 1.0  # the reference heights are band centres (reference_view.band_mm)
+
+
+@dataclass
+class ImageXYConfig:
+    """``control.image_xy``: the lateral offset from the die's image in the last millimetres.
+
+    Attributes:
+        enabled: drive the proportional law on the image's lateral offset below ``below_mm``
+            (needs the driving policy's reference view with its Jacobian: ``servonet-export``
+            keeps it; a direction network only under ``direction_law=fk_height``).
+        below_mm: the height above z_a under which it applies, mm; the reference view must
+            reach it (its heights, ``reference_view.heights_above_arrival_mm``: 0, 8, 16).
+        max_offset_mm: a detection implying a larger lateral offset does not count, mm.
+        area_tolerance: a detection whose blob area differs by more than this fraction from the
+            reference's at that height does not count (the die's ~1/depth² size: a distractor
+            merged with it, or the die half out of view). In the varied world a die 5 % larger and
+            nearer, blurred and over-exposed, reads up to 1.36x the reference's area near z_a.
+        hold_s: how long after its frame was taken the last detection that counted keeps driving
+            when the newer ones do not, s (0: not at all).
+    """
+
+    enabled: bool = False
+    below_mm: float = 16.0
+    max_offset_mm: float = 3.0
+    area_tolerance: float = 0.5
+    hold_s: float = 0.3
+
+    def __post_init__(self) -> None:
+        check_range(self, "below_mm", 0.0, 200.0, lo_open=True)
+        check_range(self, "max_offset_mm", 0.0, 50.0, lo_open=True)
+        check_range(self, "area_tolerance", 0.0, 1.0, lo_open=True, hi_open=True)
+        check_range(self, "hold_s", 0.0, 2.0)
+
+
+class ImageXY:
+    """The die's lateral offset from under the TCP, from a frame.
+
+    Args:
+        cfg: the settings.
+        reference: the driving policy's reference view (None when off).
+        arrival_z_mm: z_a, mm.
+        where: the policy's files, for the error message.
+
+    Raises:
+        PolicyError: on, and the reference view is missing, has no Jacobian, or does not reach
+            from z_a to ``below_mm`` above it.
+    """
+
+    def __init__(self, cfg: ImageXYConfig, reference: ReferenceView | None, arrival_z_mm: float, where: str):
+        self.cfg = cfg
+        self.reference = reference
+        self.arrival_z_mm = float(arrival_z_mm)
+        self.reset()
+        if not cfg.enabled:
+            return
+        if reference is None or reference.jacobian_px_mm is None:
+            raise PolicyError(
+                f"control.image_xy needs the policy's reference view with its image Jacobian ({where}): "
+                "re-export the policy with this servonet-export (reference_view.enabled=true), "
+                "or set control.image_xy.enabled=false"
+            )
+        lo, hi = min(reference.heights_mm), max(reference.heights_mm)
+        top = self.arrival_z_mm + cfg.below_mm
+        if lo > self.arrival_z_mm + _HEIGHT_SLACK_MM or hi < top - _HEIGHT_SLACK_MM:
+            raise PolicyError(
+                f"control.image_xy.below_mm={cfg.below_mm:g} needs the reference view from z = "
+                f"{self.arrival_z_mm:g} to {top:g} mm, but {where} has it at z = {list(reference.heights_mm)}: "
+                "lower below_mm or re-export with reference_view.heights_above_arrival_mm reaching it"
+            )
+        self._z = np.asarray(reference.heights_mm, dtype=float)
+        self._p0 = reference.uv_px()
+        self._inv_sqrt_area = 1.0 / np.sqrt(np.asarray(reference.area_px, dtype=float))
+        self._jac = np.asarray(reference.jacobian_px_mm, dtype=float)
+
+    def reset(self) -> None:
+        """Forgets the last detection that counted."""
+        self._last: tuple[float, np.ndarray, np.ndarray] | None = None  # (frame time s, offset then, TCP xy then)
+
+    def applies(self, z_mm: float) -> bool:
+        """On, and the TCP (z, mm) is within ``below_mm`` of z_a."""
+        return self.cfg.enabled and z_mm - self.arrival_z_mm <= self.cfg.below_mm
+
+    def _at(self, z_mm: float) -> tuple[np.ndarray, np.ndarray, float]:
+        """``p0`` (2,) px, ``J`` (2, 2) px/mm and the die's area px² at TCP height ``z_mm``, interpolated.
+
+        The die's linear size goes as 1/depth, so 1/sqrt(area) is interpolated linearly in z;
+        ``p0`` and ``J`` linearly (J's 1/depth: within ~1.5 % between heights 8 mm apart).
+        """
+
+        def lerp(values: np.ndarray) -> np.ndarray:
+            flat = values.reshape(len(self._z), -1)
+            return np.array([np.interp(z_mm, self._z, flat[:, k]) for k in range(flat.shape[1])])
+
+        area = 1.0 / float(lerp(self._inv_sqrt_area[:, None])[0]) ** 2
+        return lerp(self._p0), lerp(self._jac).reshape(2, 2), area
+
+    def offset_mm(
+        self, seen: DieFeatures | None, then: np.ndarray, now_xy_mm: np.ndarray, frame_t_s: float
+    ) -> np.ndarray | None:
+        """(2,) the die's base-frame xy offset from under the TCP now, mm; None when no detection counts.
+
+        Args:
+            seen: the die in the frame (:func:`servonet.vision.detect_die` at the reference's
+                thresholds, on the image the networks saw), None: not found.
+            then: (4,) the TCP's ``(x, y, z, yaw)`` (mm, deg) when the frame was taken.
+            now_xy_mm: (2,) the TCP's base xy now, mm.
+            frame_t_s: the frame's capture time on the rig's clock, s (the hold's age).
+        """
+        at_frame = self._measure(seen, then)
+        if at_frame is not None:
+            self._last = (float(frame_t_s), at_frame, np.asarray(then[:2], dtype=float))
+        elif self._last is None or frame_t_s - self._last[0] > self.cfg.hold_s:
+            return None
+        _, offset, tcp_then = self._last
+        return offset - (np.asarray(now_xy_mm, dtype=float)[:2] - tcp_then)
+
+    def _measure(self, seen: DieFeatures | None, then: np.ndarray) -> np.ndarray | None:
+        """(2,) the die's base-frame offset from under the TCP when the frame was taken, mm; None: does not count."""
+        if seen is None or seen.on_border:
+            return None
+        p0, jac, area = self._at(float(then[2]))
+        if abs(seen.area_px / area - 1.0) > self.cfg.area_tolerance:
+            return None
+        working = np.linalg.solve(jac, np.array([seen.u_px, seen.v_px]) - p0)
+        at_frame = to_base_frame(np.r_[working, 0.0], float(then[3]))[:2]
+        if float(np.linalg.norm(at_frame)) > self.cfg.max_offset_mm:
+            return None
+        return at_frame
+
+
+def reference_of(predictor: Any) -> ReferenceView | None:
+    """The predictor's reference view (``reference_view()``), None when it has none to give."""
+    get = getattr(predictor, "reference_view", None)
+    if get is None:
+        return None
+    try:
+        return get()
+    except PolicyError:
+        return None
