@@ -193,6 +193,12 @@ def test_export_cli(tiny_policies, tiny_coarse_dataset, tmp_path, monkeypatch, c
     assert view["heights_mm"] == [17.0, 25.0, 33.0] and min(view["count"]) >= 3
     assert np.allclose(view["u_px"], 319.5, atol=1.5) and np.allclose(view["v_px"], 239.5, atol=1.5)
     assert view["area_px"][0] > view["area_px"][1] > view["area_px"][2]
+    # the image Jacobian (control.image_xy): the sim's camera maps base y to u and x to v, ~14.1 px/mm
+    # at 16 mm above z_a (central differences of sim renders, tests/test_image_xy.py), ~1/depth lower
+    jac = np.asarray(view["jacobian_px_mm"])
+    assert jac.shape == (3, 2, 2)
+    assert np.allclose(jac[2], [[0.0, 14.1], [14.1, 0.0]], atol=0.15 * 14.1)
+    assert jac[0, 0, 1] / jac[2, 0, 1] == pytest.approx(np.sqrt(view["area_px"][0] / view["area_px"][2]))
 
 
 @pytest.mark.slow

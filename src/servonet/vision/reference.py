@@ -163,23 +163,30 @@ def _height_stats(
     return float(p0[0]), float(p0[1]), float(np.median(areas[keep])), spread, int(keep.sum())
 
 
-def _scaled_jacobians(found: list[np.ndarray], stats: list[tuple], trim_mads: float) -> list[np.ndarray]:
-    """(2, 2) ``J`` per height from one fit over all heights: ``J_k = sqrt(area_k) M``.
+def _scaled_jacobians(
+    found: list[np.ndarray], stats: list[tuple], trim_mads: float, above_mm: float
+) -> list[np.ndarray]:
+    """(2, 2) ``J`` per height from one fit: ``J_k = sqrt(area_k) M``.
 
     The image's px per mm goes as 1/depth, as the die's linear size does, so one matrix ``M``
     scaled by ``sqrt(area)`` serves every height; fit by least squares on ``uv - p0_k =
     sqrt(area_k) M (die - tcp)``, once more without the residuals beyond ``trim_mads`` robust
-    deviations, over the frames whose blob is not cut by the border. One fit, not one per
-    height: the lines converge on the die, so at z_a the offsets are too small to fit J alone
-    (on the sim, per height: up to 36 % off at z_a, 4 % at 16 mm above).
+    deviations, over the frames whose blob is not cut by the border, at the heights above
+    ``above_mm`` (the arrival's band holds the lines' ends: offsets too small to fit, and a die
+    ~340 px across whose image no longer moves linearly). Measured on the demo's refine data against
+    sim renders (the die placed off the TCP by 1-2.8 mm, z_a to 16 mm above): this fit reads the
+    offsets 3-11 % short; J fit per height, up to 36 % at z_a (4-8 % above); one fit over all
+    three heights, z_a's included, 10-28 % short at every height.
 
     Args:
         found: per height, (N, 6) ``u, v, area, dx, dy, on_border`` rows.
         stats: per height, ``(z, u0, v0, area, ...)`` (:func:`_height_stats`).
         trim_mads: see :class:`ReferenceViewConfig`.
+        above_mm: the fit uses the heights above this TCP z (all where none is), mm.
     """
+    fit = [k for k, st in enumerate(stats) if st[0] > above_mm] or list(range(len(stats)))
     x_rows, r_rows = [], []
-    for a, (_, u0, v0, area, *_) in zip(found, stats, strict=True):
+    for a, (_, u0, v0, area, *_) in ((found[k], stats[k]) for k in fit):
         inside = a[a[:, 5] == 0]
         x_rows.append(np.sqrt(area) * inside[:, 3:5])
         r_rows.append(inside[:, :2] - np.array([u0, v0]))
@@ -244,7 +251,7 @@ def reference_view(datasets: list[str | Path], cfg: ReferenceViewConfig) -> Refe
         a = np.asarray(found)
         per_height.append(a)
         stats.append((h, *_height_stats(a[:, :2], a[:, 3:5], a[:, 2], cfg.trim_mads)))
-    jacobians = _scaled_jacobians(per_height, stats, cfg.trim_mads)
+    jacobians = _scaled_jacobians(per_height, stats, cfg.trim_mads, above_mm=z_a + cfg.band_mm)
     cols = list(zip(*stats, strict=True))
     return ReferenceView(
         heights_mm=tuple(cols[0]),
