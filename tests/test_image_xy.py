@@ -65,7 +65,11 @@ def _xy(reference, **cfg) -> ImageXY:
 # (measured: <= 13 % turned by 30 deg with J interpolated between heights, <= 1 % at the heights
 # themselves); at z_a the die is ~340 px across in 480 rows and its image no longer moves linearly
 # (measured: up to 32 % for 2.2 mm turned). Not turning the offset by the tool's yaw is 52 % off.
-@pytest.mark.parametrize(("z_mm", "tolerance"), [(17.0, 0.35), (21.0, 0.15), (25.0, 0.05), (29.0, 0.15), (33.0, 0.05)])
+# Above the top reference height (33 mm) the view is extrapolated (measured: <= 3 % at 36 and 39 mm).
+@pytest.mark.parametrize(
+    ("z_mm", "tolerance"),
+    [(17.0, 0.35), (21.0, 0.15), (25.0, 0.05), (29.0, 0.15), (33.0, 0.05), (36.0, 0.05), (39.0, 0.05)],
+)
 def test_the_image_offset_is_where_the_sim_put_the_die(world, reference, z_mm, tolerance):
     """Oracle: the die placed off the TCP in the sim; a turned tool sees it turned (the offset is base-frame)."""
     xy = _xy(reference)
@@ -82,22 +86,23 @@ def test_a_late_frame_counts_from_where_the_tcp_was_when_it_was_taken_and_a_lost
     xy = _xy(reference)
     seen = _seen(world, 25.0, (TCP[0] + 1.0, TCP[1] - 0.5))  # taken with the TCP at TCP, die 1, -0.5 mm off
     moved = np.add(TCP, [0.4, -0.3])  # the TCP has moved since
-    got = xy.offset_mm(seen, np.r_[TCP, 25.0, 0.0], moved, 0.0)
+    got = xy.offset_mm([seen], np.r_[TCP, 25.0, 0.0], moved, 0.0)
     np.testing.assert_allclose(got, [0.6, -0.2], atol=0.02 + 0.05 * np.hypot(1.0, 0.5))
-    assert xy.offset_mm(seen, np.r_[TCP, 25.0, 0.0], np.array(TCP), 0.0) - got == pytest.approx([0.4, -0.3])
+    assert xy.offset_mm([seen], np.r_[TCP, 25.0, 0.0], np.array(TCP), 0.0) - got == pytest.approx([0.4, -0.3])
     # the die lost in a later frame: the last that counted, less the TCP's move since, for hold_s
     later = np.add(TCP, [0.7, -0.5])
-    held = xy.offset_mm(None, np.r_[later, 22.0, 0.0], later, 0.25)
+    held = xy.offset_mm([], np.r_[later, 22.0, 0.0], later, 0.25)
     assert held == pytest.approx(got - [0.3, -0.2])
-    assert xy.offset_mm(None, np.r_[later, 22.0, 0.0], later, 0.31) is None  # past hold_s = 0.3 s
-    assert _xy(reference, hold_s=0.0).offset_mm(None, np.r_[later, 22.0, 0.0], later, 0.0) is None
+    assert xy.offset_mm([], np.r_[later, 22.0, 0.0], later, 0.31) is None  # past hold_s = 0.3 s
+    assert _xy(reference, hold_s=0.0).offset_mm([], np.r_[later, 22.0, 0.0], later, 0.0) is None
     xy.reset()
-    assert xy.offset_mm(None, np.r_[later, 22.0, 0.0], later, 0.25) is None
+    assert xy.offset_mm([], np.r_[later, 22.0, 0.0], later, 0.25) is None
 
 
 def test_only_a_detection_that_can_be_the_die_counts(world, reference):
     def offset(seen, z_mm, **cfg):  # a fresh module each: nothing held from the call before
-        return _xy(reference, **cfg).offset_mm(seen, np.r_[TCP, z_mm, 0.0], np.array(TCP), 0.0)
+        blobs = [] if seen is None else [seen]
+        return _xy(reference, **cfg).offset_mm(blobs, np.r_[TCP, z_mm, 0.0], np.array(TCP), 0.0)
 
     cut = _seen(world, 17.0, (TCP[0] + 4.0, TCP[1]), die_yaw_deg=0.0)  # ~90 px past the 71 px margin
     assert cut.on_border and offset(cut, 17.0) is None
@@ -107,8 +112,50 @@ def test_only_a_detection_that_can_be_the_die_counts(world, reference):
     assert offset(far, 29.0, max_offset_mm=2.0) is not None and offset(far, 29.0, max_offset_mm=1.0) is None
     assert offset(None, 29.0) is None
     xy = _xy(reference)
-    assert xy.applies(17.0 + 16.0) and not xy.applies(17.0 + 16.1)
+    assert xy.applies(17.0 + 22.0) and not xy.applies(17.0 + 22.1)
     assert not ImageXY(ImageXYConfig(), None, 17.0, "-").applies(17.0)  # off: never
+
+
+def test_of_the_blobs_in_view_the_square_die_sized_one_nearest_under_the_tcp_counts():
+    """Bright blobs of the die's area: a disc and an oblong box never drive; of two squares, the nearer does."""
+    import cv2
+
+    from servonet.vision import detect_blobs
+
+    k = len(HEIGHTS)  # a synthetic goal view: the die 40 px square anywhere, 10 px/mm, base x down the rows
+    view = ReferenceView(
+        HEIGHTS,
+        (320.0,) * k,
+        (240.0,) * k,
+        (1600.0,) * k,
+        (1,) * k,
+        (0.0,) * k,
+        (480, 640),
+        DETECT,
+        (((0.0, 10.0), (10.0, 0.0)),) * k,
+    )
+
+    def px(dx_mm: float, dy_mm: float) -> tuple[int, int]:
+        return round(320 + 10 * dy_mm), round(240 + 10 * dx_mm)
+
+    def square(img, dx_mm, dy_mm):
+        u, v = px(dx_mm, dy_mm)
+        return cv2.rectangle(img, (u - 20, v - 20), (u + 19, v + 19), (255, 255, 255), -1)
+
+    def offset(img):
+        return _xy(view).offset_mm(detect_blobs(img, DETECT), np.r_[TCP, 25.0, 0.0], np.array(TCP), 0.0)
+
+    die = square(np.zeros((480, 640, 3), np.uint8), 4.0, -3.0)
+    assert offset(die) == pytest.approx([4.0, -3.0], abs=0.06)
+    disc = cv2.circle(die.copy(), px(-3.0, -3.0), 23, (255, 255, 255), -1)  # ~1600 px², circularity 0.91
+    u, v = px(1.0, 4.0)
+    oblong = cv2.rectangle(die.copy(), (u - 28, v - 14), (u + 27, v + 13), (255, 255, 255), -1)  # 1568 px², 2:1
+    for img in (disc, oblong):
+        assert len(detect_blobs(img, DETECT)) == 2 and offset(img) == pytest.approx([4.0, -3.0], abs=0.06)
+    twin = square(die.copy(), -1.0, 1.0)  # a die-like square nearer under the TCP: it drives (it looks like the die)
+    assert offset(twin) == pytest.approx([-1.0, 1.0], abs=0.06)
+    small = cv2.rectangle(np.zeros((480, 640, 3), np.uint8), (300, 220), (319, 239), (255, 255, 255), -1)
+    assert offset(small) is None  # a square a quarter of the die's area
 
 
 def test_a_reference_view_that_cannot_serve_is_refused_with_what_to_do(reference):
@@ -119,10 +166,10 @@ def test_a_reference_view_that_cannot_serve_is_refused_with_what_to_do(reference
     low = dataclasses.replace(
         reference, **{f: getattr(reference, f)[:2] for f in ("heights_mm", "u_px", "v_px", "area_px", "count")}
     )
-    with pytest.raises(PolicyError, match=r"below_mm=16 needs the reference view from z = 17 to 33"):
+    with pytest.raises(PolicyError, match=r"below_mm=22 needs the reference view from z = 17 to within 10 mm of 39"):
         _xy(low)
-    assert _xy(low, below_mm=8.0).applies(25.0)
-    for bad in ({"below_mm": 0.0}, {"max_offset_mm": -1.0}, {"area_tolerance": 1.0}):
+    assert _xy(low, below_mm=18.0).applies(35.0)  # 10 mm above its top height: extrapolated
+    for bad in ({"below_mm": 0.0}, {"max_offset_mm": -1.0}, {"area_tolerance": 1.0}, {"max_circularity": 0.0}):
         with pytest.raises(ConfigError):
             ImageXYConfig(**bad)
 
@@ -175,8 +222,8 @@ def test_the_loop_lands_on_the_die_the_network_misses_by_a_millimetre_and_a_half
         assert s["stop_reason"] == ("reached" if on else "arrived_off_target") and s["max_joint_speed_ratio"] <= 1.0, s
         errors[on] = s["final_error_mm"]
         used = df["image_dx_mm"].notna().to_numpy()
-        low = (df["tcp_z_mm"] <= 17.0 + 16.0).to_numpy() & (df["branch"] == "cnn").to_numpy()
-        assert used.sum() == (low.sum() if on else 0)  # every tick in the last 16 mm, and only there
+        low = (df["tcp_z_mm"] <= 17.0 + ImageXYConfig().below_mm).to_numpy() & (df["branch"] == "cnn").to_numpy()
+        assert used.sum() == (low.sum() if on else 0)  # every tick below the hand-over, and only there
     assert errors[False] == pytest.approx(1.5, abs=0.1)  # where the net aimed
     # what is left: the image's offset read ~35 % short in the last mm (the die ~340 px across, J
     # from 1 mm steps; see the tolerance at 17 mm above), so the last step falls short of it

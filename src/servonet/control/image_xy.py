@@ -1,4 +1,4 @@
-"""The last millimetres' lateral offset from the die's image (issue 12; ours): geometric knowledge in the loop.
+"""The lateral offset from the die's image below the hand-over (issue 12; ours): geometric knowledge in the loop.
 
 Near the arrival the die fills much of the frame and where its image sits says where it is, far
 better than a network's direction does there (the refine net's lateral output near z_a limits the
@@ -13,12 +13,15 @@ Below ``below_mm`` above z_a the proportional law (the offset head's, or ``fk_he
 this lateral offset instead of the network's, the descent FK's height (``fk_height``) or the
 network's (offset head) as before; the networks still gate presence.
 
-A detection counts only where it can be the die: not cut by the border, its area within
-``area_tolerance`` of the reference's at that height, the offset it implies within
-``max_offset_mm`` (a hand-over that far off stays the networks' to fix; a bright distractor in
-view never drives). A frame whose detection does not count keeps the last one that did, for up
-to ``hold_s`` after it was taken (the die does not move: that offset minus the TCP's move since);
-past it the network's offset drives, as without this module.
+A blob in the frame (:func:`servonet.vision.detect_blobs`) counts only where it can be the die:
+not cut by the border, square (it fills ``min_fill`` of its minimum-area rectangle, whose sides
+are within ``min_aspect`` of each other, and is no rounder than ``max_circularity``: a bright
+cylinder's disc reads ~0.9, a box is oblong),
+its area within ``area_tolerance`` of the reference's at that height, the offset it implies
+within ``max_offset_mm``; of those, the one nearest under the TCP drives. A frame in which none
+counts keeps the last one that did, for up to ``hold_s`` after it was taken (the die does not
+move: that offset minus the TCP's move since); past it the network's offset drives, as without
+this module.
 """
 
 from __future__ import annotations
@@ -39,6 +42,7 @@ if TYPE_CHECKING:
 __all__ = ["ImageXY", "ImageXYConfig", "reference_of"]
 
 _HEIGHT_SLACK_MM = 1.0  # the reference heights are band centres (reference_view.band_mm)
+_EXTRAPOLATE_MM = 10.0  # how far above the reference's top height its view is extrapolated
 
 
 @dataclass
@@ -49,9 +53,18 @@ class ImageXYConfig:
         enabled: drive the proportional law on the image's lateral offset below ``below_mm``
             (needs the driving policy's reference view with its Jacobian: ``servonet-export``
             keeps it; a direction network only under ``direction_law=fk_height``).
-        below_mm: the height above z_a under which it applies, mm; the reference view must
-            reach it (its heights, ``reference_view.heights_above_arrival_mm``: 0, 8, 16).
-        max_offset_mm: a detection implying a larger lateral offset does not count, mm.
+        below_mm: the height above z_a under which it applies, mm (22: from the hand-over at
+            h = 40 on). The reference view (its heights: ``reference_view.heights_above_arrival_mm``,
+            0, 8, 16) must start at z_a and reach within 10 mm of it; above its top height the
+            view is extrapolated (the die's 1/sqrt(area) linearly in z, J with sqrt(area), p0 the top's).
+        max_offset_mm: a blob implying a larger lateral offset does not count, mm.
+        min_fill: a blob filling less of its minimum-area rectangle does not count (the die's
+            top face ~0.99 under the TCP, 0.80-0.87 ~10 mm off where the LED ring's fall-off darkens
+            its far side; a merged or ragged blob less).
+        min_aspect: a blob whose rectangle's short side is under this fraction of its long one
+            does not count (the die ~1).
+        max_circularity: a rounder blob does not count (``4π area / perimeter²``: a disc ~0.9, the
+            die 0.41-0.79 on the sim's renders, a square at most 0.785).
         area_tolerance: a detection whose blob area differs by more than this fraction from the
             reference's at that height does not count (the die's ~1/depth² size: a distractor
             merged with it, or the die half out of view). In the varied world a die 5 % larger and
@@ -61,8 +74,11 @@ class ImageXYConfig:
     """
 
     enabled: bool = False
-    below_mm: float = 16.0
-    max_offset_mm: float = 3.0
+    below_mm: float = 22.0
+    max_offset_mm: float = 12.0
+    min_fill: float = 0.7
+    min_aspect: float = 0.8
+    max_circularity: float = 0.85
     area_tolerance: float = 0.5
     hold_s: float = 0.3
 
@@ -70,6 +86,9 @@ class ImageXYConfig:
         check_range(self, "below_mm", 0.0, 200.0, lo_open=True)
         check_range(self, "max_offset_mm", 0.0, 50.0, lo_open=True)
         check_range(self, "area_tolerance", 0.0, 1.0, lo_open=True, hi_open=True)
+        check_range(self, "min_fill", 0.0, 1.0)
+        check_range(self, "min_aspect", 0.0, 1.0)
+        check_range(self, "max_circularity", 0.0, 1.0, lo_open=True)
         check_range(self, "hold_s", 0.0, 2.0)
 
 
@@ -102,11 +121,12 @@ class ImageXY:
             )
         lo, hi = min(reference.heights_mm), max(reference.heights_mm)
         top = self.arrival_z_mm + cfg.below_mm
-        if lo > self.arrival_z_mm + _HEIGHT_SLACK_MM or hi < top - _HEIGHT_SLACK_MM:
+        if lo > self.arrival_z_mm + _HEIGHT_SLACK_MM or hi < top - _HEIGHT_SLACK_MM - _EXTRAPOLATE_MM:
             raise PolicyError(
                 f"control.image_xy.below_mm={cfg.below_mm:g} needs the reference view from z = "
-                f"{self.arrival_z_mm:g} to {top:g} mm, but {where} has it at z = {list(reference.heights_mm)}: "
-                "lower below_mm or re-export with reference_view.heights_above_arrival_mm reaching it"
+                f"{self.arrival_z_mm:g} to within {_EXTRAPOLATE_MM:g} mm of {top:g} mm, but {where} has it at "
+                f"z = {list(reference.heights_mm)}: lower below_mm or re-export with "
+                "reference_view.heights_above_arrival_mm reaching it"
             )
         self._z = np.asarray(reference.heights_mm, dtype=float)
         self._p0 = reference.uv_px()
@@ -122,32 +142,41 @@ class ImageXY:
         return self.cfg.enabled and z_mm - self.arrival_z_mm <= self.cfg.below_mm
 
     def _at(self, z_mm: float) -> tuple[np.ndarray, np.ndarray, float]:
-        """``p0`` (2,) px, ``J`` (2, 2) px/mm and the die's area px² at TCP height ``z_mm``, interpolated.
+        """``p0`` (2,) px, ``J`` (2, 2) px/mm and the die's area px² at TCP height ``z_mm``.
 
-        The die's linear size goes as 1/depth, so 1/sqrt(area) is interpolated linearly in z;
-        ``p0`` and ``J`` linearly (J's 1/depth: within ~1.5 % between heights 8 mm apart).
+        Between the reference's heights: interpolated, the die's 1/sqrt(area) linearly in z (its
+        linear size goes as 1/depth), ``p0`` and ``J`` linearly (J's 1/depth: within ~1.5 % between
+        heights 8 mm apart). Above the top height: 1/sqrt(area) on the line through the top two,
+        J the top's scaled with sqrt(area), p0 the top's (the die under the TCP moves < 0.2 px
+        over the reference's 16 mm).
         """
 
         def lerp(values: np.ndarray) -> np.ndarray:
             flat = values.reshape(len(self._z), -1)
             return np.array([np.interp(z_mm, self._z, flat[:, k]) for k in range(flat.shape[1])])
 
-        area = 1.0 / float(lerp(self._inv_sqrt_area[:, None])[0]) ** 2
-        return lerp(self._p0), lerp(self._jac).reshape(2, 2), area
+        top = self._z[-1]
+        if z_mm <= top:
+            area = 1.0 / float(lerp(self._inv_sqrt_area[:, None])[0]) ** 2
+            return lerp(self._p0), lerp(self._jac).reshape(2, 2), area
+        slope = (self._inv_sqrt_area[-1] - self._inv_sqrt_area[-2]) / (top - self._z[-2])
+        inv_sqrt = float(self._inv_sqrt_area[-1] + slope * (z_mm - top))
+        return self._p0[-1], self._jac[-1] * (self._inv_sqrt_area[-1] / inv_sqrt), 1.0 / inv_sqrt**2
 
     def offset_mm(
-        self, seen: DieFeatures | None, then: np.ndarray, now_xy_mm: np.ndarray, frame_t_s: float
+        self, blobs: list[DieFeatures], then: np.ndarray, now_xy_mm: np.ndarray, frame_t_s: float
     ) -> np.ndarray | None:
-        """(2,) the die's base-frame xy offset from under the TCP now, mm; None when no detection counts.
+        """(2,) the die's base-frame xy offset from under the TCP now, mm; None when no blob counts.
 
         Args:
-            seen: the die in the frame (:func:`servonet.vision.detect_die` at the reference's
-                thresholds, on the image the networks saw), None: not found.
+            blobs: the blobs in the frame (:func:`servonet.vision.detect_blobs` at the reference's
+                thresholds, on the image the networks saw).
             then: (4,) the TCP's ``(x, y, z, yaw)`` (mm, deg) when the frame was taken.
             now_xy_mm: (2,) the TCP's base xy now, mm.
             frame_t_s: the frame's capture time on the rig's clock, s (the hold's age).
         """
-        at_frame = self._measure(seen, then)
+        found = [off for off in (self._measure(b, then) for b in blobs) if off is not None]
+        at_frame = min(found, key=lambda off: float(np.linalg.norm(off))) if found else None
         if at_frame is not None:
             self._last = (float(frame_t_s), at_frame, np.asarray(then[:2], dtype=float))
         elif self._last is None or frame_t_s - self._last[0] > self.cfg.hold_s:
@@ -155,9 +184,12 @@ class ImageXY:
         _, offset, tcp_then = self._last
         return offset - (np.asarray(now_xy_mm, dtype=float)[:2] - tcp_then)
 
-    def _measure(self, seen: DieFeatures | None, then: np.ndarray) -> np.ndarray | None:
-        """(2,) the die's base-frame offset from under the TCP when the frame was taken, mm; None: does not count."""
-        if seen is None or seen.on_border:
+    def _measure(self, seen: DieFeatures, then: np.ndarray) -> np.ndarray | None:
+        """(2,) the blob's base-frame offset from under the TCP when the frame was taken, mm; None: not the die."""
+        cfg = self.cfg
+        if seen.on_border or seen.fill < cfg.min_fill or seen.aspect < cfg.min_aspect:
+            return None
+        if seen.circularity > cfg.max_circularity:
             return None
         p0, jac, area = self._at(float(then[2]))
         if abs(seen.area_px / area - 1.0) > self.cfg.area_tolerance:

@@ -285,20 +285,23 @@ class ServoController:
         decision = StepDecision(branch, network, v_pred, twist, qdot_raw, qdot_cmd, frame_age, image_offset)
         return self._finish(decision, verdict, q, tcp, jac_uc, wrench_vec)
 
-    def _detect(self, image: np.ndarray, z_mm: float) -> tuple[Any, Any]:
-        """The die in ``image`` for the image yaw and for the image xy (None each where off or not found).
+    def _detect(self, image: np.ndarray, z_mm: float) -> tuple[Any, list[Any]]:
+        """The die in ``image`` for the image yaw (None where off or not found) and every blob for the image xy.
 
-        One detection where both use the same thresholds (the image xy: its reference view's).
+        One detection where both use the same thresholds (the image xy: its reference view's;
+        the yaw's die is the largest blob).
         """
-        from servonet.vision import detect_die  # lazy: OpenCV loads at the first detection
+        from servonet.vision import detect_blobs, detect_die  # lazy: OpenCV loads at the first detection
 
         yaw_cfg = self.cfg.image_yaw.detect if self.cfg.image_yaw.enabled else None
         reference = self.image_xy.reference
         xy_cfg = reference.detect if reference is not None and self.image_xy.applies(z_mm) else None
-        seen_yaw = detect_die(image, yaw_cfg) if yaw_cfg is not None else None
-        if xy_cfg is None:
-            return seen_yaw, None
-        return seen_yaw, seen_yaw if xy_cfg == yaw_cfg else detect_die(image, xy_cfg)
+        blobs = detect_blobs(image, xy_cfg) if xy_cfg is not None else []
+        if yaw_cfg is None:
+            return None, blobs
+        if xy_cfg == yaw_cfg:
+            return (blobs[0] if blobs else None), blobs
+        return detect_die(image, yaw_cfg), blobs
 
     def stop_record(self, q_deg: np.ndarray) -> dict:
         """The step-table row of the zero command sent when a run ends, at joints ``q_deg`` (deg, (6,)).

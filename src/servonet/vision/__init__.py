@@ -16,6 +16,7 @@ from servonet._lazy import lazy_exports
 _EXPORTS = {
     "DieDetectConfig": "servonet.vision.config",
     "DieFeatures": "servonet.vision.die",
+    "detect_blobs": "servonet.vision.die",
     "detect_die": "servonet.vision.die",
     "MountCorrection": "servonet.vision.mount",
     "depth_offset_mm": "servonet.vision.mount",
