@@ -169,7 +169,8 @@ def test_a_reference_view_that_cannot_serve_is_refused_with_what_to_do(reference
     with pytest.raises(PolicyError, match=r"below_mm=22 needs the reference view from z = 17 to within 10 mm of 39"):
         _xy(low)
     assert _xy(low, below_mm=18.0).applies(35.0)  # 10 mm above its top height: extrapolated
-    for bad in ({"below_mm": 0.0}, {"max_offset_mm": -1.0}, {"area_tolerance": 1.0}, {"max_circularity": 0.0}):
+    bad_settings = ({"below_mm": 0.0}, {"max_offset_mm": -1.0}, {"max_circularity": 0.0})
+    for bad in (*bad_settings, {"area_ratio": [1.0, 1.5]}, {"area_ratio": [0.8]}):
         with pytest.raises(ConfigError):
             ImageXYConfig(**bad)
 

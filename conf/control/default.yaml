@@ -52,11 +52,11 @@ image_yaw:               # the yaw from the die's edges in the frame (ours, issu
 image_xy:                # the last mm's lateral offset from the die's image (ours, issue 12; servonet.control.image_xy)
   enabled: false         # true: below below_mm the proportional law drives on it (the policy's reference view)
   below_mm: 22.0         # height above z_a, mm: from the hand-over (h = 40) on; the reference view reaches it (0-22)
-  max_offset_mm: 12.0    # a blob implying more does not count (hand-overs: p95 ~10 mm in the varied world)
+  max_offset_mm: 16.0    # a blob implying more does not count (hand-overs: p95 ~10, max ~16 mm in the varied world)
   min_fill: 0.7          # nor one filling less of its min-area rectangle (the die 0.8-0.99 off the border)
-  min_aspect: 0.8        # nor an oblong one (short / long side; the die ~1)
+  min_aspect: 0.9        # nor an oblong one (short / long side; the die 0.96-1)
   max_circularity: 0.85  # nor a round one (4 pi area / perimeter^2: a disc ~0.9, the die <= 0.79)
-  area_tolerance: 0.5    # nor one whose area is off the reference's at that height by more than this fraction
+  area_ratio: [0.8, 1.5] # nor one whose area over the reference's at that height is outside (the die 0.87-1.36)
   hold_s: 0.3            # a frame whose detection does not count keeps the last that did, this long after it was taken
 # A direction network's speed: gains (the thesis: its unit direction at the constant gains above) |
 # fk_height (issue 12: the offset left along its direction from FK's height above z_a, u * h / -u_z,

@@ -17,7 +17,7 @@ A blob in the frame (:func:`servonet.vision.detect_blobs`) counts only where it 
 not cut by the border, square (it fills ``min_fill`` of its minimum-area rectangle, whose sides
 are within ``min_aspect`` of each other, and is no rounder than ``max_circularity``: a bright
 cylinder's disc reads ~0.9, a box is oblong),
-its area within ``area_tolerance`` of the reference's at that height, the offset it implies
+its area within ``area_ratio`` of the reference's at that height, the offset it implies
 within ``max_offset_mm``; of those, the one nearest under the TCP drives. A frame in which none
 counts keeps the last one that did, for up to ``hold_s`` after it was taken (the die does not
 move: that offset minus the TCP's move since); past it the network's offset drives, as without
@@ -26,14 +26,14 @@ this module.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from servonet.control.image_yaw import to_base_frame
-from servonet.errors import PolicyError
-from servonet.validation import check_range
+from servonet.errors import ConfigError, PolicyError
+from servonet.validation import check_each_in_range, check_range
 
 if TYPE_CHECKING:
     from servonet.vision.die import DieFeatures
@@ -62,30 +62,34 @@ class ImageXYConfig:
             top face ~0.99 under the TCP, 0.80-0.87 ~10 mm off where the LED ring's fall-off darkens
             its far side; a merged or ragged blob less).
         min_aspect: a blob whose rectangle's short side is under this fraction of its long one
-            does not count (the die ~1).
+            does not count (the die 0.96-1 off the border on the sim's renders; in the varied
+            world a white box beside the die read 0.84).
         max_circularity: a rounder blob does not count (``4π area / perimeter²``: a disc ~0.9, the
             die 0.41-0.79 on the sim's renders, a square at most 0.785).
-        area_tolerance: a detection whose blob area differs by more than this fraction from the
-            reference's at that height does not count (the die's ~1/depth² size: a distractor
-            merged with it, or the die half out of view). In the varied world a die 5 % larger and
-            nearer, blurred and over-exposed, reads up to 1.36x the reference's area near z_a.
+        area_ratio: ``[low, high]``: a blob whose area over the reference's at that height lies
+            outside does not count (the die's ~1/depth² size: a distractor, one merged with the
+            die, or the die half out of view). In the varied world a die 5 % larger and nearer,
+            blurred and over-exposed, read up to 1.36x near z_a; ~10 mm off, the LED ring's fall-off
+            darkening its far side, 0.87x on the sim; a white box beside the die 0.64-0.75x.
         hold_s: how long after its frame was taken the last detection that counted keeps driving
             when the newer ones do not, s (0: not at all).
     """
 
     enabled: bool = False
     below_mm: float = 22.0
-    max_offset_mm: float = 12.0
+    max_offset_mm: float = 16.0
     min_fill: float = 0.7
-    min_aspect: float = 0.8
+    min_aspect: float = 0.9
     max_circularity: float = 0.85
-    area_tolerance: float = 0.5
+    area_ratio: list[float] = field(default_factory=lambda: [0.8, 1.5])
     hold_s: float = 0.3
 
     def __post_init__(self) -> None:
         check_range(self, "below_mm", 0.0, 200.0, lo_open=True)
         check_range(self, "max_offset_mm", 0.0, 50.0, lo_open=True)
-        check_range(self, "area_tolerance", 0.0, 1.0, lo_open=True, hi_open=True)
+        check_each_in_range(self, "area_ratio", 0.0, 10.0, lo_open=True)
+        if len(self.area_ratio) != 2 or not self.area_ratio[0] < 1.0 < self.area_ratio[1]:
+            raise ConfigError(f"ImageXYConfig.area_ratio={self.area_ratio}: give [low, high] with low < 1 < high")
         check_range(self, "min_fill", 0.0, 1.0)
         check_range(self, "min_aspect", 0.0, 1.0)
         check_range(self, "max_circularity", 0.0, 1.0, lo_open=True)
@@ -192,7 +196,8 @@ class ImageXY:
         if seen.circularity > cfg.max_circularity:
             return None
         p0, jac, area = self._at(float(then[2]))
-        if abs(seen.area_px / area - 1.0) > self.cfg.area_tolerance:
+        low, high = cfg.area_ratio
+        if not low <= seen.area_px / area <= high:
             return None
         working = np.linalg.solve(jac, np.array([seen.u_px, seen.v_px]) - p0)
         at_frame = to_base_frame(np.r_[working, 0.0], float(then[3]))[:2]
