@@ -196,3 +196,7 @@ def test_training_records_rotation_and_refuses_a_mix():
     assert dm._yaw([plain]) is False  # folders from before rotation: no yaw
     with pytest.raises(DatasetError, match=r"only \['turned'\] were collected with rotation"):
         dm._yaw([turned, plain])
+    turning = VelocityDataModule(paths=["turned"], augment={"enabled": True, "rotate_deg": 45.0})
+    with pytest.raises(DatasetError, match=r"collected with rotation, and data.augment.rotate_deg=45 .*rotate_deg=0"):
+        turning._yaw([turned])
+    assert turning._yaw([plain]) is False  # plain data: the turn augments it

@@ -172,6 +172,10 @@ class AugmentConfig:
             fingertips move with the die, as under a camera-mount tilt.
         noise_std: std of additive Gaussian noise (image in [0, 1]).
         distractors: objects drawn onto the frame off the die, before the photometric changes.
+        rotate_deg: the sample turned as by a tool yaw uniform in ±rotate_deg about base z, the
+            label's x, y part with it (:func:`servonet.data.augment.augment_sample`), deg; 0: never.
+            For a loop that turns the tool without a policy trained to (``control.image_yaw``);
+            refused for data collected with rotation (its yaw label would not turn).
     """
 
     enabled: bool = False
@@ -182,8 +186,10 @@ class AugmentConfig:
     shift_px: int = 4
     noise_std: float = 0.01
     distractors: DistractorConfig = field(default_factory=DistractorConfig)
+    rotate_deg: float = 0.0
 
     def __post_init__(self) -> None:
+        check_range(self, "rotate_deg", 0.0, 180.0)
         check_range(self, "brightness", 0.0, 1.0)
         check_range(self, "contrast", 0.0, 1.0)
         check_range(self, "colour_jitter", 0.0, 1.0)

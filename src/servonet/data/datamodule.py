@@ -23,7 +23,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 from torch.utils.data import DataLoader, Dataset
 
-from servonet.data.augment import augment_image
+from servonet.data.augment import augment_sample
 from servonet.data.cache import open_cache
 from servonet.data.check import LabelTable, load_dataset
 from servonet.data.config import AugmentConfig, DataConfig
@@ -125,9 +125,10 @@ class FrameDataset(Dataset):
         g = int(self.indices[k])
         f = int(np.searchsorted(self._starts, g, side="right") - 1)
         image = image_tensor(self._arrays[f][g - self._starts[f]])
+        label = self.labels[g]
         if self.augment is not None:
-            image = augment_image(image, self.augment, views=self.views, row=g)
-        return image, torch.from_numpy(self.labels[g].copy())
+            image, label = augment_sample(image, label, self.augment, views=self.views, row=g)
+        return image, torch.from_numpy(np.array(label, dtype=np.float32, copy=True))
 
 
 class VelocityDataModule(pl.LightningDataModule):
@@ -236,7 +237,13 @@ class VelocityDataModule(pl.LightningDataModule):
                 f"data.paths={self.cfg.paths}: only {with_yaw} were collected with rotation (grid.yaw_range_deg > 0); "
                 "the others' angular labels are 0 at any die yaw: train on folders collected alike"
             )
-        return turned.pop()
+        yaw = turned.pop()
+        if yaw and self.cfg.augment.enabled and self.cfg.augment.rotate_deg > 0:
+            raise DatasetError(
+                f"data.paths={self.cfg.paths} were collected with rotation, and data.augment.rotate_deg="
+                f"{self.cfg.augment.rotate_deg:g} would turn the views but not their yaw labels: set rotate_deg=0"
+            )
+        return yaw
 
     def _arrival_z_mm(self, metas: list[dict]) -> float:
         """The arrival height every folder's offsets point to (one for all: the policy servoes to it)."""
