@@ -1,6 +1,7 @@
 # @package baselines.two_network_fk
 # Fast and aligned (issue 12): the direction pair at the offset law's speed, the fingers turned to the
-# die's faces from its image, beside the thesis law and IBVS in one evaluation, each under its own
+# die's faces from its image and, from the hand-over on, the lateral offset read from the image too
+# (control.image_xy: the refine policy's reference view), beside the thesis law and IBVS in one evaluation, each under its own
 # control: baseline=[two_network,two_network_fk,ibvs] (the root control drives the other two).
 # The law tuned on 30 unseen nominal placements (README).
 kind: two_network

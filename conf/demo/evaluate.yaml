@@ -2,9 +2,10 @@
 # Demo preset of `servonet-evaluate +demo=evaluate policy.coarse=... policy.refine=...`:
 # the §6.3.2 start poses (y in {-60, 0, 30}), 51 unseen placements for the two-network
 # scheme under the thesis law and under the fast law (two_network_fk: the same pair, FK's height,
-# the yaw from the die's image; issue 12), the first 9 of them for coarse-only and IBVS side by side; the thesis law's
-# unit directions driven at twice the collection speeds (30 / 10 mm/s: same paths
-# and errors as 15 / 5 mm/s within noise, half the simulated time).
+# the yaw and, below the hand-over, the position from the die's image; issue 12), the first 9 of
+# them for coarse-only and IBVS side by side; the thesis law's unit directions driven at twice
+# the collection speeds (30 / 10 mm/s: same paths and errors as 15 / 5 mm/s within noise, half
+# the simulated time).
 defaults:
   - override /scenario: [start_y]
   - override /baseline: [two_network, two_network_fk, coarse_only, ibvs]

@@ -17,6 +17,8 @@ data:
     colour_jitter: 0.1
     blur_sigma_px: 0.5
     shift_px: 0           # a shifted image with the same label teaches position blindness
+    rotate_deg: 45        # the sample turned as by a tool yaw in +-45 deg, its label with it: the fast law
+                          # turns the fingers to the die (control.image_yaw; vary_all 99.5 vs 98.5 % of 200)
     distractors:          # clutter drawn off the die (conf/data/default.yaml, servonet.data.distractors)
       enabled: true
   batch_size: 32

@@ -13,6 +13,7 @@ data:
     colour_jitter: 0.1
     blur_sigma_px: 0.5
     shift_px: 0           # a shifted image with the same label teaches position blindness
+    rotate_deg: 45        # as the coarse net (conf/demo/train_coarse.yaml): the loop turns the fingers
     # no pasted distractors (data.augment.distractors): with the wide coarse net they changed nothing
     # measurable in the refine net (vary_clutter 100 % of 50 either way, p95 0.272 / 0.283 mm) and its
     # demo stage took 172 s with them, 129 s without (the 2-core machine, 2026-12-21)
