@@ -163,6 +163,9 @@ def test_a_reference_view_that_cannot_serve_is_refused_with_what_to_do(reference
         _xy(None)
     with pytest.raises(PolicyError, match=r"re-export"):
         _xy(dataclasses.replace(reference, jacobian_px_mm=None))
+    flat = dataclasses.replace(reference, jacobian_px_mm=(((1.0, 2.0), (2.0, 4.0)),) * len(HEIGHTS))
+    with pytest.raises(PolicyError, match=r"singular image Jacobian"):
+        _xy(flat)
     low = dataclasses.replace(
         reference, **{f: getattr(reference, f)[:2] for f in ("heights_mm", "u_px", "v_px", "area_px", "count")}
     )

@@ -1,8 +1,8 @@
 """The lateral offset from the die's image below the hand-over (issue 12; ours): geometric knowledge in the loop.
 
-Near the arrival the die fills much of the frame and where its image sits says where it is, far
-better than a network's direction does there (the refine net's lateral output near z_a limits the
-precision: README). The policy's reference view (:mod:`servonet.vision.reference`, measured on its
+Below the hand-over the die fills much of the frame and where its image sits says where it is,
+far better than a network's direction does there (the refine net's lateral output near z_a limits
+the precision: README). The refine policy's reference view (:mod:`servonet.vision.reference`, measured on its
 training data at export, camera-model-free) gives per TCP height z the die's image with the TCP over
 it, ``p0(z)``, and how it moves per mm of offset, ``J(z)``; a die seen at ``p`` in a frame taken at
 TCP height z then lies ``J(z)^-1 (p - p0(z))`` mm from under the TCP (base xy at the working yaw;
@@ -16,9 +16,9 @@ network's (offset head) as before; the networks still gate presence.
 A blob in the frame (:func:`servonet.vision.detect_blobs`) counts only where it can be the die:
 not cut by the border, square (it fills ``min_fill`` of its minimum-area rectangle, whose sides
 are within ``min_aspect`` of each other, and is no rounder than ``max_circularity``: a bright
-cylinder's disc reads ~0.9, a box is oblong),
-its area within ``area_ratio`` of the reference's at that height, the offset it implies
-within ``max_offset_mm``; of those, the one nearest under the TCP drives. A frame in which none
+cylinder's disc reads ~0.9, a box is oblong), its area within ``area_ratio`` of the reference's
+at that height, the offset it implies within ``max_offset_mm``; of those, the one nearest under
+the TCP drives. A frame in which none
 counts keeps the last one that did, for up to ``hold_s`` after it was taken (the die does not
 move: that offset minus the TCP's move since); past it the network's offset drives, as without
 this module.
@@ -47,11 +47,11 @@ _EXTRAPOLATE_MM = 10.0  # how far above the reference's top height its view is e
 
 @dataclass
 class ImageXYConfig:
-    """``control.image_xy``: the lateral offset from the die's image in the last millimetres.
+    """``control.image_xy``: the lateral offset from the die's image below the hand-over.
 
     Attributes:
         enabled: drive the proportional law on the image's lateral offset below ``below_mm``
-            (needs the driving policy's reference view with its Jacobian: ``servonet-export``
+            (needs the refine policy's reference view with its Jacobian: ``servonet-export``
             keeps it; a direction network only under ``direction_law=fk_height``).
         below_mm: the height above z_a under which it applies, mm (22: from the hand-over at
             h = 40 on). The reference view (its heights: ``reference_view.heights_above_arrival_mm``,
@@ -101,13 +101,13 @@ class ImageXY:
 
     Args:
         cfg: the settings.
-        reference: the driving policy's reference view (None when off).
+        reference: the refine policy's reference view (None when off).
         arrival_z_mm: z_a, mm.
         where: the policy's files, for the error message.
 
     Raises:
-        PolicyError: on, and the reference view is missing, has no Jacobian, or does not reach
-            from z_a to ``below_mm`` above it.
+        PolicyError: on, and the reference view is missing, has no (or a singular) Jacobian, or
+            does not reach from z_a to ``below_mm`` above it.
     """
 
     def __init__(self, cfg: ImageXYConfig, reference: ReferenceView | None, arrival_z_mm: float, where: str):
@@ -136,6 +136,12 @@ class ImageXY:
         self._p0 = reference.uv_px()
         self._inv_sqrt_area = 1.0 / np.sqrt(np.asarray(reference.area_px, dtype=float))
         self._jac = np.asarray(reference.jacobian_px_mm, dtype=float)
+        dets = np.linalg.det(self._jac)
+        if not np.all(np.isfinite(dets)) or np.min(np.abs(dets)) < 1e-6:
+            raise PolicyError(
+                f"the reference view of {where} has a singular image Jacobian {self._jac.tolist()} px/mm: "
+                "re-export the policy (its data must show the die off the TCP at the reference heights)"
+            )
 
     def reset(self) -> None:
         """Forgets the last detection that counted."""

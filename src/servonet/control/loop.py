@@ -15,8 +15,8 @@ orientation (:mod:`servonet.control.orientation`); a policy without rotation in 
 no rotation at all (its angular outputs are noise). With ``control.image_yaw`` the yaw comes from
 the die's edges in the frame instead (:mod:`servonet.control.image_yaw`): the tool turns to the
 die's faces, held as above, and every network's linear output is turned by the tool's yaw.
-With ``control.image_xy`` the last millimetres' lateral offset comes from the die's image too
-(:mod:`servonet.control.image_xy`, the driving policy's reference view), driving the proportional law.
+With ``control.image_xy`` the lateral offset below the hand-over comes from the die's image too
+(:mod:`servonet.control.image_xy`, the refine policy's reference view), driving the proportional law.
 The admittance branch replaces the network twist while a push is felt; a push that leaves the
 arm in the refine range may be followed by a straight rise before a network drives again
 (``control.switching.rise_after_push_to_mm``).
