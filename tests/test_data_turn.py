@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import cv2
 import numpy as np
 import pytest
@@ -14,7 +16,7 @@ from servonet.errors import ConfigError
 from servonet.kinematics import inverse_kinematics, yawed_pose
 
 SEED_Q = np.array([0.0, -7.93, 36.36, 0.0, -28.43, 0.0])
-ONLY_TURN = {"brightness": 0.0, "contrast": 0.0, "shift_px": 0, "noise_std": 0.0}
+ONLY_TURN: dict[str, Any] = {"brightness": 0.0, "contrast": 0.0, "shift_px": 0, "noise_std": 0.0}
 
 
 def _small(image: np.ndarray) -> torch.Tensor:
