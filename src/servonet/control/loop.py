@@ -12,14 +12,11 @@ policy trained with rotation (its head's ``yaw``: direction, the sign of its ang
 the role's angular gain; offset, the proportional law); the x and y rotations are not in the data:
 their outputs are dropped and, for a policy that turns, FK holds the tilt at the working
 orientation (:mod:`servonet.control.orientation`); a policy without rotation in its data commands
-no rotation at all (its angular outputs are noise). With ``control.image_yaw`` the yaw comes from
-the die's edges in the frame instead (:mod:`servonet.control.image_yaw`): the tool turns to the
-die's faces, held as above, and every network's linear output is turned by the tool's yaw.
-With ``control.image_xy`` the lateral offset below the hand-over comes from the die's image too
-(:mod:`servonet.control.image_xy`, the refine policy's reference view), driving the proportional law.
-The admittance branch replaces the network twist while a push is felt; a push that leaves the
-arm in the refine range may be followed by a straight rise before a network drives again
-(``control.switching.rise_after_push_to_mm``).
+no rotation at all (its angular outputs are noise). The die's image (:mod:`servonet.control.image_geometry`)
+may turn the tool to the die's faces instead (``control.image_yaw``; held as above, every network's
+output turned by the tool's yaw) and give the lateral offset below the hand-over (``control.image_xy``).
+The admittance branch replaces the network twist while a push is felt; a push ending in the refine range
+may be followed by a straight rise (``control.switching.rise_after_push_to_mm``).
 :func:`servonet.control.episode.run_episode` feeds it from a rig.
 """
 
@@ -32,12 +29,11 @@ import numpy as np
 
 from servonet.control.admittance import AdmittanceBranch
 from servonet.control.config import ControlConfig
-from servonet.control.image_xy import ImageXY, reference_of
-from servonet.control.image_yaw import ImageYaw
+from servonet.control.image_geometry import ImageGeometry
 from servonet.control.joint_rates import twist_to_joint_rates
 from servonet.control.offset_law import FK_HEIGHT, direction_offset, offset_twist
 from servonet.control.orientation import OrientationHold
-from servonet.control.policies import ImageCorrection, as_policy_pair, check_heads, describe_predictor
+from servonet.control.policies import ImageCorrection, as_policy_pair, check_heads
 from servonet.control.presence import PresenceLatch
 from servonet.control.safety import SafetyStatus, SafetySupervisor, SafetyVerdict, all_finite
 from servonet.control.smoothing import EmaFilter
@@ -52,7 +48,6 @@ from servonet.control.step import (
     step_record,
 )
 from servonet.control.switching import REFINE, RISE, NetworkSwitch
-from servonet.control.tcp_history import TcpHistory
 from servonet.control.timing import SectionTimer
 from servonet.devices import Frame, Wrench
 from servonet.errors import PolicyError
@@ -105,7 +100,7 @@ class ServoController:
     Raises:
         PolicyError: a policy's head cannot be driven with ``cfg`` (:func:`check_heads`), or
             ``cfg.image_xy`` is on and the refine policy (the coarse one without it) has no
-            reference view that reaches (:class:`~servonet.control.image_xy.ImageXY`).
+            reference view that serves (:class:`~servonet.control.image_geometry.ImageGeometry`).
     """
 
     def __init__(
@@ -125,11 +120,7 @@ class ServoController:
         self.admittance = AdmittanceBranch(cfg.admittance, cfg.dt_s)
         self.ema = EmaFilter(cfg.ema_alpha)
         self.orientation = OrientationHold(cfg.hold_orientation_gain_per_s)
-        self.image_yaw = ImageYaw(cfg.image_yaw)
-        _, finisher = self.policies.for_role(REFINE)
-        reference = reference_of(finisher) if cfg.image_xy.enabled else None
-        self.image_xy = ImageXY(cfg.image_xy, reference, cfg.arrival_z_mm, describe_predictor(finisher))
-        self.history = TcpHistory()
+        self.geometry = ImageGeometry(cfg, self.policies.for_role(REFINE)[1])
         ws = WorkspaceConfig() if workspace is None else workspace
         self.safety = SafetySupervisor(
             cfg.safety,
@@ -151,8 +142,7 @@ class ServoController:
 
     def reset(self) -> None:
         """Forgets all state (rest, coarse/refine undecided, not engaged)."""
-        parts = (self.switch, self.admittance, self.ema, self.orientation, self.image_yaw, self.image_xy)
-        for part in (*parts, self.history, self.presence_latch):
+        for part in (self.switch, self.admittance, self.ema, self.orientation, self.geometry, self.presence_latch):
             part.reset()
         self.last_twist = np.zeros(6)
         self._handback_from = np.zeros(6)
@@ -195,9 +185,10 @@ class ServoController:
         with timer.section("kinematics"):
             tcp = forward_kinematics(q, self.arm)
         z_mm = float(tcp[2, 3])
+        height = z_mm - cfg.arrival_z_mm  # above z_a, mm (FK)
         self.orientation.observe(tcp[:3, :3])
         yaw = self.orientation.yaw_deg(tcp[:3, :3])
-        self.history.observe(now_s, tcp[:3, 3], yaw)
+        self.geometry.observe(now_s, tcp[:3, 3], yaw)
         if z_mm <= cfg.arrival_z_mm:
             self.ema.reset()
             self.last_twist = np.zeros(6)
@@ -235,15 +226,11 @@ class ServoController:
                     v_pred = np.asarray(policy.predict(image), dtype=float).reshape(-1)
                 if v_pred.shape != (6,):
                     raise PolicyError(f"the {network} policy returned shape {v_pred.shape}, expected (6,)")
-                then = self.history.at(frame.t_s)
-                seen_yaw, seen_xy = self._detect(image, z_mm)
-                v_base, turn = self.image_yaw.apply(v_pred, seen_yaw, yaw, float(then[3]))
-                if self.image_xy.applies(z_mm):
-                    image_offset = self.image_xy.offset_mm(seen_xy, then, tcp[:2, 3], frame.t_s)
+                v_base, turn, image_offset = self.geometry.read(v_pred, frame, image, yaw, tcp[:3, 3])
                 finite = np.nan_to_num(v_base)
                 if proportional:
-                    offset = v_base if image_offset is None else np.r_[image_offset, v_base[2:]]
-                    twist = offset_twist(offset, z_mm - cfg.arrival_z_mm, cfg.offset, yaw=head.yaw, dt_s=cfg.dt_s)
+                    offset = v_base if image_offset is None else np.r_[image_offset, -height, v_base[3:]]  # FK: z
+                    twist = offset_twist(offset, height, cfg.offset, yaw=head.yaw, dt_s=cfg.dt_s)
                 elif not self.presence_latch.allows(network, float(np.linalg.norm(finite[:3]))):
                     twist = np.zeros(6)  # no target in view: hold still (ch. 7; control.presence)
                 else:
@@ -252,7 +239,6 @@ class ServoController:
                     twist = normalize_twist(np.concatenate([finite[:3], yaw_only]), cfg.eta_linear, cfg.eta_angular)
                     twist = twist * np.array([lin] * 3 + [ang] * 3)
                     if cfg.direction_law == FK_HEIGHT:
-                        height = z_mm - cfg.arrival_z_mm
                         along = (
                             direction_offset(finite[:3], height, cfg.direction_min_descent)
                             if image_offset is None
@@ -284,24 +270,6 @@ class ServoController:
             self.last_twist = tcp_velocity(q, qdot_cmd, self.arm)
         decision = StepDecision(branch, network, v_pred, twist, qdot_raw, qdot_cmd, frame_age, image_offset)
         return self._finish(decision, verdict, q, tcp, jac_uc, wrench_vec)
-
-    def _detect(self, image: np.ndarray, z_mm: float) -> tuple[Any, list[Any]]:
-        """The die in ``image`` for the image yaw (None where off or not found) and every blob for the image xy.
-
-        One detection where both use the same thresholds (the image xy: its reference view's;
-        the yaw's die is the largest blob).
-        """
-        from servonet.vision import detect_blobs, detect_die  # lazy: OpenCV loads at the first detection
-
-        yaw_cfg = self.cfg.image_yaw.detect if self.cfg.image_yaw.enabled else None
-        reference = self.image_xy.reference
-        xy_cfg = reference.detect if reference is not None and self.image_xy.applies(z_mm) else None
-        blobs = detect_blobs(image, xy_cfg) if xy_cfg is not None else []
-        if yaw_cfg is None:
-            return None, blobs
-        if xy_cfg == yaw_cfg:
-            return (blobs[0] if blobs else None), blobs
-        return detect_die(image, yaw_cfg), blobs
 
     def stop_record(self, q_deg: np.ndarray) -> dict:
         """The step-table row of the zero command sent when a run ends, at joints ``q_deg`` (deg, (6,)).

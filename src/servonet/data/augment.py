@@ -27,8 +27,9 @@ import torch
 from servonet.data.config import AugmentConfig
 from servonet.data.distractors import paste_distractors
 from servonet.data.frame_view import FrameViews
+from servonet.errors import DatasetError
 
-__all__ = ["augment_image", "augment_sample", "turn_label"]
+__all__ = ["augment_image", "augment_sample", "check_turnable", "turn_label"]
 
 
 def augment_image(
@@ -110,6 +111,19 @@ def turn_label(label: np.ndarray, turn_deg: float) -> np.ndarray:
         x, y = float(label[i]), float(label[i + 1])
         out[i], out[i + 1] = c * x + s * y, -s * x + c * y
     return out
+
+
+def check_turnable(cfg: AugmentConfig, yaw: bool, paths: Any) -> None:
+    """Refuses ``rotate_deg`` for data collected with rotation (``yaw``): its yaw labels would not turn.
+
+    Raises:
+        DatasetError: naming ``paths`` and the setting.
+    """
+    if yaw and cfg.enabled and cfg.rotate_deg > 0:
+        raise DatasetError(
+            f"data.paths={paths} were collected with rotation, and data.augment.rotate_deg={cfg.rotate_deg:g} "
+            "would turn the views but not their yaw labels: set rotate_deg=0"
+        )
 
 
 def augment_sample(

@@ -23,7 +23,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 from torch.utils.data import DataLoader, Dataset
 
-from servonet.data.augment import augment_sample
+from servonet.data.augment import augment_sample, check_turnable
 from servonet.data.cache import open_cache
 from servonet.data.check import LabelTable, load_dataset
 from servonet.data.config import AugmentConfig, DataConfig
@@ -238,11 +238,7 @@ class VelocityDataModule(pl.LightningDataModule):
                 "the others' angular labels are 0 at any die yaw: train on folders collected alike"
             )
         yaw = turned.pop()
-        if yaw and self.cfg.augment.enabled and self.cfg.augment.rotate_deg > 0:
-            raise DatasetError(
-                f"data.paths={self.cfg.paths} were collected with rotation, and data.augment.rotate_deg="
-                f"{self.cfg.augment.rotate_deg:g} would turn the views but not their yaw labels: set rotate_deg=0"
-            )
+        check_turnable(self.cfg.augment, yaw, self.cfg.paths)
         return yaw
 
     def _arrival_z_mm(self, metas: list[dict]) -> float:
