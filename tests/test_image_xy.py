@@ -9,8 +9,9 @@ import pytest
 
 from servonet.control import ControlConfig, ServoController, run_episode
 from servonet.control.image_xy import ImageXY, ImageXYConfig
+from servonet.devices import Frame
 from servonet.errors import ConfigError, PolicyError
-from servonet.heads import DIRECTION, HeadSpec
+from servonet.heads import DIRECTION, OFFSET, HeadSpec
 from servonet.kinematics import inverse_kinematics, yawed_pose
 from servonet.rig import open_rig
 from servonet.vision import ReferenceView, detect_die
@@ -232,3 +233,27 @@ def test_the_loop_lands_on_the_die_the_network_misses_by_a_millimetre_and_a_half
     # what is left: the image's offset read ~35 % short in the last mm (the die ~340 px across, J
     # from 1 mm steps; see the tolerance at 17 mm above), so the last step falls short of it
     assert errors[True] < 0.08, errors
+
+
+def test_under_the_image_xy_the_offset_head_descends_by_fk_height(world, reference):
+    """An offset net whose dz says 40 mm at 8 mm above z_a: the law takes the image's xy and FK's height."""
+
+    class FarOffset:
+        head = HeadSpec(OFFSET, arrival_z_mm=17.0)
+
+        def predict(self, image):
+            return np.array([0.0, 0.0, -40.0, 0.0, 0.0, 0.0])
+
+        def reference_view(self):
+            return reference
+
+    cfg = _fast_law(True)
+    loop = ServoController({"coarse": FarOffset(), "refine": FarOffset()}, cfg)
+    q = inverse_kinematics(np.r_[TCP, 25.0, 0.0, 90.0, 0.0], SEED_Q)
+    world.set_joints(q)
+    world.place_die(TCP[0] + 1.0, TCP[1], 10.0)
+    rec = loop.tick(q, Frame(world.render_endoscope(), 0.0, 0), None, 0.0).record
+    assert rec["image_dx_mm"] == pytest.approx(1.0, abs=0.06)
+    k, aim = cfg.offset.gain_per_s, cfg.offset.aim_below_mm
+    assert rec["twist_vz_mm_s"] == pytest.approx(-k * (8.0 + aim), rel=0.02)  # the net's dz: capped at -80
+    assert rec["twist_vx_mm_s"] == pytest.approx(k * rec["image_dx_mm"], rel=0.02)

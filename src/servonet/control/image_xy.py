@@ -11,9 +11,9 @@ the image turns about ``p0``, the tool axis). The frame is some periods old (a U
 30 fps): the offset now is that minus the TCP's move since (:class:`~servonet.control.tcp_history.TcpHistory`).
 Below ``below_mm`` above z_a the proportional law (the offset head's, or ``fk_height``'s) drives on
 this lateral offset instead of the network's and on FK's height above z_a (the offset head's own dz
-ran ahead of the image's lateral: vary_all, 50 placements, 72 % with it, 96 % with FK's; FK's over
-the whole descent held two nominal ones at the top); above it and without a die that counts, the
-networks drive and gate presence as before.
+ran ahead of the image's lateral: vary_all, 200 placements, 67.5 % with it, 97.0 % with FK's
+here; FK's over the whole descent, 95.5 %, held two nominal ones at the top); above it and
+without a die that counts, the networks drive and gate presence as before.
 
 A blob in the frame (:func:`servonet.vision.detect_blobs`) counts only where it can be the die:
 not cut by the border, square (it fills ``min_fill`` of its minimum-area rectangle, whose sides
